@@ -1,0 +1,100 @@
+cmake_minimum_required(VERSION 3.25)
+project(flinq VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Iterative LQ games, with and without feedback linearization")
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(FLINQ_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(FLINQ_BUILD_BENCHMARKS "Build the Google Benchmark programs in bench/" OFF)
+option(FLINQ_CHECK_MALLOC "Make Eigen assert on heap allocation inside hot loops" OFF)
+option(FLINQ_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
+option(FLINQ_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+include(GNUInstallDirs)
+include(cmake/FlinqTarget.cmake)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(CLI11 REQUIRED)
+
+flinq_add_library(core
+  src/core/game_dims.cpp
+)
+target_link_libraries(flinq_core PUBLIC Eigen3::Eigen)
+if(FLINQ_CHECK_MALLOC)
+  target_compile_definitions(flinq_core PUBLIC EIGEN_RUNTIME_NO_MALLOC)
+endif()
+
+flinq_add_library(models
+  src/models/control_affine_dynamics.cpp
+  src/models/unicycle_4d.cpp
+  src/models/car_6d.cpp
+  src/models/linear_dynamics.cpp
+  src/models/discretization.cpp
+  src/models/discrete_dynamics.cpp
+  src/models/joint_dynamics.cpp
+)
+target_link_libraries(flinq_models PUBLIC flinq::core)
+
+flinq_add_library(costs
+  src/costs/polyline.cpp
+  src/costs/cost_term.cpp
+  src/costs/player_cost.cpp
+  src/costs/basic_terms.cpp
+  src/costs/geometric_terms.cpp
+)
+target_link_libraries(flinq_costs PUBLIC flinq::core)
+
+flinq_add_library(lq
+  src/lq/lq_game.cpp
+  src/lq/lq_game_solver.cpp
+)
+target_link_libraries(flinq_lq PUBLIC flinq::costs)
+
+flinq_add_library(solver
+  src/solver/game_problem.cpp
+  src/solver/ilq_options.cpp
+  src/solver/ilq_results.cpp
+  src/solver/ilq_solver.cpp
+)
+target_link_libraries(flinq_solver PUBLIC flinq::models flinq::costs flinq::lq)
+
+flinq_add_library(scenarios
+  src/scenarios/two_unicycles.cpp
+)
+target_link_libraries(flinq_scenarios PUBLIC flinq::solver)
+
+add_executable(flinq
+  apps/flinq/main.cpp
+  apps/flinq/demo_command.cpp
+)
+target_link_libraries(flinq PRIVATE flinq::scenarios CLI11::CLI11)
+flinq_set_warnings(flinq)
+target_compile_definitions(flinq PRIVATE FLINQ_VERSION="${PROJECT_VERSION}")
+
+install(TARGETS flinq_core flinq_models flinq_costs flinq_lq flinq_solver flinq_scenarios
+        EXPORT flinqTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS flinq RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/flinq DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT flinqTargets NAMESPACE flinq:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/flinq)
+include(CMakePackageConfigHelpers)
+configure_package_config_file(cmake/flinqConfig.cmake.in
+  ${PROJECT_BINARY_DIR}/flinqConfig.cmake INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/flinq)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/flinqConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/flinqConfig.cmake ${PROJECT_BINARY_DIR}/flinqConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/flinq)
+
+if(FLINQ_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(FLINQ_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

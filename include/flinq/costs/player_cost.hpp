@@ -1,0 +1,50 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// A player's cost as a sum of named terms on the joint state and on players' inputs.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "flinq/costs/cost_term.hpp"
+#include "flinq/costs/player_cost_model.hpp"
+
+namespace flinq {
+
+/// Sum of state terms ℓ(t, x) and control terms ℓ(t, u_j). State terms are charged at every
+/// stage k = 0 … K−1 and at the terminal time t_K; control terms at the stages only.
+class PlayerCost final : public PlayerCostModel {
+ public:
+  explicit PlayerCost(GameDims dims);
+
+  /// Throws InvalidArgument on a null term or one that reads beyond nx.
+  PlayerCost& AddStateTerm(std::shared_ptr<const CostTerm> term);
+  /// Throws InvalidArgument on a null term, an unknown player or one that reads beyond k_j.
+  PlayerCost& AddControlTerm(int player, std::shared_ptr<const CostTerm> term);
+
+  struct StateEntry {
+    std::shared_ptr<const CostTerm> term;
+  };
+  struct ControlEntry {
+    int player;
+    std::shared_ptr<const CostTerm> term;
+  };
+  const std::vector<StateEntry>& state_terms() const { return state_terms_; }
+  const std::vector<ControlEntry>& control_terms() const { return control_terms_; }
+
+  const GameDims& dims() const override { return dims_; }
+  bool ReadsInput(int j) const override;
+  double StageCost(double t, const VectorCRef& x, const VectorCRef& u) const override;
+  double TerminalCost(double t, const VectorCRef& x) const override;
+  void QuadraticizeStage(double t, const VectorCRef& x, const VectorCRef& u,
+                         StageQuadratic& out) const override;
+  void QuadraticizeTerminal(double t, const VectorCRef& x, MatrixRef Q, VectorRef l) const override;
+
+ private:
+  GameDims dims_;
+  std::vector<StateEntry> state_terms_;
+  std::vector<ControlEntry> control_terms_;
+  std::vector<char> reads_input_;
+};
+
+}  // namespace flinq

@@ -1,0 +1,47 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// What a solver needs of one player's cost: values and quadratic approximations per stage.
+#pragma once
+
+#include <vector>
+
+#include "flinq/core/game_dims.hpp"
+#include "flinq/core/types.hpp"
+
+namespace flinq {
+
+/// Quadratic approximation of player i's stage cost about (x̂, û), in the form
+/// ½δxᵀQδx + lᵀδx + Σ_j (½δu_jᵀR_jδu_j + r_jᵀδu_j + δu_jᵀH_jδx); R_j, r_j, H_j are the paper's
+/// R_ij, r_ij and the x–u cross term. Entries for players the cost does not read stay zero.
+struct StageQuadratic {
+  Matrix Q;               ///< nx × nx
+  Vector l;               ///< nx
+  std::vector<Matrix> R;  ///< R[j]: k_j × k_j
+  std::vector<Vector> r;  ///< r[j]: k_j
+  std::vector<Matrix> H;  ///< H[j]: k_j × nx
+
+  StageQuadratic() = default;
+  explicit StageQuadratic(const GameDims& dims);
+  void SetZero();
+};
+
+/// Player i's cost J_i = Σ_{k<K} ℓ_i(t_k, x_k, u_k) + ℓ_i^K(t_K, x_K). Immutable; must not
+/// allocate in its evaluation methods.
+class PlayerCostModel {
+ public:
+  virtual ~PlayerCostModel() = default;
+
+  virtual const GameDims& dims() const = 0;
+  /// True when the cost may depend on player j's input (R_ij, r_ij, H_ij nonzero).
+  virtual bool ReadsInput(int j) const = 0;
+
+  virtual double StageCost(double t, const VectorCRef& x, const VectorCRef& u) const = 0;
+  virtual double TerminalCost(double t, const VectorCRef& x) const = 0;
+  /// Overwrites `out` with the quadratic approximation at (x, u).
+  virtual void QuadraticizeStage(double t, const VectorCRef& x, const VectorCRef& u,
+                                 StageQuadratic& out) const = 0;
+  /// Overwrites Q and l with the terminal cost's Hessian and gradient at x.
+  virtual void QuadraticizeTerminal(double t, const VectorCRef& x, MatrixRef Q,
+                                    VectorRef l) const = 0;
+};
+
+}  // namespace flinq

@@ -1,0 +1,42 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Interface of a single player's continuous-time control-affine model ẋ = f(x) + g(x)u.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "flinq/core/types.hpp"
+
+namespace flinq {
+
+/// One player's dynamics ẋ = f(x) + g(x)u with analytic Jacobians. Immutable after
+/// construction; every method writes into caller-owned storage and allocates nothing.
+class ControlAffineDynamics {
+ public:
+  virtual ~ControlAffineDynamics() = default;
+
+  int state_dim() const { return state_dim_; }
+  int input_dim() const { return input_dim_; }
+  /// Model name as used in scenario files, e.g. "Unicycle4D".
+  virtual std::string name() const = 0;
+  virtual std::vector<std::string> state_names() const = 0;
+  virtual std::vector<std::string> input_names() const = 0;
+
+  /// Drift f(x).
+  virtual void Drift(const VectorCRef& x, VectorRef f) const = 0;
+  /// Input matrix g(x), state_dim × input_dim.
+  virtual void InputMatrix(const VectorCRef& x, MatrixRef g) const = 0;
+  /// ẋ = f(x) + g(x)u.
+  virtual void Evaluate(const VectorCRef& x, const VectorCRef& u, VectorRef xdot) const = 0;
+  /// Jacobians fx = ∂ẋ/∂x and fu = ∂ẋ/∂u = g(x) at (x, u).
+  virtual void Linearize(const VectorCRef& x, const VectorCRef& u, MatrixRef fx,
+                         MatrixRef fu) const = 0;
+
+ protected:
+  ControlAffineDynamics(int state_dim, int input_dim);
+
+ private:
+  int state_dim_{0}, input_dim_{0};
+};
+
+}  // namespace flinq

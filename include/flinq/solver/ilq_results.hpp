@@ -1,0 +1,49 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// What an iterative LQ game solve returns.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "flinq/core/trajectory.hpp"
+
+namespace flinq {
+
+enum class SolveStatus {
+  kConverged,         ///< the trajectory stopped moving (below convergence_tolerance)
+  kMaxIterations,     ///< max_iterations reached first
+  kLineSearchFailed,  ///< no step within max_backtracks satisfied the trust region
+  kNumericalFailure,  ///< a non-finite rollout, cost or LQ step, or a singular LQ game
+  kTimeLimit,         ///< max_time_s reached; the best iterate so far is returned
+};
+
+/// Snake-case name used in JSON and on the command line, e.g. "line_search_failed".
+const char* ToString(SolveStatus status);
+
+/// One iteration p: the step taken and its cost. Entry 0 describes the initial rollout.
+struct IterationRecord {
+  int iteration{0};
+  double step_size{0.0};          ///< accepted η (0 for the initial rollout)
+  int backtracks{0};              ///< halvings before acceptance
+  double trajectory_change{0.0};  ///< max_k ‖x_k − x̂_k‖∞ of the accepted step
+  double time_s{0.0};             ///< wall time since the solve started
+};
+
+struct IlqResults {
+  SolveStatus status{SolveStatus::kMaxIterations};
+  std::string message;       ///< why the solve ended, in words
+  int iterations{0};         ///< LQ steps taken
+  int failed_iteration{-1};  ///< iteration at which a failure status arose
+  double solve_time_s{0.0};
+  /// Final trajectory; with `feedback` it defines the equilibrium strategies
+  /// u_k = û_k − P_k (x_k − x̂_k) about it (α = 0 at the returned point).
+  Trajectory trajectory;
+  std::vector<Matrix> feedback;  ///< P_k, nu × nx, k = 0 … K−1
+  Vector player_costs;           ///< J_i of `trajectory`
+  std::vector<IterationRecord> log;
+  Matrix cost_log;  ///< N × log.size(): column p holds every J_i after iteration p
+
+  bool converged() const { return status == SolveStatus::kConverged; }
+};
+
+}  // namespace flinq

@@ -1,0 +1,70 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Iterative LQ games: the baseline of Fridovich-Keil et al. (ICRA 2020, arXiv 1909.04694).
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <vector>
+
+#include "flinq/lq/lq_game_solver.hpp"
+#include "flinq/solver/game_problem.hpp"
+#include "flinq/solver/ilq_options.hpp"
+#include "flinq/solver/ilq_results.hpp"
+
+namespace flinq {
+
+/// Preallocated buffers of one solve; sized once per problem.
+struct IlqWorkspace {
+  explicit IlqWorkspace(const GameProblem& problem, int max_log);
+
+  std::unique_ptr<DiscreteDynamicsData> dynamics_data;
+  LqGame lq_game;
+  FeedbackStrategy strategy;
+  Trajectory current, trial;  // double buffer of the line search
+  Vector dx, u;               // per-step rollout scratch
+  Matrix cost_history;        // N × (max_log): J_i after each iteration
+  bool linearized{false};     // linear dynamics: A and B are computed once per solver
+};
+
+/// Solves a GameProblem by iterating: roll out the current strategies, linearize the
+/// dynamics, quadraticize every player's cost, solve the LQ game, and take the step
+/// u_k = û_k − P_k (x_k − x̂_k) − η α_k with η the first of η0, η0/2, … whose rollout stays in
+/// the trust region max_k ‖x_k − x̂_k‖∞ < ε on the chosen dims (and is admissible).
+/// The same machinery runs the feedback-linearized solver, whose dynamics are linear.
+class IlqSolver {
+ public:
+  /// Validates problem and options (throws InvalidArgument).
+  IlqSolver(std::shared_ptr<const GameProblem> problem, IlqOptions options);
+
+  /// Starts from zero inputs.
+  const IlqResults& Solve();
+  /// Starts from the rollout of u_k = û_k − P_k (x_k − x̂_k) about a given trajectory;
+  /// `feedback` may be empty (open loop). Throws InvalidArgument on wrong shapes.
+  const IlqResults& Solve(const Trajectory& initial, const std::vector<Matrix>& feedback = {});
+
+  /// Called after the initial rollout and after each iteration with that iteration's record
+  /// and trajectory; it must not allocate if the caller wants an allocation-free loop.
+  using IterationCallback = std::function<void(const IterationRecord&, const Trajectory&)>;
+  void SetIterationCallback(IterationCallback callback) { callback_ = std::move(callback); }
+
+  const GameProblem& problem() const { return *problem_; }
+  const IlqOptions& options() const { return options_; }
+
+ private:
+  void Run();
+  /// Rolls out u = û − P(x − x̂) − η α about `reference` into `out`; false if not finite.
+  bool Rollout(const Trajectory& reference, double step, Trajectory& out);
+  void ComputeCosts(const Trajectory& trajectory, VectorRef costs) const;
+  void BuildLqGame(const Trajectory& trajectory);
+  bool Admissible(const Trajectory& trajectory) const;
+  bool WithinTrustRegion(const Trajectory& trial, const Trajectory& reference) const;
+
+  std::shared_ptr<const GameProblem> problem_;
+  IlqOptions options_;
+  IlqWorkspace workspace_;
+  LqGameSolver lq_solver_;
+  IlqResults results_;
+  IterationCallback callback_;
+};
+
+}  // namespace flinq

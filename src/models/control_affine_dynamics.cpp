@@ -1,0 +1,14 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "flinq/models/control_affine_dynamics.hpp"
+
+#include "flinq/core/check.hpp"
+
+namespace flinq {
+
+ControlAffineDynamics::ControlAffineDynamics(int state_dim, int input_dim)
+    : state_dim_(state_dim), input_dim_(input_dim) {
+  FLINQ_THROW_UNLESS(state_dim > 0, "state dimension must be positive, got " << state_dim);
+  FLINQ_THROW_UNLESS(input_dim > 0, "input dimension must be positive, got " << input_dim);
+}
+
+}  // namespace flinq

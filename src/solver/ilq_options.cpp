@@ -1,0 +1,39 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "flinq/solver/ilq_options.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "flinq/core/check.hpp"
+
+namespace flinq {
+
+void IlqOptions::Validate(int nx) const {
+  FLINQ_THROW_UNLESS(max_iterations >= 1,
+                     "max_iterations must be at least 1, got " << max_iterations);
+  FLINQ_THROW_UNLESS(
+      std::isfinite(convergence_tolerance) && convergence_tolerance > 0.0,
+      "convergence_tolerance must be positive and finite, got " << convergence_tolerance);
+  FLINQ_THROW_UNLESS(initial_step > 0.0 && initial_step <= 1.0,
+                     "initial_step (eta0) must lie in (0, 1], got " << initial_step);
+  FLINQ_THROW_UNLESS(step_decay > 0.0 && step_decay < 1.0,
+                     "step_decay must lie in (0, 1), got " << step_decay);
+  FLINQ_THROW_UNLESS(max_backtracks >= 0, "max_backtracks must be >= 0, got " << max_backtracks);
+  FLINQ_THROW_UNLESS(trust_region > 0.0 && !std::isnan(trust_region),
+                     "trust_region (epsilon) must be positive, got " << trust_region);
+  std::vector<int> sorted = trust_region_dims;
+  std::sort(sorted.begin(), sorted.end());
+  FLINQ_THROW_UNLESS(std::adjacent_find(sorted.begin(), sorted.end()) == sorted.end(),
+                     "trust_region_dims lists a dimension twice");
+  for (int d : trust_region_dims) {
+    FLINQ_THROW_UNLESS(d >= 0 && d < nx,
+                       "trust_region_dims entry " << d << " is outside [0, " << nx << ")");
+  }
+  FLINQ_THROW_UNLESS(
+      std::isfinite(control_regularization) && control_regularization >= 0.0,
+      "control_regularization must be non-negative and finite, got " << control_regularization);
+  FLINQ_THROW_UNLESS(max_time_s > 0.0 && !std::isnan(max_time_s),
+                     "max_time_s must be positive, got " << max_time_s);
+}
+
+}  // namespace flinq

@@ -1,0 +1,22 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "flinq/solver/ilq_results.hpp"
+
+namespace flinq {
+
+const char* ToString(SolveStatus status) {
+  switch (status) {
+    case SolveStatus::kConverged:
+      return "converged";
+    case SolveStatus::kMaxIterations:
+      return "max_iterations";
+    case SolveStatus::kLineSearchFailed:
+      return "line_search_failed";
+    case SolveStatus::kNumericalFailure:
+      return "numerical_failure";
+    case SolveStatus::kTimeLimit:
+      return "time_limit";
+  }
+  return "unknown";
+}
+
+}  // namespace flinq

@@ -1,0 +1,276 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "flinq/solver/ilq_solver.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <utility>
+
+#include "flinq/core/check.hpp"
+#include "flinq/core/nomalloc.hpp"
+
+namespace flinq {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double SecondsSince(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+const GameProblem& Validated(const std::shared_ptr<const GameProblem>& problem) {
+  FLINQ_THROW_UNLESS(problem != nullptr, "problem is null");
+  problem->Validate();
+  return *problem;
+}
+
+}  // namespace
+
+IlqWorkspace::IlqWorkspace(const GameProblem& problem, int max_log)
+    : dynamics_data(problem.dynamics->CreateData()),
+      lq_game(problem.dims(), problem.horizon),
+      strategy(problem.dims().nx(), problem.dims().nu(), problem.horizon),
+      current(problem.dims().nx(), problem.dims().nu(), problem.horizon),
+      trial(current),
+      dx(Vector::Zero(problem.dims().nx())),
+      u(Vector::Zero(problem.dims().nu())),
+      cost_history(Matrix::Zero(problem.dims().num_players(), max_log)) {
+  const int n = problem.dims().num_players();
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) lq_game.reads_input[i][j] = problem.costs[i]->ReadsInput(j);
+  }
+}
+
+IlqSolver::IlqSolver(std::shared_ptr<const GameProblem> problem, IlqOptions options)
+    : problem_(std::move(problem)),
+      options_((Validated(problem_), std::move(options))),
+      workspace_(*problem_, options_.max_iterations + 1),
+      lq_solver_(problem_->dims(), problem_->horizon) {
+  options_.Validate(problem_->dims().nx());
+  results_.trajectory = workspace_.current;
+  results_.feedback = workspace_.strategy.P;
+  results_.player_costs = Vector::Zero(problem_->dims().num_players());
+  results_.log.reserve(options_.max_iterations + 1);
+}
+
+const IlqResults& IlqSolver::Solve() {
+  workspace_.current.controls.setZero();
+  for (Matrix& P : workspace_.strategy.P) P.setZero();
+  workspace_.strategy.alpha.setZero();
+  Rollout(workspace_.current, 0.0, workspace_.trial);
+  std::swap(workspace_.current, workspace_.trial);
+  Run();
+  return results_;
+}
+
+const IlqResults& IlqSolver::Solve(const Trajectory& initial, const std::vector<Matrix>& feedback) {
+  const GameDims& d = problem_->dims();
+  const int K = problem_->horizon;
+  FLINQ_THROW_UNLESS(initial.states.rows() == d.nx() && initial.states.cols() == K + 1,
+                     "initial trajectory states must be " << d.nx() << " x " << K + 1);
+  FLINQ_THROW_UNLESS(initial.controls.rows() == d.nu() && initial.controls.cols() == K,
+                     "initial trajectory controls must be " << d.nu() << " x " << K);
+  FLINQ_THROW_UNLESS(feedback.empty() || static_cast<int>(feedback.size()) == K,
+                     "initial feedback must be empty or hold " << K << " gains");
+  for (int k = 0; k < K; ++k) {
+    if (feedback.empty()) {
+      workspace_.strategy.P[k].setZero();
+    } else {
+      FLINQ_THROW_UNLESS(feedback[k].rows() == d.nu() && feedback[k].cols() == d.nx(),
+                         "initial feedback gain " << k << " must be " << d.nu() << " x " << d.nx());
+      workspace_.strategy.P[k] = feedback[k];
+    }
+  }
+  workspace_.strategy.alpha.setZero();
+  Rollout(initial, 0.0, workspace_.current);
+  Run();
+  return results_;
+}
+
+bool IlqSolver::Rollout(const Trajectory& reference, double step, Trajectory& out) {
+  const DiscreteDynamics& dynamics = *problem_->dynamics;
+  const FeedbackStrategy& strategy = workspace_.strategy;
+  Vector& dx = workspace_.dx;
+  Vector& u = workspace_.u;
+  out.states.col(0) = problem_->initial_state;
+  for (int k = 0; k < problem_->horizon; ++k) {
+    dx = out.states.col(k) - reference.states.col(k);
+    u = reference.controls.col(k) - step * strategy.alpha.col(k);
+    u.noalias() -= strategy.P[k] * dx;
+    out.controls.col(k) = u;
+    dynamics.Step(out.states.col(k), u, out.states.col(k + 1), *workspace_.dynamics_data);
+  }
+  return out.states.allFinite();
+}
+
+void IlqSolver::ComputeCosts(const Trajectory& trajectory, VectorRef costs) const {
+  const int K = problem_->horizon;
+  for (int i = 0; i < problem_->dims().num_players(); ++i) {
+    const PlayerCostModel& cost = *problem_->costs[i];
+    double total = cost.TerminalCost(problem_->time(K), trajectory.states.col(K));
+    for (int k = 0; k < K; ++k) {
+      total +=
+          cost.StageCost(problem_->time(k), trajectory.states.col(k), trajectory.controls.col(k));
+    }
+    costs(i) = total;
+  }
+}
+
+void IlqSolver::BuildLqGame(const Trajectory& trajectory) {
+  const DiscreteDynamics& dynamics = *problem_->dynamics;
+  LqGame& game = workspace_.lq_game;
+  const int K = problem_->horizon;
+  const int n = problem_->dims().num_players();
+  const bool relinearize = !(dynamics.is_linear() && workspace_.linearized);
+  for (int k = 0; k < K; ++k) {
+    LqStage& stage = game.stages[k];
+    const auto x = trajectory.states.col(k);
+    const auto u = trajectory.controls.col(k);
+    if (relinearize) {
+      if (dynamics.is_linear() && k > 0) {
+        stage.A = game.stages[0].A;
+        stage.B = game.stages[0].B;
+      } else {
+        dynamics.Linearize(x, u, stage.A, stage.B, *workspace_.dynamics_data);
+      }
+    }
+    for (int i = 0; i < n; ++i) {
+      StageQuadratic& q = stage.costs[i];
+      problem_->costs[i]->QuadraticizeStage(problem_->time(k), x, u, q);
+      if (options_.control_regularization > 0.0) {
+        q.R[i].diagonal().array() += options_.control_regularization;
+      }
+    }
+  }
+  workspace_.linearized = true;
+  for (int i = 0; i < n; ++i) {
+    problem_->costs[i]->QuadraticizeTerminal(problem_->time(K), trajectory.states.col(K),
+                                             game.terminal[i].Q, game.terminal[i].l);
+  }
+}
+
+bool IlqSolver::Admissible(const Trajectory& trajectory) const {
+  for (int k = 0; k <= problem_->horizon; ++k) {
+    if (!problem_->dynamics->IsAdmissible(trajectory.states.col(k))) return false;
+  }
+  return true;
+}
+
+bool IlqSolver::WithinTrustRegion(const Trajectory& trial, const Trajectory& reference) const {
+  double largest = 0.0;
+  if (options_.trust_region_dims.empty()) {
+    largest = (trial.states - reference.states).cwiseAbs().maxCoeff();
+  } else {
+    for (int d : options_.trust_region_dims) {
+      largest =
+          std::max(largest, (trial.states.row(d) - reference.states.row(d)).cwiseAbs().maxCoeff());
+    }
+  }
+  return largest < options_.trust_region;
+}
+
+void IlqSolver::Run() {
+  const auto start = Clock::now();
+  IlqWorkspace& ws = workspace_;
+  results_.log.clear();
+  results_.failed_iteration = -1;
+  results_.iterations = 0;
+  results_.status = SolveStatus::kMaxIterations;
+  std::string message;
+
+  auto finish = [&](SolveStatus status, std::string why) {
+    results_.status = status;
+    message = std::move(why);
+  };
+  auto record = [&](int iteration, double step, int backtracks, double change) {
+    ComputeCosts(ws.current, ws.cost_history.col(iteration));
+    results_.log.push_back({iteration, step, backtracks, change, SecondsSince(start)});
+    if (callback_) callback_(results_.log.back(), ws.current);
+  };
+
+  bool done = false;
+  if (!ws.current.states.allFinite() || !ws.current.controls.allFinite()) {
+    finish(SolveStatus::kNumericalFailure, "the initial rollout is not finite");
+    results_.failed_iteration = 0;
+    done = true;
+  }
+  if (!done) {
+    record(0, 0.0, 0, 0.0);
+    if (!ws.cost_history.col(0).allFinite()) {
+      finish(SolveStatus::kNumericalFailure, "the initial trajectory's cost is not finite");
+      results_.failed_iteration = 0;
+      done = true;
+    }
+  }
+
+  for (int p = 1; !done && p <= options_.max_iterations; ++p) {
+    if (SecondsSince(start) > options_.max_time_s) {
+      finish(SolveStatus::kTimeLimit, "the time budget max_time_s ran out");
+      break;
+    }
+    NoMallocScope no_malloc;
+    BuildLqGame(ws.current);
+    const LqSolveStatus lq_status = lq_solver_.Solve(ws.lq_game, ws.strategy);
+    if (lq_status != LqSolveStatus::kSuccess) {
+      std::ostringstream why;
+      why << "the LQ game of iteration " << p << " is "
+          << (lq_status == LqSolveStatus::kSingular ? "singular" : "not finite") << " at step "
+          << lq_solver_.failed_stage();
+      finish(SolveStatus::kNumericalFailure, why.str());
+      results_.failed_iteration = p;
+      break;
+    }
+
+    double step = options_.initial_step;
+    bool accepted = false;
+    int backtracks = 0;
+    for (; backtracks <= options_.max_backtracks; ++backtracks) {
+      if (Rollout(ws.current, step, ws.trial) && Admissible(ws.trial) &&
+          WithinTrustRegion(ws.trial, ws.current)) {
+        accepted = true;
+        break;
+      }
+      step *= options_.step_decay;
+    }
+    if (!accepted) {
+      std::ostringstream why;
+      why << "no step in " << options_.max_backtracks + 1 << " trials of iteration " << p
+          << " stayed inside the trust region";
+      finish(SolveStatus::kLineSearchFailed, why.str());
+      results_.failed_iteration = p;
+      break;
+    }
+    const double change = (ws.trial.states - ws.current.states).cwiseAbs().maxCoeff();
+    std::swap(ws.current, ws.trial);
+    results_.iterations = p;
+    record(p, step, backtracks, change);
+    if (!ws.cost_history.col(p).allFinite()) {
+      finish(SolveStatus::kNumericalFailure, "a player's cost is not finite");
+      results_.failed_iteration = p;
+      break;
+    }
+    // A backtracked step is bounded by the trust region, not by the game: never converged.
+    if (change < options_.convergence_tolerance && backtracks == 0) {
+      finish(SolveStatus::kConverged, "the trajectory changed by less than the tolerance");
+      break;
+    }
+    if (p == options_.max_iterations) {
+      finish(SolveStatus::kMaxIterations, "max_iterations reached before convergence");
+    }
+  }
+  results_.message = std::move(message);
+  results_.trajectory = ws.current;
+  results_.feedback = ws.strategy.P;
+  const int logged = static_cast<int>(results_.log.size());
+  results_.cost_log = ws.cost_history.leftCols(logged);
+  if (logged > 0) {
+    results_.player_costs = ws.cost_history.col(logged - 1);
+  } else {
+    results_.player_costs.setConstant(std::numeric_limits<double>::quiet_NaN());
+  }
+  results_.solve_time_s = SecondsSince(start);
+}
+
+}  // namespace flinq

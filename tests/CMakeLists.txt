@@ -1,0 +1,35 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_library(flinq_test_support STATIC
+  support/alloc_counter.cpp
+)
+target_include_directories(flinq_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(flinq_test_support PUBLIC flinq::scenarios GTest::gtest)
+flinq_set_warnings(flinq_test_support)
+
+# flinq_add_test(<name> sources...): one test executable per folder, discovered by CTest.
+function(flinq_add_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE flinq_test_support GTest::gtest_main)
+  flinq_set_warnings(${name})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+flinq_add_test(core_test core/game_dims_test.cpp)
+flinq_add_test(models_test
+  models/dynamics_jacobian_test.cpp
+  models/discretization_test.cpp
+  models/joint_dynamics_test.cpp
+)
+flinq_add_test(costs_test
+  costs/polyline_test.cpp
+  costs/cost_terms_test.cpp
+  costs/player_cost_test.cpp
+)
+flinq_add_test(lq_test lq/lq_game_solver_test.cpp)
+flinq_add_test(solver_test
+  solver/ilq_solver_test.cpp
+  solver/nomalloc_test.cpp
+  solver/options_test.cpp
+)

@@ -1,0 +1,184 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "flinq/costs/polyline.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "flinq/core/check.hpp"
+
+namespace flinq {
+namespace {
+
+constexpr double kTol = 1e-12;
+
+// An L: 2 m east, then 3 m north (a left turn whose outer corner is at the lower right).
+Polyline2 MakeL() { return Polyline2({Point2(0, 0), Point2(2, 0), Point2(2, 3)}); }
+
+void ExpectPoint(const Point2& actual, double x, double y) {
+  EXPECT_NEAR(actual.x(), x, kTol);
+  EXPECT_NEAR(actual.y(), y, kTol);
+}
+
+template <typename F>
+void ExpectInvalid(F&& make, const std::string& needle) {
+  try {
+    make();
+    ADD_FAILURE() << "expected InvalidArgument mentioning '" << needle << "'";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+  }
+}
+
+TEST(Polyline2, LengthAndVertices) {
+  const Polyline2 line = MakeL();
+  EXPECT_EQ(line.num_segments(), 2);
+  EXPECT_EQ(line.vertices().size(), 3u);
+  EXPECT_NEAR(line.length(), 5.0, kTol);
+  EXPECT_NEAR(Polyline2({Point2(1, 1), Point2(4, 5)}).length(), 5.0, kTol);
+}
+
+TEST(Polyline2, PointAtInsideAndAtVertices) {
+  const Polyline2 line = MakeL();
+  ExpectPoint(line.PointAt(0.0), 0, 0);
+  ExpectPoint(line.PointAt(1.0), 1, 0);
+  ExpectPoint(line.PointAt(2.0), 2, 0);
+  ExpectPoint(line.PointAt(3.5), 2, 1.5);
+  ExpectPoint(line.PointAt(5.0), 2, 3);
+}
+
+TEST(Polyline2, PointAtExtrapolatesAlongEndSegments) {
+  const Polyline2 line = MakeL();
+  ExpectPoint(line.PointAt(-1.5), -1.5, 0);
+  ExpectPoint(line.PointAt(6.0), 2, 4);
+  ExpectPoint(line.PointAt(10.0), 2, 8);
+}
+
+TEST(Polyline2, TangentAt) {
+  const Polyline2 line = MakeL();
+  ExpectPoint(line.TangentAt(1.0), 1, 0);
+  ExpectPoint(line.TangentAt(3.0), 0, 1);
+  // A vertex belongs to the segment that starts there.
+  ExpectPoint(line.TangentAt(2.0), 0, 1);
+  ExpectPoint(line.TangentAt(-4.0), 1, 0);
+  ExpectPoint(line.TangentAt(9.0), 0, 1);
+  const Point2 diagonal = Polyline2({Point2(0, 0), Point2(3, 4)}).TangentAt(1.0);
+  ExpectPoint(diagonal, 0.6, 0.8);
+}
+
+TEST(Polyline2, SignedDistanceIsPositiveRightOfTravel) {
+  const Polyline2 segment({Point2(0, 0), Point2(1, 0)});
+  const PolylineProjection right = segment.Project(Point2(0.5, -1));
+  EXPECT_NEAR(right.signed_distance, 1.0, kTol);
+  EXPECT_NEAR(right.distance, 1.0, kTol);
+  ExpectPoint(right.closest, 0.5, 0);
+  EXPECT_NEAR(right.arc_length, 0.5, kTol);
+  EXPECT_FALSE(right.at_vertex);
+  EXPECT_EQ(right.segment, 0);
+  ExpectPoint(right.tangent, 1, 0);
+
+  const PolylineProjection left = segment.Project(Point2(0.25, 2));
+  EXPECT_NEAR(left.signed_distance, -2.0, kTol);
+  EXPECT_NEAR(left.distance, 2.0, kTol);
+  EXPECT_NEAR(left.arc_length, 0.25, kTol);
+
+  // Travelling north, east is to the right.
+  const PolylineProjection east = MakeL().Project(Point2(3, 1));
+  EXPECT_EQ(east.segment, 1);
+  EXPECT_NEAR(east.signed_distance, 1.0, kTol);
+  EXPECT_NEAR(east.arc_length, 3.0, kTol);
+  ExpectPoint(east.closest, 2, 1);
+  ExpectPoint(east.tangent, 0, 1);
+}
+
+TEST(Polyline2, PointOnTheLineHasZeroDistance) {
+  const PolylineProjection on = MakeL().Project(Point2(2, 2));
+  EXPECT_NEAR(on.distance, 0.0, kTol);
+  EXPECT_NEAR(on.signed_distance, 0.0, kTol);
+  EXPECT_NEAR(on.arc_length, 4.0, kTol);
+}
+
+TEST(Polyline2, OuterCornerProjectsToTheVertex) {
+  const PolylineProjection corner = MakeL().Project(Point2(3, -1));
+  EXPECT_TRUE(corner.at_vertex);
+  ExpectPoint(corner.closest, 2, 0);
+  EXPECT_NEAR(corner.distance, std::sqrt(2.0), kTol);
+  EXPECT_NEAR(corner.signed_distance, std::sqrt(2.0), kTol);
+  EXPECT_NEAR(corner.arc_length, 2.0, kTol);
+  // Both segments reach the corner at the same distance; the lower index wins.
+  EXPECT_EQ(corner.segment, 0);
+}
+
+TEST(Polyline2, EndRegionsProjectToTheEndVertices) {
+  const Polyline2 line = MakeL();
+  const PolylineProjection before = line.Project(Point2(-1, -1));
+  EXPECT_TRUE(before.at_vertex);
+  EXPECT_EQ(before.segment, 0);
+  ExpectPoint(before.closest, 0, 0);
+  EXPECT_NEAR(before.distance, std::sqrt(2.0), kTol);
+  EXPECT_NEAR(before.signed_distance, std::sqrt(2.0), kTol);
+  EXPECT_NEAR(before.arc_length, 0.0, kTol);
+
+  const PolylineProjection after = line.Project(Point2(1, 4));
+  EXPECT_TRUE(after.at_vertex);
+  EXPECT_EQ(after.segment, 1);
+  ExpectPoint(after.closest, 2, 3);
+  EXPECT_NEAR(after.distance, std::sqrt(2.0), kTol);
+  EXPECT_NEAR(after.signed_distance, -std::sqrt(2.0), kTol);
+  EXPECT_NEAR(after.arc_length, 5.0, kTol);
+}
+
+TEST(Polyline2, AtVertexOnlyWhenBeyondTheSegmentEnds) {
+  const Polyline2 line = MakeL();
+  const PolylineProjection inside = line.Project(Point2(1.999, -0.5));
+  EXPECT_FALSE(inside.at_vertex);
+  EXPECT_EQ(inside.segment, 0);
+  EXPECT_NEAR(inside.distance, 0.5, kTol);
+  const PolylineProjection beyond = line.Project(Point2(2.001, -0.5));
+  EXPECT_TRUE(beyond.at_vertex);
+  EXPECT_EQ(beyond.segment, 0);
+  EXPECT_NEAR(beyond.distance, std::hypot(0.001, 0.5), kTol);
+}
+
+TEST(Polyline2, TieBetweenInteriorsKeepsTheLowestSegment) {
+  // (1, 1) is exactly 1 m from both segments' interiors.
+  const PolylineProjection tie = MakeL().Project(Point2(1, 1));
+  EXPECT_EQ(tie.segment, 0);
+  EXPECT_FALSE(tie.at_vertex);
+  ExpectPoint(tie.closest, 1, 0);
+  EXPECT_NEAR(tie.distance, 1.0, kTol);
+  EXPECT_NEAR(tie.signed_distance, -1.0, kTol);
+  EXPECT_NEAR(tie.arc_length, 1.0, kTol);
+}
+
+TEST(Polyline2, ArcLengthAcrossManySegments) {
+  const Polyline2 zigzag({Point2(0, 0), Point2(1, 1), Point2(2, 0), Point2(3, 1), Point2(4, 0)});
+  const double side = std::sqrt(2.0);
+  EXPECT_NEAR(zigzag.length(), 4 * side, kTol);
+  for (int i = 0; i < 4; ++i) {
+    const Point2 mid = 0.5 * (zigzag.vertices()[i] + zigzag.vertices()[i + 1]);
+    const PolylineProjection proj = zigzag.Project(mid);
+    EXPECT_EQ(proj.segment, i);
+    EXPECT_NEAR(proj.arc_length, (i + 0.5) * side, kTol);
+    ExpectPoint(zigzag.PointAt((i + 0.5) * side), mid.x(), mid.y());
+  }
+}
+
+TEST(Polyline2, RejectsInvalidVertices) {
+  ExpectInvalid([] { Polyline2({Point2(1, 2)}); }, "at least two vertices");
+  ExpectInvalid([] { Polyline2(std::vector<Point2>{}); }, "at least two vertices");
+  ExpectInvalid([] { Polyline2({Point2(0, 0), Point2(1, 0), Point2(1, 0)}); }, "segment 1");
+  ExpectInvalid([] { Polyline2({Point2(0, 0), Point2(0, 1e-12)}); }, "segment 0");
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  ExpectInvalid([nan] { Polyline2({Point2(0, 0), Point2(1, nan)}); }, "vertex 1");
+  ExpectInvalid(
+      [] {
+        Polyline2({Point2(std::numeric_limits<double>::infinity(), 0), Point2(1, 0)});
+      },
+      "vertex 0");
+}
+
+}  // namespace
+}  // namespace flinq

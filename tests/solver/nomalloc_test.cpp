@@ -1,0 +1,75 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// After the first iteration, neither a solver iteration nor an LQ solve touches the heap.
+#include <gtest/gtest.h>
+
+#include <vector>
+
+#include "flinq/solver/ilq_solver.hpp"
+#include "support/alloc_counter.hpp"
+#include "support/games.hpp"
+
+namespace flinq {
+namespace {
+
+using testing::AllocationCount;
+
+TEST(NoAllocation, SolverIterationsAfterTheFirst) {
+  if (!testing::AllocationCountingEnabled()) GTEST_SKIP() << "allocation counting unavailable";
+  IlqOptions options;
+  options.convergence_tolerance = 1e-8;
+  options.initial_step = 0.5;
+  options.trust_region = 0.5;  // small enough that the line search backtracks
+  IlqSolver solver(testing::TwoUnicyclesSwapping(), options);
+  std::vector<std::size_t> counts;
+  counts.reserve(options.max_iterations + 1);
+  int backtracks = 0;
+  solver.SetIterationCallback([&](const IterationRecord& record, const Trajectory&) {
+    counts.push_back(AllocationCount());
+    backtracks += record.backtracks;
+  });
+  const IlqResults& results = solver.Solve();
+  ASSERT_EQ(results.status, SolveStatus::kConverged) << results.message;
+  ASSERT_GE(counts.size(), 4u);
+  EXPECT_GT(backtracks, 0);
+  for (std::size_t p = 2; p < counts.size(); ++p) {
+    EXPECT_EQ(counts[p], counts[1]) << "iteration " << p << " allocated";
+  }
+}
+
+TEST(NoAllocation, SecondSolveOfTheSameProblemAllocatesOnlyItsResultCopies) {
+  if (!testing::AllocationCountingEnabled()) GTEST_SKIP() << "allocation counting unavailable";
+  IlqSolver solver(testing::TwoUnicyclesSwapping(), IlqOptions{});
+  solver.Solve();
+  std::vector<std::size_t> counts;
+  counts.reserve(1000);
+  solver.SetIterationCallback(
+      [&](const IterationRecord&, const Trajectory&) { counts.push_back(AllocationCount()); });
+  solver.Solve();
+  ASSERT_GE(counts.size(), 2u);
+  // Every iteration of the second solve, the first included, runs in reused storage.
+  EXPECT_EQ(counts.back(), counts.front());
+}
+
+TEST(NoAllocation, LqSolve) {
+  if (!testing::AllocationCountingEnabled()) GTEST_SKIP() << "allocation counting unavailable";
+  const GameDims dims({6, 6, 4}, {2, 2, 2});
+  LqGame game(dims, 50);
+  for (LqStage& s : game.stages) {
+    s.A.setIdentity();
+    s.B.setConstant(0.1);
+    for (StageQuadratic& c : s.costs) {
+      c.Q.setIdentity();
+      for (Matrix& R : c.R) R.setIdentity();
+    }
+  }
+  for (auto& row : game.reads_input) row.assign(3, 1);
+  LqGameSolver solver(dims, 50);
+  FeedbackStrategy strategy(dims.nx(), dims.nu(), 50);
+  ASSERT_EQ(solver.Solve(game, strategy), LqSolveStatus::kSuccess);
+  const std::size_t before = AllocationCount();
+  ASSERT_EQ(solver.Solve(game, strategy), LqSolveStatus::kSuccess);
+  EXPECT_EQ(AllocationCount(), before);
+}
+
+}  // namespace
+}  // namespace flinq
