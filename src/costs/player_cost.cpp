@@ -112,4 +112,22 @@ void PlayerCost::QuadraticizeTerminal(double t, const VectorCRef& x, MatrixRef Q
   for (const auto& entry : state_terms_) entry.term->AddDerivatives(t, x, l, Q);
 }
 
+double PlayerCost::StageCost(double t, const VectorCRef& x, const VectorCRef& u, CostData&) const {
+  return StageCost(t, x, u);
+}
+
+double PlayerCost::TerminalCost(double t, const VectorCRef& x, CostData&) const {
+  return TerminalCost(t, x);
+}
+
+void PlayerCost::QuadraticizeStage(double t, const VectorCRef& x, const VectorCRef& u,
+                                   StageQuadratic& out, CostData&) const {
+  QuadraticizeStage(t, x, u, out);
+}
+
+void PlayerCost::QuadraticizeTerminal(double t, const VectorCRef& x, MatrixRef Q, VectorRef l,
+                                      CostData&) const {
+  QuadraticizeTerminal(t, x, Q, l);
+}
+
 }  // namespace flinq

@@ -39,6 +39,7 @@ IlqWorkspace::IlqWorkspace(const GameProblem& problem, int max_log)
       cost_history(Matrix::Zero(problem.dims().num_players(), max_log)) {
   const int n = problem.dims().num_players();
   for (int i = 0; i < n; ++i) {
+    cost_data.push_back(problem.costs[i]->CreateData());
     for (int j = 0; j < n; ++j) lq_game.reads_input[i][j] = problem.costs[i]->ReadsInput(j);
   }
 }
@@ -105,14 +106,15 @@ bool IlqSolver::Rollout(const Trajectory& reference, double step, Trajectory& ou
   return out.states.allFinite();
 }
 
-void IlqSolver::ComputeCosts(const Trajectory& trajectory, VectorRef costs) const {
+void IlqSolver::ComputeCosts(const Trajectory& trajectory, VectorRef costs) {
   const int K = problem_->horizon;
   for (int i = 0; i < problem_->dims().num_players(); ++i) {
     const PlayerCostModel& cost = *problem_->costs[i];
-    double total = cost.TerminalCost(problem_->time(K), trajectory.states.col(K));
+    CostData& data = *workspace_.cost_data[i];
+    double total = cost.TerminalCost(problem_->time(K), trajectory.states.col(K), data);
     for (int k = 0; k < K; ++k) {
-      total +=
-          cost.StageCost(problem_->time(k), trajectory.states.col(k), trajectory.controls.col(k));
+      total += cost.StageCost(problem_->time(k), trajectory.states.col(k),
+                              trajectory.controls.col(k), data);
     }
     costs(i) = total;
   }
@@ -138,7 +140,7 @@ void IlqSolver::BuildLqGame(const Trajectory& trajectory) {
     }
     for (int i = 0; i < n; ++i) {
       StageQuadratic& q = stage.costs[i];
-      problem_->costs[i]->QuadraticizeStage(problem_->time(k), x, u, q);
+      problem_->costs[i]->QuadraticizeStage(problem_->time(k), x, u, q, *workspace_.cost_data[i]);
       if (options_.control_regularization > 0.0) {
         q.R[i].diagonal().array() += options_.control_regularization;
       }
@@ -147,7 +149,8 @@ void IlqSolver::BuildLqGame(const Trajectory& trajectory) {
   workspace_.linearized = true;
   for (int i = 0; i < n; ++i) {
     problem_->costs[i]->QuadraticizeTerminal(problem_->time(K), trajectory.states.col(K),
-                                             game.terminal[i].Q, game.terminal[i].l);
+                                             game.terminal[i].Q, game.terminal[i].l,
+                                             *workspace_.cost_data[i]);
   }
 }
 

@@ -27,13 +27,15 @@ LqGame LqGameAboutZero(const GameProblem& problem) {
   const Vector x0 = Vector::Zero(dims.nx()), u0 = Vector::Zero(dims.nu());
   for (int k = 0; k < problem.horizon; ++k) {
     problem.dynamics->Linearize(x0, u0, game.stages[k].A, game.stages[k].B, *data);
-    for (int i = 0; i < dims.num_players(); ++i) {
-      problem.costs[i]->QuadraticizeStage(problem.time(k), x0, u0, game.stages[k].costs[i]);
-    }
   }
   for (int i = 0; i < dims.num_players(); ++i) {
+    auto cost_data = problem.costs[i]->CreateData();
+    for (int k = 0; k < problem.horizon; ++k) {
+      problem.costs[i]->QuadraticizeStage(problem.time(k), x0, u0, game.stages[k].costs[i],
+                                          *cost_data);
+    }
     problem.costs[i]->QuadraticizeTerminal(problem.time(problem.horizon), x0, game.terminal[i].Q,
-                                           game.terminal[i].l);
+                                           game.terminal[i].l, *cost_data);
   }
   return game;
 }
@@ -70,17 +72,18 @@ double DeviatedCost(const GameProblem& problem, const IlqResults& equilibrium, i
                     const Matrix& deviation) {
   const GameDims& dims = problem.dims();
   auto data = problem.dynamics->CreateData();
+  auto cost_data = problem.costs[i]->CreateData();
   Vector x = problem.initial_state, x_next(dims.nx());
   double cost = 0.0;
   for (int k = 0; k < problem.horizon; ++k) {
     Vector u = equilibrium.trajectory.controls.col(k) -
                equilibrium.feedback[k] * (x - equilibrium.trajectory.states.col(k));
     u.segment(dims.input_offset(i), dims.input_dim(i)) += deviation.col(k);
-    cost += problem.costs[i]->StageCost(problem.time(k), x, u);
+    cost += problem.costs[i]->StageCost(problem.time(k), x, u, *cost_data);
     problem.dynamics->Step(x, u, x_next, *data);
     x = x_next;
   }
-  return cost + problem.costs[i]->TerminalCost(problem.time(problem.horizon), x);
+  return cost + problem.costs[i]->TerminalCost(problem.time(problem.horizon), x, *cost_data);
 }
 
 TEST(IlqSolver, TwoUnicyclesConvergeToALocalNashEquilibrium) {

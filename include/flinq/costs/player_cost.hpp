@@ -34,11 +34,21 @@ class PlayerCost final : public PlayerCostModel {
 
   const GameDims& dims() const override { return dims_; }
   bool ReadsInput(int j) const override;
-  double StageCost(double t, const VectorCRef& x, const VectorCRef& u) const override;
-  double TerminalCost(double t, const VectorCRef& x) const override;
+
+  // A sum of terms needs no scratch: these ignore `data`, and the overloads without it
+  // serve direct use.
+  double StageCost(double t, const VectorCRef& x, const VectorCRef& u,
+                   CostData& data) const override;
+  double TerminalCost(double t, const VectorCRef& x, CostData& data) const override;
+  void QuadraticizeStage(double t, const VectorCRef& x, const VectorCRef& u, StageQuadratic& out,
+                         CostData& data) const override;
+  void QuadraticizeTerminal(double t, const VectorCRef& x, MatrixRef Q, VectorRef l,
+                            CostData& data) const override;
+  double StageCost(double t, const VectorCRef& x, const VectorCRef& u) const;
+  double TerminalCost(double t, const VectorCRef& x) const;
   void QuadraticizeStage(double t, const VectorCRef& x, const VectorCRef& u,
-                         StageQuadratic& out) const override;
-  void QuadraticizeTerminal(double t, const VectorCRef& x, MatrixRef Q, VectorRef l) const override;
+                         StageQuadratic& out) const;
+  void QuadraticizeTerminal(double t, const VectorCRef& x, MatrixRef Q, VectorRef l) const;
 
  private:
   GameDims dims_;

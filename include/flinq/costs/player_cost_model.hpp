@@ -2,6 +2,7 @@
 // What a solver needs of one player's cost: values and quadratic approximations per stage.
 #pragma once
 
+#include <memory>
 #include <vector>
 
 #include "flinq/core/game_dims.hpp"
@@ -24,8 +25,14 @@ struct StageQuadratic {
   void SetZero();
 };
 
+/// Scratch storage of a PlayerCostModel, made once by CreateData() and reused; one per
+/// thread that evaluates the model.
+struct CostData {
+  virtual ~CostData() = default;
+};
+
 /// Player i's cost J_i = Σ_{k<K} ℓ_i(t_k, x_k, u_k) + ℓ_i^K(t_K, x_K). Immutable; must not
-/// allocate in its evaluation methods.
+/// allocate in its evaluation methods, which keep their scratch in `data`.
 class PlayerCostModel {
  public:
   virtual ~PlayerCostModel() = default;
@@ -33,15 +40,18 @@ class PlayerCostModel {
   virtual const GameDims& dims() const = 0;
   /// True when the cost may depend on player j's input (R_ij, r_ij, H_ij nonzero).
   virtual bool ReadsInput(int j) const = 0;
+  /// Scratch for the evaluation methods; the default holds nothing.
+  virtual std::unique_ptr<CostData> CreateData() const { return std::make_unique<CostData>(); }
 
-  virtual double StageCost(double t, const VectorCRef& x, const VectorCRef& u) const = 0;
-  virtual double TerminalCost(double t, const VectorCRef& x) const = 0;
+  virtual double StageCost(double t, const VectorCRef& x, const VectorCRef& u,
+                           CostData& data) const = 0;
+  virtual double TerminalCost(double t, const VectorCRef& x, CostData& data) const = 0;
   /// Overwrites `out` with the quadratic approximation at (x, u).
   virtual void QuadraticizeStage(double t, const VectorCRef& x, const VectorCRef& u,
-                                 StageQuadratic& out) const = 0;
+                                 StageQuadratic& out, CostData& data) const = 0;
   /// Overwrites Q and l with the terminal cost's Hessian and gradient at x.
-  virtual void QuadraticizeTerminal(double t, const VectorCRef& x, MatrixRef Q,
-                                    VectorRef l) const = 0;
+  virtual void QuadraticizeTerminal(double t, const VectorCRef& x, MatrixRef Q, VectorRef l,
+                                    CostData& data) const = 0;
 };
 
 }  // namespace flinq

@@ -18,6 +18,7 @@ struct IlqWorkspace {
   explicit IlqWorkspace(const GameProblem& problem, int max_log);
 
   std::unique_ptr<DiscreteDynamicsData> dynamics_data;
+  std::vector<std::unique_ptr<CostData>> cost_data;  // one per player
   LqGame lq_game;
   FeedbackStrategy strategy;
   Trajectory current, trial;  // double buffer of the line search
@@ -54,7 +55,7 @@ class IlqSolver {
   void Run();
   /// Rolls out u = û − P(x − x̂) − η α about `reference` into `out`; false if not finite.
   bool Rollout(const Trajectory& reference, double step, Trajectory& out);
-  void ComputeCosts(const Trajectory& trajectory, VectorRef costs) const;
+  void ComputeCosts(const Trajectory& trajectory, VectorRef costs);
   void BuildLqGame(const Trajectory& trajectory);
   bool Admissible(const Trajectory& trajectory) const;
   bool WithinTrustRegion(const Trajectory& trial, const Trajectory& reference) const;
