@@ -37,6 +37,10 @@ flinq_add_library(models
   src/models/discretization.cpp
   src/models/discrete_dynamics.cpp
   src/models/joint_dynamics.cpp
+  src/models/flat_model.cpp
+  src/models/flat_unicycle_4d.cpp
+  src/models/flat_car_6d.cpp
+  src/models/flat_joint_dynamics.cpp
 )
 target_link_libraries(flinq_models PUBLIC flinq::core)
 
@@ -63,10 +67,16 @@ flinq_add_library(solver
 )
 target_link_libraries(flinq_solver PUBLIC flinq::models flinq::costs flinq::lq)
 
+flinq_add_library(flat
+  src/flat/transformed_cost.cpp
+  src/flat/flat_game.cpp
+)
+target_link_libraries(flinq_flat PUBLIC flinq::solver)
+
 flinq_add_library(scenarios
   src/scenarios/two_unicycles.cpp
 )
-target_link_libraries(flinq_scenarios PUBLIC flinq::solver)
+target_link_libraries(flinq_scenarios PUBLIC flinq::flat)
 
 add_executable(flinq
   apps/flinq/main.cpp
@@ -76,7 +86,7 @@ target_link_libraries(flinq PRIVATE flinq::scenarios CLI11::CLI11)
 flinq_set_warnings(flinq)
 target_compile_definitions(flinq PRIVATE FLINQ_VERSION="${PROJECT_VERSION}")
 
-install(TARGETS flinq_core flinq_models flinq_costs flinq_lq flinq_solver flinq_scenarios
+install(TARGETS flinq_core flinq_models flinq_costs flinq_lq flinq_solver flinq_flat flinq_scenarios
         EXPORT flinqTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

@@ -16,11 +16,13 @@ function(flinq_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
-flinq_add_test(core_test core/game_dims_test.cpp)
+flinq_add_test(core_test core/game_dims_test.cpp core/jet_test.cpp)
 flinq_add_test(models_test
   models/dynamics_jacobian_test.cpp
   models/discretization_test.cpp
   models/joint_dynamics_test.cpp
+  models/flat_models_test.cpp
+  models/flat_joint_dynamics_test.cpp
 )
 flinq_add_test(costs_test
   costs/polyline_test.cpp
@@ -32,4 +34,8 @@ flinq_add_test(solver_test
   solver/ilq_solver_test.cpp
   solver/nomalloc_test.cpp
   solver/options_test.cpp
+)
+flinq_add_test(flat_test
+  flat/transformed_cost_test.cpp
+  flat/flat_game_test.cpp
 )

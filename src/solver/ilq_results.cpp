@@ -13,6 +13,8 @@ const char* ToString(SolveStatus status) {
       return "line_search_failed";
     case SolveStatus::kNumericalFailure:
       return "numerical_failure";
+    case SolveStatus::kSingular:
+      return "singular";
     case SolveStatus::kTimeLimit:
       return "time_limit";
   }

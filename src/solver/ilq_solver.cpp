@@ -36,6 +36,8 @@ IlqWorkspace::IlqWorkspace(const GameProblem& problem, int max_log)
       trial(current),
       dx(Vector::Zero(problem.dims().nx())),
       u(Vector::Zero(problem.dims().nu())),
+      x_trial(Vector::Zero(problem.dims().nx())),
+      x_reference(Vector::Zero(problem.dims().nx())),
       cost_history(Matrix::Zero(problem.dims().num_players(), max_log)) {
   const int n = problem.dims().num_players();
   for (int i = 0; i < n; ++i) {
@@ -161,17 +163,44 @@ bool IlqSolver::Admissible(const Trajectory& trajectory) const {
   return true;
 }
 
-bool IlqSolver::WithinTrustRegion(const Trajectory& trial, const Trajectory& reference) const {
-  double largest = 0.0;
-  if (options_.trust_region_dims.empty()) {
-    largest = (trial.states - reference.states).cwiseAbs().maxCoeff();
-  } else {
-    for (int d : options_.trust_region_dims) {
-      largest =
-          std::max(largest, (trial.states.row(d) - reference.states.row(d)).cwiseAbs().maxCoeff());
+std::string IlqSolver::SingularityReason(const Trajectory& trajectory) const {
+  std::string reason;
+  for (int k = 0; k <= problem_->horizon; ++k) {
+    if (!problem_->dynamics->IsAdmissible(trajectory.states.col(k), &reason)) {
+      return "step " + std::to_string(k) + ", " + reason;
     }
   }
-  return largest < options_.trust_region;
+  return reason;
+}
+
+bool IlqSolver::WithinTrustRegion(const Trajectory& trial, const Trajectory& reference) {
+  if (!options_.trust_region_in_nonlinear_state) {
+    double largest = 0.0;
+    if (options_.trust_region_dims.empty()) {
+      largest = (trial.states - reference.states).cwiseAbs().maxCoeff();
+    } else {
+      for (int d : options_.trust_region_dims) {
+        largest = std::max(largest,
+                           (trial.states.row(d) - reference.states.row(d)).cwiseAbs().maxCoeff());
+      }
+    }
+    return largest < options_.trust_region;
+  }
+  const DiscreteDynamics& dynamics = *problem_->dynamics;
+  const int nx = problem_->dims().nx();
+  const bool all_dims = options_.trust_region_dims.empty();
+  const int count = all_dims ? nx : static_cast<int>(options_.trust_region_dims.size());
+  for (int k = 0; k <= problem_->horizon; ++k) {
+    dynamics.ToNonlinearState(trial.states.col(k), workspace_.x_trial);
+    dynamics.ToNonlinearState(reference.states.col(k), workspace_.x_reference);
+    for (int c = 0; c < count; ++c) {
+      const int d = all_dims ? c : options_.trust_region_dims[c];
+      double gap = workspace_.x_trial(d) - workspace_.x_reference(d);
+      if (dynamics.IsHeading(d)) gap = std::remainder(gap, 2.0 * kPi);
+      if (!(std::abs(gap) < options_.trust_region)) return false;
+    }
+  }
+  return true;
 }
 
 void IlqSolver::Run() {
@@ -228,10 +257,12 @@ void IlqSolver::Run() {
 
     double step = options_.initial_step;
     bool accepted = false;
+    bool last_trial_singular = false;
     int backtracks = 0;
     for (; backtracks <= options_.max_backtracks; ++backtracks) {
-      if (Rollout(ws.current, step, ws.trial) && Admissible(ws.trial) &&
-          WithinTrustRegion(ws.trial, ws.current)) {
+      const bool finite = Rollout(ws.current, step, ws.trial);
+      last_trial_singular = finite && !Admissible(ws.trial);
+      if (finite && !last_trial_singular && WithinTrustRegion(ws.trial, ws.current)) {
         accepted = true;
         break;
       }
@@ -239,9 +270,15 @@ void IlqSolver::Run() {
     }
     if (!accepted) {
       std::ostringstream why;
-      why << "no step in " << options_.max_backtracks + 1 << " trials of iteration " << p
-          << " stayed inside the trust region";
-      finish(SolveStatus::kLineSearchFailed, why.str());
+      if (last_trial_singular) {
+        why << "every trial step of iteration " << p
+            << " crossed a singular state: " << SingularityReason(ws.trial);
+        finish(SolveStatus::kSingular, why.str());
+      } else {
+        why << "no step in " << options_.max_backtracks + 1 << " trials of iteration " << p
+            << " stayed inside the trust region";
+        finish(SolveStatus::kLineSearchFailed, why.str());
+      }
       results_.failed_iteration = p;
       break;
     }

@@ -2,9 +2,8 @@
 // Second-order forward-mode automatic differentiation with fixed-size Eigen storage.
 #pragma once
 
-#include <cmath>
-
 #include <Eigen/Core>
+#include <cmath>
 
 namespace flinq {
 
@@ -139,8 +138,7 @@ Jet<N> atan2(const Jet<N>& y, const Jet<N>& x) {
   const double fyy = -2.0 * x.v * y.v / (r2 * r2), fxx = -fyy;
   const double fxy = (y.v * y.v - x.v * x.v) / (r2 * r2);
   return Jet<N>{std::atan2(y.v, x.v), fy * y.g + fx * x.g,
-                fy * y.h + fx * x.h + fyy * y.g * y.g.transpose() +
-                    fxx * x.g * x.g.transpose() +
+                fy * y.h + fx * x.h + fyy * y.g * y.g.transpose() + fxx * x.g * x.g.transpose() +
                     fxy * (y.g * x.g.transpose() + x.g * y.g.transpose())};
 }
 

@@ -21,6 +21,8 @@ class ControlAffineDynamics {
   virtual std::string name() const = 0;
   virtual std::vector<std::string> state_names() const = 0;
   virtual std::vector<std::string> input_names() const = 0;
+  /// Index of the heading angle in x (compared modulo 2π), or −1 if there is none.
+  virtual int heading_index() const { return -1; }
 
   /// Drift f(x).
   virtual void Drift(const VectorCRef& x, VectorRef f) const = 0;

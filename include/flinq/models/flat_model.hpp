@@ -14,14 +14,14 @@ namespace flinq {
 /// First and second derivatives of the maps x = λ(ξ) and u = u(λ(ξ), z) of one player,
 /// evaluated at (ξ, z). Sized once by FlatModel::CreateMapDerivatives().
 struct FlatMapDerivatives {
-  Vector x;                           ///< λ(ξ), n
-  Vector u;                           ///< u(λ(ξ), z), k
-  Matrix dx_dxi;                      ///< ∂λ/∂ξ, n × n
-  std::vector<Matrix> d2x_dxi2;       ///< d2x_dxi2[p] = ∇²_ξξ λ_p, n × n
-  Matrix du_dxi;                      ///< ∂u/∂ξ at fixed z (through x = λ(ξ)), k × n
-  Matrix du_dz;                       ///< ∂u/∂z = M⁻¹(x), k × k
-  std::vector<Matrix> d2u_dxi2;       ///< d2u_dxi2[q] = ∇²_ξξ u_q, n × n
-  std::vector<Matrix> d2u_dzdxi;      ///< d2u_dzdxi[q] = ∂²u_q/∂z∂ξ, k × n (u is affine in z)
+  Vector x;                       ///< λ(ξ), n
+  Vector u;                       ///< u(λ(ξ), z), k
+  Matrix dx_dxi;                  ///< ∂λ/∂ξ, n × n
+  std::vector<Matrix> d2x_dxi2;   ///< d2x_dxi2[p] = ∇²_ξξ λ_p, n × n
+  Matrix du_dxi;                  ///< ∂u/∂ξ at fixed z (through x = λ(ξ)), k × n
+  Matrix du_dz;                   ///< ∂u/∂z = M⁻¹(x), k × k
+  std::vector<Matrix> d2u_dxi2;   ///< d2u_dxi2[q] = ∇²_ξξ u_q, n × n
+  std::vector<Matrix> d2u_dzdxi;  ///< d2u_dzdxi[q] = ∂²u_q/∂z∂ξ, k × n (u is affine in z)
 };
 
 /// A player whose outputs y = (p_x, p_y) have relative degree r each, so that

@@ -15,6 +15,7 @@ class Unicycle4D final : public ControlAffineDynamics {
   Unicycle4D() : ControlAffineDynamics(4, 2) {}
 
   std::string name() const override { return "Unicycle4D"; }
+  int heading_index() const override { return kTheta; }
   std::vector<std::string> state_names() const override;
   std::vector<std::string> input_names() const override;
   void Drift(const VectorCRef& x, VectorRef f) const override;

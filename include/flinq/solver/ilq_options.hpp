@@ -19,6 +19,10 @@ struct IlqOptions {
   double trust_region{10.0};  ///< ε: trial accepted iff ‖x_k − x̂_k‖∞ < ε ∀k
   /// State dims the trust region measures; empty means all.
   std::vector<int> trust_region_dims;
+  /// Measure the trust region on the nonlinear state x = λ(ξ) instead of the solver's state
+  /// (differs only for flat games; headings are compared modulo 2π). The reference code
+  /// measured it this way; the paper, and the default, measure it in ξ.
+  bool trust_region_in_nonlinear_state{false};
   /// Added to each R_ii (Levenberg–Marquardt damping of the LQ step); 0 is the plain method.
   double control_regularization{0.0};
   /// Wall-clock budget; when exceeded the solve stops with kTimeLimit.

@@ -14,6 +14,7 @@ enum class SolveStatus {
   kMaxIterations,     ///< max_iterations reached first
   kLineSearchFailed,  ///< no step within max_backtracks satisfied the trust region
   kNumericalFailure,  ///< a non-finite rollout, cost or LQ step, or a singular LQ game
+  kSingular,          ///< every trial step crossed a state where the dynamics are undefined
   kTimeLimit,         ///< max_time_s reached; the best iterate so far is returned
 };
 

@@ -4,6 +4,7 @@
 
 #include <functional>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "flinq/lq/lq_game_solver.hpp"
@@ -21,10 +22,11 @@ struct IlqWorkspace {
   std::vector<std::unique_ptr<CostData>> cost_data;  // one per player
   LqGame lq_game;
   FeedbackStrategy strategy;
-  Trajectory current, trial;  // double buffer of the line search
-  Vector dx, u;               // per-step rollout scratch
-  Matrix cost_history;        // N × (max_log): J_i after each iteration
-  bool linearized{false};     // linear dynamics: A and B are computed once per solver
+  Trajectory current, trial;    // double buffer of the line search
+  Vector dx, u;                 // per-step rollout scratch
+  Vector x_trial, x_reference;  // nonlinear states for a trust region measured in x
+  Matrix cost_history;          // N × (max_log): J_i after each iteration
+  bool linearized{false};       // linear dynamics: A and B are computed once per solver
 };
 
 /// Solves a GameProblem by iterating: roll out the current strategies, linearize the
@@ -58,7 +60,8 @@ class IlqSolver {
   void ComputeCosts(const Trajectory& trajectory, VectorRef costs);
   void BuildLqGame(const Trajectory& trajectory);
   bool Admissible(const Trajectory& trajectory) const;
-  bool WithinTrustRegion(const Trajectory& trial, const Trajectory& reference) const;
+  std::string SingularityReason(const Trajectory& trajectory) const;
+  bool WithinTrustRegion(const Trajectory& trial, const Trajectory& reference);
 
   std::shared_ptr<const GameProblem> problem_;
   IlqOptions options_;

@@ -1,0 +1,42 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// A cost written on (x, u), evaluated and differentiated in flat coordinates (ξ, z).
+#pragma once
+
+#include <memory>
+
+#include "flinq/costs/player_cost_model.hpp"
+#include "flinq/models/flat_joint_dynamics.hpp"
+
+namespace flinq {
+
+/// ℓ̃(t, ξ, z) = ℓ(t, λ(ξ), u(λ(ξ), z)) (paper eq. transformed_cost), with exact gradient and
+/// Hessian by the chain rule (eq. dldxi): through ∂λ/∂ξ and ∇²λ, and through u's dependence
+/// on ξ (∂u/∂ξ, ∇²_ξξ u, ∂²u/∂z∂ξ) and on z (∂u/∂z = M⁻¹). The latter make a ξ–z cross term
+/// H_ij. With `drop_control_state_terms` the state dependence of u is ignored, as the paper
+/// suggests: then R̃ = M⁻ᵀRM⁻¹, r̃ = M⁻ᵀr, and no control term reaches Q̃, l̃ or H̃. Values
+/// are unchanged either way.
+class TransformedCost final : public PlayerCostModel {
+ public:
+  /// Throws InvalidArgument on null arguments or dims that differ from the flat system's.
+  TransformedCost(std::shared_ptr<const PlayerCostModel> cost,
+                  std::shared_ptr<const FlatJointDynamics> flat, bool drop_control_state_terms);
+
+  const GameDims& dims() const override { return flat_->dims(); }
+  bool ReadsInput(int j) const override { return cost_->ReadsInput(j); }
+  std::unique_ptr<CostData> CreateData() const override;
+
+  double StageCost(double t, const VectorCRef& xi, const VectorCRef& z,
+                   CostData& data) const override;
+  double TerminalCost(double t, const VectorCRef& xi, CostData& data) const override;
+  void QuadraticizeStage(double t, const VectorCRef& xi, const VectorCRef& z, StageQuadratic& out,
+                         CostData& data) const override;
+  void QuadraticizeTerminal(double t, const VectorCRef& xi, MatrixRef Q, VectorRef l,
+                            CostData& data) const override;
+
+ private:
+  std::shared_ptr<const PlayerCostModel> cost_;
+  std::shared_ptr<const FlatJointDynamics> flat_;
+  bool drop_control_state_terms_;
+};
+
+}  // namespace flinq

@@ -1,0 +1,73 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "flinq/flat/flat_game.hpp"
+
+#include <string>
+#include <utility>
+
+#include "flinq/core/check.hpp"
+#include "flinq/flat/transformed_cost.hpp"
+#include "flinq/models/joint_dynamics.hpp"
+
+namespace flinq {
+
+FlatGame MakeFlatGame(std::shared_ptr<const FlatJointDynamics> flat,
+                      std::vector<std::shared_ptr<const PlayerCostModel>> flat_costs,
+                      const Vector& x0, int horizon, double initial_time) {
+  FLINQ_THROW_UNLESS(flat != nullptr, "flat game: the flat system is null");
+  FLINQ_THROW_UNLESS(x0.size() == flat->dims().nx(), "flat game: initial state has "
+                                                         << x0.size() << " entries, expected "
+                                                         << flat->dims().nx());
+  FLINQ_THROW_UNLESS(x0.allFinite(), "flat game: initial state is not finite");
+  auto problem = std::make_shared<GameProblem>();
+  problem->dynamics = flat;
+  problem->costs = std::move(flat_costs);
+  problem->initial_state = Vector(x0.size());
+  flat->ToFlatState(x0, problem->initial_state);
+  problem->horizon = horizon;
+  problem->initial_time = initial_time;
+  problem->Validate();
+  std::string reason;
+  FLINQ_THROW_UNLESS(flat->IsAdmissible(problem->initial_state, &reason),
+                     "flat game: the initial state is singular, " << reason);
+  return FlatGame{std::move(flat), std::move(problem)};
+}
+
+FlatGame MakeTransformedFlatGame(const GameProblem& problem, bool drop_control_state_terms) {
+  problem.Validate();
+  const auto* joint = dynamic_cast<const JointDynamics*>(problem.dynamics.get());
+  FLINQ_THROW_UNLESS(joint != nullptr,
+                     "flat game: the problem's dynamics is not a JointDynamics of single players");
+  std::vector<std::shared_ptr<const FlatModel>> models;
+  for (int i = 0; i < joint->num_players(); ++i) {
+    models.push_back(MakeFlatModel(joint->player(i), i));
+  }
+  auto flat = std::make_shared<FlatJointDynamics>(std::move(models), joint->dt());
+  std::vector<std::shared_ptr<const PlayerCostModel>> costs;
+  for (const auto& cost : problem.costs) {
+    costs.push_back(std::make_shared<TransformedCost>(cost, flat, drop_control_state_terms));
+  }
+  return MakeFlatGame(std::move(flat), std::move(costs), problem.initial_state, problem.horizon,
+                      problem.initial_time);
+}
+
+FlatIlqSolver::FlatIlqSolver(FlatGame game, IlqOptions options)
+    : game_(std::move(game)), solver_(game_.problem, std::move(options)) {
+  const GameDims& d = game_.problem->dims();
+  results_.nonlinear = Trajectory(d.nx(), d.nu(), game_.problem->horizon);
+}
+
+const FlatResults& FlatIlqSolver::Solve() {
+  results_.flat = solver_.Solve();
+  const Trajectory& t = results_.flat.trajectory;
+  const FlatJointDynamics& flat = *game_.flat;
+  for (int k = 0; k < t.states.cols(); ++k) {
+    flat.FromFlatState(t.states.col(k), results_.nonlinear.states.col(k));
+  }
+  for (int k = 0; k < t.controls.cols(); ++k) {
+    flat.LinearizingControls(t.states.col(k), t.controls.col(k),
+                             results_.nonlinear.controls.col(k));
+  }
+  return results_;
+}
+
+}  // namespace flinq

@@ -1,0 +1,224 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "flinq/models/flat_car_6d.hpp"
+
+#include <Eigen/Core>
+#include <array>
+#include <cmath>
+#include <sstream>
+
+#include "flinq/core/check.hpp"
+#include "flinq/core/jet.hpp"
+
+namespace flinq {
+namespace {
+
+constexpr int kStateDim = 6, kInputDim = 2;
+// Jet variables: the flat entries that the maps depend on nonlinearly (v_x, v_y, a_x, a_y),
+// then z.
+constexpr int kNumJetVars = 6;
+constexpr int kNumFlatVars = kNumJetVars - kInputDim;
+using CarJet = Jet<kNumJetVars>;
+constexpr std::array<const char*, kStateDim> kFlatNames = {"p_x", "p_y", "v_x",
+                                                           "v_y", "a_x", "a_y"};
+
+double ValidatedLength(double inter_axle_length) {
+  FLINQ_THROW_UNLESS(
+      std::isfinite(inter_axle_length) && inter_axle_length > 0.0,
+      "FlatCar6D: inter_axle_length must be positive and finite, got " << inter_axle_length);
+  return inter_axle_length;
+}
+
+// λ without the positions, which map through identity. One template for values and jets.
+// φ uses the form that is regular at every heading: tanφ = L (v_x a_y − v_y a_x) / v³.
+template <typename T>
+void Lambda(const T& vx, const T& vy, const T& ax, const T& ay, double length, T& theta, T& phi,
+            T& v, T& accel) {
+  using std::atan;
+  using std::atan2;
+  using std::sqrt;
+  const T speed_sq = vx * vx + vy * vy;
+  theta = atan2(vy, vx);
+  v = sqrt(speed_sq);
+  accel = (vx * ax + vy * ay) / v;
+  phi = atan(length * (vx * ay - vy * ax) / (speed_sq * v));
+}
+
+// Drift m(x) of (d³p_x/dt³, d³p_y/dt³) = M(x)u + m(x), from the trigonometric terms of x.
+template <typename T>
+void DriftTerm(const T& cos_theta, const T& sin_theta, const T& tan_phi, const T& v, const T& accel,
+               double length, T& m1, T& m2) {
+  const T yaw_rate = (v / length) * tan_phi;
+  const T lateral_accel = v * yaw_rate;
+  m1 = -yaw_rate * (3.0 * accel * sin_theta + lateral_accel * cos_theta);
+  m2 = yaw_rate * (3.0 * accel * cos_theta - lateral_accel * sin_theta);
+}
+
+// u = M⁻¹(x)(z − m(x)) with M⁻¹ = [[−sinθ/s, cosθ/s], [cosθ, sinθ]], 1/s = L cos²φ / v²:
+// row 0 is ω, row 1 is j.
+template <typename T>
+void ControlLaw(const T& theta, const T& phi, const T& v, const T& accel, const T& z1, const T& z2,
+                double length, T& omega, T& jerk) {
+  using std::cos;
+  using std::sin;
+  const T cos_theta = cos(theta), sin_theta = sin(theta);
+  const T cos_phi = cos(phi);
+  const T tan_phi = sin(phi) / cos_phi;
+  T m1, m2;
+  DriftTerm(cos_theta, sin_theta, tan_phi, v, accel, length, m1, m2);
+  const T inverse_gain = length * cos_phi * cos_phi / (v * v);
+  const T w1 = z1 - m1, w2 = z2 - m2;
+  omega = inverse_gain * (cos_theta * w2 - sin_theta * w1);
+  jerk = cos_theta * w1 + sin_theta * w2;
+}
+
+// Writes λ_p (p ≥ 2, given as jets) and u_q into `out`: jet variable j < kNumFlatVars is
+// ξ_{j+2}, the rest are z. The positions ξ_0, ξ_1 enter only x_0, x_1, linearly.
+void Scatter(const VectorCRef& xi, const std::array<CarJet, kNumFlatVars>& x_tail,
+             const std::array<CarJet, kInputDim>& u, FlatMapDerivatives& out) {
+  constexpr int f = kNumFlatVars, k = kInputDim;
+  out.x.head<2>() = xi.head<2>();
+  out.dx_dxi.setZero();
+  out.dx_dxi(0, 0) = 1.0;
+  out.dx_dxi(1, 1) = 1.0;
+  out.d2x_dxi2[0].setZero();
+  out.d2x_dxi2[1].setZero();
+  for (int p = 0; p < f; ++p) {
+    out.x(p + 2) = x_tail[p].v;
+    out.dx_dxi.block<1, f>(p + 2, 2) = x_tail[p].g.head<f>().transpose();
+    out.d2x_dxi2[p + 2].setZero();
+    out.d2x_dxi2[p + 2].bottomRightCorner<f, f>() = x_tail[p].h.topLeftCorner<f, f>();
+  }
+  out.du_dxi.setZero();
+  for (int q = 0; q < k; ++q) {
+    out.u(q) = u[q].v;
+    out.du_dxi.block<1, f>(q, 2) = u[q].g.head<f>().transpose();
+    out.du_dz.row(q) = u[q].g.tail<k>().transpose();
+    out.d2u_dxi2[q].setZero();
+    out.d2u_dxi2[q].bottomRightCorner<f, f>() = u[q].h.topLeftCorner<f, f>();
+    out.d2u_dzdxi[q].setZero();
+    out.d2u_dzdxi[q].rightCols<f>() = u[q].h.bottomLeftCorner<k, f>();
+  }
+}
+
+bool HasShape(const Matrix& m, int rows, int cols) { return m.rows() == rows && m.cols() == cols; }
+
+bool HasShape(const FlatMapDerivatives& d, int n, int k) {
+  if (d.x.size() != n || d.u.size() != k || !HasShape(d.dx_dxi, n, n) ||
+      !HasShape(d.du_dxi, k, n) || !HasShape(d.du_dz, k, k) ||
+      static_cast<int>(d.d2x_dxi2.size()) != n || static_cast<int>(d.d2u_dxi2.size()) != k ||
+      static_cast<int>(d.d2u_dzdxi.size()) != k) {
+    return false;
+  }
+  for (const Matrix& m : d.d2x_dxi2) {
+    if (!HasShape(m, n, n)) return false;
+  }
+  for (int q = 0; q < k; ++q) {
+    if (!HasShape(d.d2u_dxi2[q], n, n) || !HasShape(d.d2u_dzdxi[q], k, n)) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+FlatCar6D::FlatCar6D(double inter_axle_length, double min_speed)
+    : model_(ValidatedLength(inter_axle_length)), min_speed_(min_speed) {
+  FLINQ_THROW_UNLESS(std::isfinite(min_speed) && min_speed > 0.0,
+                     "FlatCar6D: min_speed must be positive and finite, got " << min_speed);
+}
+
+void FlatCar6D::ToFlatState(const VectorCRef& x, VectorRef xi) const {
+  const double theta = x(Car6D::kTheta), v = x(Car6D::kV), accel = x(Car6D::kAccel);
+  const double cos_theta = std::cos(theta), sin_theta = std::sin(theta);
+  const double lateral_accel = v * v / inter_axle_length() * std::tan(x(Car6D::kPhi));
+  xi(kPx) = x(Car6D::kPx);
+  xi(kPy) = x(Car6D::kPy);
+  xi(kVx) = v * cos_theta;
+  xi(kVy) = v * sin_theta;
+  xi(kAx) = accel * cos_theta - lateral_accel * sin_theta;
+  xi(kAy) = accel * sin_theta + lateral_accel * cos_theta;
+}
+
+void FlatCar6D::FromFlatState(const VectorCRef& xi, VectorRef x) const {
+  double theta, phi, v, accel;
+  Lambda(xi(kVx), xi(kVy), xi(kAx), xi(kAy), inter_axle_length(), theta, phi, v, accel);
+  x(Car6D::kPx) = xi(kPx);
+  x(Car6D::kPy) = xi(kPy);
+  x(Car6D::kTheta) = theta;
+  x(Car6D::kPhi) = phi;
+  x(Car6D::kV) = v;
+  x(Car6D::kAccel) = accel;
+}
+
+void FlatCar6D::Decoupling(const VectorCRef& x, MatrixRef M, VectorRef m) const {
+  const double theta = x(Car6D::kTheta), phi = x(Car6D::kPhi), v = x(Car6D::kV);
+  const double cos_theta = std::cos(theta), sin_theta = std::sin(theta);
+  const double cos_phi = std::cos(phi);
+  const double gain = v * v / (inter_axle_length() * cos_phi * cos_phi);
+  // Rows (d³p_x/dt³, d³p_y/dt³), columns (ω, j).
+  M(0, 0) = -gain * sin_theta;
+  M(0, 1) = cos_theta;
+  M(1, 0) = gain * cos_theta;
+  M(1, 1) = sin_theta;
+  DriftTerm(cos_theta, sin_theta, std::tan(phi), v, x(Car6D::kAccel), inter_axle_length(), m(0),
+            m(1));
+}
+
+void FlatCar6D::LinearizingControl(const VectorCRef& x, const VectorCRef& z, VectorRef u) const {
+  double omega, jerk;
+  ControlLaw(x(Car6D::kTheta), x(Car6D::kPhi), x(Car6D::kV), x(Car6D::kAccel), z(0), z(1),
+             inter_axle_length(), omega, jerk);
+  u(Car6D::kOmega) = omega;
+  u(Car6D::kJerk) = jerk;
+}
+
+void FlatCar6D::FlatInput(const VectorCRef& x, const VectorCRef& u, VectorRef z) const {
+  Eigen::Matrix2d M;
+  Eigen::Vector2d m;
+  Decoupling(x, M, m);
+  z = M * u + m;
+}
+
+bool FlatCar6D::IsSingular(const VectorCRef& xi, std::string* reason) const {
+  for (int i = 0; i < kStateDim; ++i) {
+    if (std::isfinite(xi(i))) continue;
+    if (reason != nullptr) {
+      std::ostringstream message;
+      message << kFlatNames[i] << " is " << xi(i)
+              << (i == kVx || i == kVy ? ", so the speed is undefined"
+                                       : ": the flat state is not finite");
+      *reason = message.str();
+    }
+    return true;
+  }
+  const double speed = std::hypot(xi(kVx), xi(kVy));
+  if (speed >= min_speed_) return false;
+  if (reason != nullptr) {
+    std::ostringstream message;
+    message << "speed " << speed << " m/s is below the singularity threshold " << min_speed_
+            << " m/s: the feedback linearization is undefined";
+    *reason = message.str();
+  }
+  return true;
+}
+
+void FlatCar6D::MapDerivatives(const VectorCRef& xi, const VectorCRef& z,
+                               FlatMapDerivatives& out) const {
+  FLINQ_THROW_UNLESS(
+      xi.size() == kStateDim && z.size() == kInputDim && HasShape(out, kStateDim, kInputDim),
+      "FlatCar6D::MapDerivatives: xi must have 6 entries, z 2, and out must come "
+      "from CreateMapDerivatives()");
+  const double length = inter_axle_length();
+  const CarJet vx = CarJet::Variable(xi(kVx), 0);
+  const CarJet vy = CarJet::Variable(xi(kVy), 1);
+  const CarJet ax = CarJet::Variable(xi(kAx), 2);
+  const CarJet ay = CarJet::Variable(xi(kAy), 3);
+  const CarJet z1 = CarJet::Variable(z(0), 4);
+  const CarJet z2 = CarJet::Variable(z(1), 5);
+  std::array<CarJet, kNumFlatVars> x_tail;  // (θ, φ, v, a)
+  std::array<CarJet, kInputDim> u;          // (ω, j)
+  Lambda(vx, vy, ax, ay, length, x_tail[0], x_tail[1], x_tail[2], x_tail[3]);
+  ControlLaw(x_tail[0], x_tail[1], x_tail[2], x_tail[3], z1, z2, length, u[0], u[1]);
+  Scatter(xi, x_tail, u, out);
+}
+
+}  // namespace flinq

@@ -1,0 +1,194 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Costs on (x, u) transformed into (ξ, z): exact gradients and Hessians by finite differences,
+// including coupled terms whose derivatives reach another player's ξ, and the drop option.
+#include "flinq/flat/transformed_cost.hpp"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "flinq/core/check.hpp"
+#include "flinq/costs/basic_terms.hpp"
+#include "flinq/costs/geometric_terms.hpp"
+#include "flinq/costs/player_cost.hpp"
+#include "flinq/models/flat_car_6d.hpp"
+#include "flinq/models/flat_unicycle_4d.hpp"
+#include "support/finite_difference.hpp"
+#include "support/random.hpp"
+
+namespace flinq {
+namespace {
+
+using testing::NumericalGradient;
+using testing::NumericalJacobian;
+using testing::RelativeError;
+using testing::UniformVector;
+
+struct Fixture {
+  std::shared_ptr<FlatJointDynamics> flat;
+  std::shared_ptr<PlayerCost> cost;  // player 0's cost in x, reading players 0, 1 and 2
+};
+
+/// Two cars and a pedestrian; player 0's cost uses every kind of x-space term.
+Fixture MakeFixture() {
+  Fixture f;
+  f.flat = std::make_shared<FlatJointDynamics>(
+      std::vector<std::shared_ptr<const FlatModel>>{std::make_shared<FlatCar6D>(4.0),
+                                                    std::make_shared<FlatCar6D>(3.0),
+                                                    std::make_shared<FlatUnicycle4D>()},
+      0.1);
+  const GameDims& d = f.flat->dims();
+  auto lane = std::make_shared<Polyline2>(
+      std::vector<Point2>{{-10.0, -20.0}, {0.0, 0.0}, {5.0, 12.0}, {40.0, 12.0}});
+  f.cost = std::make_shared<PlayerCost>(d);
+  f.cost->AddStateTerm(std::make_shared<LaneCenterCost>("lane", 2.0, lane, PositionDims{0, 1}));
+  f.cost->AddStateTerm(std::make_shared<LaneBoundaryCost>("right", 5.0, lane, PositionDims{0, 1},
+                                                          0.5, Side::kAbove));
+  f.cost->AddStateTerm(
+      std::make_shared<QuadraticCost>("speed", 3.0, std::vector<int>{4}, std::vector<double>{8}));
+  f.cost->AddStateTerm(std::make_shared<QuadraticCost>("heading", 1.5, std::vector<int>{2}, 0.3));
+  f.cost->AddStateTerm(std::make_shared<QuadraticCost>("steer", 2.5, std::vector<int>{3}, 0.0));
+  f.cost->AddStateTerm(std::make_shared<SemiquadraticCost>("max_a", 4.0, 5, 0.5, Side::kAbove));
+  // Proximity to both other players (always active here): derivatives reach their ξ too.
+  f.cost->AddStateTerm(std::make_shared<ProximityCost>("near_car", 7.0, PositionDims{0, 1},
+                                                       PositionDims{6, 7}, 100.0));
+  f.cost->AddStateTerm(std::make_shared<ProximityCost>("near_ped", 3.0, PositionDims{0, 1},
+                                                       PositionDims{12, 13}, 100.0));
+  f.cost->AddStateTerm(
+      std::make_shared<QuadraticCost>("ped_heading", 0.7, std::vector<int>{14}, 1.0));
+  f.cost->AddControlTerm(0, std::make_shared<QuadraticCost>("omega", 5.0, std::vector<int>{0}));
+  f.cost->AddControlTerm(0, std::make_shared<QuadraticCost>("jerk", 1.0, std::vector<int>{1}, 0.2));
+  f.cost->AddControlTerm(2, std::make_shared<QuadraticCost>("ped_u", 0.5, std::vector<int>{0, 1}));
+  return f;
+}
+
+/// A random flat state with speeds in [2, 10] and moderate accelerations.
+Vector RandomFlatState(std::mt19937& rng, const FlatJointDynamics& flat) {
+  const GameDims& d = flat.dims();
+  Vector xi(d.nx());
+  std::uniform_real_distribution<double> angle(-kPi, kPi), speed(2.0, 10.0), pos(-15.0, 15.0);
+  for (int i = 0; i < d.num_players(); ++i) {
+    const int o = d.state_offset(i);
+    const double th = angle(rng), v = speed(rng);
+    xi.segment(o, d.state_dim(i)) = UniformVector(rng, d.state_dim(i), -1.5, 1.5);
+    xi(o) = pos(rng);
+    xi(o + 1) = pos(rng);
+    xi(o + 2) = v * std::cos(th);
+    xi(o + 3) = v * std::sin(th);
+  }
+  return xi;
+}
+
+/// Full gradient [∂ℓ̃/∂ξ; ∂ℓ̃/∂z] from QuadraticizeStage.
+Vector AnalyticGradient(const TransformedCost& cost, const Vector& xi, const Vector& z,
+                        CostData& data) {
+  const GameDims& d = cost.dims();
+  StageQuadratic q(d);
+  cost.QuadraticizeStage(0.3, xi, z, q, data);
+  Vector g(d.nx() + d.nu());
+  g.head(d.nx()) = q.l;
+  for (int j = 0; j < d.num_players(); ++j) {
+    g.segment(d.nx() + d.input_offset(j), d.input_dim(j)) = q.r[j];
+  }
+  return g;
+}
+
+TEST(TransformedCost, GradientAndHessianMatchFiniteDifferences) {
+  const Fixture f = MakeFixture();
+  const TransformedCost cost(f.cost, f.flat, /*drop_control_state_terms=*/false);
+  auto data = cost.CreateData();
+  const GameDims& d = cost.dims();
+  std::mt19937 rng(17);
+  for (int sample = 0; sample < 20; ++sample) {
+    const Vector xi = RandomFlatState(rng, *f.flat);
+    const Vector z = UniformVector(rng, d.nu(), -2.0, 2.0);
+    Vector w(d.nx() + d.nu());
+    w << xi, z;
+    auto value = [&](const Vector& v) {
+      return cost.StageCost(0.3, v.head(d.nx()), v.tail(d.nu()), *data);
+    };
+    auto gradient = [&](const Vector& v) {
+      return AnalyticGradient(cost, v.head(d.nx()), v.tail(d.nu()), *data);
+    };
+    const Vector g = gradient(w);
+    EXPECT_LT(RelativeError(g, NumericalGradient(value, w)), 1e-6) << "sample " << sample;
+
+    // Hessian blocks: Q̃ = ∂l̃/∂ξ, H̃_j = ∂r̃_j/∂ξ, R̃_j = ∂r̃_j/∂z_j.
+    const Matrix numerical = NumericalJacobian(gradient, w);
+    StageQuadratic q(d);
+    cost.QuadraticizeStage(0.3, xi, z, q, *data);
+    EXPECT_LT(RelativeError(q.Q, numerical.topLeftCorner(d.nx(), d.nx())), 1e-5);
+    for (int j = 0; j < d.num_players(); ++j) {
+      const int row = d.nx() + d.input_offset(j), k = d.input_dim(j);
+      EXPECT_LT(RelativeError(q.H[j], numerical.block(row, 0, k, d.nx())), 1e-5) << "H " << j;
+      EXPECT_LT(RelativeError(q.R[j], numerical.block(row, row, k, k)), 1e-5) << "R " << j;
+    }
+    // The coupling really reaches the other players' blocks.
+    EXPECT_GT(q.l.segment(6, 2).norm(), 0.0);
+    EXPECT_GT(q.Q.block(0, 12, 2, 2).norm(), 0.0);
+  }
+}
+
+TEST(TransformedCost, TerminalDerivativesMatchFiniteDifferences) {
+  const Fixture f = MakeFixture();
+  const TransformedCost cost(f.cost, f.flat, false);
+  auto data = cost.CreateData();
+  const GameDims& d = cost.dims();
+  std::mt19937 rng(23);
+  for (int sample = 0; sample < 10; ++sample) {
+    const Vector xi = RandomFlatState(rng, *f.flat);
+    auto gradient = [&](const Vector& v) {
+      Matrix Q(d.nx(), d.nx());
+      Vector l(d.nx());
+      cost.QuadraticizeTerminal(1.0, v, Q, l, *data);
+      return l;
+    };
+    Matrix Q(d.nx(), d.nx());
+    Vector l(d.nx());
+    cost.QuadraticizeTerminal(1.0, xi, Q, l, *data);
+    auto value = [&](const Vector& v) { return cost.TerminalCost(1.0, v, *data); };
+    EXPECT_LT(RelativeError(l, NumericalGradient(value, xi)), 1e-6);
+    EXPECT_LT(RelativeError(Q, NumericalJacobian(gradient, xi)), 1e-5);
+  }
+}
+
+TEST(TransformedCost, DropOptionKeepsOnlyTheDecouplingMatrixOnControls) {
+  const Fixture f = MakeFixture();
+  const TransformedCost exact(f.cost, f.flat, false), dropped(f.cost, f.flat, true);
+  auto de = exact.CreateData(), dd = dropped.CreateData();
+  const GameDims& d = exact.dims();
+  std::mt19937 rng(29);
+  const Vector xi = RandomFlatState(rng, *f.flat);
+  const Vector z = UniformVector(rng, d.nu(), -2.0, 2.0);
+  EXPECT_EQ(exact.StageCost(0.0, xi, z, *de), dropped.StageCost(0.0, xi, z, *dd));
+
+  StageQuadratic qe(d), qd(d);
+  exact.QuadraticizeStage(0.0, xi, z, qe, *de);
+  dropped.QuadraticizeStage(0.0, xi, z, qd, *dd);
+  // In z the two agree: R̃ = M⁻ᵀRM⁻¹ and r̃ = M⁻ᵀr whichever way.
+  for (int j = 0; j < d.num_players(); ++j) {
+    EXPECT_LT(RelativeError(qd.R[j], qe.R[j]), 1e-12);
+    EXPECT_LT(RelativeError(qd.r[j], qe.r[j]), 1e-12);
+  }
+  // Dropped: no ξ–z cross term, and the state terms alone in Q̃ and l̃.
+  for (int j = 0; j < d.num_players(); ++j) EXPECT_TRUE(qd.H[j].isZero(0.0));
+  EXPECT_GT((qe.l - qd.l).norm(), 1e-6);  // the exact version adds Gᵀr
+  auto x_only = std::make_shared<PlayerCost>(d);
+  for (const auto& entry : f.cost->state_terms()) x_only->AddStateTerm(entry.term);
+  const TransformedCost states(x_only, f.flat, false);
+  auto ds = states.CreateData();
+  StageQuadratic qs(d);
+  states.QuadraticizeStage(0.0, xi, z, qs, *ds);
+  EXPECT_LT(RelativeError(qd.Q, qs.Q), 1e-12);
+  EXPECT_LT(RelativeError(qd.l, qs.l), 1e-12);
+}
+
+TEST(TransformedCost, RejectsMismatchedDims) {
+  const Fixture f = MakeFixture();
+  auto other = std::make_shared<PlayerCost>(GameDims({4}, {2}));
+  EXPECT_THROW(TransformedCost(other, f.flat, false), InvalidArgument);
+  EXPECT_THROW(TransformedCost(nullptr, f.flat, false), InvalidArgument);
+}
+
+}  // namespace
+}  // namespace flinq
