@@ -73,20 +73,42 @@ flinq_add_library(flat
 )
 target_link_libraries(flinq_flat PUBLIC flinq::solver)
 
+find_package(nlohmann_json 3.10 REQUIRED)
+
+# The bundled games are compiled in, so `flinq solve intersection` works from any directory.
+set(FLINQ_SCENARIO_FILES intersection overtaking roundabout two_unicycles)
+set(FLINQ_BUNDLED_ENTRIES "")
+foreach(name IN LISTS FLINQ_SCENARIO_FILES)
+  set(file ${PROJECT_SOURCE_DIR}/scenarios/${name}.json)
+  file(READ ${file} text)
+  string(APPEND FLINQ_BUNDLED_ENTRIES "      {\"${name}\", R\"flinq_json(${text})flinq_json\"},\n")
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${file})
+endforeach()
+configure_file(cmake/bundled_scenarios.cpp.in ${PROJECT_BINARY_DIR}/generated/bundled_scenarios.cpp
+               @ONLY)
+
 flinq_add_library(scenarios
   src/scenarios/two_unicycles.cpp
+  src/scenarios/scenario_loader.cpp
+  src/scenarios/bundled.cpp
+  ${PROJECT_BINARY_DIR}/generated/bundled_scenarios.cpp
 )
-target_link_libraries(flinq_scenarios PUBLIC flinq::flat)
+target_link_libraries(flinq_scenarios PUBLIC flinq::flat PRIVATE nlohmann_json::nlohmann_json)
+
+flinq_add_library(experiments
+  src/experiments/solve.cpp
+)
+target_link_libraries(flinq_experiments PUBLIC flinq::scenarios PRIVATE nlohmann_json::nlohmann_json)
 
 add_executable(flinq
   apps/flinq/main.cpp
-  apps/flinq/demo_command.cpp
+  apps/flinq/solve_command.cpp
 )
-target_link_libraries(flinq PRIVATE flinq::scenarios CLI11::CLI11)
+target_link_libraries(flinq PRIVATE flinq::experiments CLI11::CLI11)
 flinq_set_warnings(flinq)
 target_compile_definitions(flinq PRIVATE FLINQ_VERSION="${PROJECT_VERSION}")
 
-install(TARGETS flinq_core flinq_models flinq_costs flinq_lq flinq_solver flinq_flat flinq_scenarios
+install(TARGETS flinq_core flinq_models flinq_costs flinq_lq flinq_solver flinq_flat flinq_scenarios flinq_experiments
         EXPORT flinqTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

@@ -39,3 +39,12 @@ flinq_add_test(flat_test
   flat/transformed_cost_test.cpp
   flat/flat_game_test.cpp
 )
+flinq_add_test(scenarios_test
+  scenarios/loader_test.cpp
+)
+target_link_libraries(scenarios_test PRIVATE nlohmann_json::nlohmann_json)
+flinq_add_test(experiments_test
+  experiments/solve_test.cpp
+  experiments/bundled_games_test.cpp
+)
+target_link_libraries(experiments_test PRIVATE flinq::experiments nlohmann_json::nlohmann_json)

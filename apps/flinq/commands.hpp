@@ -6,7 +6,12 @@
 
 namespace flinq::cli {
 
-/// `flinq demo`: solves the two-unicycle example game and prints a summary.
-void AddDemoCommand(CLI::App& app);
+/// Exit codes shared by every command.
+enum ExitCode { kExitOk = 0, kExitNotConverged = 1, kExitInvalidInput = 2 };
+
+/// `flinq list`: the bundled games.
+void AddListCommand(CLI::App& app);
+/// `flinq solve GAME|FILE`: one solve, a summary on stdout, optionally a result JSON.
+void AddSolveCommand(CLI::App& app);
 
 }  // namespace flinq::cli

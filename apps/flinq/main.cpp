@@ -13,17 +13,18 @@ int main(int argc, char** argv) {
       "games, with and without feedback linearization."};
   app.set_version_flag("--version", std::string("flinq ") + FLINQ_VERSION);
   app.require_subcommand(0, 1);
-  flinq::cli::AddDemoCommand(app);
+  flinq::cli::AddListCommand(app);
+  flinq::cli::AddSolveCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::RuntimeError& e) {
     return e.get_exit_code();  // a command's own exit status
   } catch (const CLI::ParseError& e) {
     const int code = app.exit(e);
-    return code == 0 ? 0 : 2;
+    return code == 0 ? flinq::cli::kExitOk : flinq::cli::kExitInvalidInput;
   } catch (const flinq::InvalidArgument& e) {
     std::cerr << "error: " << e.what() << "\n";
-    return 2;
+    return flinq::cli::kExitInvalidInput;
   } catch (const std::exception& e) {
     std::cerr << "internal error: " << e.what() << "\n";
     return 3;

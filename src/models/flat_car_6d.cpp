@@ -4,8 +4,8 @@
 #include <Eigen/Core>
 #include <array>
 #include <cmath>
-#include <sstream>
 
+#include "flat_map_scatter.hpp"
 #include "flinq/core/check.hpp"
 #include "flinq/core/jet.hpp"
 
@@ -20,6 +20,9 @@ constexpr int kNumFlatVars = kNumJetVars - kInputDim;
 using CarJet = Jet<kNumJetVars>;
 constexpr std::array<const char*, kStateDim> kFlatNames = {"p_x", "p_y", "v_x",
                                                            "v_y", "a_x", "a_y"};
+// flat_map_scatter.hpp reads (v_x, v_y) at these indices.
+static_assert(FlatCar6D::kVx == flat_model_internal::kVx &&
+              FlatCar6D::kVy == flat_model_internal::kVy);
 
 double ValidatedLength(double inter_axle_length) {
   FLINQ_THROW_UNLESS(
@@ -69,53 +72,6 @@ void ControlLaw(const T& theta, const T& phi, const T& v, const T& accel, const 
   const T w1 = z1 - m1, w2 = z2 - m2;
   omega = inverse_gain * (cos_theta * w2 - sin_theta * w1);
   jerk = cos_theta * w1 + sin_theta * w2;
-}
-
-// Writes λ_p (p ≥ 2, given as jets) and u_q into `out`: jet variable j < kNumFlatVars is
-// ξ_{j+2}, the rest are z. The positions ξ_0, ξ_1 enter only x_0, x_1, linearly.
-void Scatter(const VectorCRef& xi, const std::array<CarJet, kNumFlatVars>& x_tail,
-             const std::array<CarJet, kInputDim>& u, FlatMapDerivatives& out) {
-  constexpr int f = kNumFlatVars, k = kInputDim;
-  out.x.head<2>() = xi.head<2>();
-  out.dx_dxi.setZero();
-  out.dx_dxi(0, 0) = 1.0;
-  out.dx_dxi(1, 1) = 1.0;
-  out.d2x_dxi2[0].setZero();
-  out.d2x_dxi2[1].setZero();
-  for (int p = 0; p < f; ++p) {
-    out.x(p + 2) = x_tail[p].v;
-    out.dx_dxi.block<1, f>(p + 2, 2) = x_tail[p].g.head<f>().transpose();
-    out.d2x_dxi2[p + 2].setZero();
-    out.d2x_dxi2[p + 2].bottomRightCorner<f, f>() = x_tail[p].h.topLeftCorner<f, f>();
-  }
-  out.du_dxi.setZero();
-  for (int q = 0; q < k; ++q) {
-    out.u(q) = u[q].v;
-    out.du_dxi.block<1, f>(q, 2) = u[q].g.head<f>().transpose();
-    out.du_dz.row(q) = u[q].g.tail<k>().transpose();
-    out.d2u_dxi2[q].setZero();
-    out.d2u_dxi2[q].bottomRightCorner<f, f>() = u[q].h.topLeftCorner<f, f>();
-    out.d2u_dzdxi[q].setZero();
-    out.d2u_dzdxi[q].rightCols<f>() = u[q].h.bottomLeftCorner<k, f>();
-  }
-}
-
-bool HasShape(const Matrix& m, int rows, int cols) { return m.rows() == rows && m.cols() == cols; }
-
-bool HasShape(const FlatMapDerivatives& d, int n, int k) {
-  if (d.x.size() != n || d.u.size() != k || !HasShape(d.dx_dxi, n, n) ||
-      !HasShape(d.du_dxi, k, n) || !HasShape(d.du_dz, k, k) ||
-      static_cast<int>(d.d2x_dxi2.size()) != n || static_cast<int>(d.d2u_dxi2.size()) != k ||
-      static_cast<int>(d.d2u_dzdxi.size()) != k) {
-    return false;
-  }
-  for (const Matrix& m : d.d2x_dxi2) {
-    if (!HasShape(m, n, n)) return false;
-  }
-  for (int q = 0; q < k; ++q) {
-    if (!HasShape(d.d2u_dxi2[q], n, n) || !HasShape(d.d2u_dzdxi[q], k, n)) return false;
-  }
-  return true;
 }
 
 }  // namespace
@@ -179,34 +135,12 @@ void FlatCar6D::FlatInput(const VectorCRef& x, const VectorCRef& u, VectorRef z)
 }
 
 bool FlatCar6D::IsSingular(const VectorCRef& xi, std::string* reason) const {
-  for (int i = 0; i < kStateDim; ++i) {
-    if (std::isfinite(xi(i))) continue;
-    if (reason != nullptr) {
-      std::ostringstream message;
-      message << kFlatNames[i] << " is " << xi(i)
-              << (i == kVx || i == kVy ? ", so the speed is undefined"
-                                       : ": the flat state is not finite");
-      *reason = message.str();
-    }
-    return true;
-  }
-  const double speed = std::hypot(xi(kVx), xi(kVy));
-  if (speed >= min_speed_) return false;
-  if (reason != nullptr) {
-    std::ostringstream message;
-    message << "speed " << speed << " m/s is below the singularity threshold " << min_speed_
-            << " m/s: the feedback linearization is undefined";
-    *reason = message.str();
-  }
-  return true;
+  return flat_model_internal::SpeedIsSingular(xi, kFlatNames, min_speed_, reason);
 }
 
 void FlatCar6D::MapDerivatives(const VectorCRef& xi, const VectorCRef& z,
                                FlatMapDerivatives& out) const {
-  FLINQ_THROW_UNLESS(
-      xi.size() == kStateDim && z.size() == kInputDim && HasShape(out, kStateDim, kInputDim),
-      "FlatCar6D::MapDerivatives: xi must have 6 entries, z 2, and out must come "
-      "from CreateMapDerivatives()");
+  flat_model_internal::CheckMapDerivativesArguments("FlatCar6D", xi, z, out, kStateDim, kInputDim);
   const double length = inter_axle_length();
   const CarJet vx = CarJet::Variable(xi(kVx), 0);
   const CarJet vy = CarJet::Variable(xi(kVy), 1);
@@ -218,7 +152,7 @@ void FlatCar6D::MapDerivatives(const VectorCRef& xi, const VectorCRef& z,
   std::array<CarJet, kInputDim> u;          // (ω, j)
   Lambda(vx, vy, ax, ay, length, x_tail[0], x_tail[1], x_tail[2], x_tail[3]);
   ControlLaw(x_tail[0], x_tail[1], x_tail[2], x_tail[3], z1, z2, length, u[0], u[1]);
-  Scatter(xi, x_tail, u, out);
+  flat_model_internal::ScatterJets<kNumFlatVars, kInputDim>(xi, x_tail, u, out);
 }
 
 }  // namespace flinq

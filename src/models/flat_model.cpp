@@ -2,6 +2,29 @@
 #include "flinq/models/flat_model.hpp"
 
 namespace flinq {
+namespace {
+
+bool MatrixHasShape(const Matrix& m, int rows, int cols) {
+  return m.rows() == rows && m.cols() == cols;
+}
+
+}  // namespace
+
+bool FlatMapDerivatives::HasShape(int n, int k) const {
+  if (x.size() != n || u.size() != k || !MatrixHasShape(dx_dxi, n, n) ||
+      !MatrixHasShape(du_dxi, k, n) || !MatrixHasShape(du_dz, k, k) ||
+      static_cast<int>(d2x_dxi2.size()) != n || static_cast<int>(d2u_dxi2.size()) != k ||
+      static_cast<int>(d2u_dzdxi.size()) != k) {
+    return false;
+  }
+  for (const Matrix& m : d2x_dxi2) {
+    if (!MatrixHasShape(m, n, n)) return false;
+  }
+  for (int q = 0; q < k; ++q) {
+    if (!MatrixHasShape(d2u_dxi2[q], n, n) || !MatrixHasShape(d2u_dzdxi[q], k, n)) return false;
+  }
+  return true;
+}
 
 FlatMapDerivatives FlatModel::CreateMapDerivatives() const {
   const int n = state_dim(), k = input_dim();

@@ -14,11 +14,14 @@
 #include "flinq/core/check.hpp"
 #include "flinq/costs/basic_terms.hpp"
 #include "flinq/costs/geometric_terms.hpp"
+#include "support/expect_invalid.hpp"
 #include "support/finite_difference.hpp"
 #include "support/random.hpp"
 
 namespace flinq {
 namespace {
+
+using testing::ExpectInvalid;
 
 using testing::NumericalGradient;
 using testing::NumericalJacobian;
@@ -31,7 +34,6 @@ constexpr double kKinkRadius = 1e-3;    // random points this close to a kink ar
 constexpr double kNearKink = 2e-3;      // explicit points just beyond the skip radius
 constexpr double kVeryNearKink = 1e-4;  // still several FD steps away from the kink
 constexpr unsigned kSeed = 20240611;
-constexpr double kPi = 3.14159265358979323846;
 const double kNan = std::numeric_limits<double>::quiet_NaN();
 
 struct Derivatives {
@@ -117,16 +119,6 @@ Vector WithPlanar(Vector v, int a, int b, double va, double vb) {
   v(a) = va;
   v(b) = vb;
   return v;
-}
-
-template <typename F>
-void ExpectInvalid(F&& make, const std::string& needle) {
-  try {
-    make();
-    ADD_FAILURE() << "expected InvalidArgument mentioning '" << needle << "'";
-  } catch (const InvalidArgument& e) {
-    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
-  }
 }
 
 // ----------------------------------------------------------------------------- basic terms

@@ -13,11 +13,14 @@
 #include "flinq/costs/basic_terms.hpp"
 #include "flinq/costs/geometric_terms.hpp"
 #include "support/alloc_counter.hpp"
+#include "support/expect_invalid.hpp"
 #include "support/finite_difference.hpp"
 #include "support/random.hpp"
 
 namespace flinq {
 namespace {
+
+using testing::ExpectInvalid;
 
 using testing::NumericalGradient;
 using testing::NumericalJacobian;
@@ -67,19 +70,6 @@ struct Fixture {
     u(3) = 0.6 + unit(rng);
   }
 };
-
-template <typename F>
-void ExpectInvalid(F&& call, const std::vector<std::string>& needles) {
-  try {
-    call();
-    ADD_FAILURE() << "expected InvalidArgument";
-  } catch (const InvalidArgument& e) {
-    for (const auto& needle : needles) {
-      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos)
-          << "'" << needle << "' not in: " << e.what();
-    }
-  }
-}
 
 TEST(StageQuadratic, IsSizedFromTheGame) {
   const GameDims dims({4, 6, 3}, {2, 3, 1});
@@ -266,14 +256,18 @@ TEST(PlayerCost, EvaluationDoesNotAllocate) {
 TEST(PlayerCost, RejectsInvalidTerms) {
   const Fixture f;
   PlayerCost cost(Dims());
-  ExpectInvalid([&] { cost.AddStateTerm(nullptr); }, {"null"});
-  ExpectInvalid([&] { cost.AddControlTerm(0, nullptr); }, {"null"});
-  ExpectInvalid([&] { cost.AddControlTerm(2, f.effort); }, {"'effort'", "player 2"});
-  ExpectInvalid([&] { cost.AddControlTerm(-1, f.effort); }, {"'effort'", "player -1"});
+  ExpectInvalid([&] { cost.AddStateTerm(nullptr); }, "null");
+  ExpectInvalid([&] { cost.AddControlTerm(0, nullptr); }, "null");
+  ExpectInvalid([&] { cost.AddControlTerm(2, f.effort); },
+                std::vector<std::string>{"'effort'", "player 2"});
+  ExpectInvalid([&] { cost.AddControlTerm(-1, f.effort); },
+                std::vector<std::string>{"'effort'", "player -1"});
   const auto wide = std::make_shared<QuadraticCost>("wide", 1.0, std::vector<int>{2});
-  ExpectInvalid([&] { cost.AddControlTerm(0, wide); }, {"'wide'", "reads 3", "k = 2"});
+  ExpectInvalid([&] { cost.AddControlTerm(0, wide); },
+                std::vector<std::string>{"'wide'", "reads 3", "k = 2"});
   const auto far = std::make_shared<QuadraticCost>("far", 1.0, std::vector<int>{10});
-  ExpectInvalid([&] { cost.AddStateTerm(far); }, {"'far'", "reads 11", "nx = 10"});
+  ExpectInvalid([&] { cost.AddStateTerm(far); },
+                std::vector<std::string>{"'far'", "reads 11", "nx = 10"});
   EXPECT_TRUE(cost.state_terms().empty());
   EXPECT_TRUE(cost.control_terms().empty());
   EXPECT_FALSE(cost.ReadsInput(0));

@@ -8,9 +8,11 @@
 #include <string>
 
 #include "flinq/core/check.hpp"
-
+#include "support/expect_invalid.hpp"
 namespace flinq {
 namespace {
+
+using testing::ExpectInvalid;
 
 constexpr double kTol = 1e-12;
 
@@ -20,16 +22,6 @@ Polyline2 MakeL() { return Polyline2({Point2(0, 0), Point2(2, 0), Point2(2, 3)})
 void ExpectPoint(const Point2& actual, double x, double y) {
   EXPECT_NEAR(actual.x(), x, kTol);
   EXPECT_NEAR(actual.y(), y, kTol);
-}
-
-template <typename F>
-void ExpectInvalid(F&& make, const std::string& needle) {
-  try {
-    make();
-    ADD_FAILURE() << "expected InvalidArgument mentioning '" << needle << "'";
-  } catch (const InvalidArgument& e) {
-    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
-  }
 }
 
 TEST(Polyline2, LengthAndVertices) {

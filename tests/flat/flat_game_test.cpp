@@ -17,24 +17,17 @@
 #include "flinq/models/joint_dynamics.hpp"
 #include "flinq/models/linear_dynamics.hpp"
 #include "flinq/scenarios/two_unicycles.hpp"
-
+#include "support/expect_invalid.hpp"
 namespace flinq {
 namespace {
 
-std::string MessageOf(const std::function<void()>& action) {
-  try {
-    action();
-  } catch (const InvalidArgument& e) {
-    return e.what();
-  }
-  return "";
-}
+using testing::ThrownMessage;
 
 TEST(FlatGame, RejectsSingularInitialStatesAndNonFlatModels) {
   auto problem = MakeTwoUnicycles();
   auto standing = std::make_shared<GameProblem>(*problem);
   standing->initial_state(7) = 0.0;  // player 1 at rest: λ and M⁻¹ are undefined
-  const std::string singular = MessageOf([&] { MakeTransformedFlatGame(*standing, false); });
+  const std::string singular = ThrownMessage([&] { MakeTransformedFlatGame(*standing, false); });
   EXPECT_NE(singular.find("singular"), std::string::npos) << singular;
   EXPECT_NE(singular.find("player 1"), std::string::npos) << singular;
 
@@ -46,7 +39,7 @@ TEST(FlatGame, RejectsSingularInitialStatesAndNonFlatModels) {
   not_flat->costs = {std::make_shared<PlayerCost>(not_flat->dynamics->dims())};
   not_flat->initial_state = Vector::Ones(2);
   not_flat->horizon = 10;
-  const std::string message = MessageOf([&] { MakeTransformedFlatGame(*not_flat, false); });
+  const std::string message = ThrownMessage([&] { MakeTransformedFlatGame(*not_flat, false); });
   EXPECT_NE(message.find("player 0"), std::string::npos) << message;
   EXPECT_NE(message.find("Linear"), std::string::npos) << message;
 }

@@ -13,21 +13,24 @@
 #include "flinq/models/car_6d.hpp"
 #include "flinq/models/linear_dynamics.hpp"
 #include "flinq/models/unicycle_4d.hpp"
+#include "support/expect_invalid.hpp"
 #include "support/finite_difference.hpp"
 #include "support/random.hpp"
 
 namespace flinq {
 namespace {
 
+using testing::ThrownMessage;
+
 using testing::NumericalJacobian;
 using testing::RelativeError;
 using testing::UniformMatrix;
+using testing::UniformScalar;
 using testing::UniformVector;
 
 constexpr int kNumPoints = 20;
 constexpr double kJacobianTol = 1e-6;
 constexpr double kAffineTol = 1e-12;
-constexpr double kPi = 3.14159265358979323846;
 
 struct ModelCase {
   std::string label;
@@ -40,7 +43,7 @@ Vector SampleBox(std::mt19937& rng, int n) { return UniformVector(rng, n, -3.0, 
 
 Vector SampleCarState(std::mt19937& rng, int n) {
   Vector x = UniformVector(rng, n, -3.0, 3.0);
-  x(Car6D::kPhi) = UniformVector(rng, 1, -1.2, 1.2)(0);
+  x(Car6D::kPhi) = UniformScalar(rng, -1.2, 1.2);
   return x;
 }
 
@@ -146,16 +149,6 @@ TEST(Car6DTest, RejectsInvalidLength) {
   EXPECT_THROW(Car6D(std::numeric_limits<double>::quiet_NaN()), InvalidArgument);
   EXPECT_THROW(Car6D(std::numeric_limits<double>::infinity()), InvalidArgument);
   EXPECT_NO_THROW(Car6D(2.5));
-}
-
-// Returns what() of the InvalidArgument thrown by `f`, or "" when nothing is thrown.
-std::string ThrownMessage(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InvalidArgument& e) {
-    return e.what();
-  }
-  return "";
 }
 
 TEST(LinearDynamicsTest, ContinuousRejectsBadShapes) {

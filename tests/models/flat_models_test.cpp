@@ -26,6 +26,7 @@ namespace {
 
 using testing::NumericalJacobian;
 using testing::RelativeError;
+using testing::UniformScalar;
 using testing::UniformVector;
 
 constexpr int kNumPoints = 24;
@@ -34,16 +35,13 @@ constexpr double kDerivativeTol = 1e-5;
 constexpr double kClosedLoopTol = 1e-6;
 constexpr double kChainRuleTol = 1e-6;
 
-double Uniform(std::mt19937& rng, double lo, double hi) {
-  return std::uniform_real_distribution<double>(lo, hi)(rng);
-}
-
 double WrapAngle(double angle) { return std::remainder(angle, 2.0 * kPi); }
 
 // Headings 0, π/2, π, −π/2 exactly (where the reference's φ formula fails), then random.
 std::vector<double> Headings(std::mt19937& rng, int count) {
   std::vector<double> headings = {0.0, 0.5 * kPi, kPi, -0.5 * kPi};
-  while (static_cast<int>(headings.size()) < count) headings.push_back(Uniform(rng, -kPi, kPi));
+  while (static_cast<int>(headings.size()) < count)
+    headings.push_back(UniformScalar(rng, -kPi, kPi));
   return headings;
 }
 
@@ -59,14 +57,16 @@ void PrintTo(const FlatCase& c, std::ostream* os) { *os << c.label; }
 
 Vector SampleUnicycleState(std::mt19937& rng, double heading, double min_speed) {
   Vector x(4);
-  x << Uniform(rng, -10.0, 10.0), Uniform(rng, -10.0, 10.0), heading, Uniform(rng, min_speed, 15.0);
+  x << UniformScalar(rng, -10.0, 10.0), UniformScalar(rng, -10.0, 10.0), heading,
+      UniformScalar(rng, min_speed, 15.0);
   return x;
 }
 
 Vector SampleCarState(std::mt19937& rng, double heading, double min_speed) {
   Vector x(6);
-  x << Uniform(rng, -10.0, 10.0), Uniform(rng, -10.0, 10.0), heading, Uniform(rng, -1.0, 1.0),
-      Uniform(rng, min_speed, 15.0), Uniform(rng, -3.0, 3.0);
+  x << UniformScalar(rng, -10.0, 10.0), UniformScalar(rng, -10.0, 10.0), heading,
+      UniformScalar(rng, -1.0, 1.0), UniformScalar(rng, min_speed, 15.0),
+      UniformScalar(rng, -3.0, 3.0);
   return x;
 }
 
@@ -196,7 +196,7 @@ TEST_P(FlatModelTest, StateRoundTrips) {
 
     Vector xi(n_);
     xi.head(2) = UniformVector(rng, 2, -10.0, 10.0);
-    const double speed = Uniform(rng, 0.5, 15.0);
+    const double speed = UniformScalar(rng, 0.5, 15.0);
     xi.segment(2, 2) << speed * std::cos(heading), speed * std::sin(heading);
     xi.tail(n_ - 4) = UniformVector(rng, n_ - 4, -20.0, 20.0);
     EXPECT_LT(RelativeError(ToFlat(FromFlat(xi)), xi), kRoundTripTol) << "xi = " << xi.transpose();

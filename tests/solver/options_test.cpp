@@ -9,23 +9,15 @@
 #include "flinq/models/joint_dynamics.hpp"
 #include "flinq/models/unicycle_4d.hpp"
 #include "flinq/solver/ilq_solver.hpp"
+#include "support/expect_invalid.hpp"
 #include "support/games.hpp"
 
 namespace flinq {
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+using testing::ExpectInvalid;
 
-/// Expects `action` to throw InvalidArgument whose message contains `needle`.
-template <typename Action>
-void ExpectInvalid(Action action, const std::string& needle) {
-  try {
-    action();
-    ADD_FAILURE() << "no exception; expected one mentioning '" << needle << "'";
-  } catch (const InvalidArgument& e) {
-    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
-  }
-}
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 TEST(Options, EachInvalidOptionIsNamed) {
   const auto problem = testing::TwoUnicyclesSwapping();

@@ -8,6 +8,10 @@
 
 namespace flinq::testing {
 
+inline double UniformScalar(std::mt19937& rng, double lo, double hi) {
+  return std::uniform_real_distribution<double>(lo, hi)(rng);
+}
+
 inline Vector UniformVector(std::mt19937& rng, int n, double lo, double hi) {
   std::uniform_real_distribution<double> dist(lo, hi);
   Vector v(n);

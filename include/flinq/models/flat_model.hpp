@@ -22,6 +22,10 @@ struct FlatMapDerivatives {
   Matrix du_dz;                   ///< ∂u/∂z = M⁻¹(x), k × k
   std::vector<Matrix> d2u_dxi2;   ///< d2u_dxi2[q] = ∇²_ξξ u_q, n × n
   std::vector<Matrix> d2u_dzdxi;  ///< d2u_dzdxi[q] = ∂²u_q/∂z∂ξ, k × n (u is affine in z)
+
+  /// True when every member is sized as CreateMapDerivatives() sizes it for n states and k
+  /// inputs, which MapDerivatives() requires because it allocates nothing.
+  bool HasShape(int n, int k) const;
 };
 
 /// A player whose outputs y = (p_x, p_y) have relative degree r each, so that

@@ -1,0 +1,146 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "flinq/experiments/solve.hpp"
+
+#include <cmath>
+#include <limits>
+#include <nlohmann/json.hpp>
+
+#include "flinq/flat/flat_game.hpp"
+#include "flinq/solver/ilq_solver.hpp"
+
+namespace flinq {
+
+const char* ToString(SolverKind kind) {
+  return kind == SolverKind::kBaseline ? "baseline" : "flat";
+}
+
+SolverKind ParseSolverKind(const std::string& name) {
+  if (name == "baseline") return SolverKind::kBaseline;
+  if (name == "flat") return SolverKind::kFlat;
+  FLINQ_THROW_UNLESS(false, "solver must be \"baseline\" or \"flat\", got \"" << name << "\"");
+  return SolverKind::kBaseline;
+}
+
+IlqOptions ResolveOptions(const Scenario& scenario, SolverKind kind,
+                          const OptionOverrides& overrides) {
+  IlqOptions options =
+      kind == SolverKind::kBaseline ? scenario.baseline_options : scenario.flat_options;
+  if (overrides.eta0) options.initial_step = *overrides.eta0;
+  if (overrides.epsilon) options.trust_region = *overrides.epsilon;
+  if (overrides.tolerance) options.convergence_tolerance = *overrides.tolerance;
+  if (overrides.max_iterations) options.max_iterations = *overrides.max_iterations;
+  options.Validate(scenario.baseline->dims().nx());
+  return options;
+}
+
+SolveOutcome SolveScenario(const Scenario& scenario, SolverKind kind, const IlqOptions& options) {
+  SolveOutcome outcome;
+  outcome.solver = kind;
+  outcome.options = options;
+  if (kind == SolverKind::kBaseline) {
+    IlqSolver solver(scenario.baseline, options);
+    outcome.results = solver.Solve();
+    outcome.nonlinear = outcome.results.trajectory;
+  } else {
+    FLINQ_THROW_UNLESS(scenario.flat.problem != nullptr, scenario.name
+                                                             << ": the flat solver is unavailable: "
+                                                             << scenario.flat_unavailable);
+    FlatIlqSolver solver(scenario.flat, options);
+    const FlatResults& flat = solver.Solve();
+    outcome.results = flat.flat;
+    outcome.nonlinear = flat.nonlinear;
+  }
+  outcome.minimum_distance = MinimumDistance(scenario, outcome.nonlinear.states);
+  return outcome;
+}
+
+double MinimumDistance(const Scenario& scenario, const Matrix& states) {
+  const GameDims& d = scenario.baseline->dims();
+  double closest = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < d.num_players(); ++i) {
+    for (int j = i + 1; j < d.num_players(); ++j) {
+      const int oi = d.state_offset(i), oj = d.state_offset(j);
+      for (int k = 0; k < states.cols(); ++k) {
+        closest = std::min(closest, std::hypot(states(oi, k) - states(oj, k),
+                                               states(oi + 1, k) - states(oj + 1, k)));
+      }
+    }
+  }
+  return closest;
+}
+
+namespace {
+
+nlohmann::json Rows(const Matrix& block) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (int k = 0; k < block.cols(); ++k) {
+    nlohmann::json row = nlohmann::json::array();
+    for (int r = 0; r < block.rows(); ++r) row.push_back(block(r, k));
+    rows.push_back(std::move(row));
+  }
+  return rows;
+}
+
+/// JSON has no NaN or ∞: such numbers are written as null.
+nlohmann::json Number(double value) {
+  return std::isfinite(value) ? nlohmann::json(value) : nlohmann::json(nullptr);
+}
+
+}  // namespace
+
+std::string ResultJson(const Scenario& scenario, const SolveOutcome& outcome) {
+  const IlqResults& r = outcome.results;
+  const GameDims& d = scenario.baseline->dims();
+  nlohmann::json out;
+  out["scenario"] = scenario.name;
+  out["source"] = scenario.source;
+  out["solver"] = ToString(outcome.solver);
+  out["status"] = ToString(r.status);
+  out["message"] = r.message;
+  out["iterations"] = r.iterations;
+  out["solve_time_s"] = r.solve_time_s;
+  out["dt"] = scenario.baseline->dt();
+  out["horizon"] = scenario.baseline->horizon;
+  out["minimum_distance"] = Number(outcome.minimum_distance);
+  out["options"] = {{"eta0", outcome.options.initial_step},
+                    {"epsilon", outcome.options.trust_region},
+                    {"tolerance", outcome.options.convergence_tolerance},
+                    {"max_iterations", outcome.options.max_iterations}};
+  nlohmann::json log = nlohmann::json::array();
+  for (std::size_t p = 0; p < r.log.size(); ++p) {
+    const IterationRecord& record = r.log[p];
+    nlohmann::json costs = nlohmann::json::array();
+    for (int i = 0; i < d.num_players(); ++i) costs.push_back(Number(r.cost_log(i, p)));
+    log.push_back({{"iteration", record.iteration},
+                   {"costs", costs},
+                   {"step", record.step_size},
+                   {"backtracks", record.backtracks},
+                   {"change", Number(record.trajectory_change)},
+                   {"time_s", record.time_s}});
+  }
+  out["log"] = std::move(log);
+  nlohmann::json players = nlohmann::json::array();
+  for (int i = 0; i < d.num_players(); ++i) {
+    const ScenarioPlayer& player = scenario.players[i];
+    const int o = d.state_offset(i), n = d.state_dim(i);
+    const int c = d.input_offset(i), m = d.input_dim(i);
+    nlohmann::json entry = {{"name", player.name},
+                            {"model", player.model},
+                            {"cost", Number(r.player_costs(i))},
+                            {"state_names", player.state_names},
+                            {"input_names", player.input_names},
+                            {"states", Rows(outcome.nonlinear.states.middleRows(o, n))},
+                            {"controls", Rows(outcome.nonlinear.controls.middleRows(c, m))}};
+    if (outcome.solver == SolverKind::kFlat) {
+      entry["flat_state_names"] = player.flat_state_names;
+      entry["flat_input_names"] = player.flat_input_names;
+      entry["flat_states"] = Rows(r.trajectory.states.middleRows(o, n));
+      entry["flat_controls"] = Rows(r.trajectory.controls.middleRows(c, m));
+    }
+    players.push_back(std::move(entry));
+  }
+  out["players"] = std::move(players);
+  return out.dump(1) + "\n";
+}
+
+}  // namespace flinq
