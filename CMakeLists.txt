@@ -103,6 +103,7 @@ target_link_libraries(flinq_experiments PUBLIC flinq::scenarios PRIVATE nlohmann
 add_executable(flinq
   apps/flinq/main.cpp
   apps/flinq/solve_command.cpp
+  apps/flinq/reproduce_command.cpp
 )
 target_link_libraries(flinq PRIVATE flinq::experiments CLI11::CLI11)
 flinq_set_warnings(flinq)

@@ -48,3 +48,4 @@ flinq_add_test(experiments_test
   experiments/bundled_games_test.cpp
 )
 target_link_libraries(experiments_test PRIVATE flinq::experiments nlohmann_json::nlohmann_json)
+add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:flinq>)

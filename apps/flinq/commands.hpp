@@ -13,5 +13,7 @@ enum ExitCode { kExitOk = 0, kExitNotConverged = 1, kExitInvalidInput = 2 };
 void AddListCommand(CLI::App& app);
 /// `flinq solve GAME|FILE`: one solve, a summary on stdout, optionally a result JSON.
 void AddSolveCommand(CLI::App& app);
+/// `flinq reproduce`: the paper's games with both solvers, results and RESULTS.md.
+void AddReproduceCommand(CLI::App& app);
 
 }  // namespace flinq::cli

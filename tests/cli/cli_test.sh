@@ -1,0 +1,76 @@
+#!/usr/bin/env bash
+# End-to-end checks of the flinq tool: exit codes 0/1/2, help, list, and result files.
+set -u
+flinq="$1"
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+failures=0
+
+expect_exit() {  # expect_exit CODE DESCRIPTION COMMAND...
+  local want="$1" what="$2"
+  shift 2
+  "$@" >"$work/out" 2>"$work/err"
+  local got=$?
+  if [ "$got" -ne "$want" ]; then
+    echo "FAIL: $what: exit $got, expected $want"; cat "$work/out" "$work/err"
+    failures=$((failures + 1))
+  fi
+}
+expect_output() {  # expect_output PATTERN DESCRIPTION: the last command's stdout+stderr
+  if ! grep -q -- "$1" "$work/out" "$work/err"; then
+    echo "FAIL: $2: no '$1' in the output"; cat "$work/out" "$work/err"
+    failures=$((failures + 1))
+  fi
+}
+
+expect_exit 0 "--help" "$flinq" --help
+expect_output "solve" "--help lists the commands"
+expect_exit 0 "--version" "$flinq" --version
+expect_output "flinq 0." "--version"
+expect_exit 0 "list" "$flinq" list
+expect_output "intersection" "list names the paper's games"
+expect_exit 0 "solve --help" "$flinq" solve --help
+expect_output "--eta0" "solve --help documents its options"
+
+expect_exit 0 "a converged solve" "$flinq" solve two_unicycles --solver flat -o "$work/r.json"
+expect_output "converged" "the summary states the status"
+[ -s "$work/r.json" ] || { echo "FAIL: no result file"; failures=$((failures + 1)); }
+expect_exit 1 "a solve stopped by --max-iters" "$flinq" solve two_unicycles --max-iters 1
+expect_output "max_iterations" "the summary says why it stopped"
+
+expect_exit 2 "a missing file" "$flinq" solve "$work/none.json"
+expect_output "no such file" "a missing file is named"
+expect_exit 2 "an unknown solver" "$flinq" solve two_unicycles --solver fast
+expect_exit 2 "eta0 out of range" "$flinq" solve two_unicycles --eta0 3
+expect_output "eta0" "the bad option is named"
+expect_exit 2 "an unknown option" "$flinq" solve two_unicycles --speed 3
+
+# Malformed scenario files: each is refused with exit code 2 and a message, never a crash.
+base=$(cat "$(dirname "$0")/../../scenarios/two_unicycles.json")
+i=0
+while IFS='|' read -r from to needle; do
+  i=$((i + 1))
+  bad=${base/"$from"/"$to"}
+  if [ "$bad" = "$base" ]; then
+    echo "FAIL: malformed file $i: '$from' is not in the base file"; failures=$((failures + 1))
+  fi
+  printf '%s' "$bad" >"$work/bad$i.json"
+  expect_exit 2 "malformed file $i ($needle)" "$flinq" solve "$work/bad$i.json"
+  expect_output "$needle" "malformed file $i"
+done <<'CASES'
+"dt": 0.1|"dt": -0.1|dt
+"dt": 0.1|"dt": "fast"|dt
+"horizon": 50|"horizon": 0|horizon
+"model": "Unicycle4D"|"model": "Boat"|model
+"weight": 10|"weight": -10|weight
+"weight": 10|"wieght": 10|wieght
+"other": "right"|"other": "nobody"|nobody
+"kind": "goal"|"kind": "magnet"|magnet
+"name": "left"|"name": "right"|duplicate
+"position": [10, 0]|"position": [10]|position
+{|[|invalid JSON
+"dims": ["py"]|"dims": ["altitude"]|altitude
+CASES
+
+echo "$((failures == 0 ? 1 : 0)) passed, $failures failed"
+[ "$failures" -eq 0 ]
