@@ -97,13 +97,18 @@ target_link_libraries(flinq_scenarios PUBLIC flinq::flat PRIVATE nlohmann_json::
 
 flinq_add_library(experiments
   src/experiments/solve.cpp
+  src/experiments/quality.cpp
+  src/experiments/sweep.cpp
 )
+find_package(Threads REQUIRED)
+target_link_libraries(flinq_experiments PRIVATE Threads::Threads)
 target_link_libraries(flinq_experiments PUBLIC flinq::scenarios PRIVATE nlohmann_json::nlohmann_json)
 
 add_executable(flinq
   apps/flinq/main.cpp
   apps/flinq/solve_command.cpp
   apps/flinq/reproduce_command.cpp
+  apps/flinq/sweep_command.cpp
 )
 target_link_libraries(flinq PRIVATE flinq::experiments CLI11::CLI11)
 flinq_set_warnings(flinq)

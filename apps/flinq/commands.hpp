@@ -13,6 +13,8 @@ enum ExitCode { kExitOk = 0, kExitNotConverged = 1, kExitInvalidInput = 2 };
 void AddListCommand(CLI::App& app);
 /// `flinq solve GAME|FILE`: one solve, a summary on stdout, optionally a result JSON.
 void AddSolveCommand(CLI::App& app);
+/// `flinq sweep GAME` and `flinq merge DIR...`: the (η0, ε) sensitivity study.
+void AddSweepCommand(CLI::App& app);
 /// `flinq reproduce`: the paper's games with both solvers, results and RESULTS.md.
 void AddReproduceCommand(CLI::App& app);
 

@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(0, 1);
   flinq::cli::AddListCommand(app);
   flinq::cli::AddSolveCommand(app);
+  flinq::cli::AddSweepCommand(app);
   flinq::cli::AddReproduceCommand(app);
   try {
     app.parse(argc, argv);

@@ -31,8 +31,8 @@ int RunReproduce(const std::string& directory) {
       const std::string file = directory + "/" + game + "_" + ToString(kind) + ".json";
       std::ofstream(file) << ResultJson(scenario, outcome);
       char row[256];
-      std::snprintf(row, sizeof row, "| %s | %s | %s | %d | %.1f | %.2f |\n", game,
-                    ToString(kind), ToString(r.status), r.iterations, 1e3 * r.solve_time_s,
+      std::snprintf(row, sizeof row, "| %s | %s | %s | %d | %.1f | %.2f |\n", game, ToString(kind),
+                    ToString(r.status), r.iterations, 1e3 * r.solve_time_s,
                     outcome.minimum_distance);
       table << row;
       std::printf("%s", row);

@@ -1,0 +1,80 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The paper's sensitivity study: many (η0, ε) pairs, each solved by both algorithms and judged
+// by the distance q to that algorithm's reference equilibrium.
+#pragma once
+
+#include <atomic>
+#include <functional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "flinq/experiments/quality.hpp"
+#include "flinq/experiments/solve.hpp"
+
+namespace flinq {
+
+struct SweepOptions {
+  int samples{324};
+  unsigned seed{0};
+  std::pair<double, double> eta0_range{0.1, 0.75};
+  std::pair<double, double> epsilon_range{1.0, 10.0};
+  std::vector<SolverKind> solvers{SolverKind::kBaseline, SolverKind::kFlat};
+  int jobs{0};  ///< worker threads; 0 means one per core
+  double q_star{1.0};
+  QualityMetric metric{QualityMetric::kTimeAligned};
+  int shard_index{0}, shard_count{1};  ///< run the pairs with index ≡ shard_index mod count
+  int trajectory_stride{5};            ///< keep every stride-th position for the report
+
+  /// Throws InvalidArgument naming the option.
+  void Validate() const;
+};
+
+/// The paper's ranges: η0 ∈ [0.1, 0.75], ε ∈ [1, 10] for the intersection; η0 ∈ [0.1, 1],
+/// ε ∈ [1, 50] for the other games.
+void SetPaperRanges(const std::string& game, SweepOptions& options);
+
+/// Uniform random pairs (η0, ε) from a fixed seed; the same for every solver and shard.
+std::vector<std::pair<double, double>> SamplePairs(const SweepOptions& options);
+
+/// The settings of the reference equilibrium: small steps (η0 = 0.1), the game's trust
+/// region, a tolerance of 1e-3 and up to 5000 iterations — slow but the most reliable way
+/// for an algorithm to reach the equilibrium it "ideally converges to".
+IlqOptions ReferenceOptions(const Scenario& scenario, SolverKind kind);
+
+struct SweepRow {
+  SolverKind solver{SolverKind::kBaseline};
+  int index{0};
+  double eta0{0.0}, epsilon{0.0};
+  SolveStatus status{SolveStatus::kMaxIterations};
+  int iterations{0};
+  double solve_time_s{0.0};
+  double q{0.0};  ///< NaN without a finite trajectory
+  bool success{false};
+  Matrix positions;  ///< every stride-th step's player positions (2N × steps), for the report
+};
+
+struct SweepResult {
+  std::vector<SolveOutcome> references;  ///< one per solver in options.solvers
+  std::vector<SweepRow> rows;            ///< completed runs, ordered by solver then index
+  bool interrupted{false};
+};
+
+/// Called after each completed run with (done, total); from worker threads, serialized.
+using SweepProgress = std::function<void(int, int)>;
+
+/// Computes the references, then solves every pair of this shard with every solver on
+/// `options.jobs` threads. Setting `*stop` ends the sweep early, keeping finished runs.
+SweepResult RunSweep(const Scenario& scenario, const SweepOptions& options,
+                     const SweepProgress& progress, const std::atomic<bool>* stop);
+
+/// Writes DIR/sweep.csv, summary.json, scene.json, reference_<solver>.json and
+/// trajectories_<solver>.json (docs/sweep_format.md).
+void WriteSweep(const std::string& directory, const Scenario& scenario, const SweepOptions& options,
+                const SweepResult& result);
+
+/// Joins shard directories of one sweep into `output`: rows concatenated, the summary
+/// recomputed. Throws InvalidArgument when the shards disagree or files are missing.
+void MergeSweeps(const std::vector<std::string>& directories, const std::string& output);
+
+}  // namespace flinq

@@ -1,0 +1,343 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "flinq/experiments/sweep.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <sstream>
+#include <thread>
+
+namespace flinq {
+namespace {
+
+using Json = nlohmann::json;
+
+/// The subset of a row that the summary needs, so that merged CSV rows serve too.
+struct RowSummary {
+  std::string solver;
+  bool success;
+  double solve_time_s;
+};
+
+Json SolverSummary(const std::vector<RowSummary>& rows, const std::string& solver, int samples) {
+  int completed = 0, successes = 0;
+  double sum = 0.0, sum_squares = 0.0;
+  for (const RowSummary& row : rows) {
+    if (row.solver != solver) continue;
+    ++completed;
+    if (!row.success) continue;
+    ++successes;
+    sum += row.solve_time_s;
+    sum_squares += row.solve_time_s * row.solve_time_s;
+  }
+  Json s = {{"samples", samples},
+            {"completed", completed},
+            {"successes", successes},
+            {"success_rate", completed > 0 ? Json(double(successes) / completed) : Json()}};
+  if (successes > 0) {
+    const double mean = sum / successes;
+    // Sample standard deviation, as MATLAB's std (the authors' scripts) computes it.
+    const double var =
+        successes > 1 ? std::max(0.0, (sum_squares - successes * mean * mean) / (successes - 1))
+                      : 0.0;
+    s["time_mean_s"] = mean;
+    s["time_std_s"] = std::sqrt(var);
+  } else {
+    s["time_mean_s"] = nullptr;
+    s["time_std_s"] = nullptr;
+  }
+  return s;
+}
+
+Json ReferenceSummary(const SolveOutcome& reference) {
+  return {{"status", ToString(reference.results.status)},
+          {"iterations", reference.results.iterations},
+          {"solve_time_s", reference.results.solve_time_s},
+          {"eta0", reference.options.initial_step},
+          {"epsilon", reference.options.trust_region},
+          {"tolerance", reference.options.convergence_tolerance},
+          {"max_iterations", reference.options.max_iterations}};
+}
+
+void WriteText(const std::string& path, const std::string& text) {
+  std::ofstream file(path);
+  FLINQ_THROW_UNLESS(file.good(), "cannot write " << path);
+  file << text;
+}
+
+Json ReadJson(const std::string& path) {
+  std::ifstream file(path);
+  FLINQ_THROW_UNLESS(file.good(), "cannot read " << path);
+  try {
+    return Json::parse(file);
+  } catch (const Json::exception& e) {
+    FLINQ_THROW_UNLESS(false, path << ": " << e.what());
+  }
+  return {};
+}
+
+const char* kCsvHeader = "game,solver,index,eta0,epsilon,status,iterations,solve_time_s,q,success";
+
+std::string CsvRow(const std::string& game, const SweepRow& row) {
+  std::ostringstream line;
+  line.precision(10);
+  line << game << ',' << ToString(row.solver) << ',' << row.index << ',' << row.eta0 << ','
+       << row.epsilon << ',' << ToString(row.status) << ',' << row.iterations << ','
+       << row.solve_time_s << ',';
+  if (std::isfinite(row.q)) line << row.q;
+  line << ',' << (row.success ? 1 : 0) << '\n';
+  return line.str();
+}
+
+Json SceneJson(const Scenario& scenario) {
+  Json polylines = Json::object();
+  for (const auto& [name, polyline] : scenario.polylines) {
+    Json points = Json::array();
+    for (const Point2& p : polyline->vertices()) points.push_back({p.x(), p.y()});
+    polylines[name] = points;
+  }
+  Json players = Json::array();
+  for (const ScenarioPlayer& p : scenario.players) {
+    players.push_back({{"name", p.name}, {"model", p.model}, {"lane", p.lane}});
+  }
+  return {{"game", scenario.name},         {"description", scenario.description},
+          {"dt", scenario.baseline->dt()}, {"horizon", scenario.baseline->horizon},
+          {"polylines", polylines},        {"players", players}};
+}
+
+}  // namespace
+
+void SweepOptions::Validate() const {
+  FLINQ_THROW_UNLESS(samples >= 1, "--samples must be at least 1, got " << samples);
+  FLINQ_THROW_UNLESS(
+      eta0_range.first > 0.0 && eta0_range.first <= eta0_range.second && eta0_range.second <= 1.0,
+      "--eta0 must be a range LO:HI with 0 < LO <= HI <= 1");
+  FLINQ_THROW_UNLESS(epsilon_range.first > 0.0 && epsilon_range.first <= epsilon_range.second &&
+                         std::isfinite(epsilon_range.second),
+                     "--epsilon must be a range LO:HI with 0 < LO <= HI");
+  FLINQ_THROW_UNLESS(!solvers.empty(), "--solvers must name at least one solver");
+  FLINQ_THROW_UNLESS(jobs >= 0, "--jobs must be >= 0, got " << jobs);
+  FLINQ_THROW_UNLESS(std::isfinite(q_star) && q_star > 0.0, "--q-star must be positive");
+  FLINQ_THROW_UNLESS(shard_count >= 1 && shard_index >= 0 && shard_index < shard_count,
+                     "--shard must be I/N with 0 <= I < N");
+  FLINQ_THROW_UNLESS(trajectory_stride >= 1, "trajectory stride must be at least 1");
+}
+
+void SetPaperRanges(const std::string& game, SweepOptions& options) {
+  if (game == "intersection") {
+    options.eta0_range = {0.1, 0.75};
+    options.epsilon_range = {1.0, 10.0};
+  } else {
+    options.eta0_range = {0.1, 1.0};
+    options.epsilon_range = {1.0, 50.0};
+  }
+}
+
+std::vector<std::pair<double, double>> SamplePairs(const SweepOptions& options) {
+  std::mt19937_64 rng(options.seed);
+  std::uniform_real_distribution<double> eta0(options.eta0_range.first, options.eta0_range.second);
+  std::uniform_real_distribution<double> epsilon(options.epsilon_range.first,
+                                                 options.epsilon_range.second);
+  std::vector<std::pair<double, double>> pairs(options.samples);
+  for (auto& pair : pairs) {
+    pair.first = eta0(rng);
+    pair.second = epsilon(rng);
+  }
+  return pairs;
+}
+
+IlqOptions ReferenceOptions(const Scenario& scenario, SolverKind kind) {
+  OptionOverrides overrides;
+  overrides.eta0 = 0.1;
+  overrides.tolerance = 1e-3;
+  overrides.max_iterations = 5000;
+  return ResolveOptions(scenario, kind, overrides);
+}
+
+SweepResult RunSweep(const Scenario& scenario, const SweepOptions& options,
+                     const SweepProgress& progress, const std::atomic<bool>* stop) {
+  options.Validate();
+  SweepResult result;
+  for (SolverKind kind : options.solvers) {
+    result.references.push_back(SolveScenario(scenario, kind, ReferenceOptions(scenario, kind)));
+  }
+  const auto pairs = SamplePairs(options);
+  struct Task {
+    int solver_slot, index;
+  };
+  std::vector<Task> tasks;
+  for (int s = 0; s < static_cast<int>(options.solvers.size()); ++s) {
+    for (int n = 0; n < options.samples; ++n) {
+      if (n % options.shard_count == options.shard_index) tasks.push_back({s, n});
+    }
+  }
+  std::vector<SweepRow> rows(tasks.size());
+  std::vector<char> done(tasks.size(), 0);
+  std::atomic<std::size_t> next{0};
+  std::atomic<int> completed{0};
+  std::mutex progress_mutex;
+  const GameDims& dims = scenario.baseline->dims();
+  const int stride = options.trajectory_stride;
+
+  auto worker = [&] {
+    for (std::size_t t = next++; t < tasks.size(); t = next++) {
+      if (stop && stop->load()) return;
+      const Task& task = tasks[t];
+      const SolverKind kind = options.solvers[task.solver_slot];
+      OptionOverrides overrides;
+      overrides.eta0 = pairs[task.index].first;
+      overrides.epsilon = pairs[task.index].second;
+      const SolveOutcome outcome =
+          SolveScenario(scenario, kind, ResolveOptions(scenario, kind, overrides));
+      SweepRow& row = rows[t];
+      row.solver = kind;
+      row.index = task.index;
+      row.eta0 = pairs[task.index].first;
+      row.epsilon = pairs[task.index].second;
+      row.status = outcome.results.status;
+      row.iterations = outcome.results.iterations;
+      row.solve_time_s = outcome.results.solve_time_s;
+      const Matrix& reference = result.references[task.solver_slot].nonlinear.states;
+      row.q = Quality(outcome.nonlinear.states, reference, dims, options.metric);
+      row.success = outcome.results.converged() && std::isfinite(row.q) && row.q <= options.q_star;
+      const Matrix& x = outcome.nonlinear.states;
+      const int steps = static_cast<int>((x.cols() + stride - 1) / stride);
+      row.positions.resize(2 * dims.num_players(), steps);
+      for (int c = 0; c < steps; ++c) {
+        for (int i = 0; i < dims.num_players(); ++i) {
+          row.positions(2 * i, c) = x(dims.state_offset(i), c * stride);
+          row.positions(2 * i + 1, c) = x(dims.state_offset(i) + 1, c * stride);
+        }
+      }
+      done[t] = 1;
+      const int count = ++completed;
+      if (progress) {
+        std::lock_guard<std::mutex> lock(progress_mutex);
+        progress(count, static_cast<int>(tasks.size()));
+      }
+    }
+  };
+  const int jobs =
+      options.jobs > 0 ? options.jobs : std::max(1u, std::thread::hardware_concurrency());
+  std::vector<std::thread> threads;
+  for (int j = 0; j < jobs; ++j) threads.emplace_back(worker);
+  for (std::thread& thread : threads) thread.join();
+  for (std::size_t t = 0; t < tasks.size(); ++t) {
+    if (done[t]) result.rows.push_back(std::move(rows[t]));
+  }
+  result.interrupted = result.rows.size() < tasks.size();
+  return result;
+}
+
+void WriteSweep(const std::string& directory, const Scenario& scenario, const SweepOptions& options,
+                const SweepResult& result) {
+  std::filesystem::create_directories(directory);
+  std::string csv = std::string(kCsvHeader) + "\n";
+  std::vector<RowSummary> summaries;
+  std::map<std::string, Json> trajectories;
+  for (const SweepRow& row : result.rows) {
+    csv += CsvRow(scenario.name, row);
+    summaries.push_back({ToString(row.solver), row.success, row.solve_time_s});
+    if (!row.positions.allFinite()) continue;
+    Json positions = Json::array();
+    for (int c = 0; c < row.positions.cols(); ++c) {
+      Json step = Json::array();
+      for (int i = 0; i < row.positions.rows() / 2; ++i) {
+        step.push_back({row.positions(2 * i, c), row.positions(2 * i + 1, c)});
+      }
+      positions.push_back(step);
+    }
+    trajectories[ToString(row.solver)].push_back({{"index", row.index}, {"positions", positions}});
+  }
+  WriteText(directory + "/sweep.csv", csv);
+  Json summary = {{"game", scenario.name},
+                  {"samples", options.samples},
+                  {"seed", options.seed},
+                  {"eta0_range", {options.eta0_range.first, options.eta0_range.second}},
+                  {"epsilon_range", {options.epsilon_range.first, options.epsilon_range.second}},
+                  {"q_star", options.q_star},
+                  {"metric", ToString(options.metric)},
+                  {"shard", {options.shard_index, options.shard_count}},
+                  {"interrupted", result.interrupted}};
+  for (std::size_t s = 0; s < options.solvers.size(); ++s) {
+    const std::string name = ToString(options.solvers[s]);
+    Json solver = SolverSummary(summaries, name, options.samples);
+    solver["reference"] = ReferenceSummary(result.references[s]);
+    summary["solvers"][name] = solver;
+    WriteText(directory + "/reference_" + name + ".json",
+              ResultJson(scenario, result.references[s]));
+    Json runs = {{"stride", options.trajectory_stride},
+                 {"runs", trajectories.count(name) ? trajectories[name] : Json::array()}};
+    WriteText(directory + "/trajectories_" + name + ".json", runs.dump() + "\n");
+  }
+  WriteText(directory + "/summary.json", summary.dump(2) + "\n");
+  WriteText(directory + "/scene.json", SceneJson(scenario).dump(1) + "\n");
+}
+
+void MergeSweeps(const std::vector<std::string>& directories, const std::string& output) {
+  FLINQ_THROW_UNLESS(!directories.empty(), "merge: no shard directories given");
+  Json summary = ReadJson(directories.front() + "/summary.json");
+  std::string csv = std::string(kCsvHeader) + "\n";
+  std::vector<RowSummary> rows;
+  std::map<std::string, Json> runs;
+  std::map<std::string, bool> seen;
+  bool interrupted = false;
+  for (const std::string& dir : directories) {
+    const Json shard = ReadJson(dir + "/summary.json");
+    for (const char* key :
+         {"game", "samples", "seed", "eta0_range", "epsilon_range", "q_star", "metric"}) {
+      FLINQ_THROW_UNLESS(shard.at(key) == summary.at(key), "merge: " << dir << " has another "
+                                                                     << key << " than "
+                                                                     << directories.front());
+    }
+    interrupted = interrupted || shard.at("interrupted").get<bool>();
+    std::ifstream file(dir + "/sweep.csv");
+    FLINQ_THROW_UNLESS(file.good(), "cannot read " << dir << "/sweep.csv");
+    std::string line;
+    std::getline(file, line);
+    FLINQ_THROW_UNLESS(line == kCsvHeader, dir << "/sweep.csv: unexpected header");
+    while (std::getline(file, line)) {
+      std::vector<std::string> fields;
+      std::stringstream stream(line);
+      for (std::string field; std::getline(stream, field, ',');) fields.push_back(field);
+      FLINQ_THROW_UNLESS(fields.size() >= 9, dir << "/sweep.csv: malformed row: " << line);
+      const std::string key = fields[1] + "/" + fields[2];
+      if (seen[key]) continue;  // shards of one sweep never overlap; a rerun may
+      seen[key] = true;
+      csv += line + "\n";
+      rows.push_back({fields[1], line.back() == '1', std::stod(fields[7])});
+    }
+    for (const auto& [name, solver] : shard.at("solvers").items()) {
+      const Json traj = ReadJson(dir + "/trajectories_" + name + ".json");
+      for (const Json& run : traj.at("runs")) runs[name].push_back(run);
+      summary["stride"] = traj.at("stride");
+    }
+  }
+  std::filesystem::create_directories(output);
+  WriteText(output + "/sweep.csv", csv);
+  summary["shard"] = {0, 1};
+  summary["interrupted"] = interrupted;
+  const int samples = summary.at("samples").get<int>();
+  for (auto& [name, solver] : summary.at("solvers").items()) {
+    Json merged = SolverSummary(rows, name, samples);
+    merged["reference"] = solver.at("reference");
+    summary["solvers"][name] = merged;
+    const Json traj = {{"stride", summary.at("stride")},
+                       {"runs", runs.count(name) ? runs[name] : Json::array()}};
+    WriteText(output + "/trajectories_" + name + ".json", traj.dump() + "\n");
+    std::filesystem::copy_file(directories.front() + "/reference_" + name + ".json",
+                               output + "/reference_" + name + ".json",
+                               std::filesystem::copy_options::overwrite_existing);
+  }
+  summary.erase("stride");
+  std::filesystem::copy_file(directories.front() + "/scene.json", output + "/scene.json",
+                             std::filesystem::copy_options::overwrite_existing);
+  WriteText(output + "/summary.json", summary.dump(2) + "\n");
+}
+
+}  // namespace flinq
