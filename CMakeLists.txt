@@ -104,17 +104,23 @@ find_package(Threads REQUIRED)
 target_link_libraries(flinq_experiments PRIVATE Threads::Threads)
 target_link_libraries(flinq_experiments PUBLIC flinq::scenarios PRIVATE nlohmann_json::nlohmann_json)
 
+# The report reads sweep directories only: it needs no solver.
+flinq_add_library(report
+  src/report/html_report.cpp
+)
+target_link_libraries(flinq_report PUBLIC flinq::core PRIVATE nlohmann_json::nlohmann_json)
+
 add_executable(flinq
   apps/flinq/main.cpp
   apps/flinq/solve_command.cpp
   apps/flinq/reproduce_command.cpp
   apps/flinq/sweep_command.cpp
 )
-target_link_libraries(flinq PRIVATE flinq::experiments CLI11::CLI11)
+target_link_libraries(flinq PRIVATE flinq::experiments flinq::report CLI11::CLI11)
 flinq_set_warnings(flinq)
 target_compile_definitions(flinq PRIVATE FLINQ_VERSION="${PROJECT_VERSION}")
 
-install(TARGETS flinq_core flinq_models flinq_costs flinq_lq flinq_solver flinq_flat flinq_scenarios flinq_experiments
+install(TARGETS flinq_core flinq_models flinq_costs flinq_lq flinq_solver flinq_flat flinq_scenarios flinq_experiments flinq_report
         EXPORT flinqTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

@@ -15,6 +15,8 @@ void AddListCommand(CLI::App& app);
 void AddSolveCommand(CLI::App& app);
 /// `flinq sweep GAME` and `flinq merge DIR...`: the (η0, ε) sensitivity study.
 void AddSweepCommand(CLI::App& app);
+/// `flinq report DIR... -o FILE`: the HTML report of sweeps.
+void AddReportCommand(CLI::App& app);
 /// `flinq reproduce`: the paper's games with both solvers, results and RESULTS.md.
 void AddReproduceCommand(CLI::App& app);
 

@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   flinq::cli::AddListCommand(app);
   flinq::cli::AddSolveCommand(app);
   flinq::cli::AddSweepCommand(app);
+  flinq::cli::AddReportCommand(app);
   flinq::cli::AddReproduceCommand(app);
   try {
     app.parse(argc, argv);

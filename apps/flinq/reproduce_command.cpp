@@ -1,62 +1,131 @@
 // SPDX-License-Identifier: BSD-3-Clause
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <memory>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "commands.hpp"
-#include "flinq/experiments/solve.hpp"
+#include "flinq/experiments/sweep.hpp"
+#include "flinq/report/html_report.hpp"
 #include "flinq/scenarios/bundled.hpp"
 
 namespace flinq::cli {
 namespace {
 
-constexpr const char* kPaperGames[] = {"intersection", "overtaking", "roundabout"};
+struct PaperGame {
+  const char* name;
+  const char* flat_time;      // the paper's mean ± sd solve time of successful runs
+  const char* baseline_time;
+};
+constexpr PaperGame kPaperGames[] = {
+    {"intersection", "0.3982 ± 0.3122 s", "0.8744 ± 0.9582 s"},
+    {"overtaking", "0.5112 ± 0.3228 s", "0.4417 ± 0.4142 s"},
+    {"roundabout", "0.2797 ± 0.1274 s", "0.4244 ± 0.5259 s"},
+};
 
-int RunReproduce(const std::string& directory) {
-  std::filesystem::create_directories(directory);
-  std::ostringstream table;
-  table << "| game | solver | status | iterations | time (ms) | min distance (m) |\n"
-        << "|---|---|---|---|---|---|\n";
-  bool all_converged = true;
-  for (const char* game : kPaperGames) {
-    const Scenario scenario = LoadScenario(game);
-    for (SolverKind kind : {SolverKind::kBaseline, SolverKind::kFlat}) {
-      const SolveOutcome outcome =
-          SolveScenario(scenario, kind, ResolveOptions(scenario, kind, OptionOverrides{}));
-      const IlqResults& r = outcome.results;
-      all_converged = all_converged && r.converged();
-      const std::string file = directory + "/" + game + "_" + ToString(kind) + ".json";
-      std::ofstream(file) << ResultJson(scenario, outcome);
-      char row[256];
-      std::snprintf(row, sizeof row, "| %s | %s | %s | %d | %.1f | %.2f |\n", game, ToString(kind),
-                    ToString(r.status), r.iterations, 1e3 * r.solve_time_s,
-                    outcome.minimum_distance);
-      table << row;
-      std::printf("%s", row);
-    }
+struct ReproduceArgs {
+  std::string directory{"out"};
+  int samples{324};
+  int jobs{0};
+};
+
+std::string Row(const PaperGame& game, SolverKind kind, const SweepResult& result,
+                const SweepOptions& options) {
+  int runs = 0, successes = 0;
+  double sum = 0.0, sum_squares = 0.0;
+  for (const SweepRow& row : result.rows) {
+    if (row.solver != kind) continue;
+    ++runs;
+    if (!row.success) continue;
+    ++successes;
+    sum += row.solve_time_s;
+    sum_squares += row.solve_time_s * row.solve_time_s;
   }
-  std::ofstream(directory + "/RESULTS.md")
-      << "# flinq: the paper's games from their default starts\n\n"
-      << "Each game solved once by each algorithm with the game's default options\n"
-      << "(`flinq reproduce`); one result JSON per row lies beside this file.\n\n"
-      << table.str();
-  std::printf("wrote %s/RESULTS.md and one result JSON per solve\n", directory.c_str());
-  return all_converged ? kExitOk : kExitNotConverged;
+  char time[64] = "—";
+  if (successes > 0) {
+    const double mean = sum / successes;
+    const double sd = successes > 1 ? std::sqrt(std::max(
+                                          0.0, (sum_squares - successes * mean * mean) /
+                                                   (successes - 1)))
+                                    : 0.0;
+    std::snprintf(time, sizeof time, "%.4f ± %.4f s", mean, sd);
+  }
+  const int slot = kind == options.solvers.front() ? 0 : 1;
+  const IlqResults& reference = result.references[slot].results;
+  char row[512];
+  std::snprintf(row, sizeof row, "| %s | %s | %d/%d (%.0f%%) | %s | %s | %s, %d iterations |\n",
+                game.name, ToString(kind), successes, runs,
+                runs > 0 ? 100.0 * successes / runs : 0.0, time,
+                kind == SolverKind::kFlat ? game.flat_time : game.baseline_time,
+                ToString(reference.status), reference.iterations);
+  return row;
+}
+
+int RunReproduce(const ReproduceArgs& args) {
+  std::filesystem::create_directories(args.directory);
+  std::ostringstream table;
+  table << "| game | solver | successes | time of successful runs (ours) | paper | reference "
+           "equilibrium |\n|---|---|---|---|---|---|\n";
+  std::vector<std::string> sweeps;
+  for (const PaperGame& game : kPaperGames) {
+    const Scenario scenario = LoadScenario(game.name);
+    SweepOptions options;
+    SetPaperRanges(game.name, options);
+    options.samples = args.samples;
+    options.jobs = args.jobs;
+    std::fprintf(stderr, "%s: %d pairs x 2 solvers\n", game.name, options.samples);
+    const SweepResult result = RunSweep(scenario, options, nullptr, nullptr);
+    sweeps.push_back(args.directory + "/" + game.name);
+    WriteSweep(sweeps.back(), scenario, options, result);
+    for (SolverKind kind : options.solvers) table << Row(game, kind, result, options);
+  }
+  const std::string report = args.directory + "/report.html";
+  WriteHtmlReport(sweeps, report);
+  std::ofstream(args.directory + "/RESULTS.md")
+      << "# flinq: the paper's sensitivity study, reproduced\n\n"
+      << "`flinq reproduce` solved each game for " << args.samples
+      << " uniformly random (η0, ε) pairs (seed 0, the paper's ranges) with both algorithms. "
+         "A run succeeds when it converged and its distance q to that algorithm's reference "
+         "equilibrium is at most q* = 1 m. Times are mean ± sd over successful runs.\n\n"
+      << table.str() << "\nThe plots are in report.html; each game's runs are in its folder.\n";
+  std::printf("%s", table.str().c_str());
+  std::printf("wrote %s/RESULTS.md, %s and one sweep folder per game\n", args.directory.c_str(),
+              report.c_str());
+  return kExitOk;
 }
 
 }  // namespace
 
+void AddReportCommand(CLI::App& app) {
+  auto args = std::make_shared<std::pair<std::vector<std::string>, std::string>>();
+  args->second = "report.html";
+  CLI::App* report = app.add_subcommand(
+      "report", "Write one self-contained HTML page from sweep directories (flinq sweep -o DIR)");
+  report->add_option("sweeps", args->first, "sweep directories")->required();
+  report->add_option("-o,--output", args->second, "the HTML file")->capture_default_str();
+  report->callback([args] {
+    WriteHtmlReport(args->first, args->second);
+    std::printf("wrote %s\n", args->second.c_str());
+  });
+}
+
 void AddReproduceCommand(CLI::App& app) {
-  auto directory = std::make_shared<std::string>("out");
+  auto args = std::make_shared<ReproduceArgs>();
   CLI::App* reproduce = app.add_subcommand(
       "reproduce",
-      "Solve the paper's three games (intersection, overtaking, roundabout) with both\n"
-      "solvers and write the results and a summary table, RESULTS.md, to a directory.");
-  reproduce->add_option("-o,--output", *directory, "output directory")->capture_default_str();
-  reproduce->callback([directory] { throw CLI::RuntimeError(RunReproduce(*directory)); });
+      "Reproduce the paper's study: sweep the three games (intersection, overtaking,\n"
+      "roundabout) with both solvers, then write report.html and RESULTS.md.");
+  reproduce->add_option("-o,--output", args->directory, "output directory")
+      ->capture_default_str();
+  reproduce->add_option("--samples", args->samples, "(eta0, epsilon) pairs per game")
+      ->capture_default_str();
+  reproduce->add_option("--jobs", args->jobs, "worker threads (0: one per core)")
+      ->capture_default_str();
+  reproduce->callback([args] { throw CLI::RuntimeError(RunReproduce(*args)); });
 }
 
 }  // namespace flinq::cli

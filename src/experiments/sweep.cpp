@@ -154,7 +154,7 @@ std::vector<std::pair<double, double>> SamplePairs(const SweepOptions& options) 
 IlqOptions ReferenceOptions(const Scenario& scenario, SolverKind kind) {
   OptionOverrides overrides;
   overrides.eta0 = 0.1;
-  overrides.tolerance = 1e-3;
+  overrides.tolerance = 1e-2;
   overrides.max_iterations = 5000;
   return ResolveOptions(scenario, kind, overrides);
 }

@@ -38,8 +38,10 @@ void SetPaperRanges(const std::string& game, SweepOptions& options);
 std::vector<std::pair<double, double>> SamplePairs(const SweepOptions& options);
 
 /// The settings of the reference equilibrium: small steps (η0 = 0.1), the game's trust
-/// region, a tolerance of 1e-3 and up to 5000 iterations — slow but the most reliable way
-/// for an algorithm to reach the equilibrium it "ideally converges to".
+/// region, a tolerance of 1e-2 (ten times tighter than the runs'; at 1e-3 the iterates of the
+/// paper's games chatter at the kinks of one-sided costs and never settle) and up to 5000
+/// iterations: slow, but the most reliable way for an algorithm to reach the equilibrium it
+/// "ideally converges to".
 IlqOptions ReferenceOptions(const Scenario& scenario, SolverKind kind);
 
 struct SweepRow {
