@@ -4,6 +4,7 @@
 
 #include <vector>
 
+#include "flinq/flat/flat_game.hpp"
 #include "flinq/solver/ilq_solver.hpp"
 #include "support/alloc_counter.hpp"
 #include "support/games.hpp"
@@ -48,6 +49,24 @@ TEST(NoAllocation, SecondSolveOfTheSameProblemAllocatesOnlyItsResultCopies) {
   ASSERT_GE(counts.size(), 2u);
   // Every iteration of the second solve, the first included, runs in reused storage.
   EXPECT_EQ(counts.back(), counts.front());
+}
+
+TEST(NoAllocation, FlatSolverIterationsWithTransformedCosts) {
+  if (!testing::AllocationCountingEnabled()) GTEST_SKIP() << "allocation counting unavailable";
+  IlqOptions options;
+  options.initial_step = 0.5;
+  options.convergence_tolerance = 1e-6;
+  options.trust_region_in_nonlinear_state = true;  // also exercises the mapped trust region
+  FlatIlqSolver solver(MakeTransformedFlatGame(*testing::TwoUnicyclesSwapping(), false), options);
+  std::vector<std::size_t> counts;
+  counts.reserve(options.max_iterations + 1);
+  solver.solver().SetIterationCallback(
+      [&](const IterationRecord&, const Trajectory&) { counts.push_back(AllocationCount()); });
+  ASSERT_TRUE(solver.Solve().flat.converged());
+  ASSERT_GE(counts.size(), 4u);
+  for (std::size_t p = 2; p < counts.size(); ++p) {
+    EXPECT_EQ(counts[p], counts[1]) << "iteration " << p << " allocated";
+  }
 }
 
 TEST(NoAllocation, LqSolve) {
