@@ -33,20 +33,27 @@ IlqOptions ResolveOptions(const Scenario& scenario, SolverKind kind,
   return options;
 }
 
-SolveOutcome SolveScenario(const Scenario& scenario, SolverKind kind, const IlqOptions& options) {
+SolveOutcome SolveScenario(const Scenario& scenario, SolverKind kind, const IlqOptions& options,
+                           const SolveOutcome* warm_start) {
+  FLINQ_THROW_UNLESS(warm_start == nullptr || warm_start->solver == kind,
+                     "a warm start must come from the same solver");
   SolveOutcome outcome;
   outcome.solver = kind;
   outcome.options = options;
   if (kind == SolverKind::kBaseline) {
     IlqSolver solver(scenario.baseline, options);
-    outcome.results = solver.Solve();
+    outcome.results = warm_start ? solver.Solve(warm_start->results.trajectory,
+                                                warm_start->results.feedback)
+                                 : solver.Solve();
     outcome.nonlinear = outcome.results.trajectory;
   } else {
     FLINQ_THROW_UNLESS(scenario.flat.problem != nullptr, scenario.name
                                                              << ": the flat solver is unavailable: "
                                                              << scenario.flat_unavailable);
     FlatIlqSolver solver(scenario.flat, options);
-    const FlatResults& flat = solver.Solve();
+    const FlatResults& flat = warm_start ? solver.Solve(warm_start->results.trajectory,
+                                                        warm_start->results.feedback)
+                                         : solver.Solve();
     outcome.results = flat.flat;
     outcome.nonlinear = flat.nonlinear;
   }

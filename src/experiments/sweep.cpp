@@ -159,12 +159,21 @@ IlqOptions ReferenceOptions(const Scenario& scenario, SolverKind kind) {
   return ResolveOptions(scenario, kind, overrides);
 }
 
+SolveOutcome SolveReference(const Scenario& scenario, SolverKind kind) {
+  const SolveOutcome start =
+      SolveScenario(scenario, kind, ResolveOptions(scenario, kind, OptionOverrides{}));
+  if (!start.results.trajectory.states.allFinite()) {
+    return SolveScenario(scenario, kind, ReferenceOptions(scenario, kind));
+  }
+  return SolveScenario(scenario, kind, ReferenceOptions(scenario, kind), &start);
+}
+
 SweepResult RunSweep(const Scenario& scenario, const SweepOptions& options,
                      const SweepProgress& progress, const std::atomic<bool>* stop) {
   options.Validate();
   SweepResult result;
   for (SolverKind kind : options.solvers) {
-    result.references.push_back(SolveScenario(scenario, kind, ReferenceOptions(scenario, kind)));
+    result.references.push_back(SolveReference(scenario, kind));
   }
   const auto pairs = SamplePairs(options);
   struct Task {

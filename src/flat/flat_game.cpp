@@ -58,6 +58,16 @@ FlatIlqSolver::FlatIlqSolver(FlatGame game, IlqOptions options)
 
 const FlatResults& FlatIlqSolver::Solve() {
   results_.flat = solver_.Solve();
+  return MapBack();
+}
+
+const FlatResults& FlatIlqSolver::Solve(const Trajectory& initial,
+                                        const std::vector<Matrix>& feedback) {
+  results_.flat = solver_.Solve(initial, feedback);
+  return MapBack();
+}
+
+const FlatResults& FlatIlqSolver::MapBack() {
   const Trajectory& t = results_.flat.trajectory;
   const FlatJointDynamics& flat = *game_.flat;
   for (int k = 0; k < t.states.cols(); ++k) {

@@ -1,7 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "flinq/report/html_report.hpp"
 
-#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <cstdio>
@@ -9,11 +8,13 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <set>
 #include <sstream>
-
-#include <nlohmann/json.hpp>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "flinq/core/check.hpp"
 
@@ -72,8 +73,8 @@ std::optional<double> NumberOrNull(const Json& value, const std::string& where) 
 }
 
 int Integer(const Json& value, const std::string& where) {
-  FLINQ_THROW_UNLESS(value.is_number_integer(), where << ": expected an integer, got "
-                                                      << value.dump());
+  FLINQ_THROW_UNLESS(value.is_number_integer(),
+                     where << ": expected an integer, got " << value.dump());
   return value.get<int>();
 }
 
@@ -322,23 +323,23 @@ std::map<std::string, Json> ReadRuns(const fs::path& dir, Game& game) {
     if (line.empty()) continue;
     const std::vector<std::string> fields = SplitCsv(line);
     const std::string where = file + ":" + std::to_string(number);
-    FLINQ_THROW_UNLESS(fields.size() == header.size(), where << ": expected " << header.size()
-                                                             << " fields, got " << fields.size());
+    FLINQ_THROW_UNLESS(fields.size() == header.size(),
+                       where << ": expected " << header.size() << " fields, got " << fields.size());
     auto field = [&](const char* key) { return fields[column.at(key)]; };
     const std::string solver = field("solver");
-    FLINQ_THROW_UNLESS(runs.count(solver), where << ": solver \"" << solver
-                                                 << "\" is not in summary.json's solvers");
+    FLINQ_THROW_UNLESS(runs.count(solver),
+                       where << ": solver \"" << solver << "\" is not in summary.json's solvers");
     auto number_field = [&](const char* key) {
       const std::optional<double> value = ParseDouble(field(key));
-      FLINQ_THROW_UNLESS(value && std::isfinite(*value),
-                         where << ": " << key << ": expected a number, got \"" << field(key)
-                               << "\"");
+      FLINQ_THROW_UNLESS(value && std::isfinite(*value), where << ": " << key
+                                                               << ": expected a number, got \""
+                                                               << field(key) << "\"");
       return *value;
     };
     auto int_field = [&](const char* key) {
       const std::optional<int> value = ParseInt(field(key));
-      FLINQ_THROW_UNLESS(value, where << ": " << key << ": expected an integer, got \""
-                                      << field(key) << "\"");
+      FLINQ_THROW_UNLESS(
+          value, where << ": " << key << ": expected an integer, got \"" << field(key) << "\"");
       return *value;
     };
     const int index = int_field("index");
@@ -347,8 +348,8 @@ std::map<std::string, Json> ReadRuns(const fs::path& dir, Game& game) {
     Json q = nullptr;
     if (!field("q").empty()) {
       const std::optional<double> value = ParseDouble(field("q"));
-      FLINQ_THROW_UNLESS(value, where << ": q: expected a number or nothing, got \"" << field("q")
-                                      << "\"");
+      FLINQ_THROW_UNLESS(
+          value, where << ": q: expected a number or nothing, got \"" << field("q") << "\"");
       if (std::isfinite(*value)) q = *value;
     }
     const std::string success = field("success");
@@ -386,9 +387,9 @@ Json ReadReference(const fs::path& dir, const std::string& solver, const Game& g
   const std::string file = path.string();
   const Json reference = ReadJson(path);
   const Json& players = At(reference, "players", file);
-  FLINQ_THROW_UNLESS(players.is_array() && players.size() == game.players.size(),
-                     file << ": players: expected " << game.players.size()
-                          << " players as in scene.json");
+  FLINQ_THROW_UNLESS(
+      players.is_array() && players.size() == game.players.size(),
+      file << ": players: expected " << game.players.size() << " players as in scene.json");
   Json paths = Json::array();
   for (std::size_t i = 0; i < players.size(); ++i) {
     const std::string where = file + ": players[" + std::to_string(i) + "].states";
@@ -450,9 +451,10 @@ Game ReadGame(const std::string& directory, std::set<std::string>& used_ids) {
   Json solvers = Json::array();
   for (const SolverStats& stats : game.solvers) {
     solvers.push_back({{"name", stats.name},
-                       {"reference", {{"status", stats.reference_status},
-                                      {"iterations", stats.reference_iterations},
-                                      {"paths", ReadReference(dir, stats.name, game)}}},
+                       {"reference",
+                        {{"status", stats.reference_status},
+                         {"iterations", stats.reference_iterations},
+                         {"paths", ReadReference(dir, stats.name, game)}}},
                        {"runs", std::move(runs[stats.name])},
                        {"trajectories", ReadTrajectories(dir, stats.name, game)}});
   }
@@ -468,12 +470,23 @@ std::string Escape(const std::string& text) {
   out.reserve(text.size());
   for (char c : text) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&#39;"; break;
-      default: out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      case '\'':
+        out += "&#39;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
@@ -494,9 +507,10 @@ std::string Short(double value) {
 
 constexpr const char* kDash = "—";
 
-std::string MeanSd(std::optional<double> mean, std::optional<double> sd) {
-  if (!mean) return kDash;
-  return Fixed(*mean, 4) + " ± " + (sd ? Fixed(*sd, 4) : std::string(kDash));
+/// "0.3982 ± 0.3122"; the sd of fewer than two runs is undefined and shown as a dash.
+std::string MeanSd(std::optional<double> mean, std::optional<double> sd, int count = 2) {
+  if (!mean || count < 1) return kDash;
+  return Fixed(*mean, 4) + " ± " + (sd && count >= 2 ? Fixed(*sd, 4) : std::string(kDash));
 }
 
 /// Mean ± sd of the solve times of successful runs reported in the paper's §VI.
@@ -538,9 +552,9 @@ std::string SummaryTable(const Game& game) {
       "<th colspan=\"4\" class=\"group\">this sweep</th>"
       "<th colspan=\"2\" class=\"group\">paper (§VI)</th>"
       "<th colspan=\"4\" class=\"group\">reference equilibrium</th></tr>\n"
-      "<tr><th>samples</th><th>successes</th><th>success rate</th>"
-      "<th>solve time of successes (s)<br>mean ± sd</th>"
-      "<th>success rate</th><th>solve time (s)<br>mean ± sd</th>"
+      "<tr><th>samples</th><th>successes</th><th>success<br>rate</th>"
+      "<th>solve time of<br>successes (s)<br>mean ± sd</th>"
+      "<th>success<br>rate</th><th>solve time of<br>successes (s)<br>mean ± sd</th>"
       "<th>status</th><th>iterations</th><th>time (s)</th><th>settings</th></tr>\n"
       "</thead>\n<tbody>\n";
   for (const SolverStats& s : game.solvers) {
@@ -549,28 +563,34 @@ std::string SummaryTable(const Game& game) {
     const std::string rate =
         s.completed > 0 ? Fixed(100.0 * s.successes / s.completed, 1) + " %" : kDash;
     std::string paper_time = kDash;
-    if (paper && s.name == "baseline") paper_time = MeanSd(paper->baseline_mean, paper->baseline_sd);
-    if (paper && s.name == "flat") paper_time = MeanSd(paper->flat_mean, paper->flat_sd);
+    if (paper && s.name == "baseline") {
+      paper_time = MeanSd(paper->baseline_mean, paper->baseline_sd);
+    } else if (paper && s.name == "flat") {
+      paper_time = MeanSd(paper->flat_mean, paper->flat_sd);
+    }
     std::string settings;
     if (s.reference_eta0) settings += "η0 = " + Short(*s.reference_eta0);
-    if (s.reference_epsilon) settings += (settings.empty() ? "" : ", ") + std::string("ε = ") +
-                                         Short(*s.reference_epsilon);
-    if (s.reference_tolerance) settings += (settings.empty() ? "" : ", ") + std::string("tol = ") +
-                                           Short(*s.reference_tolerance);
-    const std::string status_class =
-        s.reference_status == "converged" ? "status-ok" : "status-bad";
+    if (s.reference_epsilon) {
+      settings +=
+          (settings.empty() ? "" : ", ") + std::string("ε = ") + Short(*s.reference_epsilon);
+    }
+    if (s.reference_tolerance) {
+      settings += (settings.empty() ? "" : "<br>") + std::string("tolerance ") +
+                  Short(*s.reference_tolerance);
+    }
+    const std::string status_class = s.reference_status == "converged" ? "status-ok" : "status-bad";
     html += "<tr class=\"" + SolverClass(s.name) + "\"><th class=\"left\"><span class=\"swatch\">" +
             "</span>" + SolverTitle(s.name) + "</th><td>" + samples + "</td><td>" +
             std::to_string(s.successes) + "</td><td>" + rate + "</td><td>" +
-            MeanSd(s.time_mean, s.time_std) + "</td><td>" + kDash + "</td><td>" + paper_time +
-            "</td><td class=\"" + status_class + "\">" + Escape(s.reference_status) +
+            MeanSd(s.time_mean, s.time_std, s.successes) + "</td><td>" + kDash + "</td><td>" +
+            paper_time + "</td><td class=\"" + status_class + "\">" + Escape(s.reference_status) +
             "</td><td>" + std::to_string(s.reference_iterations) + "</td><td>" +
             (s.reference_time ? Fixed(*s.reference_time, 3) : std::string(kDash)) +
-            "</td><td>" + (settings.empty() ? std::string(kDash) : settings) + "</td></tr>\n";
+            "</td><td class=\"settings\">" + (settings.empty() ? std::string(kDash) : settings) +
+            "</td></tr>\n";
   }
   html += "</tbody>\n</table>\n";
-  html += "<p class=\"note\">A run succeeds when it converged and q ≤ q* = " +
-          Short(game.q_star) +
+  html += "<p class=\"note\">A run succeeds when it converged and q ≤ q* = " + Short(game.q_star) +
           " m; success rates are over the completed runs. Times are wall-clock solve times of "
           "the successful runs (sample standard deviation). The paper gives no success rates, "
           "only histograms" +
@@ -581,7 +601,7 @@ std::string SummaryTable(const Game& game) {
 std::string MetricText(const std::string& metric) {
   if (metric == "time_aligned") {
     return "time-aligned: q = max<sub>t</sub> ‖p(t) − p̃(t)‖ over all players' positions stacked "
-           "(paper eq. 12)";
+           "(the paper's definition)";
   }
   if (metric == "path") {
     return "path: q = max<sub>i,k</sub> min<sub>j</sub> ‖p<sub>i</sub>(j) − p̃<sub>i</sub>(k)‖, "
@@ -612,7 +632,7 @@ std::string GameSection(const Game& game, int index) {
   if (game.seed) html += ", seed " + std::to_string(*game.seed);
   if (game.shard && game.shard->second > 1) {
     html += ", shard " + std::to_string(game.shard->first) + " of " +
-            std::to_string(game.shard->second);
+            std::to_string(game.shard->second) + " (`flinq merge` joins the shards)";
   }
   html += ", q* = " + Short(game.q_star) + " m</li>\n";
   html += "<li><b>metric</b> " + MetricText(game.metric) + "</li>\n</ul>\n";
@@ -636,21 +656,24 @@ std::string GameSection(const Game& game, int index) {
       "trajectory (dotted) and its positions (squares).</p>\n"
       "<button class=\"clear-run\" type=\"button\" hidden>clear run</button>\n</div>\n</div>\n";
 
-  html += "<h3>Sampled (η0, ε) pairs coloured by q <small>(paper Fig. 2)</small></h3>\n"
-          "<div class=\"row plots\">\n";
+  html +=
+      "<h3>Sampled (η0, ε) pairs coloured by q <small>(paper Fig. 2)</small></h3>\n"
+      "<div class=\"row plots\">\n";
   for (const SolverStats& s : game.solvers) {
     html += "<svg class=\"scatter\" data-solver=\"" + Escape(s.name) +
             "\" role=\"img\" aria-label=\"scatter of eta0 and epsilon\"></svg>\n";
   }
-  html += "</div>\n<h3>Histograms of q <small>(paper Figs. 3–5: baseline left, ours right)"
-          "</small></h3>\n<div class=\"row plots\">\n";
+  html +=
+      "</div>\n<h3>Histograms of q <small>(paper Figs. 3–5: baseline left, ours right)"
+      "</small></h3>\n<div class=\"row plots\">\n";
   for (const SolverStats& s : game.solvers) {
     html += "<svg class=\"histogram\" data-solver=\"" + Escape(s.name) +
             "\" role=\"img\" aria-label=\"histogram of q\"></svg>\n";
   }
-  html += "</div>\n<p class=\"note\">Logarithmic q axis, 4 bins per decade with an edge at q*; "
-          "runs beyond the axis are counted in its first or last bin, runs without a finite "
-          "trajectory in the n/a bar. Both histograms share their axes.</p>\n</section>\n";
+  html +=
+      "</div>\n<p class=\"note\">Logarithmic q axis, 4 bins per decade with an edge at q*; "
+      "runs beyond the axis are counted in its first or last bin, runs without a finite "
+      "trajectory in the n/a bar. Both histograms share their axes.</p>\n</section>\n";
   return html;
 }
 
@@ -694,12 +717,13 @@ ul.meta b { display: inline-block; min-width: 84px; }
 .warning { background: #fff3bf; border: 1px solid #fab005; padding: 4px 8px; }
 .note { font-size: 13px; color: #495057; margin: 4px 0; }
 table.summary { border-collapse: collapse; width: 100%; font-size: 13px; }
-table.summary td { white-space: nowrap; }
+table.summary td, table.summary thead th { white-space: nowrap; }
 table.summary th, table.summary td { padding: 4px 7px; border-bottom: 1px solid #dee2e6;
   text-align: right; vertical-align: bottom; font-variant-numeric: tabular-nums; }
 table.summary thead th { background: #f8f9fa; font-weight: 600; }
 table.summary th.group { text-align: center; border-bottom: 2px solid #adb5bd; }
 table.summary .left { text-align: left; }
+table.summary td.settings { white-space: normal; font-size: 12px; color: #495057; }
 table.summary tbody th { font-weight: 600; white-space: nowrap; }
 tr.solver-baseline th { color: var(--baseline); }
 tr.solver-flat th { color: var(--flat); }
@@ -717,7 +741,7 @@ figure.td { width: 640px; }
 .time-label { min-width: 72px; font-variant-numeric: tabular-nums; }
 button { font: inherit; padding: 3px 12px; cursor: pointer; }
 svg { display: block; background: #fff; font-size: 12px; }
-svg text { fill: #343a40; }
+svg text:not([fill]) { fill: #343a40; }
 svg .title { font-size: 14px; font-weight: 600; }
 svg .axis-label { font-size: 13px; }
 svg .halo { stroke: #fff; stroke-width: 3px; paint-order: stroke; stroke-linejoin: round; }
@@ -899,7 +923,7 @@ constexpr const char* kScript = R"js(
     var margin = Math.max(3, 0.1 * Math.max(xmax - xmin, ymax - ymin));
     xmin -= margin; xmax += margin; ymin -= margin; ymax += margin;
     // The plot's height follows the data's aspect ratio, within limits, to waste no space.
-    var ph = Math.max(260, Math.min(600, pw * (ymax - ymin) / (xmax - xmin)));
+    var ph = Math.max(260, Math.min(720, pw * (ymax - ymin) / (xmax - xmin)));
     var legend = topdownLegend(game, pw);
     var box = {l: left, t: top, r: left + pw, b: top + ph};
     var H = box.b + 48 + 20 * legend.length;
@@ -1022,6 +1046,31 @@ constexpr const char* kScript = R"js(
     }
   }
 
+  // Name labels beside their markers, moved to another side of the marker when they would
+  // overlap a label placed before (sizes estimated from the 13px bold font).
+  function placeLabels(st, k) {
+    var placed = [];
+    st.labels.forEach(function (m) {
+      var pos = positionAt(m.path, k);
+      if (!pos) { m.node.setAttribute('visibility', 'hidden'); return; }
+      var x = st.X(pos[0]), y = st.Y(pos[1]);
+      var w = 8 * m.node.textContent.length, h = 14, pad = 3;
+      // Baseline offsets: centred above, centred below, right, left of the marker.
+      var candidates = [[-w / 2, -11], [-w / 2, 23], [11, 5], [-11 - w, 5]];
+      var choice = candidates[0];
+      for (var c = 0; c < candidates.length; ++c) {
+        var bx = x + candidates[c][0], by = y + candidates[c][1] - h;
+        var clash = placed.some(function (b) {
+          return bx < b.x + b.w + pad && b.x < bx + w + pad && by < b.y + b.h + pad &&
+                 b.y < by + h + pad;
+        });
+        if (!clash) { choice = candidates[c]; break; }
+      }
+      placed.push({x: x + choice[0], y: y + choice[1] - h, w: w, h: h});
+      place(m.node, pos, st.X, st.Y, choice[0], choice[1]);
+    });
+  }
+
   function setTime(si, k) {
     var st = states[si];
     if (!st) return;
@@ -1031,7 +1080,7 @@ constexpr const char* kScript = R"js(
     st.slider.value = k;
     st.label.textContent = fmtSeconds(k * st.game.dt, st.game.dt);
     st.markers.forEach(function (m) { place(m.node, positionAt(m.path, k), st.X, st.Y); });
-    st.labels.forEach(function (m) { place(m.node, positionAt(m.path, k), st.X, st.Y, 10, -10); });
+    placeLabels(st, k);
     if (st.run) {
       st.run.squares.forEach(function (sq, p) {
         var pos = runPositionAt(st.run.data, st.run.stride, p, k);
@@ -1146,7 +1195,9 @@ constexpr const char* kScript = R"js(
 
     var layer = el(svg, 'g', {'class': 'points'});
     // Failures first, so that successes stay visible where they overlap.
-    var ordered = runs.slice().sort(function (a, b) { return (a.success ? 1 : 0) - (b.success ? 1 : 0); });
+    var ordered = runs.slice().sort(function (a, b) {
+      return (a.success ? 1 : 0) - (b.success ? 1 : 0);
+    });
     ordered.forEach(function (r) {
       var x = X(r.eta0), y = Y(r.epsilon), node;
       var color = r.q === null ? NA_COLOR : plasma(r.q / qmax);
@@ -1185,11 +1236,10 @@ constexpr const char* kScript = R"js(
       var ty = box.b - j / 4 * bh;
       el(bar, 'line', {x1: bx + bw, x2: bx + bw + 4, y1: ty, y2: ty, stroke: '#495057'});
       el(bar, 'text', {x: bx + bw + 7, y: ty + 4},
-         (j === 4 ? '≥ ' : '') + fmt(j * game.q_star) + (j === 1 ? ' = q*' : ''));
+         (j === 4 ? '≥ ' : '') + fmt(j * game.q_star) + (j === 1 ? ' (q*)' : ''));
     }
-    var lxc = bx + bw + 58, lyc = (box.t + box.b) / 2;
-    el(bar, 'text', {'class': 'axis-label', x: lxc, y: lyc, 'text-anchor': 'middle',
-                     transform: 'rotate(90 ' + lxc + ' ' + lyc + ')'}, 'q (m)');
+    el(bar, 'text', {'class': 'axis-label', x: bx + bw / 2, y: box.t - 12,
+                     'text-anchor': 'middle'}, 'q (m)');
   }
 
   function crossPath(parent, x, y, r, color) {
@@ -1237,7 +1287,7 @@ constexpr const char* kScript = R"js(
 
   function drawHistogram(st, solverIndex, bins, svg) {
     var game = st.game, solver = game.solvers[solverIndex], W = 570, H = 340;
-    var box = {l: 58, t: 56, r: W - 14, b: H - 52};
+    var box = {l: 58, t: 66, r: W - 14, b: H - 52};
     sized(svg, W, H);
     var counts = bins.counts[solverIndex];
     var qs = game.q_star, B = BINS_PER_DECADE;
@@ -1245,9 +1295,13 @@ constexpr const char* kScript = R"js(
     var naWidth = 46, gap = 18;
     var logRight = box.r - naWidth - gap;
     var X = function (q) { return box.l + (Math.log10(q) - lo) / (hi - lo) * (logRight - box.l); };
-    var yt = ticks(0, bins.ymax * 1.08, 5);
-    if (yt.step < 1) yt = ticks(0, Math.max(1, bins.ymax * 1.08), Math.max(1, bins.ymax));
-    var ytop = Math.max(bins.ymax * 1.08, yt.values[yt.values.length - 1]);
+    // Integer ticks, and headroom above the highest bar for its count label.
+    var yt = ticks(0, bins.ymax, 5);
+    if (yt.step < 1) yt = {values: [0, 1], step: 1};
+    while (yt.values.length > 1 && yt.values[yt.values.length - 1] < bins.ymax) {
+      yt.values.push(yt.values[yt.values.length - 1] + yt.step);
+    }
+    var ytop = Math.max(bins.ymax * 1.15, yt.values[yt.values.length - 1]);
     var Y = function (v) { return box.b - v / ytop * (box.b - box.t); };
     var decades = [];
     for (var d = Math.ceil(lo - 1e-9); d <= hi + 1e-9; ++d) decades.push(Math.pow(10, d));
@@ -1259,13 +1313,17 @@ constexpr const char* kScript = R"js(
       el(tl, 'line', {x1: px, x2: px, y1: box.b, y2: box.b + 4, stroke: '#495057'});
       el(tl, 'text', {x: px, y: box.b + 17, 'text-anchor': 'middle'}, fmt(q));
     });
-    // Break between the log axis and the n/a bar.
-    el(svg, 'rect', {x: logRight + 2, y: box.t + 1, width: gap - 4, height: box.b - box.t - 2,
-                     fill: '#f8f9fa'});
+    // An axis break between the log axis and the n/a bar.
+    el(svg, 'rect', {x: logRight + 4, y: box.b - 2, width: gap - 8, height: 4, fill: '#fff'});
+    [logRight + 4, logRight + gap - 4].forEach(function (bx) {
+      el(svg, 'line', {x1: bx - 3, x2: bx + 3, y1: box.b + 5, y2: box.b - 5, stroke: '#868e96',
+                       'stroke-width': 1.2});
+    });
     var color = solverColor(solver.name);
     var bars = el(svg, 'g', {'class': 'bars'});
     counts.bins.forEach(function (b, j) {
-      var q0 = qs * Math.pow(10, (bins.jlo + j) / B), q1 = qs * Math.pow(10, (bins.jlo + j + 1) / B);
+      var q0 = qs * Math.pow(10, (bins.jlo + j) / B);
+      var q1 = qs * Math.pow(10, (bins.jlo + j + 1) / B);
       var x0 = X(q0) + 0.75, w = Math.max(1, X(q1) - X(q0) - 1.5);
       var tip = fmt(q0) + '–' + fmt(q1) + ' m: ' + b.ok + ' successes, ' + b.bad + ' failures';
       if (b.ok) {
@@ -1289,9 +1347,9 @@ constexpr const char* kScript = R"js(
     el(tl, 'text', {x: nx + nw / 2, y: box.b + 17, 'text-anchor': 'middle'}, 'n/a');
     // Threshold.
     var qx = X(qs);
-    el(svg, 'line', {'class': 'qstar', x1: qx, x2: qx, y1: box.t - 4, y2: box.b, stroke: '#212529',
+    el(svg, 'line', {'class': 'qstar', x1: qx, x2: qx, y1: box.t - 5, y2: box.b, stroke: '#212529',
                      'stroke-width': 1.5, 'stroke-dasharray': '6 4'});
-    el(svg, 'text', {'class': 'halo', x: qx + 5, y: box.t + 14},
+    el(svg, 'text', {'class': 'qstar-label', x: qx, y: box.t - 9, 'text-anchor': 'middle'},
        'q* = ' + (Number.isInteger(qs) ? qs.toFixed(1) : fmt(qs)) + ' m');
     // Title and legend.
     var total = solver.runs.length;
@@ -1400,9 +1458,8 @@ std::string RenderHtmlReport(const std::vector<std::string>& sweep_directories) 
     html += "</nav>\n";
   }
   for (std::size_t i = 0; i < games.size(); ++i) html += GameSection(games[i], int(i));
-  html += "</main>\n<script type=\"application/json\" id=\"flinq-data\">" +
-          ScriptSafeJson(data) + "</script>\n<script>" + std::string(kScript) +
-          "</script>\n</body>\n</html>\n";
+  html += "</main>\n<script type=\"application/json\" id=\"flinq-data\">" + ScriptSafeJson(data) +
+          "</script>\n<script>" + std::string(kScript) + "</script>\n</body>\n</html>\n";
   return html;
 }
 

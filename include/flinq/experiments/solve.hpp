@@ -33,9 +33,11 @@ struct SolveOutcome {
 /// The scenario's options for `kind` with the overrides applied (validated).
 IlqOptions ResolveOptions(const Scenario& scenario, SolverKind kind,
                           const OptionOverrides& overrides);
-/// Solves the scenario's game for `kind`; throws InvalidArgument if the flat game is
-/// unavailable (Scenario::flat_unavailable says why).
-SolveOutcome SolveScenario(const Scenario& scenario, SolverKind kind, const IlqOptions& options);
+/// Solves the scenario's game for `kind`, from zero inputs or warm-started from an earlier
+/// outcome of the same solver; throws InvalidArgument if the flat game is unavailable
+/// (Scenario::flat_unavailable says why).
+SolveOutcome SolveScenario(const Scenario& scenario, SolverKind kind, const IlqOptions& options,
+                           const SolveOutcome* warm_start = nullptr);
 
 /// Smallest distance between two players' positions over all steps (∞ for one player).
 double MinimumDistance(const Scenario& scenario, const Matrix& states);

@@ -37,12 +37,19 @@ void SetPaperRanges(const std::string& game, SweepOptions& options);
 /// Uniform random pairs (η0, ε) from a fixed seed; the same for every solver and shard.
 std::vector<std::pair<double, double>> SamplePairs(const SweepOptions& options);
 
-/// The settings of the reference equilibrium: small steps (η0 = 0.1), the game's trust
-/// region, a tolerance of 1e-2 (ten times tighter than the runs'; at 1e-3 the iterates of the
-/// paper's games chatter at the kinks of one-sided costs and never settle) and up to 5000
-/// iterations: slow, but the most reliable way for an algorithm to reach the equilibrium it
-/// "ideally converges to".
+/// The settings that refine the reference equilibrium: small steps (η0 = 0.1), the game's
+/// trust region, a tolerance of 1e-2 (ten times tighter than the runs'; at 1e-3 the
+/// iterates of the paper's games chatter at the kinks of one-sided costs and never settle)
+/// and up to 5000 iterations.
 IlqOptions ReferenceOptions(const Scenario& scenario, SolverKind kind);
+
+/// The reference equilibrium of an algorithm ("the equilibrium trajectory which that
+/// algorithm ideally converges to"): a solve with the game's default options, whose
+/// equilibrium the bundled games' tests check for sense (lanes, distances, progress), then
+/// refined from there with ReferenceOptions. Small steps from zero inputs alone are not
+/// enough: they can settle on a far worse equilibrium (the baseline overtaking: 3× the fast
+/// car's cost).
+SolveOutcome SolveReference(const Scenario& scenario, SolverKind kind);
 
 struct SweepRow {
   SolverKind solver{SolverKind::kBaseline};

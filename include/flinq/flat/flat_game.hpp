@@ -43,10 +43,13 @@ class FlatIlqSolver {
   FlatIlqSolver(FlatGame game, IlqOptions options);
 
   const FlatResults& Solve();
+  /// Warm start from a trajectory in (ξ, z) and its gains, as IlqSolver::Solve.
+  const FlatResults& Solve(const Trajectory& initial, const std::vector<Matrix>& feedback);
   const FlatGame& game() const { return game_; }
   IlqSolver& solver() { return solver_; }
 
  private:
+  const FlatResults& MapBack();
   FlatGame game_;
   IlqSolver solver_;
   FlatResults results_;

@@ -1,0 +1,343 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The HTML report of sweep directories: page structure, embedded data, escaping, and refusal
+// of incomplete or malformed directories. The browser side is tests/report/report_browser_test.sh.
+#include "flinq/report/html_report.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "flinq/core/check.hpp"
+#include "support/expect_invalid.hpp"
+
+namespace flinq {
+namespace {
+
+namespace fs = std::filesystem;
+using Json = nlohmann::json;
+using flinq::testing::ExpectInvalid;
+using flinq::testing::ThrownMessage;
+
+// The fixtures live beside this file; CMake compiles it by absolute path.
+const fs::path kFixtures = fs::path(__FILE__).parent_path() / "fixtures";
+const std::string kToy = (kFixtures / "toy").string();
+const std::string kSolo = (kFixtures / "toy_baseline_only").string();
+
+std::string ReadFile(const fs::path& path) {
+  std::ifstream file(path);
+  std::ostringstream text;
+  text << file.rdbuf();
+  return text.str();
+}
+
+void WriteFile(const fs::path& path, const std::string& text) { std::ofstream(path) << text; }
+
+int Count(const std::string& text, const std::string& needle) {
+  int n = 0;
+  for (std::size_t at = text.find(needle); at != std::string::npos;
+       at = text.find(needle, at + needle.size())) {
+    ++n;
+  }
+  return n;
+}
+
+bool Contains(const std::string& text, const std::string& needle) {
+  return text.find(needle) != std::string::npos;
+}
+
+/// The page's <script type="application/json" id="flinq-data"> content, parsed.
+Json EmbeddedData(const std::string& html) {
+  const std::string open = "<script type=\"application/json\" id=\"flinq-data\">";
+  const std::size_t begin = html.find(open);
+  EXPECT_NE(begin, std::string::npos);
+  if (begin == std::string::npos) return {};
+  const std::size_t start = begin + open.size();
+  const std::size_t end = html.find("</script>", start);
+  EXPECT_NE(end, std::string::npos);
+  return Json::parse(html.substr(start, end - start));
+}
+
+/// A scratch copy of a fixture directory, removed afterwards.
+class FixtureCopy {
+ public:
+  explicit FixtureCopy(const std::string& fixture) {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    root_ = fs::temp_directory_path() / ("flinq_report_test_" + std::string(info->name()) + "_" +
+                                         std::to_string(reinterpret_cast<std::uintptr_t>(this)));
+    fs::remove_all(root_);
+    dir_ = root_ / fs::path(fixture).filename();
+    fs::create_directories(root_);
+    fs::copy(fixture, dir_, fs::copy_options::recursive);
+  }
+  ~FixtureCopy() {
+    std::error_code error;
+    fs::remove_all(root_, error);
+  }
+  std::string dir() const { return dir_.string(); }
+  fs::path file(const std::string& name) const { return dir_ / name; }
+  fs::path root() const { return root_; }
+  /// Replaces the first `from` by `to` in one of the files.
+  void Edit(const std::string& name, const std::string& from, const std::string& to) const {
+    std::string text = ReadFile(file(name));
+    const std::size_t at = text.find(from);
+    ASSERT_NE(at, std::string::npos) << "'" << from << "' is not in " << name;
+    text.replace(at, from.size(), to);
+    WriteFile(file(name), text);
+  }
+
+ private:
+  fs::path root_, dir_;
+};
+
+TEST(HtmlReportTest, HasTheGameSectionAndItsPlots) {
+  const std::string html = RenderHtmlReport({kToy});
+  EXPECT_EQ(html.rfind("<!DOCTYPE html>", 0), 0u);
+  EXPECT_TRUE(Contains(html, "<section class=\"game\" id=\"game-toy\""));
+  EXPECT_EQ(Count(html, "<svg class=\"topdown\""), 1);
+  EXPECT_EQ(Count(html, "<svg class=\"scatter\""), 2);
+  EXPECT_EQ(Count(html, "<svg class=\"histogram\""), 2);
+  EXPECT_TRUE(Contains(html, "<table class=\"summary\">"));
+  EXPECT_TRUE(Contains(html, "<button class=\"play\""));
+  EXPECT_TRUE(Contains(html, "<input type=\"range\" class=\"time-slider\" min=\"0\" max=\"10\""));
+  EXPECT_TRUE(Contains(html, "class=\"time-label\">t = 0.0 s<"));
+  // The explanation, axis labels and the hook the browser test uses.
+  for (const char* text : {"initial step size η0", "trust region ε (m)", "x (m)", "y (m)", "q (m)",
+                           "q* = ", "window.flinqSetTime", "reference equilibrium"}) {
+    EXPECT_TRUE(Contains(html, text)) << text;
+  }
+}
+
+TEST(HtmlReportTest, EmbedsTheDataAsParsableJson) {
+  const Json data = EmbeddedData(RenderHtmlReport({kToy}));
+  ASSERT_EQ(data.at("games").size(), 1u);
+  const Json& game = data["games"][0];
+  EXPECT_EQ(game.at("name"), "toy");
+  EXPECT_EQ(game.at("id"), "game-toy");
+  EXPECT_DOUBLE_EQ(game.at("dt").get<double>(), 0.5);
+  EXPECT_EQ(game.at("horizon"), 10);
+  EXPECT_DOUBLE_EQ(game.at("q_star").get<double>(), 1.0);
+  EXPECT_EQ(game.at("players").size(), 2u);
+  EXPECT_EQ(game.at("polylines").size(), 2u);
+  ASSERT_EQ(game.at("solvers").size(), 2u);
+  const Json& baseline = game["solvers"][0];
+  EXPECT_EQ(baseline.at("name"), "baseline");
+  EXPECT_EQ(game["solvers"][1].at("name"), "flat");
+  ASSERT_EQ(baseline.at("runs").size(), 6u);
+  const Json& failed = baseline["runs"][4];
+  EXPECT_EQ(failed.at("status"), "numerical_failure");
+  EXPECT_TRUE(failed.at("q").is_null());
+  EXPECT_FALSE(failed.at("success").get<bool>());
+  EXPECT_DOUBLE_EQ(baseline["runs"][0].at("q").get<double>(), 0.12);
+  const Json& paths = baseline.at("reference").at("paths");
+  ASSERT_EQ(paths.size(), 2u);
+  EXPECT_EQ(paths[0].size(), 11u);  // horizon + 1 states
+  EXPECT_DOUBLE_EQ(paths[0][10][0].get<double>(), 10.0);
+  EXPECT_EQ(baseline.at("trajectories").at("stride"), 2);
+  EXPECT_EQ(baseline.at("trajectories").at("runs").size(), 5u);  // the failed run has none
+}
+
+TEST(HtmlReportTest, IsSelfContained) {
+  const std::string html = RenderHtmlReport({kToy, kSolo});
+  // Not even the SVG namespace is spelled out: the script reads it from an inline <svg>.
+  EXPECT_FALSE(Contains(html, "http"));
+  EXPECT_FALSE(Contains(html, "src="));
+  EXPECT_FALSE(Contains(html, "<link"));
+  EXPECT_FALSE(Contains(html, "@import"));
+  EXPECT_FALSE(Contains(html, "fetch("));
+  EXPECT_FALSE(Contains(html, "XMLHttpRequest"));
+  // Links and url() refer to this page only.
+  EXPECT_EQ(Count(html, "href=\""), Count(html, "href=\"#"));
+  EXPECT_EQ(Count(html, "url("), Count(html, "url(#"));
+}
+
+TEST(HtmlReportTest, SummarizesEachSolver) {
+  const std::string html = RenderHtmlReport({kToy});
+  EXPECT_TRUE(Contains(html, "50.0 %"));
+  EXPECT_TRUE(Contains(html, "83.3 %"));
+  EXPECT_TRUE(Contains(html, "0.6367 ± 0.3156"));
+  EXPECT_TRUE(Contains(html, "0.1860 ± 0.0709"));
+  EXPECT_TRUE(Contains(html, ">converged<"));
+  EXPECT_TRUE(Contains(html, "<td>41</td>"));  // reference iterations
+  EXPECT_TRUE(Contains(html, "<td>17</td>"));
+  EXPECT_FALSE(Contains(html, "0.8744"));  // the paper has no numbers for this game
+}
+
+TEST(HtmlReportTest, ShowsThePapersTimesBesideOurs) {
+  struct Expected {
+    const char* game;
+    const char* baseline;
+    const char* flat;
+  };
+  for (const Expected& e : {Expected{"intersection", "0.8744 ± 0.9582", "0.3982 ± 0.3122"},
+                            Expected{"roundabout", "0.4244 ± 0.5259", "0.2797 ± 0.1274"},
+                            Expected{"overtaking", "0.4417 ± 0.4142", "0.5112 ± 0.3228"}}) {
+    FixtureCopy copy(kToy);
+    copy.Edit("summary.json", "\"game\": \"toy\"", std::string("\"game\": \"") + e.game + "\"");
+    const std::string html = RenderHtmlReport({copy.dir()});
+    EXPECT_TRUE(Contains(html, std::string("id=\"game-") + e.game + "\"")) << e.game;
+    EXPECT_TRUE(Contains(html, e.baseline)) << e.game;
+    EXPECT_TRUE(Contains(html, e.flat)) << e.game;
+  }
+}
+
+TEST(HtmlReportTest, EscapesTextFromTheFiles) {
+  const std::string html = RenderHtmlReport({kSolo});
+  EXPECT_TRUE(Contains(html, "&lt;b&gt;car&lt;/b&gt;"));
+  EXPECT_TRUE(Contains(html, "walker &amp; co"));
+  EXPECT_FALSE(Contains(html, "<b>car</b>"));
+  EXPECT_FALSE(Contains(html, "walker & co"));
+  // In the data blob the name is intact once parsed, and cannot end the <script> early.
+  const Json data = EmbeddedData(html);
+  EXPECT_EQ(data["games"][0]["players"][0]["name"], "<b>car</b>");
+  FixtureCopy copy(kSolo);
+  copy.Edit("scene.json", "walker & co", "</script><script>alert(1)</script>");
+  const std::string hostile = RenderHtmlReport({copy.dir()});
+  EXPECT_EQ(Count(hostile, "</script>"), 2);  // the data blob's and the script's own
+  EXPECT_FALSE(Contains(hostile, "alert(1)</"));
+  EXPECT_EQ(EmbeddedData(hostile)["games"][0]["players"][1]["name"],
+            "</script><script>alert(1)</script>");
+}
+
+TEST(HtmlReportTest, HandlesOneSolverWithoutSuccessesOrTrajectories) {
+  const std::string html = RenderHtmlReport({kSolo});
+  EXPECT_TRUE(Contains(html, "id=\"game-toy-solo\""));
+  EXPECT_EQ(Count(html, "<svg class=\"scatter\""), 1);
+  EXPECT_EQ(Count(html, "<svg class=\"histogram\""), 1);
+  EXPECT_TRUE(Contains(html, "<td>4 of 5</td>"));  // interrupted: 4 of 5 pairs ran
+  EXPECT_TRUE(Contains(html, "<td>0.0 %</td>"));
+  const std::size_t body = html.find("<tbody>");
+  const std::string rows = html.substr(body, html.find("</tbody>") - body);
+  EXPECT_FALSE(Contains(rows, "±")) << "no successes, no times: " << rows;
+  EXPECT_TRUE(Contains(html, "interrupted"));
+  EXPECT_TRUE(Contains(html, ">max_iterations<"));
+  const Json data = EmbeddedData(html);
+  ASSERT_EQ(data["games"][0]["solvers"].size(), 1u);
+  EXPECT_TRUE(data["games"][0]["solvers"][0]["trajectories"].is_null());
+  EXPECT_EQ(data["games"][0]["solvers"][0]["reference"]["paths"].size(), 2u);
+}
+
+TEST(HtmlReportTest, MissingTrajectoriesFilesAreOptional) {
+  FixtureCopy copy(kToy);
+  fs::remove(copy.file("trajectories_baseline.json"));
+  fs::remove(copy.file("trajectories_flat.json"));
+  const Json data = EmbeddedData(RenderHtmlReport({copy.dir()}));
+  for (const Json& solver : data["games"][0]["solvers"]) {
+    EXPECT_TRUE(solver["trajectories"].is_null());
+    EXPECT_EQ(solver["reference"]["paths"][1].size(), 11u);
+  }
+}
+
+TEST(HtmlReportTest, OneSectionPerDirectoryWithUniqueIds) {
+  const std::string html = RenderHtmlReport({kToy, kSolo, kToy});
+  EXPECT_EQ(Count(html, "<section class=\"game\""), 3);
+  const std::size_t toy = html.find("id=\"game-toy\""), solo = html.find("id=\"game-toy-solo\"");
+  const std::size_t again = html.find("id=\"game-toy-2\"");
+  ASSERT_NE(again, std::string::npos);
+  EXPECT_LT(toy, solo);
+  EXPECT_LT(solo, again);
+  EXPECT_TRUE(Contains(html, "<a href=\"#game-toy-solo\">"));
+  EXPECT_EQ(EmbeddedData(html)["games"].size(), 3u);
+}
+
+TEST(HtmlReportTest, WritesTheRenderedPage) {
+  FixtureCopy copy(kToy);
+  const fs::path out = copy.root() / "report.html";
+  WriteHtmlReport({kToy}, out.string());
+  EXPECT_EQ(ReadFile(out), RenderHtmlReport({kToy}));
+  ExpectInvalid([&] { WriteHtmlReport({kToy}, (copy.root() / "no" / "r.html").string()); },
+                std::vector<std::string>{"no/r.html", "cannot write"});
+}
+
+TEST(HtmlReportTest, RefusesAMissingDirectoryNamingTheFile) {
+  FixtureCopy copy(kToy);
+  const std::string missing = (copy.root() / "no_such_sweep").string();
+  const fs::path out = copy.root() / "report.html";
+  ExpectInvalid(
+      [&] {
+        WriteHtmlReport({kToy, missing}, out.string());
+      },
+      std::vector<std::string>{missing + "/summary.json", "no such file"});
+  EXPECT_FALSE(fs::exists(out)) << "no partial report";
+  ExpectInvalid([] { RenderHtmlReport({}); }, "no sweep directories");
+}
+
+TEST(HtmlReportTest, RefusesIncompleteDirectoriesNamingTheFile) {
+  for (const char* file : {"summary.json", "sweep.csv", "scene.json", "reference_baseline.json",
+                           "reference_flat.json"}) {
+    FixtureCopy copy(kToy);
+    fs::remove(copy.file(file));
+    ExpectInvalid([&] { RenderHtmlReport({copy.dir()}); },
+                  std::vector<std::string>{copy.file(file).string(), "no such file"});
+  }
+}
+
+TEST(HtmlReportTest, RefusesMalformedFilesNamingTheFileAndProblem) {
+  struct Case {
+    const char* file;
+    const char* from;
+    const char* to;
+    std::vector<std::string> needles;
+  };
+  const std::vector<Case> cases = {
+      {"summary.json",
+       "\"game\": \"toy\",",
+       "\"game\": \"toy\"",
+       {"summary.json", "not valid JSON"}},
+      {"summary.json", "\"q_star\": 1.0", "\"q_star\": \"one\"", {"summary.json", "q_star"}},
+      {"summary.json",
+       "\"completed\": 6",
+       "\"completed\": 7",
+       {"sweep.csv", "6 baseline runs", "7 completed"}},
+      {"summary.json",
+       "\"iterations\": 41",
+       "\"iters\": 41",
+       {"summary.json", "solvers.baseline.reference", "iterations"}},
+      {"sweep.csv",
+       "toy,baseline,1,0.18,",
+       "toy,baseline,1,fast,",
+       {"sweep.csv:3", "eta0", "fast"}},
+      {"sweep.csv", "toy,baseline,1,0.18,8.7,", "toy,baseline,1,0.18,", {"sweep.csv:3", "fields"}},
+      {"sweep.csv", "toy,flat,0,", "toy,fast,0,", {"sweep.csv:8", "solver \"fast\""}},
+      {"sweep.csv", "0.43,1", "0.43,yes", {"sweep.csv:3", "success"}},
+      {"sweep.csv", "solve_time_s,q,", "solve_time_s,quality,", {"sweep.csv:1", "\"q\""}},
+      {"scene.json", "\"dt\": 0.5", "\"dt\": -0.5", {"scene.json", "dt", "positive"}},
+      {"scene.json", "\"name\": \"walker\",", "", {"scene.json", "players[1]", "name"}},
+      {"reference_flat.json",
+       "\"states\"",
+       "\"xs\"",
+       {"reference_flat.json", "players[0]", "states"}},
+      {"trajectories_flat.json",
+       "\"stride\": 2",
+       "\"stride\": 0",
+       {"trajectories_flat.json", "stride"}},
+      {"trajectories_baseline.json",
+       "[[[0.0, 0.0], [10.0, -2.5]],",
+       "[[[0.0, 0.0]],",
+       {"trajectories_baseline.json", "runs[0].positions[0]", "2 players"}},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(std::string(c.file) + ": " + c.to);
+    FixtureCopy copy(kToy);
+    copy.Edit(c.file, c.from, c.to);
+    ExpectInvalid([&] { RenderHtmlReport({copy.dir()}); }, c.needles);
+  }
+}
+
+TEST(HtmlReportTest, ReferencesMustHaveThePlayersOfTheScene) {
+  FixtureCopy copy(kToy);
+  Json reference = Json::parse(ReadFile(copy.file("reference_flat.json")));
+  reference["players"].erase(1);
+  WriteFile(copy.file("reference_flat.json"), reference.dump());
+  const std::string message = ThrownMessage([&] { RenderHtmlReport({copy.dir()}); });
+  EXPECT_NE(message.find("reference_flat.json"), std::string::npos) << message;
+  EXPECT_NE(message.find("2 players"), std::string::npos) << message;
+}
+
+}  // namespace
+}  // namespace flinq
