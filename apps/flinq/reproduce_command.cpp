@@ -18,7 +18,7 @@ namespace {
 
 struct PaperGame {
   const char* name;
-  const char* flat_time;      // the paper's mean ± sd solve time of successful runs
+  const char* flat_time;  // the paper's mean ± sd solve time of successful runs
   const char* baseline_time;
 };
 constexpr PaperGame kPaperGames[] = {
@@ -35,31 +35,17 @@ struct ReproduceArgs {
 
 std::string Row(const PaperGame& game, SolverKind kind, const SweepResult& result,
                 const SweepOptions& options) {
-  int runs = 0, successes = 0;
-  double sum = 0.0, sum_squares = 0.0;
-  for (const SweepRow& row : result.rows) {
-    if (row.solver != kind) continue;
-    ++runs;
-    if (!row.success) continue;
-    ++successes;
-    sum += row.solve_time_s;
-    sum_squares += row.solve_time_s * row.solve_time_s;
-  }
+  const SuccessStatistics stats = Statistics(result, kind);
   char time[64] = "—";
-  if (successes > 0) {
-    const double mean = sum / successes;
-    const double sd = successes > 1 ? std::sqrt(std::max(
-                                          0.0, (sum_squares - successes * mean * mean) /
-                                                   (successes - 1)))
-                                    : 0.0;
-    std::snprintf(time, sizeof time, "%.4f ± %.4f s", mean, sd);
+  if (stats.successes > 0) {
+    std::snprintf(time, sizeof time, "%.4f ± %.4f s", stats.time_mean_s, stats.time_std_s);
   }
   const int slot = kind == options.solvers.front() ? 0 : 1;
   const IlqResults& reference = result.references[slot].results;
   char row[512];
   std::snprintf(row, sizeof row, "| %s | %s | %d/%d (%.0f%%) | %s | %s | %s, %d iterations |\n",
-                game.name, ToString(kind), successes, runs,
-                runs > 0 ? 100.0 * successes / runs : 0.0, time,
+                game.name, ToString(kind), stats.successes, stats.completed,
+                stats.completed > 0 ? 100.0 * stats.successes / stats.completed : 0.0, time,
                 kind == SolverKind::kFlat ? game.flat_time : game.baseline_time,
                 ToString(reference.status), reference.iterations);
   return row;
@@ -119,8 +105,7 @@ void AddReproduceCommand(CLI::App& app) {
       "reproduce",
       "Reproduce the paper's study: sweep the three games (intersection, overtaking,\n"
       "roundabout) with both solvers, then write report.html and RESULTS.md.");
-  reproduce->add_option("-o,--output", args->directory, "output directory")
-      ->capture_default_str();
+  reproduce->add_option("-o,--output", args->directory, "output directory")->capture_default_str();
   reproduce->add_option("--samples", args->samples, "(eta0, epsilon) pairs per game")
       ->capture_default_str();
   reproduce->add_option("--jobs", args->jobs, "worker threads (0: one per core)")

@@ -24,34 +24,39 @@ struct RowSummary {
   double solve_time_s;
 };
 
-Json SolverSummary(const std::vector<RowSummary>& rows, const std::string& solver, int samples) {
-  int completed = 0, successes = 0;
+SuccessStatistics Accumulate(const std::vector<RowSummary>& rows, const std::string& solver) {
+  SuccessStatistics stats;
   double sum = 0.0, sum_squares = 0.0;
   for (const RowSummary& row : rows) {
     if (row.solver != solver) continue;
-    ++completed;
+    ++stats.completed;
     if (!row.success) continue;
-    ++successes;
+    ++stats.successes;
     sum += row.solve_time_s;
     sum_squares += row.solve_time_s * row.solve_time_s;
   }
-  Json s = {{"samples", samples},
-            {"completed", completed},
-            {"successes", successes},
-            {"success_rate", completed > 0 ? Json(double(successes) / completed) : Json()}};
-  if (successes > 0) {
-    const double mean = sum / successes;
+  const int n = stats.successes;
+  if (n > 0) {
+    stats.time_mean_s = sum / n;
     // Sample standard deviation, as MATLAB's std (the authors' scripts) computes it.
-    const double var =
-        successes > 1 ? std::max(0.0, (sum_squares - successes * mean * mean) / (successes - 1))
-                      : 0.0;
-    s["time_mean_s"] = mean;
-    s["time_std_s"] = std::sqrt(var);
-  } else {
-    s["time_mean_s"] = nullptr;
-    s["time_std_s"] = nullptr;
+    stats.time_std_s =
+        n > 1 ? std::sqrt(std::max(
+                    0.0, (sum_squares - n * stats.time_mean_s * stats.time_mean_s) / (n - 1)))
+              : 0.0;
   }
-  return s;
+  return stats;
+}
+
+Json SolverSummary(const std::vector<RowSummary>& rows, const std::string& solver, int samples) {
+  const SuccessStatistics stats = Accumulate(rows, solver);
+  const bool any = stats.successes > 0;
+  return {{"samples", samples},
+          {"completed", stats.completed},
+          {"successes", stats.successes},
+          {"success_rate",
+           stats.completed > 0 ? Json(double(stats.successes) / stats.completed) : Json()},
+          {"time_mean_s", any ? Json(stats.time_mean_s) : Json()},
+          {"time_std_s", any ? Json(stats.time_std_s) : Json()}};
 }
 
 Json ReferenceSummary(const SolveOutcome& reference) {
@@ -157,6 +162,14 @@ IlqOptions ReferenceOptions(const Scenario& scenario, SolverKind kind) {
   overrides.tolerance = 1e-2;
   overrides.max_iterations = 5000;
   return ResolveOptions(scenario, kind, overrides);
+}
+
+SuccessStatistics Statistics(const SweepResult& result, SolverKind kind) {
+  std::vector<RowSummary> rows;
+  for (const SweepRow& row : result.rows) {
+    rows.push_back({ToString(row.solver), row.success, row.solve_time_s});
+  }
+  return Accumulate(rows, ToString(kind));
 }
 
 SolveOutcome SolveReference(const Scenario& scenario, SolverKind kind) {

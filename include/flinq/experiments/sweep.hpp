@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <functional>
+#include <limits>
 #include <string>
 #include <utility>
 #include <vector>
@@ -68,6 +69,14 @@ struct SweepResult {
   std::vector<SweepRow> rows;            ///< completed runs, ordered by solver then index
   bool interrupted{false};
 };
+
+/// Success count and solve-time statistics of one solver's runs (NaN times without successes).
+struct SuccessStatistics {
+  int completed{0}, successes{0};
+  double time_mean_s{std::numeric_limits<double>::quiet_NaN()};
+  double time_std_s{std::numeric_limits<double>::quiet_NaN()};  ///< sample sd
+};
+SuccessStatistics Statistics(const SweepResult& result, SolverKind kind);
 
 /// Called after each completed run with (done, total); from worker threads, serialized.
 using SweepProgress = std::function<void(int, int)>;
