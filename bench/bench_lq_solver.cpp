@@ -1,0 +1,62 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The feedback-Nash LQ solve alone, for the reference's point mass and the paper's game sizes.
+#include <benchmark/benchmark.h>
+
+#include "flinq/lq/lq_game_solver.hpp"
+
+namespace flinq {
+namespace {
+
+/// A dense, well-posed LQ game with the given per-player sizes: every stage coupled.
+LqGame DenseGame(const GameDims& dims, int horizon) {
+  LqGame game(dims, horizon);
+  const int nx = dims.nx();
+  for (LqStage& stage : game.stages) {
+    stage.A = Matrix::Identity(nx, nx);
+    stage.A.diagonal(1).setConstant(0.1);
+    // Each input drives a state of its player (the shared state when a player owns none).
+    for (int j = 0; j < dims.num_players(); ++j) {
+      for (int c = 0; c < dims.input_dim(j); ++c) {
+        stage.B((dims.state_offset(j) + c) % nx, dims.input_offset(j) + c) = 0.1;
+      }
+    }
+    for (int i = 0; i < dims.num_players(); ++i) {
+      stage.costs[i].Q.setIdentity();
+      stage.costs[i].R[i].setIdentity();
+    }
+  }
+  for (LqTerminal& terminal : game.terminal) terminal.Q.setIdentity();
+  return game;
+}
+
+void Solve(benchmark::State& state, const GameDims& dims) {
+  const int horizon = static_cast<int>(state.range(0));
+  const LqGame game = DenseGame(dims, horizon);
+  LqGameSolver solver(dims, horizon);
+  FeedbackStrategy strategy(dims.nx(), dims.nu(), horizon);
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(solver.Solve(game, strategy));
+    benchmark::ClobberMemory();
+  }
+}
+
+// The reference's unit test: a 2-state point mass shared by two players with one input each.
+void BM_LqSolve_PointMass2Players(benchmark::State& state) {
+  Solve(state, GameDims({2, 0}, {1, 1}));
+}
+BENCHMARK(BM_LqSolve_PointMass2Players)->Arg(100)->Unit(benchmark::kMicrosecond);
+
+// The intersection's sizes: two cars (6 states) and a pedestrian (4), two inputs each.
+void BM_LqSolve_IntersectionDims(benchmark::State& state) {
+  Solve(state, GameDims({6, 6, 4}, {2, 2, 2}));
+}
+BENCHMARK(BM_LqSolve_IntersectionDims)->Arg(50)->Arg(100)->Arg(200)->Unit(benchmark::kMicrosecond);
+
+// The roundabout's sizes: four cars.
+void BM_LqSolve_RoundaboutDims(benchmark::State& state) {
+  Solve(state, GameDims({6, 6, 6, 6}, {2, 2, 2, 2}));
+}
+BENCHMARK(BM_LqSolve_RoundaboutDims)->Arg(100)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+}  // namespace flinq
