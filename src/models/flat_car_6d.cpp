@@ -127,13 +127,6 @@ void FlatCar6D::LinearizingControl(const VectorCRef& x, const VectorCRef& z, Vec
   u(Car6D::kJerk) = jerk;
 }
 
-void FlatCar6D::FlatInput(const VectorCRef& x, const VectorCRef& u, VectorRef z) const {
-  Eigen::Matrix2d M;
-  Eigen::Vector2d m;
-  Decoupling(x, M, m);
-  z = M * u + m;
-}
-
 bool FlatCar6D::IsSingular(const VectorCRef& xi, std::string* reason) const {
   return flat_model_internal::SpeedIsSingular(xi, kFlatNames, min_speed_, reason);
 }

@@ -40,4 +40,14 @@ FlatMapDerivatives FlatModel::CreateMapDerivatives() const {
   return out;
 }
 
+void FlatModel::FlatInput(const VectorCRef& x, const VectorCRef& u, VectorRef z) const {
+  // Fixed capacity keeps this allocation-free; flat models have at most 4 inputs.
+  const int k = input_dim();
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 4, 4> M(k, k);
+  Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 4, 1> m(k);
+  Decoupling(x, M, m);
+  z.noalias() = M * u;
+  z += m;
+}
+
 }  // namespace flinq

@@ -84,13 +84,6 @@ void FlatUnicycle4D::LinearizingControl(const VectorCRef& x, const VectorCRef& z
   u(Unicycle4D::kAccel) = accel;
 }
 
-void FlatUnicycle4D::FlatInput(const VectorCRef& x, const VectorCRef& u, VectorRef z) const {
-  Eigen::Matrix2d M;
-  Eigen::Vector2d m;
-  Decoupling(x, M, m);
-  z = M * u + m;
-}
-
 bool FlatUnicycle4D::IsSingular(const VectorCRef& xi, std::string* reason) const {
   return flat_model_internal::SpeedIsSingular(xi, kFlatNames, min_speed_, reason);
 }

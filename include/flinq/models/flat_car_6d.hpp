@@ -27,7 +27,6 @@ class FlatCar6D final : public FlatModel {
   void FromFlatState(const VectorCRef& xi, VectorRef x) const override;
   void Decoupling(const VectorCRef& x, MatrixRef M, VectorRef m) const override;
   void LinearizingControl(const VectorCRef& x, const VectorCRef& z, VectorRef u) const override;
-  void FlatInput(const VectorCRef& x, const VectorCRef& u, VectorRef z) const override;
   bool IsSingular(const VectorCRef& xi, std::string* reason = nullptr) const override;
   void MapDerivatives(const VectorCRef& xi, const VectorCRef& z,
                       FlatMapDerivatives& out) const override;

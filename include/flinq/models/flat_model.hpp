@@ -55,7 +55,7 @@ class FlatModel {
   /// u(x, z) = M⁻¹(x)(z − m(x)).
   virtual void LinearizingControl(const VectorCRef& x, const VectorCRef& z, VectorRef u) const = 0;
   /// z(x, u) = M(x)u + m(x), the inverse of LinearizingControl.
-  virtual void FlatInput(const VectorCRef& x, const VectorCRef& u, VectorRef z) const = 0;
+  void FlatInput(const VectorCRef& x, const VectorCRef& u, VectorRef z) const;
   /// True where λ or M⁻¹ is undefined or numerically unsafe (e.g. speed near zero);
   /// `reason` (if given) says why in words.
   virtual bool IsSingular(const VectorCRef& xi, std::string* reason = nullptr) const = 0;
