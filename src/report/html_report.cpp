@@ -656,20 +656,21 @@ std::string GameSection(const Game& game, int index) {
       "trajectory (dotted) and its positions (squares).</p>\n"
       "<button class=\"clear-run\" type=\"button\" hidden>clear run</button>\n</div>\n</div>\n";
 
+  // One empty SVG per solver, which the page's script draws into.
+  const auto plot_per_solver = [&](const char* svg_class, const char* label) {
+    for (const SolverStats& s : game.solvers) {
+      html += std::string("<svg class=\"") + svg_class + "\" data-solver=\"" + Escape(s.name) +
+              "\" role=\"img\" aria-label=\"" + label + "\"></svg>\n";
+    }
+  };
   html +=
       "<h3>Sampled (η0, ε) pairs coloured by q <small>(paper Fig. 2)</small></h3>\n"
       "<div class=\"row plots\">\n";
-  for (const SolverStats& s : game.solvers) {
-    html += "<svg class=\"scatter\" data-solver=\"" + Escape(s.name) +
-            "\" role=\"img\" aria-label=\"scatter of eta0 and epsilon\"></svg>\n";
-  }
+  plot_per_solver("scatter", "scatter of eta0 and epsilon");
   html +=
       "</div>\n<h3>Histograms of q <small>(paper Figs. 3–5: baseline left, ours right)"
       "</small></h3>\n<div class=\"row plots\">\n";
-  for (const SolverStats& s : game.solvers) {
-    html += "<svg class=\"histogram\" data-solver=\"" + Escape(s.name) +
-            "\" role=\"img\" aria-label=\"histogram of q\"></svg>\n";
-  }
+  plot_per_solver("histogram", "histogram of q");
   html +=
       "</div>\n<p class=\"note\">Logarithmic q axis, 4 bins per decade with an edge at q*; "
       "runs beyond the axis are counted in its first or last bin, runs without a finite "
