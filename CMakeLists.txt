@@ -14,6 +14,7 @@ option(FLINQ_BUILD_BENCHMARKS "Build the Google Benchmark programs in bench/" OF
 option(FLINQ_CHECK_MALLOC "Make Eigen assert on heap allocation inside hot loops" OFF)
 option(FLINQ_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
 option(FLINQ_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(FLINQ_NATIVE_ARCH "Compile for the building machine's CPU (-march=native): AVX/FMA kernels" ON)
 
 include(GNUInstallDirs)
 include(cmake/FlinqTarget.cmake)
@@ -25,6 +26,13 @@ flinq_add_library(core
   src/core/game_dims.cpp
 )
 target_link_libraries(flinq_core PUBLIC Eigen3::Eigen)
+# PUBLIC: Eigen's alignment of fixed-size members depends on the instruction set, so every
+# translation unit that shares flinq types must be compiled for the same one. AVX-512 is left
+# out: the per-stage matrices are too small to gain from it, and GCC 12 warns falsely
+# (-Wmaybe-uninitialized) inside Eigen's AVX-512 kernels.
+if(FLINQ_NATIVE_ARCH)
+  target_compile_options(flinq_core PUBLIC -march=native -mno-avx512f)
+endif()
 if(FLINQ_CHECK_MALLOC)
   target_compile_definitions(flinq_core PUBLIC EIGEN_RUNTIME_NO_MALLOC)
 endif()
