@@ -97,6 +97,7 @@ configure_file(cmake/bundled_scenarios.cpp.in ${PROJECT_BINARY_DIR}/generated/bu
 
 flinq_add_library(scenarios
   src/scenarios/two_unicycles.cpp
+  src/scenarios/circle_crossing.cpp
   src/scenarios/scenario_loader.cpp
   src/scenarios/bundled.cpp
   ${PROJECT_BINARY_DIR}/generated/bundled_scenarios.cpp

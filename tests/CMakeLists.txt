@@ -41,6 +41,7 @@ flinq_add_test(flat_test
 )
 flinq_add_test(scenarios_test
   scenarios/loader_test.cpp
+  scenarios/circle_crossing_test.cpp
 )
 target_link_libraries(scenarios_test PRIVATE nlohmann_json::nlohmann_json)
 flinq_add_test(experiments_test
