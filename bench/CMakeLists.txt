@@ -3,6 +3,7 @@ find_package(benchmark REQUIRED)
 add_executable(flinq_bench
   bench_lq_solver.cpp
   bench_solve.cpp
+  bench_scaling.cpp
 )
 target_link_libraries(flinq_bench PRIVATE flinq::experiments benchmark::benchmark_main)
 flinq_set_warnings(flinq_bench)
