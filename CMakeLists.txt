@@ -108,6 +108,7 @@ flinq_add_library(experiments
   src/experiments/solve.cpp
   src/experiments/quality.cpp
   src/experiments/sweep.cpp
+  src/experiments/monte_carlo.cpp
 )
 find_package(Threads REQUIRED)
 target_link_libraries(flinq_experiments PRIVATE Threads::Threads)

@@ -3,14 +3,17 @@
 
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <memory>
 #include <sstream>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "commands.hpp"
+#include "flinq/experiments/monte_carlo.hpp"
 #include "flinq/experiments/sweep.hpp"
 #include "flinq/scenarios/bundled.hpp"
 
@@ -32,6 +35,8 @@ struct SweepArgs {
   std::string metric{"time_aligned"};
   std::string shard{"0/1"};
   std::string output;
+  double perturb{0.0};  // spread σ of the initial states; used when perturb_given
+  bool perturb_given{false};
 };
 
 std::pair<double, double> ParseRange(const std::string& text, const char* option) {
@@ -70,7 +75,85 @@ class ProgressPrinter {
   std::chrono::steady_clock::time_point start_;
 };
 
+std::vector<SolverKind> ParseSolvers(const std::string& text) {
+  std::vector<SolverKind> solvers;
+  std::stringstream names(text);
+  for (std::string name; std::getline(names, name, ',');) solvers.push_back(ParseSolverKind(name));
+  return solvers;
+}
+
+std::pair<int, int> ParseShard(const std::string& text) {
+  const auto slash = text.find('/');
+  FLINQ_THROW_UNLESS(slash != std::string::npos, "--shard must be I/N, got " << text);
+  try {
+    return {std::stoi(text.substr(0, slash)), std::stoi(text.substr(slash + 1))};
+  } catch (const std::exception&) {
+    FLINQ_THROW_UNLESS(false, "--shard must be I/N with integers, got " << text);
+  }
+  return {};
+}
+
+/// A solve-time percentile for the summary line; a dash without successes.
+std::string Seconds(double value) {
+  if (!std::isfinite(value)) return "-";
+  char buffer[32];
+  std::snprintf(buffer, sizeof(buffer), "%.3g s", value);
+  return buffer;
+}
+
+int RunMonteCarloCommand(const SweepArgs& args) {
+  const auto start = std::chrono::steady_clock::now();
+  const ScenarioSource game = LoadScenarioSource(args.game);
+  MonteCarloOptions options;
+  options.sigma = args.perturb;
+  options.samples = args.samples;
+  options.seed = args.seed;
+  options.solvers = ParseSolvers(args.solvers);
+  options.jobs = args.jobs;
+  std::tie(options.shard_index, options.shard_count) = ParseShard(args.shard);
+  options.Validate();
+  const std::string name = game.nominal.name;
+  const std::string directory = args.output.empty() ? "sweep_" + name : args.output;
+
+  std::fprintf(stderr,
+               "%s: %d initial states x %zu solvers (shard %d/%d) at the game's default "
+               "settings; sd %g m on positions, %g rad on headings, %g m/s on speeds (sigma "
+               "%g); solving the nominal game first\n",
+               name.c_str(), options.samples, options.solvers.size(), options.shard_index,
+               options.shard_count, options.sigma * PerturbationScale::kPositionM,
+               options.sigma * PerturbationScale::kHeadingRad,
+               options.sigma * PerturbationScale::kSpeedMps, options.sigma);
+  std::signal(SIGINT, OnInterrupt);
+  ProgressPrinter printer;
+  const MonteCarloResult result = RunMonteCarlo(
+      game, options, [&](int done, int total) { printer(done, total); }, &interrupt_requested);
+  std::signal(SIGINT, SIG_DFL);
+  WriteMonteCarlo(directory, game, options, result);
+  if (result.interrupted) std::fprintf(stderr, "interrupted: kept the finished runs\n");
+  for (SolverKind kind : options.solvers) {
+    const MonteCarloStatistics stats = Statistics(result, kind);
+    std::string failures;
+    for (const auto& [status, count] : stats.statuses) {
+      if (status != ToString(SolveStatus::kConverged)) {
+        failures += ", " + std::to_string(count) + " " + status;
+      }
+    }
+    std::printf(
+        "  %-8s %d/%d successes (%.1f %%, converged with finite costs)%s; solve time "
+        "of successes p50 %s, p90 %s, p99 %s\n",
+        ToString(kind), stats.successes, stats.completed,
+        stats.completed > 0 ? 100.0 * stats.successes / stats.completed : 0.0, failures.c_str(),
+        Seconds(stats.time_p50_s).c_str(), Seconds(stats.time_p90_s).c_str(),
+        Seconds(stats.time_p99_s).c_str());
+  }
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::printf("wrote %s/ (wall time %.1f s)\n", directory.c_str(), wall);
+  return result.interrupted ? 130 : kExitOk;
+}
+
 int RunSweepCommand(const SweepArgs& args) {
+  if (args.perturb_given) return RunMonteCarloCommand(args);
   const Scenario scenario = LoadScenario(args.game);
   SweepOptions options;
   SetPaperRanges(scenario.name, options);
@@ -78,22 +161,11 @@ int RunSweepCommand(const SweepArgs& args) {
   options.seed = args.seed;
   if (!args.eta0.empty()) options.eta0_range = ParseRange(args.eta0, "--eta0");
   if (!args.epsilon.empty()) options.epsilon_range = ParseRange(args.epsilon, "--epsilon");
-  options.solvers.clear();
-  std::stringstream names(args.solvers);
-  for (std::string name; std::getline(names, name, ',');) {
-    options.solvers.push_back(ParseSolverKind(name));
-  }
+  options.solvers = ParseSolvers(args.solvers);
   options.jobs = args.jobs;
   options.q_star = args.q_star;
   options.metric = ParseQualityMetric(args.metric.c_str());
-  const auto slash = args.shard.find('/');
-  FLINQ_THROW_UNLESS(slash != std::string::npos, "--shard must be I/N, got " << args.shard);
-  try {
-    options.shard_index = std::stoi(args.shard.substr(0, slash));
-    options.shard_count = std::stoi(args.shard.substr(slash + 1));
-  } catch (const std::exception&) {
-    FLINQ_THROW_UNLESS(false, "--shard must be I/N with integers, got " << args.shard);
-  }
+  std::tie(options.shard_index, options.shard_count) = ParseShard(args.shard);
   options.Validate();
   const std::string directory = args.output.empty() ? "sweep_" + scenario.name : args.output;
 
@@ -132,35 +204,54 @@ void AddSweepCommand(CLI::App& app) {
       "sweep",
       "The paper's sensitivity study: solve GAME for uniformly random (eta0, epsilon) pairs\n"
       "with each solver, and judge each run by q, its distance to the solver's reference\n"
-      "equilibrium. Writes DIR/sweep.csv, summary.json and the trajectories for the report.");
+      "equilibrium. Writes DIR/sweep.csv, summary.json and the trajectories for the report.\n"
+      "With --perturb SIGMA instead: robustness over initial states, GAME solved from random\n"
+      "initial states around its own at the default settings; writes DIR/monte_carlo.csv and\n"
+      "monte_carlo.json (docs/sweep_format.md).");
   sweep->add_option("game", args->game, "a bundled game or a scenario file")->required();
-  sweep->add_option("--samples", args->samples, "number of (eta0, epsilon) pairs")
+  sweep
+      ->add_option("--samples", args->samples,
+                   "number of (eta0, epsilon) pairs, or of initial states with --perturb")
       ->capture_default_str();
-  sweep->add_option("--seed", args->seed, "random seed of the pairs")->capture_default_str();
-  sweep->add_option("--eta0", args->eta0,
-                    "range LO:HI of eta0 (default: the paper's, 0.1:0.75 for the "
-                    "intersection and 0.1:1 otherwise)");
-  sweep->add_option("--epsilon", args->epsilon,
-                    "range LO:HI of epsilon (default: the paper's, 1:10 for the intersection "
-                    "and 1:50 otherwise)");
+  sweep->add_option("--seed", args->seed, "random seed of the pairs or initial states")
+      ->capture_default_str();
+  CLI::Option* perturb = sweep->add_option(
+      "--perturb", args->perturb,
+      "SIGMA >= 0: sample initial states with sd SIGMA m on positions, SIGMA*0.05 rad on "
+      "headings and SIGMA*0.5 m/s on speeds (at least twice a player's min_speed), and solve "
+      "each at the game's own eta0 and epsilon");
+  CLI::Option* eta0 =
+      sweep->add_option("--eta0", args->eta0,
+                        "range LO:HI of eta0 (default: the paper's, 0.1:0.75 for the "
+                        "intersection and 0.1:1 otherwise)");
+  CLI::Option* epsilon =
+      sweep->add_option("--epsilon", args->epsilon,
+                        "range LO:HI of epsilon (default: the paper's, 1:10 for the intersection "
+                        "and 1:50 otherwise)");
   sweep->add_option("--solvers", args->solvers, "comma-separated: baseline,flat")
       ->capture_default_str();
   sweep->add_option("--jobs", args->jobs, "worker threads (0: one per core)")
       ->capture_default_str();
-  sweep->add_option("--q-star", args->q_star, "success threshold q* on q, m")
-      ->capture_default_str();
-  sweep
-      ->add_option("--metric", args->metric,
-                   "time_aligned (paper eq. quality_metric) or path (the reference scripts')")
-      ->check(CLI::IsMember({"time_aligned", "path"}))
-      ->capture_default_str();
+  CLI::Option* q_star = sweep->add_option("--q-star", args->q_star, "success threshold q* on q, m")
+                            ->capture_default_str();
+  CLI::Option* metric =
+      sweep
+          ->add_option("--metric", args->metric,
+                       "time_aligned (paper eq. quality_metric) or path (the reference scripts')")
+          ->check(CLI::IsMember({"time_aligned", "path"}))
+          ->capture_default_str();
   sweep
       ->add_option("--shard", args->shard,
                    "I/N: run only the pairs with index = I mod N (for job arrays; join the "
                    "shards with flinq merge)")
       ->capture_default_str();
   sweep->add_option("-o,--output", args->output, "output directory (default sweep_GAME)");
-  sweep->callback([args] { throw CLI::RuntimeError(RunSweepCommand(*args)); });
+  // The Monte Carlo runs use the game's own settings and have no reference to measure q by.
+  for (CLI::Option* option : {eta0, epsilon, q_star, metric}) perturb->excludes(option);
+  sweep->callback([args, perturb] {
+    args->perturb_given = perturb->count() > 0;
+    throw CLI::RuntimeError(RunSweepCommand(*args));
+  });
 
   auto merge_args = std::make_shared<std::pair<std::vector<std::string>, std::string>>();
   CLI::App* merge = app.add_subcommand("merge", "Join the shard directories of one sweep");

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -11,6 +12,8 @@
 #include <random>
 #include <sstream>
 #include <thread>
+
+#include "flinq/experiments/monte_carlo.hpp"
 
 namespace flinq {
 namespace {
@@ -181,6 +184,42 @@ SolveOutcome SolveReference(const Scenario& scenario, SolverKind kind) {
   return SolveScenario(scenario, kind, ReferenceOptions(scenario, kind), &start);
 }
 
+std::vector<char> RunTasks(int count, int jobs, const std::function<void(int)>& task,
+                           const SweepProgress& progress, const std::atomic<bool>* stop) {
+  std::vector<char> done(count, 0);
+  std::atomic<int> next{0};
+  std::atomic<int> completed{0};
+  std::atomic<bool> failed{false};
+  std::exception_ptr first_error;
+  std::mutex mutex;  // guards first_error and the progress callback
+  auto worker = [&] {
+    for (int t = next++; t < count; t = next++) {
+      if (failed || (stop && stop->load())) return;
+      try {
+        task(t);
+      } catch (...) {
+        // An exception must not escape a thread (std::terminate): the caller rethrows it.
+        std::lock_guard<std::mutex> lock(mutex);
+        if (!first_error) first_error = std::current_exception();
+        failed = true;
+        return;
+      }
+      done[t] = 1;
+      const int finished = ++completed;
+      if (progress) {
+        std::lock_guard<std::mutex> lock(mutex);
+        progress(finished, count);
+      }
+    }
+  };
+  const int threads_wanted = jobs > 0 ? jobs : std::max(1u, std::thread::hardware_concurrency());
+  std::vector<std::thread> threads;
+  for (int j = 0; j < threads_wanted; ++j) threads.emplace_back(worker);
+  for (std::thread& thread : threads) thread.join();
+  if (first_error) std::rethrow_exception(first_error);
+  return done;
+}
+
 SweepResult RunSweep(const Scenario& scenario, const SweepOptions& options,
                      const SweepProgress& progress, const std::atomic<bool>* stop) {
   options.Validate();
@@ -195,60 +234,43 @@ SweepResult RunSweep(const Scenario& scenario, const SweepOptions& options,
   std::vector<Task> tasks;
   for (int s = 0; s < static_cast<int>(options.solvers.size()); ++s) {
     for (int n = 0; n < options.samples; ++n) {
-      if (n % options.shard_count == options.shard_index) tasks.push_back({s, n});
+      if (InShard(n, options.shard_index, options.shard_count)) tasks.push_back({s, n});
     }
   }
   std::vector<SweepRow> rows(tasks.size());
-  std::vector<char> done(tasks.size(), 0);
-  std::atomic<std::size_t> next{0};
-  std::atomic<int> completed{0};
-  std::mutex progress_mutex;
   const GameDims& dims = scenario.baseline->dims();
   const int stride = options.trajectory_stride;
-
-  auto worker = [&] {
-    for (std::size_t t = next++; t < tasks.size(); t = next++) {
-      if (stop && stop->load()) return;
-      const Task& task = tasks[t];
-      const SolverKind kind = options.solvers[task.solver_slot];
-      OptionOverrides overrides;
-      overrides.eta0 = pairs[task.index].first;
-      overrides.epsilon = pairs[task.index].second;
-      const SolveOutcome outcome =
-          SolveScenario(scenario, kind, ResolveOptions(scenario, kind, overrides));
-      SweepRow& row = rows[t];
-      row.solver = kind;
-      row.index = task.index;
-      row.eta0 = pairs[task.index].first;
-      row.epsilon = pairs[task.index].second;
-      row.status = outcome.results.status;
-      row.iterations = outcome.results.iterations;
-      row.solve_time_s = outcome.results.solve_time_s;
-      const Matrix& reference = result.references[task.solver_slot].nonlinear.states;
-      row.q = Quality(outcome.nonlinear.states, reference, dims, options.metric);
-      row.success = outcome.results.converged() && std::isfinite(row.q) && row.q <= options.q_star;
-      const Matrix& x = outcome.nonlinear.states;
-      const int steps = static_cast<int>((x.cols() + stride - 1) / stride);
-      row.positions.resize(2 * dims.num_players(), steps);
-      for (int c = 0; c < steps; ++c) {
-        for (int i = 0; i < dims.num_players(); ++i) {
-          row.positions(2 * i, c) = x(dims.state_offset(i), c * stride);
-          row.positions(2 * i + 1, c) = x(dims.state_offset(i) + 1, c * stride);
-        }
-      }
-      done[t] = 1;
-      const int count = ++completed;
-      if (progress) {
-        std::lock_guard<std::mutex> lock(progress_mutex);
-        progress(count, static_cast<int>(tasks.size()));
+  const auto run = [&](int t) {
+    const Task& task = tasks[t];
+    const SolverKind kind = options.solvers[task.solver_slot];
+    OptionOverrides overrides;
+    overrides.eta0 = pairs[task.index].first;
+    overrides.epsilon = pairs[task.index].second;
+    const SolveOutcome outcome =
+        SolveScenario(scenario, kind, ResolveOptions(scenario, kind, overrides));
+    SweepRow& row = rows[t];
+    row.solver = kind;
+    row.index = task.index;
+    row.eta0 = pairs[task.index].first;
+    row.epsilon = pairs[task.index].second;
+    row.status = outcome.results.status;
+    row.iterations = outcome.results.iterations;
+    row.solve_time_s = outcome.results.solve_time_s;
+    const Matrix& reference = result.references[task.solver_slot].nonlinear.states;
+    row.q = Quality(outcome.nonlinear.states, reference, dims, options.metric);
+    row.success = outcome.results.converged() && std::isfinite(row.q) && row.q <= options.q_star;
+    const Matrix& x = outcome.nonlinear.states;
+    const int steps = static_cast<int>((x.cols() + stride - 1) / stride);
+    row.positions.resize(2 * dims.num_players(), steps);
+    for (int c = 0; c < steps; ++c) {
+      for (int i = 0; i < dims.num_players(); ++i) {
+        row.positions(2 * i, c) = x(dims.state_offset(i), c * stride);
+        row.positions(2 * i + 1, c) = x(dims.state_offset(i) + 1, c * stride);
       }
     }
   };
-  const int jobs =
-      options.jobs > 0 ? options.jobs : std::max(1u, std::thread::hardware_concurrency());
-  std::vector<std::thread> threads;
-  for (int j = 0; j < jobs; ++j) threads.emplace_back(worker);
-  for (std::thread& thread : threads) thread.join();
+  const std::vector<char> done =
+      RunTasks(static_cast<int>(tasks.size()), options.jobs, run, progress, stop);
   for (std::size_t t = 0; t < tasks.size(); ++t) {
     if (done[t]) result.rows.push_back(std::move(rows[t]));
   }
@@ -298,11 +320,17 @@ void WriteSweep(const std::string& directory, const Scenario& scenario, const Sw
     WriteText(directory + "/trajectories_" + name + ".json", runs.dump() + "\n");
   }
   WriteText(directory + "/summary.json", summary.dump(2) + "\n");
+  WriteScene(directory, scenario);
+}
+
+void WriteScene(const std::string& directory, const Scenario& scenario) {
+  std::filesystem::create_directories(directory);
   WriteText(directory + "/scene.json", SceneJson(scenario).dump(1) + "\n");
 }
 
-void MergeSweeps(const std::vector<std::string>& directories, const std::string& output) {
-  FLINQ_THROW_UNLESS(!directories.empty(), "merge: no shard directories given");
+namespace {
+
+void MergePairSweeps(const std::vector<std::string>& directories, const std::string& output) {
   Json summary = ReadJson(directories.front() + "/summary.json");
   std::string csv = std::string(kCsvHeader) + "\n";
   std::vector<RowSummary> rows;
@@ -360,6 +388,21 @@ void MergeSweeps(const std::vector<std::string>& directories, const std::string&
   std::filesystem::copy_file(directories.front() + "/scene.json", output + "/scene.json",
                              std::filesystem::copy_options::overwrite_existing);
   WriteText(output + "/summary.json", summary.dump(2) + "\n");
+}
+
+}  // namespace
+
+void MergeSweeps(const std::vector<std::string>& directories, const std::string& output) {
+  FLINQ_THROW_UNLESS(!directories.empty(), "merge: no shard directories given");
+  const std::string& first = directories.front();
+  const bool pairs = std::filesystem::exists(first + "/summary.json");
+  const bool monte_carlo = std::filesystem::exists(first + "/monte_carlo.json");
+  FLINQ_THROW_UNLESS(pairs || monte_carlo,
+                     "merge: " << first
+                               << " holds neither summary.json nor monte_carlo.json (a "
+                                  "directory written by flinq sweep, docs/sweep_format.md)");
+  if (pairs) MergePairSweeps(directories, output);
+  if (monte_carlo) MergeMonteCarlo(directories, output);
 }
 
 }  // namespace flinq

@@ -143,7 +143,31 @@ struct PlayerInfo {
   std::string name, model, lane;
 };
 
+/// One solver's Monte Carlo summary (monte_carlo.json).
+struct MonteCarloSolver {
+  std::string name;
+  int samples{0}, completed{0}, successes{0};
+  std::optional<double> p50, p90, p99;
+  std::map<std::string, int> statuses;
+  std::string nominal_status;
+  int nominal_iterations{0};
+  std::optional<double> nominal_time, nominal_distance, nominal_eta0, nominal_epsilon;
+  int csv_rows{0}, csv_successes{0};
+};
+
+struct MonteCarloInfo {
+  int samples{0};
+  std::optional<unsigned long long> seed;
+  double sigma{0.0}, position_m{0.0}, heading_rad{0.0}, speed_mps{0.0};
+  std::vector<double> speed_floors;
+  std::optional<std::pair<int, int>> shard;
+  bool interrupted{false};
+  std::vector<MonteCarloSolver> solvers;
+};
+
 struct Game {
+  bool has_pairs{false};  ///< the directory holds an (η0, ε) sweep (summary.json)
+  std::optional<MonteCarloInfo> monte_carlo;  ///< and/or Monte Carlo runs (monte_carlo.json)
   std::string directory, name, id, description, metric;
   double q_star{1.0}, dt{0.1};
   int horizon{1}, samples{0};
@@ -223,6 +247,14 @@ void ReadScene(const fs::path& dir, Game& game) {
   game.data["players"] = std::move(player_data);
 }
 
+/// The optional "seed": a non-negative integer.
+std::optional<unsigned long long> Seed(const Json& summary, const std::string& file) {
+  if (!Has(summary, "seed")) return std::nullopt;
+  FLINQ_THROW_UNLESS(summary.at("seed").is_number_unsigned(),
+                     file << ": seed: expected a non-negative integer");
+  return summary.at("seed").get<unsigned long long>();
+}
+
 void ReadSummary(const fs::path& dir, Game& game, std::vector<std::string>& solver_names,
                  std::set<std::string>& used_ids) {
   const fs::path path = dir / "summary.json";
@@ -233,11 +265,7 @@ void ReadSummary(const fs::path& dir, Game& game, std::vector<std::string>& solv
   game.q_star = FiniteNumber(At(summary, "q_star", file), file + ": q_star");
   FLINQ_THROW_UNLESS(game.q_star > 0.0, file << ": q_star: must be positive");
   if (Has(summary, "samples")) game.samples = Integer(summary.at("samples"), file + ": samples");
-  if (Has(summary, "seed")) {
-    FLINQ_THROW_UNLESS(summary.at("seed").is_number_unsigned(),
-                       file << ": seed: expected a non-negative integer");
-    game.seed = summary.at("seed").get<unsigned long long>();
-  }
+  game.seed = Seed(summary, file);
   if (Has(summary, "metric")) game.metric = String(summary.at("metric"), file + ": metric");
   if (Has(summary, "interrupted")) {
     FLINQ_THROW_UNLESS(summary.at("interrupted").is_boolean(),
@@ -440,13 +468,178 @@ Json ReadTrajectories(const fs::path& dir, const std::string& solver, const Game
   return {{"stride", stride}, {"runs", std::move(out)}};
 }
 
+/// monte_carlo.json and monte_carlo.csv: the table's numbers and the histograms' runs.
+void ReadMonteCarlo(const fs::path& dir, Game& game, std::set<std::string>& used_ids) {
+  const fs::path path = dir / "monte_carlo.json";
+  const std::string file = path.string();
+  const Json summary = ReadJson(path);
+  const std::string name = String(At(summary, "game", file), file + ": game");
+  if (game.name.empty()) {
+    game.name = name;
+    game.id = SectionId(name, used_ids);
+  }
+  FLINQ_THROW_UNLESS(name == game.name, file << ": game: \"" << name
+                                             << "\", but summary.json is of \"" << game.name
+                                             << "\"");
+  MonteCarloInfo info;
+  info.samples = Integer(At(summary, "samples", file), file + ": samples");
+  info.seed = Seed(summary, file);
+  info.sigma = FiniteNumber(At(summary, "sigma", file), file + ": sigma");
+  const Json& spread = At(summary, "spread", file);
+  const std::string spread_where = file + ": spread";
+  info.position_m =
+      FiniteNumber(At(spread, "position_m", spread_where), spread_where + ".position_m");
+  info.heading_rad =
+      FiniteNumber(At(spread, "heading_rad", spread_where), spread_where + ".heading_rad");
+  info.speed_mps = FiniteNumber(At(spread, "speed_mps", spread_where), spread_where + ".speed_mps");
+  if (Has(spread, "speed_floor_mps")) {
+    const Json& floors = spread.at("speed_floor_mps");
+    FLINQ_THROW_UNLESS(floors.is_array(), spread_where << ".speed_floor_mps: expected an array");
+    for (std::size_t i = 0; i < floors.size(); ++i) {
+      info.speed_floors.push_back(
+          FiniteNumber(floors[i], spread_where + ".speed_floor_mps[" + std::to_string(i) + "]"));
+    }
+  }
+  if (Has(summary, "interrupted")) {
+    FLINQ_THROW_UNLESS(summary.at("interrupted").is_boolean(),
+                       file << ": interrupted: expected true or false");
+    info.interrupted = summary.at("interrupted").get<bool>();
+  }
+  if (Has(summary, "shard")) {
+    const Json& shard = summary.at("shard");
+    FLINQ_THROW_UNLESS(shard.is_array() && shard.size() == 2,
+                       file << ": shard: expected [index, count]");
+    info.shard = std::make_pair(Integer(shard[0], file + ": shard[0]"),
+                                Integer(shard[1], file + ": shard[1]"));
+  }
+  const Json& solvers = At(summary, "solvers", file);
+  FLINQ_THROW_UNLESS(solvers.is_object() && !solvers.empty(),
+                     file << ": solvers: expected an object with at least one solver");
+  for (const std::string& solver : SolverOrder(solvers)) {
+    const std::string where = file + ": solvers." + solver;
+    const Json& s = solvers.at(solver);
+    MonteCarloSolver stats;
+    stats.name = solver;
+    stats.samples = Has(s, "samples") ? Integer(s.at("samples"), where + ".samples") : 0;
+    stats.completed = Integer(At(s, "completed", where), where + ".completed");
+    stats.successes = Integer(At(s, "successes", where), where + ".successes");
+    stats.p50 = NumberOrNull(At(s, "time_p50_s", where), where + ".time_p50_s");
+    stats.p90 = NumberOrNull(At(s, "time_p90_s", where), where + ".time_p90_s");
+    stats.p99 = NumberOrNull(At(s, "time_p99_s", where), where + ".time_p99_s");
+    if (Has(s, "statuses")) {
+      const Json& statuses = s.at("statuses");
+      FLINQ_THROW_UNLESS(statuses.is_object(), where << ".statuses: expected an object");
+      for (const auto& [status, count] : statuses.items()) {
+        stats.statuses[status] = Integer(count, where + ".statuses." + status);
+      }
+    }
+    if (Has(s, "nominal")) {
+      const Json& nominal = s.at("nominal");
+      const std::string nominal_where = where + ".nominal";
+      stats.nominal_status =
+          String(At(nominal, "status", nominal_where), nominal_where + ".status");
+      stats.nominal_iterations =
+          Integer(At(nominal, "iterations", nominal_where), nominal_where + ".iterations");
+      auto optional_number = [&](const char* key) -> std::optional<double> {
+        if (!Has(nominal, key)) return std::nullopt;
+        return NumberOrNull(nominal.at(key), nominal_where + "." + key);
+      };
+      stats.nominal_time = optional_number("solve_time_s");
+      stats.nominal_distance = optional_number("min_distance_m");
+      stats.nominal_eta0 = optional_number("eta0");
+      stats.nominal_epsilon = optional_number("epsilon");
+    }
+    info.solvers.push_back(std::move(stats));
+  }
+
+  const fs::path csv_path = dir / "monte_carlo.csv";
+  const std::string csv_file = csv_path.string();
+  std::istringstream text(ReadText(csv_path));
+  std::string line;
+  FLINQ_THROW_UNLESS(std::getline(text, line), csv_file << ": empty file (expected a header line)");
+  if (!line.empty() && line.back() == '\r') line.pop_back();
+  const std::vector<std::string> header = SplitCsv(line);
+  std::map<std::string, std::size_t> column;
+  for (std::size_t c = 0; c < header.size(); ++c) column[header[c]] = c;
+  for (const char* key : {"solver", "index", "status", "iterations", "solve_time_s", "success"}) {
+    FLINQ_THROW_UNLESS(column.count(key), csv_file << ":1: header has no column \"" << key << "\"");
+  }
+  std::map<std::string, Json> runs;
+  for (const MonteCarloSolver& s : info.solvers) runs[s.name] = Json::array();
+  std::set<std::pair<std::string, int>> seen;
+  for (int number = 2; std::getline(text, line); ++number) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty()) continue;
+    const std::vector<std::string> fields = SplitCsv(line);
+    const std::string where = csv_file + ":" + std::to_string(number);
+    FLINQ_THROW_UNLESS(fields.size() == header.size(),
+                       where << ": expected " << header.size() << " fields, got " << fields.size());
+    auto field = [&](const char* key) { return fields[column.at(key)]; };
+    const std::string solver = field("solver");
+    FLINQ_THROW_UNLESS(runs.count(solver), where << ": solver \"" << solver
+                                                 << "\" is not in monte_carlo.json's solvers");
+    const std::optional<int> index = ParseInt(field("index"));
+    FLINQ_THROW_UNLESS(index,
+                       where << ": index: expected an integer, got \"" << field("index") << "\"");
+    FLINQ_THROW_UNLESS(seen.insert({solver, *index}).second,
+                       where << ": run " << solver << " " << *index << " appears twice");
+    const std::optional<double> time = ParseDouble(field("solve_time_s"));
+    FLINQ_THROW_UNLESS(time && std::isfinite(*time) && *time >= 0.0,
+                       where << ": solve_time_s: expected a non-negative number, got \""
+                             << field("solve_time_s") << "\"");
+    const std::string success = field("success");
+    FLINQ_THROW_UNLESS(success == "0" || success == "1",
+                       where << ": success: expected 0 or 1, got \"" << success << "\"");
+    const std::string status = field("status");
+    FLINQ_THROW_UNLESS(!status.empty(), where << ": status: empty");
+    runs[solver].push_back(
+        {{"index", *index}, {"status", status}, {"time", *time}, {"success", success == "1"}});
+    for (MonteCarloSolver& s : info.solvers) {
+      if (s.name != solver) continue;
+      ++s.csv_rows;
+      if (success == "1") ++s.csv_successes;
+    }
+  }
+  Json solver_data = Json::array();
+  for (const MonteCarloSolver& s : info.solvers) {
+    FLINQ_THROW_UNLESS(s.csv_rows == s.completed && s.csv_successes == s.successes,
+                       csv_file << ": has " << s.csv_rows << " " << s.name << " runs with "
+                                << s.csv_successes << " successes, but monte_carlo.json says "
+                                << s.completed << " completed with " << s.successes
+                                << " successes");
+    auto or_null = [](const std::optional<double>& v) { return v ? Json(*v) : Json(); };
+    solver_data.push_back({{"name", s.name},
+                           {"p50", or_null(s.p50)},
+                           {"p90", or_null(s.p90)},
+                           {"p99", or_null(s.p99)},
+                           {"runs", std::move(runs[s.name])}});
+  }
+  game.data["monte_carlo"] = {{"solvers", std::move(solver_data)}};
+  game.monte_carlo = std::move(info);
+}
+
 Game ReadGame(const std::string& directory, std::set<std::string>& used_ids) {
   const fs::path dir(directory);
   Game game;
   game.directory = directory;
+  std::error_code error;
+  game.has_pairs = fs::exists(dir / "summary.json", error);
+  const bool has_monte_carlo = fs::exists(dir / "monte_carlo.json", error);
+  FLINQ_THROW_UNLESS(game.has_pairs || has_monte_carlo,
+                     (dir / "summary.json").string()
+                         << ": no such file, and no monte_carlo.json either (expected in a sweep "
+                            "directory written by `flinq sweep`, see docs/sweep_format.md)");
+  if (!game.has_pairs) {
+    ReadMonteCarlo(dir, game, used_ids);
+    ReadScene(dir, game);
+    game.data["name"] = game.name;
+    game.data["id"] = game.id;
+    return game;
+  }
   std::vector<std::string> solver_names;
   ReadSummary(dir, game, solver_names, used_ids);
   ReadScene(dir, game);
+  if (has_monte_carlo) ReadMonteCarlo(dir, game, used_ids);
   std::map<std::string, Json> runs = ReadRuns(dir, game);
   Json solvers = Json::array();
   for (const SolverStats& stats : game.solvers) {
@@ -611,6 +804,15 @@ std::string MetricText(const std::string& metric) {
   return metric.empty() ? std::string(kDash) : Escape(metric);
 }
 
+std::string ShardText(const std::optional<std::pair<int, int>>& shard) {
+  if (!shard || shard->second <= 1) return "";
+  return ", shard " + std::to_string(shard->first) + " of " + std::to_string(shard->second) +
+         " (`flinq merge` joins the shards)";
+}
+
+std::string PairSweepSection(const Game& game);
+std::string MonteCarloSection(const Game& game);
+
 std::string GameSection(const Game& game, int index) {
   std::string html = "<section class=\"game\" id=\"" + game.id + "\" data-index=\"" +
                      std::to_string(index) + "\">\n<h2>" + Escape(game.name) + "</h2>\n";
@@ -628,14 +830,27 @@ std::string GameSection(const Game& game, int index) {
   }
   html += "</li>\n<li><b>time grid</b> " + std::to_string(game.horizon) + " steps of " +
           Short(game.dt) + " s (" + Short(game.horizon * game.dt) + " s)</li>\n";
-  html += "<li><b>sweep</b> " + std::to_string(game.samples) + " (η0, ε) pairs";
-  if (game.seed) html += ", seed " + std::to_string(*game.seed);
-  if (game.shard && game.shard->second > 1) {
-    html += ", shard " + std::to_string(game.shard->first) + " of " +
-            std::to_string(game.shard->second) + " (`flinq merge` joins the shards)";
+  if (game.has_pairs) {
+    html += "<li><b>sweep</b> " + std::to_string(game.samples) + " (η0, ε) pairs";
+    if (game.seed) html += ", seed " + std::to_string(*game.seed);
+    html += ShardText(game.shard);
+    html += ", q* = " + Short(game.q_star) + " m</li>\n";
+    html += "<li><b>metric</b> " + MetricText(game.metric) + "</li>\n";
   }
-  html += ", q* = " + Short(game.q_star) + " m</li>\n";
-  html += "<li><b>metric</b> " + MetricText(game.metric) + "</li>\n</ul>\n";
+  if (game.monte_carlo) {
+    const MonteCarloInfo& mc = *game.monte_carlo;
+    html += "<li><b>Monte Carlo</b> " + std::to_string(mc.samples) + " initial states";
+    if (mc.seed) html += ", seed " + std::to_string(*mc.seed);
+    html += ShardText(mc.shard) + ", σ = " + Short(mc.sigma) + "</li>\n";
+  }
+  html += "</ul>\n";
+  if (game.has_pairs) html += PairSweepSection(game);
+  if (game.monte_carlo) html += MonteCarloSection(game);
+  return html + "</section>\n";
+}
+
+std::string PairSweepSection(const Game& game) {
+  std::string html;
   if (game.interrupted) {
     html += "<p class=\"warning\">This sweep was interrupted: not every pair was run.</p>\n";
   }
@@ -674,7 +889,91 @@ std::string GameSection(const Game& game, int index) {
   html +=
       "</div>\n<p class=\"note\">Logarithmic q axis, 4 bins per decade with an edge at q*; "
       "runs beyond the axis are counted in its first or last bin, runs without a finite "
-      "trajectory in the n/a bar. Both histograms share their axes.</p>\n</section>\n";
+      "trajectory in the n/a bar. Both histograms share their axes.</p>\n";
+  return html;
+}
+
+std::string Seconds(const std::optional<double>& value) {
+  return value ? Fixed(*value, 3) : std::string(kDash);
+}
+
+std::string MonteCarloTable(const MonteCarloInfo& mc) {
+  std::string html =
+      "<table class=\"summary monte-carlo\">\n<thead>\n"
+      "<tr><th rowspan=\"2\" class=\"left\">solver</th>"
+      "<th colspan=\"7\" class=\"group\">perturbed initial states</th>"
+      "<th colspan=\"5\" class=\"group\">nominal initial state</th></tr>\n"
+      "<tr><th>samples</th><th>successes</th><th>success<br>rate</th>"
+      "<th>p50 (s)</th><th>p90 (s)</th><th>p99 (s)</th><th class=\"left\">failures</th>"
+      "<th>status</th><th>iterations</th><th>time (s)</th><th>closest<br>approach (m)</th>"
+      "<th>settings</th></tr>\n"
+      "</thead>\n<tbody>\n";
+  for (const MonteCarloSolver& s : mc.solvers) {
+    std::string samples = std::to_string(s.completed);
+    if (s.samples > s.completed) samples += " of " + std::to_string(s.samples);
+    const std::string rate =
+        s.completed > 0 ? Fixed(100.0 * s.successes / s.completed, 1) + " %" : kDash;
+    std::string failures;
+    for (const auto& [status, count] : s.statuses) {
+      if (status == "converged") continue;
+      failures += (failures.empty() ? "" : "<br>") + std::to_string(count) + " " + Escape(status);
+    }
+    std::string settings;
+    if (s.nominal_eta0) settings += "η0 = " + Short(*s.nominal_eta0);
+    if (s.nominal_epsilon) {
+      settings += (settings.empty() ? "" : ", ") + std::string("ε = ") + Short(*s.nominal_epsilon);
+    }
+    const std::string status_class = s.nominal_status == "converged" ? "status-ok" : "status-bad";
+    html += "<tr class=\"" + SolverClass(s.name) + "\"><th class=\"left\"><span class=\"swatch\">" +
+            "</span>" + SolverTitle(s.name) + "</th><td>" + samples + "</td><td>" +
+            std::to_string(s.successes) + "</td><td>" + rate + "</td><td>" + Seconds(s.p50) +
+            "</td><td>" + Seconds(s.p90) + "</td><td>" + Seconds(s.p99) +
+            "</td><td class=\"left settings\">" + (failures.empty() ? "none" : failures) +
+            "</td><td class=\"" + status_class + "\">" +
+            (s.nominal_status.empty() ? std::string(kDash) : Escape(s.nominal_status)) +
+            "</td><td>" + std::to_string(s.nominal_iterations) + "</td><td>" +
+            Seconds(s.nominal_time) + "</td><td>" +
+            (s.nominal_distance ? Fixed(*s.nominal_distance, 2) : std::string(kDash)) +
+            "</td><td class=\"settings\">" + (settings.empty() ? std::string(kDash) : settings) +
+            "</td></tr>\n";
+  }
+  return html + "</tbody>\n</table>\n";
+}
+
+std::string MonteCarloSection(const Game& game) {
+  const MonteCarloInfo& mc = *game.monte_carlo;
+  std::string html =
+      "<h3 class=\"monte-carlo\">Robustness over initial states <small>(Monte Carlo, "
+      "σ = " +
+      Short(mc.sigma) + ")</small></h3>\n";
+  std::string floors;
+  for (std::size_t i = 0; i < mc.speed_floors.size(); ++i) {
+    floors += (i ? ", " : "") + Short(mc.speed_floors[i]);
+  }
+  html += "<p class=\"note\">" + std::to_string(mc.samples) +
+          " random initial states around the game's own: every player's position is moved by "
+          "a normal offset of sd " +
+          Short(mc.position_m) + " m in x and in y, its heading by sd " + Short(mc.heading_rad) +
+          " rad and its speed by sd " + Short(mc.speed_mps) + " m/s" +
+          (floors.empty() ? std::string() : " (at least " + floors + " m/s)") +
+          ". Each is solved by each solver at the game's own settings. A run succeeds when it "
+          "converged with a finite trajectory and costs; p50, p90 and p99 are percentiles of "
+          "the successful runs' wall-clock solve times.</p>\n";
+  if (mc.interrupted) {
+    html +=
+        "<p class=\"warning\">This Monte Carlo run was interrupted: not every initial "
+        "state was solved.</p>\n";
+  }
+  html += MonteCarloTable(mc);
+  html += "<h3>Solve times from perturbed initial states</h3>\n<div class=\"row plots\">\n";
+  for (const MonteCarloSolver& s : mc.solvers) {
+    html += "<svg class=\"time-histogram\" data-solver=\"" + Escape(s.name) +
+            "\" role=\"img\" aria-label=\"histogram of solve times\"></svg>\n";
+  }
+  html +=
+      "</div>\n<p class=\"note\">Logarithmic time axis, 8 bins per decade, shared by both "
+      "histograms; failed runs are stacked in the pale part of each bar. Dashed lines: p50, p90 "
+      "and p99 of the successes.</p>\n";
   return html;
 }
 
@@ -1368,8 +1667,109 @@ constexpr const char* kScript = R"js(
     el(svg, 'text', {x: lx + 17, y: ly}, 'no finite q');
   }
 
+  // ----- histograms of Monte Carlo solve times -----------------------------------------------
+  var TIME_BINS_PER_DECADE = 8;
+
+  // Shared log-spaced bins over every solver's solve times, edges at 10^(j/B).
+  function timeBins(mc) {
+    var ts = [], B = TIME_BINS_PER_DECADE;
+    mc.solvers.forEach(function (s) {
+      s.runs.forEach(function (r) { if (r.time > 0) ts.push(r.time); });
+    });
+    var jlo = -B, jhi = 0;
+    if (ts.length) {
+      jlo = Math.floor(B * Math.log10(Math.min.apply(null, ts)) + 1e-9);
+      jhi = Math.max(jlo + 1, Math.floor(B * Math.log10(Math.max.apply(null, ts)) + 1e-9) + 1);
+    }
+    var counts = mc.solvers.map(function (s) {
+      var bins = [];
+      for (var j = jlo; j < jhi; ++j) bins.push({ok: 0, bad: 0});
+      s.runs.forEach(function (r) {
+        var j = r.time > 0 ? Math.floor(B * Math.log10(r.time) + 1e-9) : jlo;
+        j = Math.max(jlo, Math.min(jhi - 1, j)) - jlo;
+        if (r.success) ++bins[j].ok; else ++bins[j].bad;
+      });
+      return bins;
+    });
+    var ymax = 1;
+    counts.forEach(function (c) { c.forEach(function (b) { ymax = Math.max(ymax, b.ok + b.bad); }); });
+    return {jlo: jlo, jhi: jhi, counts: counts, ymax: ymax};
+  }
+
+  function drawTimeHistogram(mc, solverIndex, bins, svg) {
+    var solver = mc.solvers[solverIndex], W = 570, H = 340, B = TIME_BINS_PER_DECADE;
+    var box = {l: 58, t: 66, r: W - 14, b: H - 52};
+    sized(svg, W, H);
+    var lo = bins.jlo / B, hi = bins.jhi / B;
+    var X = function (t) { return box.l + (Math.log10(t) - lo) / (hi - lo) * (box.r - box.l); };
+    var yt = ticks(0, bins.ymax, 5);
+    if (yt.step < 1) yt = {values: [0, 1], step: 1};
+    while (yt.values.length > 1 && yt.values[yt.values.length - 1] < bins.ymax) {
+      yt.values.push(yt.values[yt.values.length - 1] + yt.step);
+    }
+    var ytop = Math.max(bins.ymax * 1.15, yt.values[yt.values.length - 1]);
+    var Y = function (v) { return box.b - v / ytop * (box.b - box.t); };
+    // Ticks at 1, 2 and 5 times each power of ten inside the axis.
+    var xt = [];
+    for (var d = Math.floor(lo) - 1; d <= Math.ceil(hi); ++d) {
+      [1, 2, 5].forEach(function (m) {
+        var t = m * Math.pow(10, d), v = Math.log10(t);
+        if (v >= lo - 1e-9 && v <= hi + 1e-9) xt.push(t);
+      });
+    }
+    drawAxes(svg, box, X, Y, null, yt, 'solve time (s), logarithmic', 'runs', {yfmt: String});
+    var tl = el(svg, 'g', {'class': 'ticks'});
+    xt.forEach(function (t) {
+      var px = X(t);
+      el(tl, 'line', {x1: px, x2: px, y1: box.b, y2: box.b + 4, stroke: '#495057'});
+      el(tl, 'text', {x: px, y: box.b + 17, 'text-anchor': 'middle'}, fmt(t));
+    });
+    var color = solverColor(solver.name);
+    var bars = el(svg, 'g', {'class': 'bars'});
+    bins.counts[solverIndex].forEach(function (b, j) {
+      var t0 = Math.pow(10, (bins.jlo + j) / B), t1 = Math.pow(10, (bins.jlo + j + 1) / B);
+      var x0 = X(t0) + 0.75, w = Math.max(1, X(t1) - X(t0) - 1.5);
+      var tip = fmt(t0) + '–' + fmt(t1) + ' s: ' + b.ok + ' successes, ' + b.bad + ' failures';
+      if (b.ok) {
+        tooltip(el(bars, 'rect', {'class': 'bar', x: x0, y: Y(b.ok), width: w,
+                                  height: Y(0) - Y(b.ok), fill: color}), tip);
+      }
+      if (b.bad) {
+        tooltip(el(bars, 'rect', {'class': 'bar', x: x0, y: Y(b.ok + b.bad), width: w,
+                                  height: Y(b.ok) - Y(b.ok + b.bad), fill: color,
+                                  'fill-opacity': 0.3, stroke: color, 'stroke-width': 1}), tip);
+      }
+    });
+    // Percentile markers, labels staggered so that close ones stay readable.
+    [['p50', solver.p50], ['p90', solver.p90], ['p99', solver.p99]].forEach(function (p, i) {
+      if (p[1] === null || !(p[1] > 0)) return;
+      var px = X(p[1]);
+      el(svg, 'line', {'class': 'percentile', x1: px, x2: px, y1: box.t - 5 + 12 * i, y2: box.b,
+                       stroke: '#212529', 'stroke-width': 1.2, 'stroke-dasharray': '5 3'});
+      el(svg, 'text', {'class': 'halo', x: px + 3, y: box.t + 5 + 12 * i},
+         p[0] + ' ' + fmt(p[1]) + ' s');
+    });
+    el(svg, 'text', {'class': 'title', x: box.l, y: 18, fill: color}, solverLabel(solver.name));
+    el(svg, 'text', {x: box.r, y: 18, 'text-anchor': 'end'}, solver.runs.length + ' runs');
+    var lx = box.l, ly = 40;
+    el(svg, 'rect', {x: lx, y: ly - 10, width: 12, height: 12, fill: color});
+    el(svg, 'text', {x: lx + 17, y: ly}, 'success');
+    lx += 80;
+    el(svg, 'rect', {x: lx, y: ly - 10, width: 12, height: 12, fill: color, 'fill-opacity': 0.3,
+                     stroke: color});
+    el(svg, 'text', {x: lx + 17, y: ly}, 'failure (not converged, or not finite)');
+  }
+
+  function setupMonteCarlo(mc, section) {
+    var bins = timeBins(mc);
+    var hists = section.querySelectorAll('svg.time-histogram');
+    mc.solvers.forEach(function (s, i) { if (hists[i]) drawTimeHistogram(mc, i, bins, hists[i]); });
+  }
+
   // ----- wiring ------------------------------------------------------------------------------
   function setup(si, game, section) {
+    if (game.monte_carlo) setupMonteCarlo(game.monte_carlo, section);
+    if (!game.solvers) return;  // Monte Carlo runs only: no (η0, ε) sweep to draw
     var st = drawTopdown(si, game, section.querySelector('svg.topdown'));
     states[si] = st;
     var scatters = section.querySelectorAll('svg.scatter');
@@ -1407,6 +1807,7 @@ constexpr const char* kScript = R"js(
     var t = /(?:^#|&)t=(\d+)/.exec(hash);
     var run = /(?:^#|&)run=([^:&]+):(\d+)/.exec(hash);
     DATA.games.forEach(function (game, i) {
+      if (!states[i]) return;
       if (run) selectRun(i, decodeURIComponent(run[1]), Number(run[2]));
       if (t) setTime(i, Number(t[1]));
     });
@@ -1451,6 +1852,14 @@ std::string RenderHtmlReport(const std::vector<std::string>& sweep_directories) 
       "steps and a tight tolerance). A run <b>succeeds</b> when it converged and q ≤ <b>q*</b>, "
       "the success threshold. The figures follow §VI of the paper: Fig. 2 (pairs coloured by "
       "q) and Figs. 3–5 (histograms of q, baseline left, ours right).</p>\n";
+  for (const Game& game : games) {
+    if (!game.monte_carlo) continue;
+    html +=
+        "<p class=\"intro\">A <b>Monte Carlo</b> section shows how robust each solver is to "
+        "the starting situation: the game solved from random initial states around its own, "
+        "at the game's own η0 and ε, with success rates and solve-time percentiles.</p>\n";
+    break;
+  }
   if (games.size() > 1) {
     html += "<nav>";
     for (const Game& game : games) {

@@ -28,6 +28,7 @@ using flinq::testing::ThrownMessage;
 const fs::path kFixtures = fs::path(__FILE__).parent_path() / "fixtures";
 const std::string kToy = (kFixtures / "toy").string();
 const std::string kSolo = (kFixtures / "toy_baseline_only").string();
+const std::string kMonteCarlo = (kFixtures / "toy_monte_carlo").string();
 
 std::string ReadFile(const fs::path& path) {
   std::ifstream file(path);
@@ -337,6 +338,82 @@ TEST(HtmlReportTest, ReferencesMustHaveThePlayersOfTheScene) {
   const std::string message = ThrownMessage([&] { RenderHtmlReport({copy.dir()}); });
   EXPECT_NE(message.find("reference_flat.json"), std::string::npos) << message;
   EXPECT_NE(message.find("2 players"), std::string::npos) << message;
+}
+
+TEST(HtmlReportTest, ShowsMonteCarloRunsAlone) {
+  const std::string html = RenderHtmlReport({kMonteCarlo});
+  EXPECT_TRUE(Contains(html, "<section class=\"game\" id=\"game-toy\""));
+  EXPECT_TRUE(Contains(html, "<table class=\"summary monte-carlo\">"));
+  EXPECT_EQ(Count(html, "<svg class=\"time-histogram\""), 2);
+  EXPECT_EQ(Count(html, "<svg class=\"topdown\""), 0);  // no (η0, ε) sweep to show
+  EXPECT_EQ(Count(html, "<svg class=\"scatter\""), 0);
+  for (const char* text :
+       {"Robustness over initial states", "80.0 %", "100.0 %",
+        "<td>0.250</td><td>0.370</td><td>0.397</td>", "<td>0.070</td><td>0.086</td><td>0.090</td>",
+        "1 max_iterations", "sd 0.5 m", "sd 0.025 rad", "sd 0.25 m/s", "at least 0.02, 0.02 m/s",
+        "<td>13</td>", "<td>3.25</td>", "5 initial states, seed 3"}) {
+    EXPECT_TRUE(Contains(html, text)) << text;
+  }
+  const Json data = EmbeddedData(html);
+  const Json& game = data["games"][0];
+  EXPECT_FALSE(game.contains("solvers"));
+  const Json& solvers = game.at("monte_carlo").at("solvers");
+  ASSERT_EQ(solvers.size(), 2u);
+  EXPECT_EQ(solvers[0].at("name"), "baseline");
+  ASSERT_EQ(solvers[0].at("runs").size(), 5u);
+  EXPECT_DOUBLE_EQ(solvers[0]["runs"][2].at("time").get<double>(), 2.0);
+  EXPECT_FALSE(solvers[0]["runs"][2].at("success").get<bool>());
+  EXPECT_DOUBLE_EQ(solvers[1].at("p90").get<double>(), 0.086);
+}
+
+TEST(HtmlReportTest, ShowsMonteCarloRunsBesideTheSweep) {
+  FixtureCopy copy(kToy);
+  for (const char* file : {"monte_carlo.json", "monte_carlo.csv"}) {
+    fs::copy_file(fs::path(kMonteCarlo) / file, copy.file(file));
+  }
+  const std::string html = RenderHtmlReport({copy.dir()});
+  EXPECT_EQ(Count(html, "<section class=\"game\""), 1);
+  EXPECT_EQ(Count(html, "<svg class=\"topdown\""), 1);
+  EXPECT_EQ(Count(html, "<svg class=\"histogram\""), 2);
+  EXPECT_EQ(Count(html, "<svg class=\"time-histogram\""), 2);
+  EXPECT_TRUE(Contains(html, "0.6367 ± 0.3156"));
+  EXPECT_TRUE(Contains(html, "<td>0.250</td><td>0.370</td><td>0.397</td>"));
+  const Json data = EmbeddedData(html);
+  EXPECT_EQ(data["games"][0].at("solvers").size(), 2u);
+  EXPECT_EQ(data["games"][0].at("monte_carlo").at("solvers").size(), 2u);
+}
+
+TEST(HtmlReportTest, RefusesMalformedMonteCarloFiles) {
+  struct Case {
+    const char* file;
+    const char* from;
+    const char* to;
+    std::vector<std::string> needles;
+  };
+  const std::vector<Case> cases = {
+      {"monte_carlo.json",
+       "\"successes\": 4",
+       "\"successes\": 3",
+       {"monte_carlo.csv", "4 successes", "3 successes"}},
+      {"monte_carlo.json", "\"sigma\": 0.5", "\"sigma\": \"wide\"", {"monte_carlo.json", "sigma"}},
+      {"monte_carlo.json",
+       "\"time_p50_s\": 0.25,",
+       "",
+       {"monte_carlo.json", "solvers.baseline", "time_p50_s"}},
+      {"monte_carlo.csv", "converged,12,0.1,", "converged,12,slow,", {"monte_carlo.csv:2", "slow"}},
+      {"monte_carlo.csv", "toy,flat,0,", "toy,fast,0,", {"monte_carlo.csv:3", "solver \"fast\""}},
+      {"monte_carlo.csv", "3.5,1\n", "3.5,yes\n", {"monte_carlo.csv:2", "success"}},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(std::string(c.file) + ": " + c.to);
+    FixtureCopy copy(kMonteCarlo);
+    copy.Edit(c.file, c.from, c.to);
+    ExpectInvalid([&] { RenderHtmlReport({copy.dir()}); }, c.needles);
+  }
+  FixtureCopy copy(kMonteCarlo);
+  fs::remove(copy.file("monte_carlo.json"));
+  ExpectInvalid([&] { RenderHtmlReport({copy.dir()}); },
+                std::vector<std::string>{"summary.json", "no such file", "monte_carlo.json"});
 }
 
 }  // namespace

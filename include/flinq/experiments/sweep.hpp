@@ -81,6 +81,18 @@ SuccessStatistics Statistics(const SweepResult& result, SolverKind kind);
 /// Called after each completed run with (done, total); from worker threads, serialized.
 using SweepProgress = std::function<void(int, int)>;
 
+/// The sweeps' thread pool: runs task(t) for every t in [0, count) on `jobs` threads (0: one
+/// per core), reporting progress after each. Once `*stop` is set no further task starts.
+/// Returns which tasks completed (1) and which never ran (0). A task's exception stops the
+/// pool and is rethrown here.
+std::vector<char> RunTasks(int count, int jobs, const std::function<void(int)>& task,
+                           const SweepProgress& progress, const std::atomic<bool>* stop);
+
+/// Whether sample `index` belongs to shard `shard_index` of `shard_count`.
+inline bool InShard(int index, int shard_index, int shard_count) {
+  return index % shard_count == shard_index;
+}
+
 /// Computes the references, then solves every pair of this shard with every solver on
 /// `options.jobs` threads. Setting `*stop` ends the sweep early, keeping finished runs.
 SweepResult RunSweep(const Scenario& scenario, const SweepOptions& options,
@@ -91,8 +103,12 @@ SweepResult RunSweep(const Scenario& scenario, const SweepOptions& options,
 void WriteSweep(const std::string& directory, const Scenario& scenario, const SweepOptions& options,
                 const SweepResult& result);
 
+/// Writes DIR/scene.json: the game's polylines and players, for the report.
+void WriteScene(const std::string& directory, const Scenario& scenario);
+
 /// Joins shard directories of one sweep into `output`: rows concatenated, the summary
-/// recomputed. Throws InvalidArgument when the shards disagree or files are missing.
+/// recomputed, for the (η0, ε) runs and the Monte Carlo runs (monte_carlo.hpp), whichever the
+/// shards hold. Throws InvalidArgument when the shards disagree or files are missing.
 void MergeSweeps(const std::vector<std::string>& directories, const std::string& output);
 
 }  // namespace flinq

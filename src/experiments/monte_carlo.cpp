@@ -1,0 +1,427 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "flinq/experiments/monte_carlo.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <set>
+#include <sstream>
+
+#include "flinq/scenarios/bundled.hpp"
+
+namespace flinq {
+namespace {
+
+using Json = nlohmann::json;
+
+/// The loader's default min_speed (docs/scenarios.md), for players whose file omits it.
+constexpr double kDefaultMinSpeed = 0.01;
+
+/// The perturbed states of a player, in the order the generator draws them.
+constexpr const char* kPerturbedStates[] = {"px", "py", "theta", "v"};
+
+double Scale(const std::string& state) {
+  if (state == "theta") return PerturbationScale::kHeadingRad;
+  if (state == "v") return PerturbationScale::kSpeedMps;
+  return PerturbationScale::kPositionM;
+}
+
+/// Index of `state` in player i's state, or -1 for a model without it.
+int StateIndex(const ScenarioPlayer& player, const std::string& state) {
+  const auto it = std::find(player.state_names.begin(), player.state_names.end(), state);
+  return it == player.state_names.end() ? -1 : static_cast<int>(it - player.state_names.begin());
+}
+
+Json ParseText(const ScenarioSource& game) {
+  try {
+    return Json::parse(game.text);
+  } catch (const Json::exception& e) {
+    throw ScenarioError(game.source + ": " + e.what());
+  }
+}
+
+void WriteText(const std::string& path, const std::string& text) {
+  std::ofstream file(path);
+  FLINQ_THROW_UNLESS(file.good(), "cannot write " << path);
+  file << text;
+}
+
+Json ReadJson(const std::string& path) {
+  std::ifstream file(path);
+  FLINQ_THROW_UNLESS(file.good(), "cannot read " << path);
+  try {
+    return Json::parse(file);
+  } catch (const Json::exception& e) {
+    FLINQ_THROW_UNLESS(false, path << ": " << e.what());
+  }
+  return {};
+}
+
+Json NumberOrNull(double value) { return std::isfinite(value) ? Json(value) : Json(); }
+
+/// The subset of a row that the summary needs, so that merged CSV rows serve too.
+struct RowSummary {
+  std::string solver, status;
+  bool success;
+  double solve_time_s;
+};
+
+MonteCarloStatistics Accumulate(const std::vector<RowSummary>& rows, const std::string& solver) {
+  MonteCarloStatistics stats;
+  std::vector<double> times;
+  for (const RowSummary& row : rows) {
+    if (row.solver != solver) continue;
+    ++stats.completed;
+    ++stats.statuses[row.status];
+    if (!row.success) continue;
+    ++stats.successes;
+    times.push_back(row.solve_time_s);
+  }
+  stats.time_p50_s = Percentile(times, 0.5);
+  stats.time_p90_s = Percentile(times, 0.9);
+  stats.time_p99_s = Percentile(times, 0.99);
+  return stats;
+}
+
+Json SolverSummary(const std::vector<RowSummary>& rows, const std::string& solver, int samples) {
+  const MonteCarloStatistics stats = Accumulate(rows, solver);
+  return {{"samples", samples},
+          {"completed", stats.completed},
+          {"successes", stats.successes},
+          {"success_rate",
+           stats.completed > 0 ? Json(double(stats.successes) / stats.completed) : Json()},
+          {"time_p50_s", NumberOrNull(stats.time_p50_s)},
+          {"time_p90_s", NumberOrNull(stats.time_p90_s)},
+          {"time_p99_s", NumberOrNull(stats.time_p99_s)},
+          {"statuses", stats.statuses}};
+}
+
+std::string CsvHeader(int players) {
+  std::string header = "game,solver,index";
+  for (int i = 0; i < players; ++i) {
+    for (const char* state : kPerturbedStates)
+      header += ",d" + std::string(state) + "_" + std::to_string(i);
+  }
+  header += ",status,iterations,solve_time_s";
+  for (int i = 0; i < players; ++i) header += ",cost_" + std::to_string(i);
+  return header + ",min_distance_m,success";
+}
+
+std::string CsvRow(const Scenario& scenario, const MonteCarloRow& row) {
+  const GameDims& dims = scenario.baseline->dims();
+  std::ostringstream line;
+  line.precision(10);
+  line << scenario.name << ',' << ToString(row.solver) << ',' << row.index;
+  for (int i = 0; i < dims.num_players(); ++i) {
+    for (const char* state : kPerturbedStates) {
+      const int index = StateIndex(scenario.players[i], state);
+      line << ',';
+      if (index >= 0) line << row.initial_offset(dims.state_offset(i) + index);
+    }
+  }
+  line << ',' << ToString(row.status) << ',' << row.iterations << ',' << row.solve_time_s;
+  for (int i = 0; i < dims.num_players(); ++i) {
+    line << ',';
+    if (std::isfinite(row.costs(i))) line << row.costs(i);
+  }
+  line << ',';
+  if (std::isfinite(row.minimum_distance)) line << row.minimum_distance;
+  line << ',' << (row.success ? 1 : 0) << '\n';
+  return line.str();
+}
+
+Json NominalSummary(const Scenario& scenario, const MonteCarloRow& row) {
+  const IlqOptions options = ResolveOptions(scenario, row.solver, OptionOverrides{});
+  Json costs = Json::array();
+  for (int i = 0; i < row.costs.size(); ++i) costs.push_back(NumberOrNull(row.costs(i)));
+  return {{"status", ToString(row.status)},
+          {"iterations", row.iterations},
+          {"solve_time_s", row.solve_time_s},
+          {"costs", costs},
+          {"min_distance_m", NumberOrNull(row.minimum_distance)},
+          {"eta0", options.initial_step},
+          {"epsilon", options.trust_region},
+          {"tolerance", options.convergence_tolerance},
+          {"max_iterations", options.max_iterations}};
+}
+
+/// J_i of the (x, u) game at the trajectory; NaN where a value is not finite.
+Vector GameCosts(const GameProblem& problem, const Trajectory& trajectory) {
+  const int players = problem.dims().num_players();
+  Vector costs(players);
+  for (int i = 0; i < players; ++i) {
+    const PlayerCostModel& cost = *problem.costs[i];
+    const auto data = cost.CreateData();
+    double total = 0.0;
+    for (int k = 0; k < problem.horizon; ++k) {
+      total += cost.StageCost(problem.time(k), trajectory.states.col(k), trajectory.controls.col(k),
+                              *data);
+    }
+    total += cost.TerminalCost(problem.time(problem.horizon),
+                               trajectory.states.col(problem.horizon), *data);
+    costs(i) = std::isfinite(total) ? total : std::numeric_limits<double>::quiet_NaN();
+  }
+  return costs;
+}
+
+MonteCarloRow Solve(const ScenarioSource& game, const Scenario& scenario, SolverKind kind,
+                    int index) {
+  const SolveOutcome outcome =
+      SolveScenario(scenario, kind, ResolveOptions(scenario, kind, OptionOverrides{}));
+  MonteCarloRow row;
+  row.solver = kind;
+  row.index = index;
+  row.initial_offset = scenario.baseline->initial_state - game.nominal.baseline->initial_state;
+  row.status = outcome.results.status;
+  row.iterations = outcome.results.iterations;
+  row.solve_time_s = outcome.results.solve_time_s;
+  const Trajectory& trajectory = outcome.nonlinear;
+  const bool finite = trajectory.states.allFinite() && trajectory.controls.allFinite();
+  row.costs = finite ? GameCosts(*scenario.baseline, trajectory)
+                     : Vector::Constant(scenario.baseline->dims().num_players(),
+                                        std::numeric_limits<double>::quiet_NaN());
+  row.minimum_distance =
+      finite ? outcome.minimum_distance : std::numeric_limits<double>::quiet_NaN();
+  row.success = outcome.results.converged() && finite && row.costs.allFinite();
+  return row;
+}
+
+}  // namespace
+
+void MonteCarloOptions::Validate() const {
+  FLINQ_THROW_UNLESS(std::isfinite(sigma) && sigma >= 0.0,
+                     "--perturb must be a finite number >= 0, got " << sigma);
+  FLINQ_THROW_UNLESS(samples >= 1, "--samples must be at least 1, got " << samples);
+  FLINQ_THROW_UNLESS(!solvers.empty(), "--solvers must name at least one solver");
+  FLINQ_THROW_UNLESS(jobs >= 0, "--jobs must be >= 0, got " << jobs);
+  FLINQ_THROW_UNLESS(shard_count >= 1 && shard_index >= 0 && shard_index < shard_count,
+                     "--shard must be I/N with 0 <= I < N");
+}
+
+ScenarioSource LoadScenarioSource(const std::string& name_or_path) {
+  for (const BundledScenario& bundled : BundledScenarios()) {
+    if (name_or_path == bundled.name) {
+      const std::string source = std::string("<bundled>/") + bundled.name;
+      return {bundled.text, source, ParseScenario(bundled.text, source)};
+    }
+  }
+  // LoadScenario names the bundled games when there is no such file, and checks the file.
+  Scenario nominal = LoadScenario(name_or_path);
+  std::ifstream file(name_or_path, std::ios::binary);
+  std::ostringstream text;
+  text << file.rdbuf();
+  return {text.str(), name_or_path, std::move(nominal)};
+}
+
+std::vector<double> SpeedFloors(const ScenarioSource& game) {
+  const Json root = ParseText(game);
+  const Json& players = root.at("players");
+  const GameDims& dims = game.nominal.baseline->dims();
+  std::vector<double> floors;
+  for (std::size_t i = 0; i < players.size(); ++i) {
+    const double min_speed = players[i].value("min_speed", kDefaultMinSpeed);
+    double floor = PerturbationScale::kSpeedFloorFactor * min_speed;
+    // Never above the nominal speed: σ = 0 must give the nominal game.
+    const int v = StateIndex(game.nominal.players[i], "v");
+    if (v >= 0) {
+      floor = std::min(
+          floor, game.nominal.baseline->initial_state(dims.state_offset(static_cast<int>(i)) + v));
+    }
+    floors.push_back(floor);
+  }
+  return floors;
+}
+
+std::vector<Vector> SampleInitialStates(const ScenarioSource& game, double sigma, int samples,
+                                        unsigned seed) {
+  FLINQ_THROW_UNLESS(std::isfinite(sigma) && sigma >= 0.0,
+                     "--perturb must be a finite number >= 0, got " << sigma);
+  const Vector& nominal = game.nominal.baseline->initial_state;
+  const GameDims& dims = game.nominal.baseline->dims();
+  const std::vector<double> floors = SpeedFloors(game);
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  std::vector<Vector> states(samples, nominal);
+  for (Vector& x0 : states) {
+    for (int i = 0; i < dims.num_players(); ++i) {
+      for (const char* state : kPerturbedStates) {
+        const double offset = sigma * Scale(state) * normal(rng);
+        const int index = StateIndex(game.nominal.players[i], state);
+        if (index < 0) continue;
+        double& value = x0(dims.state_offset(i) + index);
+        value += offset;
+        if (std::string(state) == "v") value = std::max(value, floors[i]);
+      }
+    }
+  }
+  return states;
+}
+
+Scenario WithInitialState(const ScenarioSource& game, const Vector& x0) {
+  const GameDims& dims = game.nominal.baseline->dims();
+  FLINQ_THROW_UNLESS(x0.size() == dims.nx(),
+                     "initial state: expected " << dims.nx() << " entries, got " << x0.size());
+  Json root = ParseText(game);
+  for (int i = 0; i < dims.num_players(); ++i) {
+    Json state = Json::object();
+    const ScenarioPlayer& player = game.nominal.players[i];
+    for (std::size_t s = 0; s < player.state_names.size(); ++s) {
+      state[player.state_names[s]] = x0(dims.state_offset(i) + static_cast<int>(s));
+    }
+    root.at("players").at(i)["initial_state"] = state;
+  }
+  // nlohmann writes the shortest text that reads back as the same double.
+  return ParseScenario(root.dump(), game.source);
+}
+
+double Percentile(std::vector<double> values, double fraction) {
+  FLINQ_THROW_UNLESS(fraction >= 0.0 && fraction <= 1.0,
+                     "percentile: fraction must be in [0, 1], got " << fraction);
+  if (values.empty()) return std::numeric_limits<double>::quiet_NaN();
+  std::sort(values.begin(), values.end());
+  const double h = fraction * static_cast<double>(values.size() - 1);
+  const std::size_t below = static_cast<std::size_t>(std::floor(h));
+  if (below + 1 >= values.size()) return values.back();
+  return values[below] + (h - static_cast<double>(below)) * (values[below + 1] - values[below]);
+}
+
+MonteCarloStatistics Statistics(const MonteCarloResult& result, SolverKind kind) {
+  std::vector<RowSummary> rows;
+  for (const MonteCarloRow& row : result.rows) {
+    rows.push_back({ToString(row.solver), ToString(row.status), row.success, row.solve_time_s});
+  }
+  return Accumulate(rows, ToString(kind));
+}
+
+MonteCarloResult RunMonteCarlo(const ScenarioSource& game, const MonteCarloOptions& options,
+                               const SweepProgress& progress, const std::atomic<bool>* stop) {
+  options.Validate();
+  MonteCarloResult result;
+  for (SolverKind kind : options.solvers) {
+    result.nominal.push_back(Solve(game, game.nominal, kind, -1));
+  }
+  const std::vector<Vector> states =
+      SampleInitialStates(game, options.sigma, options.samples, options.seed);
+  struct Task {
+    int index;
+    SolverKind solver;
+  };
+  // Sample-major, so that an interrupted run holds both solvers' rows of most samples.
+  std::vector<Task> tasks;
+  for (int n = 0; n < options.samples; ++n) {
+    if (!InShard(n, options.shard_index, options.shard_count)) continue;
+    for (SolverKind kind : options.solvers) tasks.push_back({n, kind});
+  }
+  std::vector<MonteCarloRow> rows(tasks.size());
+  const auto run = [&](int t) {
+    const Task& task = tasks[t];
+    rows[t] = Solve(game, WithInitialState(game, states[task.index]), task.solver, task.index);
+  };
+  const std::vector<char> done =
+      RunTasks(static_cast<int>(tasks.size()), options.jobs, run, progress, stop);
+  for (std::size_t t = 0; t < tasks.size(); ++t) {
+    if (done[t]) result.rows.push_back(std::move(rows[t]));
+  }
+  result.interrupted = result.rows.size() < tasks.size();
+  return result;
+}
+
+void WriteMonteCarlo(const std::string& directory, const ScenarioSource& game,
+                     const MonteCarloOptions& options, const MonteCarloResult& result) {
+  const Scenario& scenario = game.nominal;
+  WriteScene(directory, scenario);
+  const int players = scenario.baseline->dims().num_players();
+  std::string csv = CsvHeader(players) + "\n";
+  std::vector<RowSummary> summaries;
+  for (const MonteCarloRow& row : result.rows) {
+    csv += CsvRow(scenario, row);
+    summaries.push_back(
+        {ToString(row.solver), ToString(row.status), row.success, row.solve_time_s});
+  }
+  WriteText(directory + "/monte_carlo.csv", csv);
+  Json names = Json::array();
+  for (const ScenarioPlayer& player : scenario.players) names.push_back(player.name);
+  Json summary = {{"game", scenario.name},
+                  {"samples", options.samples},
+                  {"seed", options.seed},
+                  {"sigma", options.sigma},
+                  {"spread",
+                   {{"position_m", options.sigma * PerturbationScale::kPositionM},
+                    {"heading_rad", options.sigma * PerturbationScale::kHeadingRad},
+                    {"speed_mps", options.sigma * PerturbationScale::kSpeedMps},
+                    {"speed_floor_mps", SpeedFloors(game)}}},
+                  {"players", names},
+                  {"shard", {options.shard_index, options.shard_count}},
+                  {"interrupted", result.interrupted}};
+  for (std::size_t s = 0; s < options.solvers.size(); ++s) {
+    const std::string name = ToString(options.solvers[s]);
+    Json solver = SolverSummary(summaries, name, options.samples);
+    solver["nominal"] = NominalSummary(scenario, result.nominal[s]);
+    summary["solvers"][name] = solver;
+  }
+  WriteText(directory + "/monte_carlo.json", summary.dump(2) + "\n");
+}
+
+void MergeMonteCarlo(const std::vector<std::string>& directories, const std::string& output) {
+  FLINQ_THROW_UNLESS(!directories.empty(), "merge: no shard directories given");
+  Json summary = ReadJson(directories.front() + "/monte_carlo.json");
+  std::string header, csv;
+  std::vector<RowSummary> rows;
+  std::set<std::string> seen;
+  bool interrupted = false;
+  for (const std::string& dir : directories) {
+    const Json shard = ReadJson(dir + "/monte_carlo.json");
+    for (const char* key : {"game", "samples", "seed", "sigma", "spread", "players"}) {
+      FLINQ_THROW_UNLESS(shard.at(key) == summary.at(key), "merge: " << dir << " has another "
+                                                                     << key << " than "
+                                                                     << directories.front());
+    }
+    interrupted = interrupted || shard.at("interrupted").get<bool>();
+    std::ifstream file(dir + "/monte_carlo.csv");
+    FLINQ_THROW_UNLESS(file.good(), "cannot read " << dir << "/monte_carlo.csv");
+    std::string line;
+    std::getline(file, line);
+    if (header.empty()) header = line;
+    FLINQ_THROW_UNLESS(line == header,
+                       dir << "/monte_carlo.csv: another header than " << directories.front());
+    std::vector<std::string> columns;
+    std::stringstream header_stream(header);
+    for (std::string column; std::getline(header_stream, column, ',');) columns.push_back(column);
+    const auto column = [&](const char* name) {
+      const auto it = std::find(columns.begin(), columns.end(), name);
+      FLINQ_THROW_UNLESS(it != columns.end(),
+                         dir << "/monte_carlo.csv: header has no column " << name);
+      return static_cast<std::size_t>(it - columns.begin());
+    };
+    const std::size_t status = column("status"), time = column("solve_time_s");
+    while (std::getline(file, line)) {
+      std::vector<std::string> fields;
+      std::stringstream stream(line);
+      for (std::string field; std::getline(stream, field, ',');) fields.push_back(field);
+      FLINQ_THROW_UNLESS(fields.size() == columns.size(),
+                         dir << "/monte_carlo.csv: malformed row: " << line);
+      // Shards of one run never overlap; a rerun may.
+      if (!seen.insert(fields[1] + "/" + fields[2]).second) continue;
+      csv += line + "\n";
+      rows.push_back({fields[1], fields[status], fields.back() == "1", std::stod(fields[time])});
+    }
+  }
+  std::filesystem::create_directories(output);
+  WriteText(output + "/monte_carlo.csv", header + "\n" + csv);
+  summary["shard"] = {0, 1};
+  summary["interrupted"] = interrupted;
+  const int samples = summary.at("samples").get<int>();
+  for (auto& [name, solver] : summary.at("solvers").items()) {
+    Json merged = SolverSummary(rows, name, samples);
+    merged["nominal"] = solver.at("nominal");
+    summary["solvers"][name] = merged;
+  }
+  std::filesystem::copy_file(directories.front() + "/scene.json", output + "/scene.json",
+                             std::filesystem::copy_options::overwrite_existing);
+  WriteText(output + "/monte_carlo.json", summary.dump(2) + "\n");
+}
+
+}  // namespace flinq
