@@ -72,5 +72,22 @@ done <<'CASES'
 "dims": ["py"]|"dims": ["altitude"]|altitude
 CASES
 
+# Monte Carlo over initial states: bad spreads and counts are refused, a small run writes its
+# rows and percentiles, and the report shows them.
+expect_exit 2 "a negative --perturb" "$flinq" sweep two_unicycles --perturb -1 -o "$work/mc"
+expect_output "--perturb must be a finite number >= 0" "the bad spread is named"
+expect_exit 2 "a non-finite --perturb" "$flinq" sweep two_unicycles --perturb nan -o "$work/mc"
+expect_exit 2 "--perturb with no samples" "$flinq" sweep two_unicycles --perturb 1 --samples 0
+expect_output "--samples must be at least 1" "the bad count is named"
+expect_exit 2 "--perturb with --eta0" "$flinq" sweep two_unicycles --perturb 1 --eta0 0.1:0.2
+expect_exit 0 "a Monte Carlo run" "$flinq" sweep two_unicycles --perturb 0.5 --samples 3 \
+  --jobs 2 -o "$work/mc"
+expect_output "p50" "the summary gives the solve-time percentiles"
+rows=$(wc -l <"$work/mc/monte_carlo.csv")
+[ "$rows" -eq 7 ] || { echo "FAIL: monte_carlo.csv has $rows lines, not 1 + 3 x 2"; failures=$((failures + 1)); }
+expect_exit 0 "a report of Monte Carlo runs" "$flinq" report "$work/mc" -o "$work/mc.html"
+grep -q "Robustness over initial states" "$work/mc.html" ||
+  { echo "FAIL: the report has no Monte Carlo section"; failures=$((failures + 1)); }
+
 echo "$((failures == 0 ? 1 : 0)) passed, $failures failed"
 [ "$failures" -eq 0 ]
