@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: BSD-3-Clause
-# Renders the report of the fixture sweeps and checks it in headless Chromium: the script
-# draws the SVG plots, logs nothing to the console, the time slider moves the players, and a
+# Renders the report of the fixture sweeps (one with Monte Carlo runs only) and checks it in
+# headless Chromium: the script draws the SVG plots, logs nothing to the console, the time slider moves the players, and a
 # screenshot is taken.
 #
 # Usage: report_browser_test.sh [FLINQ_BINARY]
@@ -46,7 +46,8 @@ fi
 # ---- the page ---------------------------------------------------------------------------------
 html="$work/report.html"
 if [ -n "$flinq" ]; then
-  "$flinq" report "$fixtures/toy" "$fixtures/toy_baseline_only" -o "$html" >"$work/gen.log" 2>&1
+  "$flinq" report "$fixtures/toy" "$fixtures/toy_baseline_only" "$fixtures/toy_monte_carlo" \
+    -o "$html" >"$work/gen.log" 2>&1
 else
   cat >"$work/driver.cpp" <<'EOF'
 #include <iostream>
@@ -65,7 +66,8 @@ int main(int argc, char** argv) {
 EOF
   g++ -std=c++17 -O1 -I "$root/include" "$root/src/report/html_report.cpp" "$work/driver.cpp" \
       -o "$work/driver" >"$work/gen.log" 2>&1 &&
-    "$work/driver" "$html" "$fixtures/toy" "$fixtures/toy_baseline_only" >>"$work/gen.log" 2>&1
+    "$work/driver" "$html" "$fixtures/toy" "$fixtures/toy_baseline_only" \
+      "$fixtures/toy_monte_carlo" >>"$work/gen.log" 2>&1
 fi
 if [ $? -ne 0 ] || [ ! -s "$html" ]; then
   fail "the report is generated"
@@ -106,7 +108,7 @@ section "$work/t0.html" game-toy-solo >"$work/solo0.html"
 # (a) the script ran to its end and drew the plots.
 check "the script finished (data-flinq-ready)" grep -q 'data-flinq-ready="1"' "$work/t0.html"
 check "no error box on the page" bash -c "! grep -q '<pre class=\"flinq-error' '$work/t0.html'"
-check "two game sections" test "$(count "$work/t0.html" '<section class="game"')" -eq 2
+check "three game sections" test "$(count "$work/t0.html" '<section class="game"')" -eq 3
 extract "$work/toy0.html" '<svg class="topdown".*?<\/svg>' >"$work/topdown.svg"
 check "top-down view: a marker circle for each player and solver (4)" \
   test "$(count "$work/topdown.svg" '<circle class="marker"')" -eq 4
@@ -136,6 +138,11 @@ check "one-solver game: one scatter, one histogram, 2 markers" bash -c \
   "[ \$(grep -o '<svg class=\"scatter\"' '$work/solo0.html' | wc -l) -eq 1 ] &&
    [ \$(grep -o '<svg class=\"histogram\"' '$work/solo0.html' | wc -l) -eq 1 ] &&
    [ \$(grep -o '<circle class=\"marker\"' '$work/solo0.html' | wc -l) -eq 2 ]"
+section "$work/t0.html" game-toy-2 >"$work/mc0.html"
+check "Monte Carlo section: two solve-time histograms with bars and p50/p90/p99 lines" bash -c \
+  "[ \$(grep -o '<svg class=\"time-histogram\"' '$work/mc0.html' | wc -l) -eq 2 ] &&
+   [ \$(grep -o 'class=\"bar\"' '$work/mc0.html' | wc -l) -ge 6 ] &&
+   [ \$(grep -o 'class=\"percentile\"' '$work/mc0.html' | wc -l) -eq 6 ]"
 check "escaped names are shown as text, not markup" bash -c \
   "grep -q '&lt;b&gt;car&lt;/b&gt;' '$work/solo0.html' && ! grep -q '<b>car</b>' '$work/solo0.html'"
 
