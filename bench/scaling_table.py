@@ -90,6 +90,11 @@ def exponent(points):
     return "–" if result is None else f"{result[0]:.2f}"
 
 
+def number(value):
+    """Three significant digits, without exponents."""
+    return f"{value:.0f}" if value >= 100 else f"{value:.3g}"
+
+
 def time_unit(cells):
     """The unit that keeps the table's numbers between about 1 and 10000."""
     smallest = min(cells.values())
@@ -108,7 +113,7 @@ def table(family, cells, metric):
     lines.append("| N \\ K | " + " | ".join(str(k) for k in ks) + " | exponent in K |")
     lines.append("|---:|" + "---:|" * len(ks) + "---:|")
     for n in ns:
-        values = [f"{cells[(n, k)] / TO_SECONDS[unit]:.4g}" if (n, k) in cells else "–" for k in ks]
+        values = [number(cells[(n, k)] / TO_SECONDS[unit]) if (n, k) in cells else "–" for k in ks]
         row_fit = exponent([(k, cells[(n, k)]) for k in ks if (n, k) in cells])
         lines.append(f"| {n} | " + " | ".join(values) + f" | {row_fit} |")
     column_fits = [exponent([(n, cells[(n, k)]) for n in ns if (n, k) in cells]) for k in ks]
