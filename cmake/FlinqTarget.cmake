@@ -12,6 +12,11 @@ function(flinq_set_warnings target)
                                              -fno-sanitize-recover=all)
     target_link_options(${target} PRIVATE -fsanitize=address,undefined)
   endif()
+  # Coverage feedback for libFuzzer in every target, so that it sees the library's branches;
+  # the sanitizer runtime provides the callbacks in the binaries that are not fuzzers.
+  if(FLINQ_BUILD_FUZZERS)
+    target_compile_options(${target} PRIVATE -fsanitize=fuzzer-no-link)
+  endif()
 endfunction()
 
 # flinq_add_library(<layer> sources...) defines flinq_<layer> and its alias flinq::<layer>.

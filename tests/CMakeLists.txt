@@ -57,3 +57,4 @@ target_link_libraries(report_test PRIVATE flinq::report nlohmann_json::nlohmann_
 add_test(NAME report_browser
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/report/report_browser_test.sh $<TARGET_FILE:flinq>)
 set_tests_properties(report_browser PROPERTIES TIMEOUT 180)
+add_subdirectory(fuzz)
