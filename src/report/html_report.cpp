@@ -902,11 +902,11 @@ std::string MonteCarloTable(const MonteCarloInfo& mc) {
       "<table class=\"summary monte-carlo\">\n<thead>\n"
       "<tr><th rowspan=\"2\" class=\"left\">solver</th>"
       "<th colspan=\"7\" class=\"group\">perturbed initial states</th>"
-      "<th colspan=\"5\" class=\"group\">nominal initial state</th></tr>\n"
+      "<th colspan=\"4\" class=\"group\">nominal initial state</th></tr>\n"
       "<tr><th>samples</th><th>successes</th><th>success<br>rate</th>"
       "<th>p50 (s)</th><th>p90 (s)</th><th>p99 (s)</th><th class=\"left\">failures</th>"
       "<th>status</th><th>iterations</th><th>time (s)</th><th>closest<br>approach (m)</th>"
-      "<th>settings</th></tr>\n"
+      "</tr>\n"
       "</thead>\n<tbody>\n";
   for (const MonteCarloSolver& s : mc.solvers) {
     std::string samples = std::to_string(s.completed);
@@ -918,24 +918,24 @@ std::string MonteCarloTable(const MonteCarloInfo& mc) {
       if (status == "converged") continue;
       failures += (failures.empty() ? "" : "<br>") + std::to_string(count) + " " + Escape(status);
     }
+    // The settings every run used, under the solver's name: the table is wide enough.
     std::string settings;
     if (s.nominal_eta0) settings += "η0 = " + Short(*s.nominal_eta0);
     if (s.nominal_epsilon) {
       settings += (settings.empty() ? "" : ", ") + std::string("ε = ") + Short(*s.nominal_epsilon);
     }
+    if (!settings.empty()) settings = "<br><small class=\"settings\">" + settings + "</small>";
     const std::string status_class = s.nominal_status == "converged" ? "status-ok" : "status-bad";
-    html += "<tr class=\"" + SolverClass(s.name) + "\"><th class=\"left\"><span class=\"swatch\">" +
-            "</span>" + SolverTitle(s.name) + "</th><td>" + samples + "</td><td>" +
-            std::to_string(s.successes) + "</td><td>" + rate + "</td><td>" + Seconds(s.p50) +
-            "</td><td>" + Seconds(s.p90) + "</td><td>" + Seconds(s.p99) +
-            "</td><td class=\"left settings\">" + (failures.empty() ? "none" : failures) +
-            "</td><td class=\"" + status_class + "\">" +
-            (s.nominal_status.empty() ? std::string(kDash) : Escape(s.nominal_status)) +
-            "</td><td>" + std::to_string(s.nominal_iterations) + "</td><td>" +
-            Seconds(s.nominal_time) + "</td><td>" +
-            (s.nominal_distance ? Fixed(*s.nominal_distance, 2) : std::string(kDash)) +
-            "</td><td class=\"settings\">" + (settings.empty() ? std::string(kDash) : settings) +
-            "</td></tr>\n";
+    html +=
+        "<tr class=\"" + SolverClass(s.name) + "\"><th class=\"left\"><span class=\"swatch\">" +
+        "</span>" + SolverTitle(s.name) + settings + "</th><td>" + samples + "</td><td>" +
+        std::to_string(s.successes) + "</td><td>" + rate + "</td><td>" + Seconds(s.p50) +
+        "</td><td>" + Seconds(s.p90) + "</td><td>" + Seconds(s.p99) +
+        "</td><td class=\"failures\">" + (failures.empty() ? "none" : failures) +
+        "</td><td class=\"" + status_class + "\">" +
+        (s.nominal_status.empty() ? std::string(kDash) : Escape(s.nominal_status)) + "</td><td>" +
+        std::to_string(s.nominal_iterations) + "</td><td>" + Seconds(s.nominal_time) + "</td><td>" +
+        (s.nominal_distance ? Fixed(*s.nominal_distance, 2) : std::string(kDash)) + "</td></tr>\n";
   }
   return html + "</tbody>\n</table>\n";
 }
@@ -1024,6 +1024,8 @@ table.summary thead th { background: #f8f9fa; font-weight: 600; }
 table.summary th.group { text-align: center; border-bottom: 2px solid #adb5bd; }
 table.summary .left { text-align: left; }
 table.summary td.settings { white-space: normal; font-size: 12px; color: #495057; }
+table.summary td.failures { text-align: left; font-size: 12px; color: #495057; }
+table.summary small.settings { font-weight: normal; color: #495057; margin-left: 18px; }
 table.summary tbody th { font-weight: 600; white-space: nowrap; }
 tr.solver-baseline th { color: var(--baseline); }
 tr.solver-flat th { color: var(--flat); }
@@ -1744,9 +1746,9 @@ constexpr const char* kScript = R"js(
     [['p50', solver.p50], ['p90', solver.p90], ['p99', solver.p99]].forEach(function (p, i) {
       if (p[1] === null || !(p[1] > 0)) return;
       var px = X(p[1]);
-      el(svg, 'line', {'class': 'percentile', x1: px, x2: px, y1: box.t - 5 + 12 * i, y2: box.b,
+      el(svg, 'line', {'class': 'percentile', x1: px, x2: px, y1: box.t, y2: box.b,
                        stroke: '#212529', 'stroke-width': 1.2, 'stroke-dasharray': '5 3'});
-      el(svg, 'text', {'class': 'halo', x: px + 3, y: box.t + 5 + 12 * i},
+      el(svg, 'text', {'class': 'halo', x: px + 3, y: box.t + 12 + 12 * i},
          p[0] + ' ' + fmt(p[1]) + ' s');
     });
     el(svg, 'text', {'class': 'title', x: box.l, y: 18, fill: color}, solverLabel(solver.name));
