@@ -34,6 +34,7 @@ flinq_add_test(solver_test
   solver/ilq_solver_test.cpp
   solver/nomalloc_test.cpp
   solver/options_test.cpp
+  solver/nash_certificate_test.cpp
 )
 flinq_add_test(flat_test
   flat/transformed_cost_test.cpp

@@ -1,0 +1,137 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// An a-posteriori check of a feedback Nash solution: each player's best unilateral deviation.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "flinq/core/trajectory.hpp"
+#include "flinq/costs/player_cost_model.hpp"
+#include "flinq/models/discrete_dynamics.hpp"
+#include "flinq/solver/game_problem.hpp"
+#include "flinq/solver/ilq_results.hpp"
+
+namespace flinq {
+
+/// Stopping rules of each player's best-response iterative LQR and the pass threshold.
+struct CertificateOptions {
+  /// iLQR iterations per player; 0 only evaluates J_i and the gradient residual.
+  int max_iterations{100};
+  /// A best response is converged when the decrease a Newton step of its local quadratic
+  /// model predicts, ½Σ_k q_uᵀ Q_uu⁻¹ q_u, is at most tolerance·|J_i|.
+  double tolerance{1e-10};
+  /// A player certifies when its relative Nash gap is at most this.
+  double relative_gap_threshold{1e-3};
+  double armijo_fraction{1e-4};  ///< c of the Armijo test J(α) ≤ J(0) + c·α·J'(0), in (0, ½)
+  int max_backtracks{40};        ///< step halvings per line search before raising damping
+  /// Damping μ added to the input Hessian when it is not positive definite or a line search
+  /// fails: the first nonzero value, the growth factor, and the value past which to give up.
+  double min_damping{1e-6};
+  double damping_growth{10.0};
+  double max_damping{1e12};
+
+  /// Throws InvalidArgument naming the offending option.
+  void Validate() const;
+};
+
+enum class BestResponseStatus {
+  kConverged,         ///< stationary to `tolerance`: a local best response
+  kMaxIterations,     ///< still improving when max_iterations ran out
+  kLineSearchFailed,  ///< no descent step even at max_damping
+  kNumericalFailure,  ///< a non-finite cost or gradient along the way
+};
+
+/// Snake-case name, e.g. "max_iterations".
+const char* ToString(BestResponseStatus status);
+
+/// Player i's deviation problem with every other player's feedback strategy held fixed.
+struct PlayerCertificate {
+  double cost{0.0};                ///< J_i of the solution
+  double best_response_cost{0.0};  ///< J_i after player i's best deviation
+  double nash_gap{0.0};            ///< cost − best_response_cost ≥ 0
+  double relative_nash_gap{0.0};   ///< nash_gap / |cost|
+  /// ‖∇ J_i‖₂ with respect to player i's inputs u_i,0 … u_i,K−1 at the solution, through the
+  /// closed-loop dynamics of the others' strategies (0 at a stationary point).
+  double residual{0.0};
+  Matrix gradient;  ///< that gradient, k_i × K
+  int iterations{0};
+  BestResponseStatus status{BestResponseStatus::kMaxIterations};
+  std::string message;
+  Trajectory best_response;  ///< joint (x, u) when player i deviates and the others respond
+  bool certified{false};     ///< converged, finite, and relative_nash_gap ≤ the threshold
+};
+
+struct CertificateResults {
+  std::vector<PlayerCertificate> players;
+  bool certified{false};  ///< every player certified
+  double max_relative_gap{0.0};
+  double relative_gap_threshold{0.0};  ///< the options' threshold the players were held to
+  double time_s{0.0};
+};
+
+/// Buffers of one certification; sized once per problem.
+struct CertificateWorkspace {
+  explicit CertificateWorkspace(const GameProblem& problem);
+
+  std::unique_ptr<DiscreteDynamicsData> dynamics_data;
+  std::vector<std::unique_ptr<CostData>> cost_data;  // one per player
+  std::vector<Matrix> A, B;                          // Jacobians of Φ per step
+  std::vector<Matrix> closed_loop_A;                 // A − Σ_{j≠i} B_j P_j per step
+  std::vector<StageQuadratic> stage;                 // player i's cost quadratic per step
+  Matrix terminal_Q;
+  Vector terminal_l;
+  std::vector<Matrix> gain;         // iLQR feedback K_k, k_i × nx
+  Matrix feedforward;               // iLQR d_k, k_i × K
+  Trajectory nominal, trial;        // best-response iterate and line-search trial
+  Matrix V, Qxx, Qux, Quu, VA, VB;  // backward-pass scratch
+  Vector v, qx, qu, adjoint, next_adjoint, dx, u;
+};
+
+/// Tests the feedback-Nash condition of a strategy profile u_k = û_k − P_k (x_k − x̂_k): for
+/// each player i the others keep their strategies, and an iterative LQR on the resulting
+/// closed-loop single-player problem (its own backward pass, Armijo line search on the true
+/// J_i, so every accepted step lowers it) searches for a cheaper deviation from the solution.
+/// The gap it finds is local: iLQR reaches a local optimum.
+class NashCertifier {
+ public:
+  /// Validates problem and options (throws InvalidArgument).
+  NashCertifier(std::shared_ptr<const GameProblem> problem, CertificateOptions options);
+
+  /// Certifies the trajectory (x̂, û) with the gains P_k. Throws InvalidArgument on wrong
+  /// shapes, non-finite entries, or a trajectory that is not the rollout of its controls
+  /// from the problem's initial state.
+  const CertificateResults& Certify(const Trajectory& solution,
+                                    const std::vector<Matrix>& feedback);
+  const CertificateResults& Certify(const IlqResults& results) {
+    return Certify(results.trajectory, results.feedback);
+  }
+
+  const GameProblem& problem() const { return *problem_; }
+  const CertificateOptions& options() const { return options_; }
+
+ private:
+  void Validate(const Trajectory& solution, const std::vector<Matrix>& feedback);
+  PlayerCertificate BestResponse(int player);
+  /// Rolls out player i's inputs ū_i − K(x − x̄) − step·d about `nominal` (no K, d when
+  /// `step` < 0) with the others on their strategies, into `out`; false if not finite.
+  bool Rollout(int player, const Trajectory& nominal, double step, Trajectory& out);
+  double Cost(int player, const Trajectory& trajectory);
+  /// Linearizes and quadraticizes along `nominal`, with the others' gains folded in.
+  void BuildClosedLoopModel(int player, const Trajectory& nominal);
+  /// Exact ∇_{u_i} J_i of the model just built, by the adjoint recursion.
+  void Gradient(int player, Matrix& gradient);
+  enum class PassResult { kOk, kNotPositiveDefinite, kNotFinite };
+  /// Riccati recursion of the model with damping μ on the input Hessian; writes the exact
+  /// derivative of J_i along the line search's step at step size 0.
+  PassResult BackwardPass(int player, double damping, double& slope);
+
+  std::shared_ptr<const GameProblem> problem_;
+  CertificateOptions options_;
+  CertificateWorkspace workspace_;
+  Trajectory solution_;
+  std::vector<Matrix> feedback_;
+  CertificateResults results_;
+};
+
+}  // namespace flinq

@@ -1,0 +1,411 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "flinq/solver/nash_certificate.hpp"
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <utility>
+
+#include "flinq/core/check.hpp"
+
+namespace flinq {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+const GameProblem& Validated(const std::shared_ptr<const GameProblem>& problem) {
+  FLINQ_THROW_UNLESS(problem != nullptr, "problem is null");
+  problem->Validate();
+  return *problem;
+}
+
+/// |J| as the scale of relative quantities; a zero cost makes any positive gap infinite.
+double CostScale(double cost) {
+  return std::max(std::abs(cost), std::numeric_limits<double>::min());
+}
+
+}  // namespace
+
+void CertificateOptions::Validate() const {
+  FLINQ_THROW_UNLESS(max_iterations >= 0,
+                     "certificate max_iterations must be >= 0, got " << max_iterations);
+  FLINQ_THROW_UNLESS(std::isfinite(tolerance) && tolerance > 0.0,
+                     "certificate tolerance must be positive and finite, got " << tolerance);
+  FLINQ_THROW_UNLESS(std::isfinite(relative_gap_threshold) && relative_gap_threshold > 0.0,
+                     "certificate relative_gap_threshold must be positive and finite, got "
+                         << relative_gap_threshold);
+  FLINQ_THROW_UNLESS(armijo_fraction > 0.0 && armijo_fraction < 0.5,
+                     "certificate armijo_fraction must lie in (0, 0.5), got " << armijo_fraction);
+  FLINQ_THROW_UNLESS(max_backtracks >= 0,
+                     "certificate max_backtracks must be >= 0, got " << max_backtracks);
+  FLINQ_THROW_UNLESS(std::isfinite(min_damping) && min_damping > 0.0,
+                     "certificate min_damping must be positive and finite, got " << min_damping);
+  FLINQ_THROW_UNLESS(std::isfinite(damping_growth) && damping_growth > 1.0,
+                     "certificate damping_growth must be finite and > 1, got " << damping_growth);
+  FLINQ_THROW_UNLESS(
+      std::isfinite(max_damping) && max_damping >= min_damping,
+      "certificate max_damping must be finite and >= min_damping, got " << max_damping);
+}
+
+const char* ToString(BestResponseStatus status) {
+  switch (status) {
+    case BestResponseStatus::kConverged:
+      return "converged";
+    case BestResponseStatus::kMaxIterations:
+      return "max_iterations";
+    case BestResponseStatus::kLineSearchFailed:
+      return "line_search_failed";
+    case BestResponseStatus::kNumericalFailure:
+      return "numerical_failure";
+  }
+  return "unknown";
+}
+
+CertificateWorkspace::CertificateWorkspace(const GameProblem& problem)
+    : dynamics_data(problem.dynamics->CreateData()) {
+  const GameDims& d = problem.dims();
+  const int K = problem.horizon, nx = d.nx(), nu = d.nu();
+  for (int i = 0; i < d.num_players(); ++i) cost_data.push_back(problem.costs[i]->CreateData());
+  // Models write only their own blocks of A and B, so both start (and stay) zero elsewhere.
+  A.assign(K, Matrix::Zero(nx, nx));
+  B.assign(K, Matrix::Zero(nx, nu));
+  closed_loop_A.assign(K, Matrix::Zero(nx, nx));
+  stage.assign(K, StageQuadratic(d));
+  terminal_Q = Matrix::Zero(nx, nx);
+  terminal_l = Vector::Zero(nx);
+  gain.assign(K, Matrix());
+  nominal = Trajectory(nx, nu, K);
+  trial = nominal;
+  dx = Vector::Zero(nx);
+  u = Vector::Zero(nu);
+}
+
+NashCertifier::NashCertifier(std::shared_ptr<const GameProblem> problem, CertificateOptions options)
+    : problem_(std::move(problem)),
+      options_((Validated(problem_), std::move(options))),
+      workspace_(*problem_) {
+  options_.Validate();
+}
+
+void NashCertifier::Validate(const Trajectory& solution, const std::vector<Matrix>& feedback) {
+  const GameDims& d = problem_->dims();
+  const int K = problem_->horizon;
+  FLINQ_THROW_UNLESS(solution.states.rows() == d.nx() && solution.states.cols() == K + 1,
+                     "solution states must be " << d.nx() << " x " << K + 1 << ", got "
+                                                << solution.states.rows() << " x "
+                                                << solution.states.cols());
+  FLINQ_THROW_UNLESS(solution.controls.rows() == d.nu() && solution.controls.cols() == K,
+                     "solution controls must be " << d.nu() << " x " << K << ", got "
+                                                  << solution.controls.rows() << " x "
+                                                  << solution.controls.cols());
+  FLINQ_THROW_UNLESS(solution.states.allFinite(), "solution states are not all finite");
+  FLINQ_THROW_UNLESS(solution.controls.allFinite(), "solution controls are not all finite");
+  FLINQ_THROW_UNLESS(static_cast<int>(feedback.size()) == K,
+                     "feedback must hold " << K << " gains, got " << feedback.size());
+  for (int k = 0; k < K; ++k) {
+    FLINQ_THROW_UNLESS(feedback[k].rows() == d.nu() && feedback[k].cols() == d.nx(),
+                       "feedback gain " << k << " must be " << d.nu() << " x " << d.nx() << ", got "
+                                        << feedback[k].rows() << " x " << feedback[k].cols());
+    FLINQ_THROW_UNLESS(feedback[k].allFinite(), "feedback gain " << k << " is not finite");
+  }
+  // The strategies are certified by their own outcome from x0; a trajectory that is not
+  // that outcome would make "J_i of the solution" ambiguous.
+  Vector x = problem_->initial_state, x_next(d.nx());
+  for (int k = 0; k <= K; ++k) {
+    const double scale = std::max(1.0, x.cwiseAbs().maxCoeff());
+    const double mismatch = (solution.states.col(k) - x).cwiseAbs().maxCoeff();
+    FLINQ_THROW_UNLESS(mismatch <= 1e-8 * scale,
+                       "solution states are not the rollout of its controls from the initial "
+                       "state: step "
+                           << k << " differs by " << mismatch);
+    if (k == K) break;
+    problem_->dynamics->Step(x, solution.controls.col(k), x_next, *workspace_.dynamics_data);
+    x = x_next;
+  }
+}
+
+const CertificateResults& NashCertifier::Certify(const Trajectory& solution,
+                                                 const std::vector<Matrix>& feedback) {
+  const auto start = Clock::now();
+  Validate(solution, feedback);
+  solution_ = solution;
+  feedback_ = feedback;
+  results_ = CertificateResults{};
+  results_.certified = true;
+  results_.relative_gap_threshold = options_.relative_gap_threshold;
+  for (int i = 0; i < problem_->dims().num_players(); ++i) {
+    results_.players.push_back(BestResponse(i));
+    const PlayerCertificate& player = results_.players.back();
+    results_.certified = results_.certified && player.certified;
+    // A NaN gap (a failed player) must not hide behind std::max.
+    if (std::isnan(player.relative_nash_gap) || std::isnan(results_.max_relative_gap)) {
+      results_.max_relative_gap = std::numeric_limits<double>::quiet_NaN();
+    } else {
+      results_.max_relative_gap = std::max(results_.max_relative_gap, player.relative_nash_gap);
+    }
+  }
+  results_.time_s = std::chrono::duration<double>(Clock::now() - start).count();
+  return results_;
+}
+
+bool NashCertifier::Rollout(int player, const Trajectory& nominal, double step, Trajectory& out) {
+  CertificateWorkspace& ws = workspace_;
+  const GameDims& d = problem_->dims();
+  const int o = d.input_offset(player), m = d.input_dim(player);
+  out.states.col(0) = problem_->initial_state;
+  for (int k = 0; k < problem_->horizon; ++k) {
+    ws.dx = out.states.col(k) - solution_.states.col(k);
+    ws.u = solution_.controls.col(k);
+    ws.u.noalias() -= feedback_[k] * ws.dx;
+    ws.dx = out.states.col(k) - nominal.states.col(k);
+    ws.u.segment(o, m) = nominal.controls.col(k).segment(o, m) - step * ws.feedforward.col(k);
+    ws.u.segment(o, m).noalias() -= ws.gain[k] * ws.dx;
+    out.controls.col(k) = ws.u;
+    problem_->dynamics->Step(out.states.col(k), ws.u, out.states.col(k + 1), *ws.dynamics_data);
+  }
+  return out.states.allFinite() && out.controls.allFinite();
+}
+
+double NashCertifier::Cost(int player, const Trajectory& trajectory) {
+  const PlayerCostModel& cost = *problem_->costs[player];
+  CostData& data = *workspace_.cost_data[player];
+  const int K = problem_->horizon;
+  double total = cost.TerminalCost(problem_->time(K), trajectory.states.col(K), data);
+  for (int k = 0; k < K; ++k) {
+    total += cost.StageCost(problem_->time(k), trajectory.states.col(k), trajectory.controls.col(k),
+                            data);
+  }
+  return total;
+}
+
+void NashCertifier::BuildClosedLoopModel(int player, const Trajectory& nominal) {
+  CertificateWorkspace& ws = workspace_;
+  const DiscreteDynamics& dynamics = *problem_->dynamics;
+  const PlayerCostModel& cost = *problem_->costs[player];
+  const GameDims& d = problem_->dims();
+  const int K = problem_->horizon;
+  const int o = d.input_offset(player), m = d.input_dim(player);
+  for (int k = 0; k < K; ++k) {
+    const auto x = nominal.states.col(k);
+    const auto u = nominal.controls.col(k);
+    if (dynamics.is_linear() && k > 0) {
+      ws.A[k] = ws.A[0];
+      ws.B[k] = ws.B[0];
+    } else {
+      dynamics.Linearize(x, u, ws.A[k], ws.B[k], *ws.dynamics_data);
+    }
+    // The others play u_j = û_j − P_j (x − x̂): δu_j = −P_j δx, so A − Σ_{j≠i} B_j P_j.
+    const Matrix& P = feedback_[k];
+    Matrix& F = ws.closed_loop_A[k];
+    F = ws.A[k];
+    F.noalias() -= ws.B[k] * P;
+    F.noalias() += ws.B[k].middleCols(o, m) * P.middleRows(o, m);
+
+    StageQuadratic& q = ws.stage[k];
+    cost.QuadraticizeStage(problem_->time(k), x, u, q, *ws.cost_data[player]);
+    // Exact chain rule of player i's cost through δu_j = −P_j δx.
+    for (int j = 0; j < d.num_players(); ++j) {
+      if (j == player || !cost.ReadsInput(j)) continue;
+      const auto Pj = P.middleRows(d.input_offset(j), d.input_dim(j));
+      q.Q.noalias() += Pj.transpose() * (q.R[j] * Pj);
+      q.Q.noalias() -= Pj.transpose() * q.H[j];
+      q.Q.noalias() -= q.H[j].transpose() * Pj;
+      q.l.noalias() -= Pj.transpose() * q.r[j];
+    }
+  }
+  cost.QuadraticizeTerminal(problem_->time(K), nominal.states.col(K), ws.terminal_Q, ws.terminal_l,
+                            *ws.cost_data[player]);
+}
+
+void NashCertifier::Gradient(int player, Matrix& gradient) {
+  CertificateWorkspace& ws = workspace_;
+  const GameDims& d = problem_->dims();
+  const int o = d.input_offset(player), m = d.input_dim(player);
+  gradient.resize(m, problem_->horizon);
+  ws.adjoint = ws.terminal_l;
+  for (int k = problem_->horizon - 1; k >= 0; --k) {
+    const StageQuadratic& q = ws.stage[k];
+    gradient.col(k) = q.r[player];
+    gradient.col(k).noalias() += ws.B[k].middleCols(o, m).transpose() * ws.adjoint;
+    ws.next_adjoint = q.l;
+    ws.next_adjoint.noalias() += ws.closed_loop_A[k].transpose() * ws.adjoint;
+    std::swap(ws.adjoint, ws.next_adjoint);
+  }
+}
+
+NashCertifier::PassResult NashCertifier::BackwardPass(int player, double damping, double& slope) {
+  CertificateWorkspace& ws = workspace_;
+  const GameDims& d = problem_->dims();
+  const int o = d.input_offset(player), m = d.input_dim(player);
+  Eigen::LLT<Matrix> llt(m);
+  ws.feedforward.resize(m, problem_->horizon);
+  ws.V = ws.terminal_Q;
+  ws.v = ws.terminal_l;
+  slope = 0.0;
+  for (int k = problem_->horizon - 1; k >= 0; --k) {
+    const StageQuadratic& q = ws.stage[k];
+    const Matrix& F = ws.closed_loop_A[k];
+    const auto Bi = ws.B[k].middleCols(o, m);
+    ws.VA.noalias() = ws.V * F;
+    ws.VB.noalias() = ws.V * Bi;
+    ws.Qxx = q.Q;
+    ws.Qxx.noalias() += F.transpose() * ws.VA;
+    ws.Qux = q.H[player];
+    ws.Qux.noalias() += Bi.transpose() * ws.VA;
+    ws.Quu = q.R[player];
+    ws.Quu.noalias() += Bi.transpose() * ws.VB;
+    ws.qx = q.l;
+    ws.qx.noalias() += F.transpose() * ws.v;
+    ws.qu = q.r[player];
+    ws.qu.noalias() += Bi.transpose() * ws.v;
+
+    if (!ws.Quu.allFinite() || !ws.Qux.allFinite() || !ws.qu.allFinite()) {
+      return PassResult::kNotFinite;
+    }
+    ws.Quu.diagonal().array() += damping;
+    llt.compute(ws.Quu);
+    if (llt.info() != Eigen::Success) return PassResult::kNotPositiveDefinite;
+    ws.gain[k] = llt.solve(ws.Qux);
+    ws.feedforward.col(k) = llt.solve(ws.qu);
+    ws.Quu.diagonal().array() -= damping;
+    const Matrix& G = ws.gain[k];
+    const auto dk = ws.feedforward.col(k);
+    if (!G.allFinite() || !dk.allFinite()) return PassResult::kNotFinite;
+
+    // The value of the policy δu = −G δx − α d in the model: with damping G is not the
+    // minimizer, so the Hessian keeps every term. The gradient is the α = 0 one, which
+    // makes `slope` the exact derivative of J_i along the line search.
+    ws.V = ws.Qxx;
+    ws.V.noalias() += G.transpose() * (ws.Quu * G);
+    ws.V.noalias() -= G.transpose() * ws.Qux;
+    ws.V.noalias() -= ws.Qux.transpose() * G;
+    ws.V = 0.5 * (ws.V + ws.V.transpose()).eval();
+    ws.v = ws.qx;
+    ws.v.noalias() -= G.transpose() * ws.qu;
+    slope -= ws.qu.dot(dk);
+  }
+  return std::isfinite(slope) ? PassResult::kOk : PassResult::kNotFinite;
+}
+
+PlayerCertificate NashCertifier::BestResponse(int player) {
+  CertificateWorkspace& ws = workspace_;
+  const CertificateOptions& opt = options_;
+  PlayerCertificate out;
+  ws.nominal = solution_;
+  double cost = Cost(player, ws.nominal);
+  out.cost = cost;
+  out.best_response_cost = cost;
+  out.best_response = ws.nominal;
+  auto fail = [&](BestResponseStatus status, std::string why) {
+    out.status = status;
+    out.message = std::move(why);
+    out.nash_gap = out.relative_nash_gap = std::numeric_limits<double>::quiet_NaN();
+    return out;
+  };
+  if (!std::isfinite(cost)) return fail(BestResponseStatus::kNumericalFailure, "J_i is not finite");
+  BuildClosedLoopModel(player, ws.nominal);
+  Gradient(player, out.gradient);
+  out.residual = out.gradient.norm();
+  if (!std::isfinite(out.residual)) {
+    return fail(BestResponseStatus::kNumericalFailure, "the gradient of J_i is not finite");
+  }
+
+  const double scale = CostScale(cost);
+  auto lower = [&](double damping) {
+    const double next = damping / opt.damping_growth;
+    return next < opt.min_damping ? 0.0 : next;
+  };
+  auto raise = [&](double damping) {
+    return std::max(opt.min_damping, damping * opt.damping_growth);
+  };
+  double damping = 0.0;
+  bool model_current = true;
+  std::ostringstream why;
+  for (;;) {
+    if (!model_current) {
+      BuildClosedLoopModel(player, ws.nominal);
+      model_current = true;
+    }
+    double slope = 0.0;
+    const PassResult pass = BackwardPass(player, damping, slope);
+    if (pass == PassResult::kNotFinite) {
+      why << "the quadratic model of J_i is not finite after " << out.iterations << " iterations";
+      out.status = BestResponseStatus::kNumericalFailure;
+      break;
+    }
+    if (pass == PassResult::kNotPositiveDefinite) {
+      damping = raise(damping);
+      if (damping > opt.max_damping) {
+        why << "the input Hessian is not positive definite even with damping " << opt.max_damping;
+        out.status = BestResponseStatus::kLineSearchFailed;
+        break;
+      }
+      continue;
+    }
+    // −slope/2 = ½Σ q_uᵀ(Q_uu + μI)⁻¹q_u is the decrease a full Newton step predicts when
+    // μ = 0. It only counts at the least damping that works: heavy damping shrinks every
+    // step and would fake stationarity.
+    bool stationary = -0.5 * slope <= opt.tolerance * scale;
+    while (stationary && damping > 0.0) {
+      double lower_slope = 0.0;
+      if (BackwardPass(player, lower(damping), lower_slope) != PassResult::kOk) break;
+      damping = lower(damping);
+      slope = lower_slope;
+      stationary = -0.5 * slope <= opt.tolerance * scale;
+    }
+    if (stationary) {
+      why << "stationary after " << out.iterations << " iterations (predicted decrease "
+          << -0.5 * slope << ")";
+      out.status = BestResponseStatus::kConverged;
+      break;
+    }
+    if (out.iterations >= opt.max_iterations) {
+      why << "max_iterations reached while the model still predicted a decrease of "
+          << -0.5 * slope;
+      out.status = BestResponseStatus::kMaxIterations;
+      break;
+    }
+
+    double step = 1.0, trial_cost = cost;
+    bool accepted = false;
+    for (int b = 0; b <= opt.max_backtracks; ++b, step *= 0.5) {
+      if (!Rollout(player, ws.nominal, step, ws.trial)) continue;
+      bool admissible = true;
+      for (int k = 0; k <= problem_->horizon && admissible; ++k) {
+        admissible = problem_->dynamics->IsAdmissible(ws.trial.states.col(k));
+      }
+      if (!admissible) continue;
+      trial_cost = Cost(player, ws.trial);
+      accepted =
+          std::isfinite(trial_cost) && trial_cost <= cost + opt.armijo_fraction * step * slope;
+      if (accepted) break;
+    }
+    if (!accepted) {
+      damping = raise(damping);
+      if (damping > opt.max_damping) {
+        why << "no descent step even with damping " << opt.max_damping;
+        out.status = BestResponseStatus::kLineSearchFailed;
+        break;
+      }
+      continue;
+    }
+    std::swap(ws.nominal, ws.trial);
+    cost = trial_cost;
+    model_current = false;
+    damping = lower(damping);
+    ++out.iterations;
+  }
+  out.message = why.str();
+  out.best_response_cost = cost;
+  out.best_response = ws.nominal;
+  out.nash_gap = out.cost - cost;
+  out.relative_nash_gap = out.nash_gap / CostScale(out.cost);
+  out.certified = out.status == BestResponseStatus::kConverged &&
+                  out.relative_nash_gap <= opt.relative_gap_threshold;
+  return out;
+}
+
+}  // namespace flinq
