@@ -49,6 +49,7 @@ flinq_add_test(experiments_test
   experiments/solve_test.cpp
   experiments/bundled_games_test.cpp
   experiments/sweep_test.cpp
+  experiments/certificate_games_test.cpp
   experiments/monte_carlo_test.cpp
 )
 target_link_libraries(experiments_test PRIVATE flinq::experiments nlohmann_json::nlohmann_json)

@@ -17,6 +17,7 @@ struct SolveArgs {
   std::string solver{"flat"};
   OptionOverrides overrides;
   std::string output;
+  bool certify{false};
 };
 
 void PrintSummary(const Scenario& scenario, const SolveOutcome& outcome) {
@@ -30,12 +31,53 @@ void PrintSummary(const Scenario& scenario, const SolveOutcome& outcome) {
   std::printf("  minimum distance between players: %.2f m\n", outcome.minimum_distance);
 }
 
+void PrintCertificate(const Scenario& scenario, const CertificateResults& certificate) {
+  std::printf("  certificate (%s): largest relative Nash gap %.3g, threshold %.3g, %.1f ms\n",
+              certificate.certified ? "certified" : "FAILED", certificate.max_relative_gap,
+              certificate.relative_gap_threshold, 1e3 * certificate.time_s);
+  for (std::size_t i = 0; i < certificate.players.size(); ++i) {
+    const PlayerCertificate& p = certificate.players[i];
+    std::printf("  %-12s gap %10.3g (relative %9.3g)  residual %9.3g  %2d iterations  %s\n",
+                scenario.players[i].name.c_str(), p.nash_gap, p.relative_nash_gap, p.residual,
+                p.iterations, ToString(p.status));
+  }
+}
+
+/// Why the certificate failed, naming the players, for stderr.
+std::string CertificateFailure(const Scenario& scenario, const CertificateResults& certificate) {
+  std::string why = "the solution is not certified as a feedback Nash equilibrium:";
+  for (std::size_t i = 0; i < certificate.players.size(); ++i) {
+    const PlayerCertificate& p = certificate.players[i];
+    if (p.certified) continue;
+    char line[256];
+    std::snprintf(line, sizeof line, "\n  %s could lower its cost by %.3g (relative %.3g): %s",
+                  scenario.players[i].name.c_str(), p.nash_gap, p.relative_nash_gap,
+                  p.message.c_str());
+    why += line;
+  }
+  return why;
+}
+
 int RunSolve(const SolveArgs& args) {
   const Scenario scenario = LoadScenario(args.game);
   const SolverKind kind = ParseSolverKind(args.solver);
   const IlqOptions options = ResolveOptions(scenario, kind, args.overrides);
-  const SolveOutcome outcome = SolveScenario(scenario, kind, options);
+  SolveOutcome outcome = SolveScenario(scenario, kind, options);
   PrintSummary(scenario, outcome);
+  bool certificate_failed = false;
+  if (args.certify) {
+    if (outcome.results.trajectory.states.allFinite() &&
+        outcome.results.trajectory.controls.allFinite()) {
+      outcome.certificate = CertifyOutcome(scenario, outcome);
+      PrintCertificate(scenario, *outcome.certificate);
+      certificate_failed = !outcome.certificate->certified;
+      if (certificate_failed)
+        std::cerr << CertificateFailure(scenario, *outcome.certificate) << "\n";
+    } else {
+      std::cerr << "the solution is not finite: nothing to certify\n";
+      certificate_failed = true;
+    }
+  }
   if (!args.output.empty()) {
     std::ofstream file(args.output);
     if (!file) {
@@ -45,7 +87,7 @@ int RunSolve(const SolveArgs& args) {
     file << ResultJson(scenario, outcome);
     std::printf("  wrote %s\n", args.output.c_str());
   }
-  return outcome.results.converged() ? kExitOk : kExitNotConverged;
+  return outcome.results.converged() && !certificate_failed ? kExitOk : kExitNotConverged;
 }
 
 }  // namespace
@@ -66,7 +108,8 @@ void AddSolveCommand(CLI::App& app) {
   CLI::App* solve = app.add_subcommand(
       "solve",
       "Solve one game and print status, iterations, time, per-player cost and the minimum\n"
-      "distance between players. Exit code 0 when converged, 1 when not, 2 for invalid input.");
+      "distance between players. Exit code 0 when converged (and certified, with --certify),\n"
+      "1 when not, 2 for invalid input.");
   solve->add_option("game", args->game, "a bundled game (see `flinq list`) or a scenario file")
       ->required();
   solve
@@ -88,6 +131,10 @@ void AddSolveCommand(CLI::App& app) {
       "--max-iters", [args](int v) { args->overrides.max_iterations = v; },
       "maximum number of iterations (default: the game's)");
   solve->add_option("-o,--output", args->output, "write the result as JSON to this file");
+  solve->add_flag("--certify", args->certify,
+                  "check the solution's feedback-Nash condition: each player's best deviation\n"
+                  "with the others' strategies fixed (docs/certificate.md); exit code 1 if a\n"
+                  "player gains more than 1e-3 of its cost");
   solve->callback([args] { throw CLI::RuntimeError(RunSolve(*args)); });
 }
 

@@ -61,6 +61,16 @@ SolveOutcome SolveScenario(const Scenario& scenario, SolverKind kind, const IlqO
   return outcome;
 }
 
+CertificateResults CertifyOutcome(const Scenario& scenario, const SolveOutcome& outcome,
+                                  const CertificateOptions& options) {
+  const std::shared_ptr<const GameProblem>& problem =
+      outcome.solver == SolverKind::kBaseline ? scenario.baseline : scenario.flat.problem;
+  FLINQ_THROW_UNLESS(problem != nullptr, scenario.name << ": the flat game is unavailable: "
+                                                       << scenario.flat_unavailable);
+  NashCertifier certifier(problem, options);
+  return certifier.Certify(outcome.results);
+}
+
 double MinimumDistance(const Scenario& scenario, const Matrix& states) {
   const GameDims& d = scenario.baseline->dims();
   double closest = std::numeric_limits<double>::infinity();
@@ -91,6 +101,28 @@ nlohmann::json Rows(const Matrix& block) {
 /// JSON has no NaN or ∞: such numbers are written as null.
 nlohmann::json Number(double value) {
   return std::isfinite(value) ? nlohmann::json(value) : nlohmann::json(nullptr);
+}
+
+nlohmann::json CertificateJson(const Scenario& scenario, const CertificateResults& certificate) {
+  nlohmann::json players = nlohmann::json::array();
+  for (std::size_t i = 0; i < certificate.players.size(); ++i) {
+    const PlayerCertificate& p = certificate.players[i];
+    players.push_back({{"name", scenario.players[i].name},
+                       {"cost", Number(p.cost)},
+                       {"best_response_cost", Number(p.best_response_cost)},
+                       {"nash_gap", Number(p.nash_gap)},
+                       {"relative_nash_gap", Number(p.relative_nash_gap)},
+                       {"residual", Number(p.residual)},
+                       {"iterations", p.iterations},
+                       {"status", ToString(p.status)},
+                       {"message", p.message},
+                       {"certified", p.certified}});
+  }
+  return {{"certified", certificate.certified},
+          {"relative_gap_threshold", certificate.relative_gap_threshold},
+          {"max_relative_gap", Number(certificate.max_relative_gap)},
+          {"time_s", certificate.time_s},
+          {"players", std::move(players)}};
 }
 
 }  // namespace
@@ -147,6 +179,7 @@ std::string ResultJson(const Scenario& scenario, const SolveOutcome& outcome) {
     players.push_back(std::move(entry));
   }
   out["players"] = std::move(players);
+  if (outcome.certificate) out["certificate"] = CertificateJson(scenario, *outcome.certificate);
   return out.dump(1) + "\n";
 }
 

@@ -38,6 +38,14 @@ expect_output "converged" "the summary states the status"
 expect_exit 1 "a solve stopped by --max-iters" "$flinq" solve two_unicycles --max-iters 1
 expect_output "max_iterations" "the summary says why it stopped"
 
+expect_exit 0 "a certified solve" "$flinq" solve two_unicycles --solver flat --certify -o "$work/c.json"
+expect_output "certificate (certified)" "the summary states the certificate"
+grep -q '"relative_nash_gap"' "$work/c.json" || { echo "FAIL: no certificate in the result file"; failures=$((failures + 1)); }
+# Converged by a loose tolerance after one step, far from an equilibrium.
+expect_exit 1 "an uncertified solve" "$flinq" solve two_unicycles --tol 1 --certify
+expect_output "not certified" "the failed certificate is explained"
+expect_output "could lower its cost" "the failed certificate names the gain"
+
 expect_exit 2 "a missing file" "$flinq" solve "$work/none.json"
 expect_output "no such file" "a missing file is named"
 expect_exit 2 "an unknown solver" "$flinq" solve two_unicycles --solver fast
