@@ -10,6 +10,8 @@ build=$1
 seconds=${2:-45}
 targets=(scenario_loader random_game)
 
+# One input takes well under a second; a wall-clock timeout of 15 s (45 s + 15 s ≤ 60 s per
+# fuzzer) still flags any hang without false alarms on a machine shared with other jobs.
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1
 export ASAN_SYMBOLIZER_PATH=/usr/lib/llvm-14/bin/llvm-symbolizer
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
@@ -26,7 +28,7 @@ for target in "${targets[@]}"; do
   fi
   existing=()
   for folder in "${seeds[@]}"; do [ -d "$folder" ] && existing+=("$folder"); done
-  "$build/fuzz/fuzz_$target" "$corpus" "${existing[@]}" -max_total_time="$seconds" -timeout=5 \
+  "$build/fuzz/fuzz_$target" "$corpus" "${existing[@]}" -max_total_time="$seconds" -timeout=15 \
     -rss_limit_mb=2048 -max_len="$max_len" -print_final_stats=1 -artifact_prefix="$findings/" \
     >"$build/fuzz-$target.log" 2>&1 &
   pids+=($!)

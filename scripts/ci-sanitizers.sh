@@ -15,11 +15,12 @@ phase() {
   phase_start=$SECONDS
 }
 
-# -O1 -g keeps the sanitized suite fast and its reports readable; Debug keeps Eigen's and
-# flinq's assertions on. Benchmarks are left out: they measure speed, not correctness.
+# -O1 keeps the sanitized suite fast; line tables (full debug info is slower to build) make
+# its reports readable; Debug keeps Eigen's and flinq's assertions on. No benchmarks: they
+# measure speed, not correctness.
 CC=clang-14 CXX=clang++-14 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Debug \
-  -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g" -DFLINQ_WARNINGS_AS_ERRORS=ON -DFLINQ_SANITIZE=ON \
-  -DFLINQ_BUILD_FUZZERS=ON >/dev/null
+  -DCMAKE_CXX_FLAGS_DEBUG="-O1 -gline-tables-only" -DFLINQ_WARNINGS_AS_ERRORS=ON \
+  -DFLINQ_SANITIZE=ON -DFLINQ_BUILD_FUZZERS=ON >/dev/null
 cmake --build "$build" -j2
 phase "sanitizer build (clang-14, ASan + UBSan)"
 

@@ -41,6 +41,9 @@ constexpr std::size_t kMaxListedProblems = 100;
 constexpr std::uintmax_t kMaxFileBytes = 64u << 20;  // far beyond any game; stops /dev/zero
 constexpr double kTimeSlack = 1e-9;                  // as FinalTimeCost's rounding allowance
 constexpr double kMinSegmentLength = 1e-9;           // as Polyline2's
+// The solvers keep matrices for every step (tens of kB each for the bundled games), and
+// count steps in int: longer games would exhaust memory or overflow.
+constexpr int kMaxHorizon = 10000;
 
 // ---------------------------------------------------------------------------------------
 // Message formatting
@@ -621,6 +624,17 @@ class ScenarioBuilder {
   void ReadTimeGrid() {
     dt_ = r_.RequireNumber(root_, "", "dt", Bound::kPositive);
     horizon_ = r_.RequireInteger(root_, "", "horizon", 1);
+    if (horizon_ && *horizon_ > kMaxHorizon) {
+      r_.Fail("horizon", "must be at most " + std::to_string(kMaxHorizon) + " steps, got " +
+                             std::to_string(*horizon_));
+      horizon_.reset();
+    }
+    // Every cost is evaluated at t_k = k·dt, which must stay a number.
+    if (dt_ && horizon_ && !std::isfinite(*dt_ * *horizon_)) {
+      r_.Fail("dt", "horizon * dt must be finite, got " + FormatNumber(*dt_) + " * " +
+                        std::to_string(*horizon_));
+      dt_.reset();
+    }
     const auto integrator = r_.OptionalChoice(root_, "", "integrator", {"rk4", "euler"}, "rk4");
     integrator_ = integrator == "euler" ? Integrator::kEuler : Integrator::kRk4;
     substeps_ = r_.OptionalInteger(root_, "", "substeps", 1, 1);

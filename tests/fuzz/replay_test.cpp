@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "flinq/scenarios/scenario.hpp"
 #include "fuzz_targets.hpp"
 
 namespace flinq::fuzz {
@@ -81,6 +82,31 @@ INSTANTIATE_TEST_SUITE_P(Inputs, RandomGameReplay, ::testing::ValuesIn(GameInput
 TEST(FuzzReplay, FindsTheKeptInputs) {
   EXPECT_GE(LoaderInputs().size(), 5u);
   EXPECT_GE(GameInputs().size(), 3u);
+}
+
+// Found while writing the loader's seeds: a horizon of INT_MAX loaded, and the solver's
+// K + 1 columns overflowed int; a huge dt made t_k = k·dt infinite.
+TEST(FuzzReplay, LoaderRejectsTimeGridsTheSolversCannotHold) {
+  const auto scenario = [](const std::string& grid) {
+    return "{\"name\": \"g\", " + grid +
+           ", \"players\": [{\"name\": \"a\", \"model\": \"Unicycle4D\", "
+           "\"initial_state\": {\"v\": 1}, \"costs\": []}]}";
+  };
+  EXPECT_NO_THROW(ParseScenario(scenario("\"dt\": 0.1, \"horizon\": 10000"), "ok"));
+  try {
+    ParseScenario(scenario("\"dt\": 0.1, \"horizon\": 2147483647"), "long");
+    ADD_FAILURE() << "a horizon of 2147483647 steps loaded";
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("horizon: must be at most 10000"), std::string::npos)
+        << e.what();
+  }
+  try {
+    ParseScenario(scenario("\"dt\": 1e305, \"horizon\": 10000"), "huge_dt");
+    ADD_FAILURE() << "dt = 1e305 with 10000 steps loaded";
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("dt: horizon * dt must be finite"), std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace
