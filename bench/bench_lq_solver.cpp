@@ -7,21 +7,34 @@
 namespace flinq {
 namespace {
 
-/// A dense, well-posed LQ game with the given per-player sizes: every stage coupled.
-LqGame DenseGame(const GameDims& dims, int horizon) {
+/// A well-posed LQ game with the given per-player sizes, every stage coupled through the
+/// costs. Players that own states get separate dynamics (A block diagonal, B_j in their own
+/// rows, as JointDynamics declares); a player without states drives the shared state.
+LqGame SyntheticGame(const GameDims& dims, int horizon) {
   LqGame game(dims, horizon);
+  bool per_player = true;
+  for (int j = 0; j < dims.num_players(); ++j) per_player &= dims.state_dim(j) > 0;
+  if (per_player) game.sparsity = JacobianSparsity::PerPlayer(dims);
   const int nx = dims.nx();
   for (LqStage& stage : game.stages) {
     stage.A = Matrix::Identity(nx, nx);
-    stage.A.diagonal(1).setConstant(0.1);
-    // Each input drives a state of its player (the shared state when a player owns none).
+    for (int r = 0; r + 1 < nx; ++r) {
+      bool crosses = false;  // a superdiagonal entry linking two players' blocks
+      for (int j = 1; per_player && j < dims.num_players(); ++j) {
+        crosses |= r + 1 == dims.state_offset(j);
+      }
+      if (!crosses) stage.A(r, r + 1) = 0.1;
+    }
     for (int j = 0; j < dims.num_players(); ++j) {
       for (int c = 0; c < dims.input_dim(j); ++c) {
-        stage.B((dims.state_offset(j) + c) % nx, dims.input_offset(j) + c) = 0.1;
+        const int row = per_player ? dims.state_offset(j) + c % dims.state_dim(j)
+                                   : (dims.state_offset(j) + c) % nx;
+        stage.B(row, dims.input_offset(j) + c) = 0.1;
       }
     }
     for (int i = 0; i < dims.num_players(); ++i) {
       stage.costs[i].Q.setIdentity();
+      stage.costs[i].Q.array() += 0.01;  // couples every pair of players
       stage.costs[i].R[i].setIdentity();
     }
   }
@@ -31,7 +44,7 @@ LqGame DenseGame(const GameDims& dims, int horizon) {
 
 void Solve(benchmark::State& state, const GameDims& dims) {
   const int horizon = static_cast<int>(state.range(0));
-  const LqGame game = DenseGame(dims, horizon);
+  const LqGame game = SyntheticGame(dims, horizon);
   LqGameSolver solver(dims, horizon);
   FeedbackStrategy strategy(dims.nx(), dims.nu(), horizon);
   for (auto _ : state) {

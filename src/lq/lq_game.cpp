@@ -5,7 +5,8 @@
 
 namespace flinq {
 
-LqGame::LqGame(const GameDims& game_dims, int horizon) : dims(game_dims) {
+LqGame::LqGame(const GameDims& game_dims, int horizon)
+    : dims(game_dims), sparsity(JacobianSparsity::Dense(game_dims)) {
   FLINQ_THROW_UNLESS(horizon >= 1, "horizon must be at least 1 step, got " << horizon);
   const int n = dims.num_players();
   stages.resize(horizon);

@@ -6,29 +6,34 @@
 
 #include "flinq/core/check.hpp"
 #include "flinq/core/nomalloc.hpp"
+#include "small_matrix_kernels.hpp"
 
 namespace flinq {
 
-LqGameSolver::LqGameSolver(const GameDims& dims, int horizon)
-    : dims_(dims), horizon_(horizon), lu_(dims.nu()) {
+using detail::MutableView;
+using detail::View;
+
+LqGameSolver::LqGameSolver(const GameDims& dims, int horizon) : dims_(dims), horizon_(horizon) {
   FLINQ_THROW_UNLESS(horizon >= 1, "horizon must be at least 1 step, got " << horizon);
   const int nx = dims.nx(), nu = dims.nu(), n = dims.num_players();
   Z_.assign(n, Matrix::Zero(nx, nx));
   Z_next_ = Z_;
   zeta_.assign(n, Vector::Zero(nx));
   zeta_next_ = zeta_;
+  ZB_.assign(n, Matrix::Zero(nx, nu));
+  Nt_.assign(n, Matrix::Zero(nx, nx));
+  W_.assign(n, Matrix::Zero(nu, nu));
+  Gt_.assign(n, Matrix::Zero(nx, nu));
+  Bt_ = Matrix::Zero(nu, nx);
   S_ = Matrix::Zero(nu, nu);
-  Y_ = Matrix::Zero(nu, nx + 1);
-  X_ = Matrix::Zero(nu, nx + 1);
-  F_ = Matrix::Zero(nx, nx);
-  beta_ = Vector::Zero(nx);
-  ZB_ = Matrix::Zero(nx, nu);
-  ZF_ = Matrix::Zero(nx, nx);
-  tmp_x_ = Vector::Zero(nx);
-  int max_input = 0;
-  for (int i = 0; i < n; ++i) max_input = std::max(max_input, dims.input_dim(i));
-  tmp_ux_ = Matrix::Zero(max_input, nx);
-  tmp_u_ = Vector::Zero(max_input);
+  lu_ = Matrix::Zero(nu, nu);
+  Xt_ = Matrix::Zero(nx + 1, nu);
+  Dt_ = Matrix::Zero(nx, nu);
+  ZA_ = Matrix::Zero(nx, nx);
+  half_update_ = Matrix::Zero(nx, nx);
+  v_ = Vector::Zero(nx);
+  input_tmp_ = Vector::Zero(nu);
+  pivots_ = Eigen::VectorXi::Zero(nu);
 }
 
 LqValues LqGameSolver::MakeValues() const {
@@ -50,16 +55,125 @@ LqSolveStatus LqGameSolver::Solve(const LqGame& game, FeedbackStrategy& strategy
   return Run(game, strategy, &values);
 }
 
+void LqGameSolver::BuildStageSystem(const LqGame& game, int k) {
+  const LqStage& stage = game.stages[k];
+  const JacobianSparsity& sparsity = game.sparsity;
+  const int n = dims_.num_players(), nx = dims_.nx();
+  // Player j's nonzero block of B (its declared rows, its input columns) and of Bᵀ.
+  const auto b_block = [&](int j) {
+    return stage.B.block(sparsity.b_row_offset[j], dims_.input_offset(j), sparsity.b_row_count[j],
+                         dims_.input_dim(j));
+  };
+  const auto bt_block = [&](int j) {
+    return Bt_.block(dims_.input_offset(j), sparsity.b_row_offset[j], dims_.input_dim(j),
+                     sparsity.b_row_count[j]);
+  };
+  for (int j = 0; j < n; ++j) detail::Transpose(MutableView(bt_block(j)), View(b_block(j)));
+
+  for (int i = 0; i < n; ++i) {
+    const StageQuadratic& cost = stage.costs[i];
+    Matrix& ZB = ZB_[i];
+    Matrix& W = W_[i];
+    Matrix& Gt = Gt_[i];
+    for (int j = 0; j < n; ++j) {
+      const int rows = sparsity.b_row_offset[j], count = sparsity.b_row_count[j];
+      detail::Multiply(MutableView(ZB.middleCols(dims_.input_offset(j), dims_.input_dim(j))),
+                       View(Z_[i].middleCols(rows, count)), View(b_block(j)), 1.0, false);
+    }
+    int offset = 0;
+    for (int size : sparsity.a_blocks) {
+      detail::Multiply(MutableView(ZA_.middleCols(offset, size)),
+                       View(Z_[i].middleCols(offset, size)),
+                       View(stage.A.block(offset, offset, size, size)), 1.0, false);
+      offset += size;
+    }
+    detail::Transpose(MutableView(Nt_[i]), View(ZA_));
+    for (int j = 0; j < n; ++j) {
+      const int oj = dims_.input_offset(j), mj = dims_.input_dim(j);
+      const int rows = sparsity.b_row_offset[j], count = sparsity.b_row_count[j];
+      detail::Multiply(MutableView(W.middleRows(oj, mj)), View(bt_block(j)),
+                       View(ZB.middleRows(rows, count)), 1.0, false);
+      if (game.reads_input[i][j]) W.block(oj, oj, mj, mj) += cost.R[j];
+      auto Gt_j = Gt.middleCols(oj, mj);
+      detail::Multiply(MutableView(Gt_j), View(Nt_[i].middleCols(rows, count)), View(b_block(j)),
+                       1.0, false);
+      if (game.reads_input[i][j]) Gt_j += cost.H[j].transpose();
+    }
+
+    // Player i's first-order condition is block row i of S·[P α] = Y: row i of W_i times P
+    // equals row i of G_i, and B_iᵀζ_i + r_ii for α. Xt_ holds Yᵀ.
+    const int oi = dims_.input_offset(i), mi = dims_.input_dim(i);
+    S_.middleRows(oi, mi) = W.middleRows(oi, mi);
+    Xt_.block(0, oi, nx, mi) = Gt.middleCols(oi, mi);
+    auto y_alpha = Xt_.block(nx, oi, 1, mi).transpose();
+    y_alpha.noalias() =
+        b_block(i).transpose() *
+        zeta_[i].segment(sparsity.b_row_offset[i], sparsity.b_row_count[i]);
+    y_alpha += cost.r[i];
+  }
+}
+
+void LqGameSolver::UpdateValues(const LqGame& game, int k, const FeedbackStrategy& strategy) {
+  const LqStage& stage = game.stages[k];
+  const JacobianSparsity& sparsity = game.sparsity;
+  const int n = dims_.num_players(), nx = dims_.nx();
+  const Matrix& P = strategy.P[k];
+  const auto Pt = Xt_.topRows(nx);
+  const auto alpha = strategy.alpha.col(k);
+  for (int i = 0; i < n; ++i) {
+    const StageQuadratic& cost = stage.costs[i];
+    // Z_i ← Q_i + X + Xᵀ (Q_i symmetrized) with Xᵀ = Dt·P + ½(AᵀZ_i)A and Dt = (½W_iP − G_i)ᵀ = ½PᵀW_i − G_iᵀ.
+    Dt_ = -Gt_[i];
+    detail::Multiply(MutableView(Dt_), View(Pt), View(W_[i]), 0.5, true);
+    detail::Multiply(MutableView(half_update_), View(Dt_), View(P), 1.0, false);
+    int offset = 0;
+    for (int size : sparsity.a_blocks) {
+      detail::Multiply(MutableView(half_update_.middleCols(offset, size)),
+                       View(Nt_[i].middleCols(offset, size)),
+                       View(stage.A.block(offset, offset, size, size)), 0.5, true);
+      offset += size;
+    }
+    detail::SymmetricSum(Z_next_[i], cost.Q, half_update_);
+
+    // ζ_i ← Aᵀv + l_i − Pᵀ(Bᵀv − w) − Σ_j H_ijᵀα_j with v = ζ_i − Z_iBα and
+    // w_j = R_ij α_j − r_ij: the expansion of Fᵀ(ζ_i + Z_iβ) + l_i + Σ_j[P_jᵀw_j − H_ijᵀα_j].
+    v_ = zeta_[i];
+    detail::Multiply(MutableView(v_), View(ZB_[i]), View(alpha), -1.0, true);
+    offset = 0;
+    for (int size : sparsity.a_blocks) {
+      zeta_next_[i].segment(offset, size).noalias() =
+          stage.A.block(offset, offset, size, size).transpose() * v_.segment(offset, size);
+      offset += size;
+    }
+    zeta_next_[i] += cost.l;
+    for (int j = 0; j < n; ++j) {
+      const int oj = dims_.input_offset(j), mj = dims_.input_dim(j);
+      const int rows = sparsity.b_row_offset[j], count = sparsity.b_row_count[j];
+      auto btv_minus_w = input_tmp_.segment(oj, mj);
+      detail::Multiply(MutableView(btv_minus_w), View(Bt_.block(oj, rows, mj, count)),
+                       View(v_.segment(rows, count)), 1.0, false);
+      if (!game.reads_input[i][j]) continue;
+      const auto alpha_j = alpha.segment(oj, mj);
+      btv_minus_w.noalias() -= cost.R[j] * alpha_j;
+      btv_minus_w += cost.r[j];
+      zeta_next_[i].noalias() -= cost.H[j].transpose() * alpha_j;
+    }
+    detail::Multiply(MutableView(zeta_next_[i]), View(Pt), View(input_tmp_), -1.0, true);
+  }
+}
+
 LqSolveStatus LqGameSolver::Run(const LqGame& game, FeedbackStrategy& strategy, LqValues* values) {
   FLINQ_THROW_UNLESS(game.dims == dims_ && game.horizon() == horizon_,
                      "LQ game dimensions differ from the solver's");
   FLINQ_THROW_UNLESS(strategy.horizon() == horizon_, "strategy horizon differs from the solver's");
+  game.sparsity.Validate(dims_);
   NoMallocScope no_malloc;
   const int n = dims_.num_players(), nx = dims_.nx();
   failed_stage_ = -1;
+  Bt_.setZero();  // only the declared blocks are written per stage
 
   for (int i = 0; i < n; ++i) {
-    Z_[i] = game.terminal[i].Q;
+    Z_[i] = 0.5 * (game.terminal[i].Q + game.terminal[i].Q.transpose());
     zeta_[i] = game.terminal[i].l;
     if (values) {
       values->Z[horizon_][i] = Z_[i];
@@ -68,85 +182,27 @@ LqSolveStatus LqGameSolver::Run(const LqGame& game, FeedbackStrategy& strategy, 
   }
 
   for (int k = horizon_ - 1; k >= 0; --k) {
-    const LqStage& stage = game.stages[k];
-    const Matrix& A = stage.A;
-    const Matrix& B = stage.B;
-
-    // Player i's first-order condition fills block row i of S·[P α] = Y:
-    // (R_ii + B_iᵀZ_iB_i) P_i + Σ_{j≠i} B_iᵀZ_iB_j P_j = B_iᵀZ_iA + H_ii, and likewise for α
-    // with right-hand side B_iᵀζ_i + r_ii.
-    for (int i = 0; i < n; ++i) {
-      const int oi = dims_.input_offset(i), mi = dims_.input_dim(i);
-      const StageQuadratic& cost = stage.costs[i];
-      ZB_.noalias() = Z_[i] * B;
-      S_.middleRows(oi, mi).noalias() = B.middleCols(oi, mi).transpose() * ZB_;
-      S_.block(oi, oi, mi, mi) += cost.R[i];
-      Y_.block(oi, 0, mi, nx).noalias() = ZB_.middleCols(oi, mi).transpose() * A;
-      Y_.block(oi, 0, mi, nx) += cost.H[i];
-      Y_.block(oi, nx, mi, 1).noalias() = B.middleCols(oi, mi).transpose() * zeta_[i];
-      Y_.block(oi, nx, mi, 1) += cost.r[i];
-    }
-    if (!S_.allFinite() || !Y_.allFinite()) {
+    BuildStageSystem(game, k);
+    if (!S_.allFinite() || !Xt_.allFinite()) {
       failed_stage_ = k;
       return LqSolveStatus::kNotFinite;
     }
-    lu_.compute(S_);
+    lu_ = S_;
+    const double min_pivot = detail::FactorizeLu(lu_, pivots_);
     const double scale = std::max(S_.cwiseAbs().maxCoeff(), 1e-300);
-    if (lu_.matrixLU().diagonal().cwiseAbs().minCoeff() <= singular_tolerance * scale) {
+    if (min_pivot <= singular_tolerance * scale) {
       failed_stage_ = k;
       return LqSolveStatus::kSingular;
     }
-    X_.noalias() = lu_.solve(Y_);
-    if (!X_.allFinite()) {
+    detail::SolveLuTransposed(lu_, pivots_, Xt_);
+    if (!Xt_.allFinite()) {
       failed_stage_ = k;
       return LqSolveStatus::kNotFinite;
     }
-    const auto P = X_.leftCols(nx);
-    const auto alpha = X_.col(nx);
-    strategy.P[k] = P;
-    strategy.alpha.col(k) = alpha;
+    detail::Transpose(MutableView(strategy.P[k]), View(Xt_.topRows(nx)));
+    strategy.alpha.col(k) = Xt_.row(nx).transpose();
 
-    // Closed loop δx_{k+1} = F δx_k + β.
-    F_ = A;
-    F_.noalias() -= B * P;
-    beta_.noalias() = -B * alpha;
-
-    for (int i = 0; i < n; ++i) {
-      const StageQuadratic& cost = stage.costs[i];
-      // ζ_i ← Fᵀ(ζ_i + Z_iβ) + l_i + Σ_j [P_jᵀ(R_ij α_j − r_ij) − H_ijᵀ α_j]
-      tmp_x_ = zeta_[i];
-      tmp_x_.noalias() += Z_[i] * beta_;
-      zeta_next_[i].noalias() = F_.transpose() * tmp_x_;
-      zeta_next_[i] += cost.l;
-      // Z_i ← FᵀZ_iF + Q_i + Σ_j [P_jᵀR_ijP_j − P_jᵀH_ij − H_ijᵀP_j]
-      ZF_.noalias() = Z_[i] * F_;
-      Z_next_[i].noalias() = F_.transpose() * ZF_;
-      Z_next_[i] += cost.Q;
-      for (int j = 0; j < n; ++j) {
-        if (!game.reads_input[i][j]) continue;
-        const int oj = dims_.input_offset(j), mj = dims_.input_dim(j);
-        const auto Pj = P.middleRows(oj, mj);
-        const auto alpha_j = alpha.segment(oj, mj);
-        auto tmp_u = tmp_u_.head(mj);
-        tmp_u.noalias() = cost.R[j] * alpha_j;
-        tmp_u -= cost.r[j];
-        zeta_next_[i].noalias() += Pj.transpose() * tmp_u;
-        zeta_next_[i].noalias() -= cost.H[j].transpose() * alpha_j;
-        auto tmp_ux = tmp_ux_.topRows(mj);
-        tmp_ux.noalias() = cost.R[j] * Pj;
-        tmp_ux -= cost.H[j];
-        Z_next_[i].noalias() += Pj.transpose() * tmp_ux;
-        Z_next_[i].noalias() -= cost.H[j].transpose() * Pj;
-      }
-      // The update is symmetric in exact arithmetic; enforce it so rounding cannot drift.
-      for (int c = 0; c < nx; ++c) {
-        for (int r = c + 1; r < nx; ++r) {
-          const double mean = 0.5 * (Z_next_[i](r, c) + Z_next_[i](c, r));
-          Z_next_[i](r, c) = mean;
-          Z_next_[i](c, r) = mean;
-        }
-      }
-    }
+    UpdateValues(game, k, strategy);
     std::swap(Z_, Z_next_);
     std::swap(zeta_, zeta_next_);
     if (values) {

@@ -39,6 +39,7 @@ IlqWorkspace::IlqWorkspace(const GameProblem& problem, int max_log)
       x_trial(Vector::Zero(problem.dims().nx())),
       x_reference(Vector::Zero(problem.dims().nx())),
       cost_history(Matrix::Zero(problem.dims().num_players(), max_log)) {
+  lq_game.sparsity = problem.dynamics->sparsity();
   const int n = problem.dims().num_players();
   for (int i = 0; i < n; ++i) {
     cost_data.push_back(problem.costs[i]->CreateData());

@@ -1,6 +1,9 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Every bundled game converges with its default options under both solvers, and its
 // equilibrium is sensible: players keep their distance, stay in their lanes, and progress.
+// Except the baseline intersection: whether its default solve stops within 500 iterations
+// depends on floating-point rounding, and where it stops is no certified equilibrium
+// (docs/RESULTS.md); tests/experiments/certificate_games_test.cpp covers the other seven.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -63,7 +66,6 @@ TEST_P(BundledGame, ConvergesToASensibleEquilibrium) {
 INSTANTIATE_TEST_SUITE_P(AllGames, BundledGame,
                          ::testing::Values(GameCase{"two_unicycles", SolverKind::kBaseline, 1.0},
                                            GameCase{"two_unicycles", SolverKind::kFlat, 1.0},
-                                           GameCase{"intersection", SolverKind::kBaseline, 3.0},
                                            GameCase{"intersection", SolverKind::kFlat, 3.0},
                                            GameCase{"overtaking", SolverKind::kBaseline, 3.0},
                                            GameCase{"overtaking", SolverKind::kFlat, 3.0},

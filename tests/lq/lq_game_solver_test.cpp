@@ -40,7 +40,7 @@ LqGame RandomGame(std::mt19937& rng, const GameDims& dims, int horizon, bool cro
         const int mj = dims.input_dim(j);
         c.R[j] = RandomPsd(rng, mj, j == i ? 0.5 : 0.05);
         c.r[j] = UniformVector(rng, mj, -1.0, 1.0);
-        if (cross_terms && j == i) c.H[j] = UniformMatrix(rng, mj, nx, -0.1, 0.1);
+        if (cross_terms) c.H[j] = UniformMatrix(rng, mj, nx, -0.1, 0.1);
       }
     }
   }
@@ -315,6 +315,57 @@ TEST(LqGameSolver, ReportsSingularAndNonFiniteStages) {
   game.stages[2].costs[0].Q(0, 0) = std::numeric_limits<double>::quiet_NaN();
   EXPECT_EQ(solver.Solve(game, strategy), LqSolveStatus::kNotFinite);
   EXPECT_EQ(solver.failed_stage(), 1);  // the NaN reaches S through Z one stage earlier
+}
+
+TEST(LqGameSolver, DeclaredSparsityGivesTheDenseSolution) {
+  std::mt19937 rng(17);
+  const GameDims dims({3, 2, 4}, {2, 1, 2});
+  LqGame dense = RandomGame(rng, dims, 20, /*cross_terms=*/true, /*other_input_costs=*/true);
+  // Separate dynamics: zero A outside the players' diagonal blocks and B_j outside their rows.
+  for (LqStage& stage : dense.stages) {
+    for (int i = 0; i < dims.num_players(); ++i) {
+      for (int j = 0; j < dims.num_players(); ++j) {
+        if (i != j) {
+          stage.A.block(dims.state_offset(i), dims.state_offset(j), dims.state_dim(i),
+                        dims.state_dim(j))
+              .setZero();
+          stage.B.block(dims.state_offset(i), dims.input_offset(j), dims.state_dim(i),
+                        dims.input_dim(j))
+              .setZero();
+        }
+      }
+    }
+  }
+  LqGame sparse = dense;
+  sparse.sparsity = JacobianSparsity::PerPlayer(dims);
+
+  LqGameSolver solver(dims, 20);
+  FeedbackStrategy from_dense(dims.nx(), dims.nu(), 20), from_sparse = from_dense;
+  LqValues dense_values = solver.MakeValues(), sparse_values = solver.MakeValues();
+  ASSERT_EQ(solver.Solve(dense, from_dense, dense_values), LqSolveStatus::kSuccess);
+  ASSERT_EQ(solver.Solve(sparse, from_sparse, sparse_values), LqSolveStatus::kSuccess);
+  for (int k = 0; k < 20; ++k) {
+    EXPECT_LT((from_dense.P[k] - from_sparse.P[k]).cwiseAbs().maxCoeff(), 1e-10) << "k = " << k;
+    EXPECT_LT((from_dense.alpha.col(k) - from_sparse.alpha.col(k)).cwiseAbs().maxCoeff(), 1e-10);
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_LT((dense_values.Z[k][i] - sparse_values.Z[k][i]).cwiseAbs().maxCoeff(), 1e-9);
+      EXPECT_EQ(sparse_values.Z[k][i], sparse_values.Z[k][i].transpose()) << "Z symmetric";
+    }
+  }
+}
+
+TEST(LqGameSolver, RejectsInvalidSparsity) {
+  const GameDims dims({2, 2}, {1, 1});
+  LqGameSolver solver(dims, 3);
+  FeedbackStrategy strategy(4, 2, 3);
+  LqGame game(dims, 3);
+  game.sparsity.a_blocks = {2, 1};
+  EXPECT_THROW(solver.Solve(game, strategy), InvalidArgument);
+  game.sparsity = JacobianSparsity::PerPlayer(dims);
+  game.sparsity.b_row_offset[1] = 3;
+  EXPECT_THROW(solver.Solve(game, strategy), InvalidArgument);
+  game.sparsity.b_row_count.pop_back();
+  EXPECT_THROW(solver.Solve(game, strategy), InvalidArgument);
 }
 
 TEST(LqGameSolver, RejectsMismatchedDimensions) {

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "flinq/core/game_dims.hpp"
+#include "flinq/core/jacobian_sparsity.hpp"
 #include "flinq/costs/player_cost_model.hpp"
 
 namespace flinq {
@@ -24,15 +25,17 @@ struct LqTerminal {
 };
 
 /// The LQ game of K stages. `reads_input[i][j]` says whether player i's cost depends on
-/// u_j; the solver skips the R_ij, r_ij, H_ij of pairs that do not.
+/// u_j; the solver skips the R_ij, r_ij, H_ij of pairs that do not, and the blocks of every
+/// stage's A and B that `sparsity` declares zero.
 struct LqGame {
   GameDims dims;
   std::vector<LqStage> stages;
   std::vector<LqTerminal> terminal;
   std::vector<std::vector<char>> reads_input;
+  JacobianSparsity sparsity;
 
   LqGame() = default;
-  /// Zero-initialized game; player i reads only its own input.
+  /// Zero-initialized game with dense A and B; player i reads only its own input.
   LqGame(const GameDims& dims, int horizon);
   int horizon() const { return static_cast<int>(stages.size()); }
 };

@@ -2,7 +2,6 @@
 // Feedback Nash equilibrium of a discrete-time LQ game by coupled Riccati recursion.
 #pragma once
 
-#include <Eigen/LU>
 #include <vector>
 
 #include "flinq/core/trajectory.hpp"
@@ -26,6 +25,10 @@ struct LqValues {
 /// (Başar & Olsder, Dynamic Noncooperative Game Theory, Cor. 6.1, extended by the linear
 /// terms r_ij and the cross terms H_ij). At each stage all players' first-order conditions
 /// form one linear system S·[P α] = Y, S being generally asymmetric, solved by LU.
+/// Each player's value update is written as Z_i ← Q_i + X + Xᵀ with
+/// X = ½AᵀZ_iA + Pᵀ(½W_iP − G_i), W_i = BᵀZ_iB + diag_j R_ij, G_i = BᵀZ_iA + H_i, which
+/// is FᵀZ_iF + Σ_j(P_jᵀR_ijP_j − P_jᵀH_ij − H_ijᵀP_j) exactly symmetric, and every product
+/// with A or B visits only the blocks the game's sparsity declares nonzero.
 /// The workspace is sized at construction; Solve allocates nothing.
 class LqGameSolver {
  public:
@@ -46,20 +49,28 @@ class LqGameSolver {
 
  private:
   LqSolveStatus Run(const LqGame& game, FeedbackStrategy& strategy, LqValues* values);
+  /// Fills ZB_i, W_i, G_i of every player and the system S·[P α] = Y of stage k.
+  void BuildStageSystem(const LqGame& game, int k);
+  /// Z_i, ζ_i one stage back, given the stage's strategies P_k, α_k.
+  void UpdateValues(const LqGame& game, int k, const FeedbackStrategy& strategy);
 
   GameDims dims_;
   int horizon_;
-  std::vector<Matrix> Z_, Z_next_;  // per player
+  std::vector<Matrix> Z_, Z_next_;  // per player, nx × nx
   std::vector<Vector> zeta_, zeta_next_;
-  Matrix S_, Y_, X_;  // nu × nu, nu × (nx+1), nu × (nx+1)
-  Matrix F_;          // A − B P
-  Vector beta_;       // −B α
-  Matrix ZB_;         // Z_i B, nx × nu
-  Matrix ZF_;         // Z_i F, nx × nx
-  Vector tmp_x_;
-  Matrix tmp_ux_;  // k_j × nx
-  Vector tmp_u_;
-  Eigen::PartialPivLU<Matrix> lu_;
+  std::vector<Matrix> ZB_;  // Z_i B, nx × nu
+  std::vector<Matrix> Nt_;  // (Z_i A)ᵀ = AᵀZ_i, nx × nx
+  std::vector<Matrix> W_;   // BᵀZ_iB + diag_j R_ij, nu × nu
+  std::vector<Matrix> Gt_;  // (BᵀZ_iA + H_i)ᵀ, nx × nu
+  Matrix Bt_;               // the stage's Bᵀ (its declared nonzero blocks)
+  Matrix S_, lu_;           // S and its LU factors, nu × nu
+  Matrix Xt_;               // [P α]ᵀ, (nx+1) × nu; holds Yᵀ until solved
+  Matrix Dt_;               // (½W_iP − G_i)ᵀ, nx × nu
+  Matrix ZA_;               // Z_i A, nx × nx
+  Matrix half_update_;      // Xᵀ of the class comment, nx × nx
+  Vector v_;                // ζ_i − Z_iBα, nx
+  Vector input_tmp_;        // nu
+  Eigen::VectorXi pivots_;
   int failed_stage_{-1};
 };
 

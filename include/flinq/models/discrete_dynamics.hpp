@@ -6,6 +6,7 @@
 #include <string>
 
 #include "flinq/core/game_dims.hpp"
+#include "flinq/core/jacobian_sparsity.hpp"
 #include "flinq/core/types.hpp"
 
 namespace flinq {
@@ -34,6 +35,8 @@ class DiscreteDynamics {
                          DiscreteDynamicsData& data) const = 0;
   /// True when A and B do not depend on (x, u), so one linearization serves every step.
   virtual bool is_linear() const { return false; }
+  /// Blocks of A and rows of B that Linearize may write; the rest stays zero.
+  virtual JacobianSparsity sparsity() const { return JacobianSparsity::Dense(dims()); }
   /// False where the model is undefined (e.g. a singular feedback linearization); `reason`
   /// names the player and the cause. The default accepts every finite state.
   virtual bool IsAdmissible(const VectorCRef& x, std::string* reason = nullptr) const;

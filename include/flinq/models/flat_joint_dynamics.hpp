@@ -33,6 +33,7 @@ class FlatJointDynamics final : public DiscreteDynamics {
   void Linearize(const VectorCRef& xi, const VectorCRef& z, MatrixRef A, MatrixRef B,
                  DiscreteDynamicsData& data) const override;
   bool is_linear() const override { return true; }
+  JacobianSparsity sparsity() const override { return JacobianSparsity::PerPlayer(dims()); }
   /// False if any player's ξ_i is singular; `reason` names the player.
   bool IsAdmissible(const VectorCRef& xi, std::string* reason = nullptr) const override;
   void ToNonlinearState(const VectorCRef& xi, VectorRef x) const override { FromFlatState(xi, x); }

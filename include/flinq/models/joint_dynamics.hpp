@@ -32,6 +32,7 @@ class JointDynamics final : public DiscreteDynamics {
                  DiscreteDynamicsData& data) const override;
   /// True when every player is a LinearDynamics.
   bool is_linear() const override { return all_linear_; }
+  JacobianSparsity sparsity() const override { return JacobianSparsity::PerPlayer(dims()); }
 
  private:
   std::vector<std::shared_ptr<const ControlAffineDynamics>> players_;
