@@ -55,14 +55,22 @@ void StorePacket(double* p, Packet v) {
   __builtin_memcpy(p, &v, sizeof v);
 }
 
-/// Rows [i, i + size of Packet) of column j of C: one register accumulates the sum over k.
-template <class Packet>
+/// Rows [i, i + kCount·size of Packet) of one column c of C, with b that column of B: kCount
+/// registers accumulate the sum over k, sharing each broadcast b[k].
+template <class Packet, int kCount>
 void MultiplyRows(int i, double* c, const ConstBlock& A, const double* b, double alpha,
                   bool accumulate) {
-  Packet sum = {};
+  constexpr int kWidth = sizeof(Packet) / sizeof(double);
+  Packet sum[kCount] = {};
   const double* a = A.data + i;
-  for (int k = 0; k < A.cols; ++k, a += A.stride) sum += LoadPacket<Packet>(a) * b[k];
-  StorePacket(c + i, accumulate ? LoadPacket<Packet>(c + i) + alpha * sum : alpha * sum);
+  for (int k = 0; k < A.cols; ++k, a += A.stride) {
+    const double scale = b[k];
+    for (int p = 0; p < kCount; ++p) sum[p] += LoadPacket<Packet>(a + p * kWidth) * scale;
+  }
+  for (int p = 0; p < kCount; ++p) {
+    double* out = c + i + p * kWidth;
+    StorePacket(out, accumulate ? LoadPacket<Packet>(out) + alpha * sum[p] : alpha * sum[p]);
+  }
 }
 
 /// C = alpha·A·B, or C += alpha·A·B when `accumulate`. C must not overlap A or B.
@@ -71,9 +79,17 @@ inline void Multiply(MutableBlock C, ConstBlock A, ConstBlock B, double alpha, b
     double* c = C.data + static_cast<std::ptrdiff_t>(j) * C.stride;
     const double* b = B.data + static_cast<std::ptrdiff_t>(j) * B.stride;
     int i = 0;
-    for (; i + 4 <= C.rows; i += 4) MultiplyRows<Double4>(i, c, A, b, alpha, accumulate);
+    for (; i + 16 <= C.rows; i += 16) MultiplyRows<Double4, 4>(i, c, A, b, alpha, accumulate);
+    if (i + 8 <= C.rows) {
+      MultiplyRows<Double4, 2>(i, c, A, b, alpha, accumulate);
+      i += 8;
+    }
+    if (i + 4 <= C.rows) {
+      MultiplyRows<Double4, 1>(i, c, A, b, alpha, accumulate);
+      i += 4;
+    }
     if (i + 2 <= C.rows) {
-      MultiplyRows<Double2>(i, c, A, b, alpha, accumulate);
+      MultiplyRows<Double2, 1>(i, c, A, b, alpha, accumulate);
       i += 2;
     }
     if (i < C.rows) {
