@@ -25,6 +25,14 @@ void PrintSummary(const Scenario& scenario, const SolveOutcome& outcome) {
   std::printf("%s (%s): %s after %d iterations in %.1f ms\n", scenario.name.c_str(),
               ToString(outcome.solver), ToString(r.status), r.iterations, 1e3 * r.solve_time_s);
   std::printf("  %s\n", r.message.c_str());
+  if (r.returned_iteration != r.iterations) {
+    std::printf("  returned iterate %d, the one closest to a fixed point\n", r.returned_iteration);
+  }
+  const PhaseTimes& t = r.phase_times;
+  std::printf("  time by phase (ms): linearize %.2f, quadraticize %.2f, LQ solve %.2f, "
+              "line search %.2f, costs %.2f\n",
+              1e3 * t.linearize_s, 1e3 * t.quadraticize_s, 1e3 * t.lq_solve_s,
+              1e3 * t.line_search_s, 1e3 * t.costs_s);
   for (std::size_t i = 0; i < scenario.players.size(); ++i) {
     std::printf("  %-12s cost %12.3f\n", scenario.players[i].name.c_str(), r.player_costs(i));
   }
@@ -130,6 +138,10 @@ void AddSolveCommand(CLI::App& app) {
   solve->add_option_function<int>(
       "--max-iters", [args](int v) { args->overrides.max_iterations = v; },
       "maximum number of iterations (default: the game's)");
+  solve->add_option_function<double>(
+      "--max-time", [args](double v) { args->overrides.max_time_s = v; },
+      "wall-clock budget in seconds; when it runs out the solve ends with status time_limit\n"
+      "and returns the iterate closest to a fixed point (default: none)");
   solve->add_option("-o,--output", args->output, "write the result as JSON to this file");
   solve->add_flag("--certify", args->certify,
                   "check the solution's feedback-Nash condition: each player's best deviation\n"

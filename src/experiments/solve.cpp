@@ -29,6 +29,7 @@ IlqOptions ResolveOptions(const Scenario& scenario, SolverKind kind,
   if (overrides.epsilon) options.trust_region = *overrides.epsilon;
   if (overrides.tolerance) options.convergence_tolerance = *overrides.tolerance;
   if (overrides.max_iterations) options.max_iterations = *overrides.max_iterations;
+  if (overrides.max_time_s) options.max_time_s = *overrides.max_time_s;
   options.Validate(scenario.baseline->dims().nx());
   return options;
 }
@@ -137,14 +138,22 @@ std::string ResultJson(const Scenario& scenario, const SolveOutcome& outcome) {
   out["status"] = ToString(r.status);
   out["message"] = r.message;
   out["iterations"] = r.iterations;
+  out["returned_iteration"] = r.returned_iteration;
+  if (r.failed_iteration >= 0) out["failed_iteration"] = r.failed_iteration;
   out["solve_time_s"] = r.solve_time_s;
+  out["phase_times_s"] = {{"linearize", r.phase_times.linearize_s},
+                          {"quadraticize", r.phase_times.quadraticize_s},
+                          {"lq_solve", r.phase_times.lq_solve_s},
+                          {"line_search", r.phase_times.line_search_s},
+                          {"costs", r.phase_times.costs_s}};
   out["dt"] = scenario.baseline->dt();
   out["horizon"] = scenario.baseline->horizon;
   out["minimum_distance"] = Number(outcome.minimum_distance);
   out["options"] = {{"eta0", outcome.options.initial_step},
                     {"epsilon", outcome.options.trust_region},
                     {"tolerance", outcome.options.convergence_tolerance},
-                    {"max_iterations", outcome.options.max_iterations}};
+                    {"max_iterations", outcome.options.max_iterations},
+                    {"max_time_s", Number(outcome.options.max_time_s)}};
   nlohmann::json log = nlohmann::json::array();
   for (std::size_t p = 0; p < r.log.size(); ++p) {
     const IterationRecord& record = r.log[p];

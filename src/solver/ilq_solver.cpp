@@ -34,6 +34,8 @@ IlqWorkspace::IlqWorkspace(const GameProblem& problem, int max_log)
       strategy(problem.dims().nx(), problem.dims().nu(), problem.horizon),
       current(problem.dims().nx(), problem.dims().nu(), problem.horizon),
       trial(current),
+      best(current),
+      best_feedback(strategy.P),
       dx(Vector::Zero(problem.dims().nx())),
       u(Vector::Zero(problem.dims().nu())),
       x_trial(Vector::Zero(problem.dims().nx())),
@@ -123,38 +125,44 @@ void IlqSolver::ComputeCosts(const Trajectory& trajectory, VectorRef costs) {
   }
 }
 
-void IlqSolver::BuildLqGame(const Trajectory& trajectory) {
+void IlqSolver::BuildLqGame(const Trajectory& trajectory, PhaseTimes& times) {
   const DiscreteDynamics& dynamics = *problem_->dynamics;
   LqGame& game = workspace_.lq_game;
   const int K = problem_->horizon;
   const int n = problem_->dims().num_players();
-  const bool relinearize = !(dynamics.is_linear() && workspace_.linearized);
-  for (int k = 0; k < K; ++k) {
-    LqStage& stage = game.stages[k];
-    const auto x = trajectory.states.col(k);
-    const auto u = trajectory.controls.col(k);
-    if (relinearize) {
+  const auto start = Clock::now();
+  if (!(dynamics.is_linear() && workspace_.linearized)) {
+    for (int k = 0; k < K; ++k) {
+      LqStage& stage = game.stages[k];
       if (dynamics.is_linear() && k > 0) {
         stage.A = game.stages[0].A;
         stage.B = game.stages[0].B;
       } else {
-        dynamics.Linearize(x, u, stage.A, stage.B, *workspace_.dynamics_data);
+        dynamics.Linearize(trajectory.states.col(k), trajectory.controls.col(k), stage.A, stage.B,
+                           *workspace_.dynamics_data);
       }
     }
+    workspace_.linearized = true;
+  }
+  const auto linearized = Clock::now();
+  for (int k = 0; k < K; ++k) {
     for (int i = 0; i < n; ++i) {
-      StageQuadratic& q = stage.costs[i];
-      problem_->costs[i]->QuadraticizeStage(problem_->time(k), x, u, q, *workspace_.cost_data[i]);
+      StageQuadratic& q = game.stages[k].costs[i];
+      problem_->costs[i]->QuadraticizeStage(problem_->time(k), trajectory.states.col(k),
+                                            trajectory.controls.col(k), q,
+                                            *workspace_.cost_data[i]);
       if (options_.control_regularization > 0.0) {
         q.R[i].diagonal().array() += options_.control_regularization;
       }
     }
   }
-  workspace_.linearized = true;
   for (int i = 0; i < n; ++i) {
     problem_->costs[i]->QuadraticizeTerminal(problem_->time(K), trajectory.states.col(K),
                                              game.terminal[i].Q, game.terminal[i].l,
                                              *workspace_.cost_data[i]);
   }
+  times.linearize_s += std::chrono::duration<double>(linearized - start).count();
+  times.quadraticize_s += SecondsSince(linearized);
 }
 
 bool IlqSolver::Admissible(const Trajectory& trajectory) const {
@@ -207,33 +215,41 @@ bool IlqSolver::WithinTrustRegion(const Trajectory& trial, const Trajectory& ref
 void IlqSolver::Run() {
   const auto start = Clock::now();
   IlqWorkspace& ws = workspace_;
+  PhaseTimes& times = results_.phase_times;
+  times = PhaseTimes{};
   results_.log.clear();
   results_.failed_iteration = -1;
   results_.iterations = 0;
   results_.status = SolveStatus::kMaxIterations;
   std::string message;
+  int best_iteration = 0;
+  double best_change = std::numeric_limits<double>::infinity();
 
   auto finish = [&](SolveStatus status, std::string why) {
     results_.status = status;
     message = std::move(why);
   };
+  auto fail = [&](SolveStatus status, int iteration, std::string why) {
+    finish(status, std::move(why));
+    results_.failed_iteration = iteration;
+  };
   auto record = [&](int iteration, double step, int backtracks, double change) {
+    const auto costs_start = Clock::now();
     ComputeCosts(ws.current, ws.cost_history.col(iteration));
+    times.costs_s += SecondsSince(costs_start);
     results_.log.push_back({iteration, step, backtracks, change, SecondsSince(start)});
     if (callback_) callback_(results_.log.back(), ws.current);
   };
 
   bool done = false;
   if (!ws.current.states.allFinite() || !ws.current.controls.allFinite()) {
-    finish(SolveStatus::kNumericalFailure, "the initial rollout is not finite");
-    results_.failed_iteration = 0;
+    fail(SolveStatus::kNumericalFailure, 0, "the initial rollout is not finite");
     done = true;
   }
   if (!done) {
     record(0, 0.0, 0, 0.0);
     if (!ws.cost_history.col(0).allFinite()) {
-      finish(SolveStatus::kNumericalFailure, "the initial trajectory's cost is not finite");
-      results_.failed_iteration = 0;
+      fail(SolveStatus::kNumericalFailure, 0, "the initial trajectory's cost is not finite");
       done = true;
     }
   }
@@ -244,24 +260,28 @@ void IlqSolver::Run() {
       break;
     }
     NoMallocScope no_malloc;
-    BuildLqGame(ws.current);
+    BuildLqGame(ws.current, times);
+    const auto lq_start = Clock::now();
     const LqSolveStatus lq_status = lq_solver_.Solve(ws.lq_game, ws.strategy);
+    times.lq_solve_s += SecondsSince(lq_start);
     if (lq_status != LqSolveStatus::kSuccess) {
       std::ostringstream why;
       why << "the LQ game of iteration " << p << " is "
           << (lq_status == LqSolveStatus::kSingular ? "singular" : "not finite") << " at step "
           << lq_solver_.failed_stage();
-      finish(SolveStatus::kNumericalFailure, why.str());
-      results_.failed_iteration = p;
+      fail(SolveStatus::kNumericalFailure, p, why.str());
       break;
     }
 
+    const auto search_start = Clock::now();
     double step = options_.initial_step;
     bool accepted = false;
+    bool any_finite = false;
     bool last_trial_singular = false;
     int backtracks = 0;
     for (; backtracks <= options_.max_backtracks; ++backtracks) {
       const bool finite = Rollout(ws.current, step, ws.trial);
+      any_finite |= finite;
       last_trial_singular = finite && !Admissible(ws.trial);
       if (finite && !last_trial_singular && WithinTrustRegion(ws.trial, ws.current)) {
         accepted = true;
@@ -269,18 +289,21 @@ void IlqSolver::Run() {
       }
       step *= options_.step_decay;
     }
+    times.line_search_s += SecondsSince(search_start);
     if (!accepted) {
       std::ostringstream why;
-      if (last_trial_singular) {
+      if (!any_finite) {
+        why << "every trial rollout of iteration " << p << " was not finite";
+        fail(SolveStatus::kNumericalFailure, p, why.str());
+      } else if (last_trial_singular) {
         why << "every trial step of iteration " << p
             << " crossed a singular state: " << SingularityReason(ws.trial);
-        finish(SolveStatus::kSingular, why.str());
+        fail(SolveStatus::kSingular, p, why.str());
       } else {
         why << "no step in " << options_.max_backtracks + 1 << " trials of iteration " << p
             << " stayed inside the trust region";
-        finish(SolveStatus::kLineSearchFailed, why.str());
+        fail(SolveStatus::kLineSearchFailed, p, why.str());
       }
-      results_.failed_iteration = p;
       break;
     }
     const double change = (ws.trial.states - ws.current.states).cwiseAbs().maxCoeff();
@@ -288,9 +311,14 @@ void IlqSolver::Run() {
     results_.iterations = p;
     record(p, step, backtracks, change);
     if (!ws.cost_history.col(p).allFinite()) {
-      finish(SolveStatus::kNumericalFailure, "a player's cost is not finite");
-      results_.failed_iteration = p;
+      fail(SolveStatus::kNumericalFailure, p, "a player's cost is not finite");
       break;
+    }
+    if (std::isfinite(options_.max_time_s) && change < best_change) {
+      best_change = change;
+      best_iteration = p;
+      ws.best = ws.current;
+      for (int k = 0; k < problem_->horizon; ++k) ws.best_feedback[k] = ws.strategy.P[k];
     }
     // A backtracked step is bounded by the trust region, not by the game: never converged.
     if (change < options_.convergence_tolerance && backtracks == 0) {
@@ -302,12 +330,14 @@ void IlqSolver::Run() {
     }
   }
   results_.message = std::move(message);
-  results_.trajectory = ws.current;
-  results_.feedback = ws.strategy.P;
+  const bool return_best = results_.status == SolveStatus::kTimeLimit && best_iteration > 0;
+  results_.returned_iteration = return_best ? best_iteration : results_.iterations;
+  results_.trajectory = return_best ? ws.best : ws.current;
+  results_.feedback = return_best ? ws.best_feedback : ws.strategy.P;
   const int logged = static_cast<int>(results_.log.size());
   results_.cost_log = ws.cost_history.leftCols(logged);
   if (logged > 0) {
-    results_.player_costs = ws.cost_history.col(logged - 1);
+    results_.player_costs = ws.cost_history.col(return_best ? best_iteration : logged - 1);
   } else {
     results_.player_costs.setConstant(std::numeric_limits<double>::quiet_NaN());
   }

@@ -38,6 +38,12 @@ expect_output "converged" "the summary states the status"
 expect_exit 1 "a solve stopped by --max-iters" "$flinq" solve two_unicycles --max-iters 1
 expect_output "max_iterations" "the summary says why it stopped"
 
+expect_exit 1 "a solve stopped by --max-time" "$flinq" solve roundabout --max-time 1e-6 -o "$work/t.json"
+expect_output "time_limit" "the summary says the budget ran out"
+grep -q '"phase_times_s"' "$work/t.json" || { echo "FAIL: the result JSON lacks phase_times_s"; exit 1; }
+expect_exit 2 "a non-positive --max-time" "$flinq" solve two_unicycles --max-time 0
+expect_output "max_time_s" "the bad budget is named"
+
 expect_exit 0 "a certified solve" "$flinq" solve two_unicycles --solver flat --certify -o "$work/c.json"
 expect_output "certificate (certified)" "the summary states the certificate"
 grep -q '"relative_nash_gap"' "$work/c.json" || { echo "FAIL: no certificate in the result file"; failures=$((failures + 1)); }

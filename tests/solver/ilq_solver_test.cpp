@@ -5,9 +5,12 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <random>
+#include <thread>
+#include <vector>
 
 #include "flinq/core/check.hpp"
 #include "support/games.hpp"
@@ -194,6 +197,81 @@ TEST(IlqSolver, ReportsNumericalFailureInsteadOfANanSuccess) {
   EXPECT_EQ(results.status, SolveStatus::kNumericalFailure);
   EXPECT_EQ(results.failed_iteration, 0);
   EXPECT_FALSE(results.converged());
+}
+
+/// Linear dynamics whose step is NaN for any input beyond a bound, so that a long step's
+/// rollout blows up while the zero-input start stays finite.
+class NanForLargeInputs final : public DiscreteDynamics {
+ public:
+  explicit NanForLargeInputs(double bound) : DiscreteDynamics(GameDims({1}, {1}), 0.1), bound_(bound) {}
+  std::unique_ptr<DiscreteDynamicsData> CreateData() const override {
+    return std::make_unique<DiscreteDynamicsData>();
+  }
+  void Step(const VectorCRef& x, const VectorCRef& u, VectorRef x_next,
+            DiscreteDynamicsData&) const override {
+    x_next(0) = std::abs(u(0)) > bound_ ? std::numeric_limits<double>::quiet_NaN() : x(0) + u(0);
+  }
+  void Linearize(const VectorCRef&, const VectorCRef&, MatrixRef A, MatrixRef B,
+                 DiscreteDynamicsData&) const override {
+    A(0, 0) = 1.0;
+    B(0, 0) = 1.0;
+  }
+
+ private:
+  double bound_;
+};
+
+TEST(IlqSolver, ReportsNumericalFailureWhenEveryTrialRolloutIsNotFinite) {
+  auto problem = std::make_shared<GameProblem>();
+  problem->dynamics = std::make_shared<NanForLargeInputs>(1e-12);
+  auto cost = std::make_shared<PlayerCost>(problem->dims());
+  cost->AddStateTerm(std::make_shared<QuadraticCost>("goal", 1.0, std::vector<int>{0}, 5.0));
+  cost->AddControlTerm(0, std::make_shared<QuadraticCost>("effort", 1.0, std::vector<int>{0}));
+  problem->costs = {cost};
+  problem->initial_state = Vector::Zero(1);
+  problem->horizon = 5;
+  IlqOptions options;
+  options.max_backtracks = 3;
+  IlqSolver solver(problem, options);
+  const IlqResults& results = solver.Solve();
+  EXPECT_EQ(results.status, SolveStatus::kNumericalFailure);
+  EXPECT_EQ(results.failed_iteration, 1);
+  EXPECT_NE(results.message.find("not finite"), std::string::npos) << results.message;
+  EXPECT_TRUE(results.trajectory.states.allFinite()) << "the last finite iterate is returned";
+}
+
+TEST(IlqSolver, TimeLimitReturnsTheIterateClosestToAFixedPoint) {
+  IlqOptions options;
+  options.convergence_tolerance = 1e-12;  // never converges: only the budget ends the solve
+  options.max_time_s = 0.05;
+  IlqSolver solver(TwoUnicyclesSwapping(), options);
+  // Each iteration takes at least 5 ms, so the budget ends the solve after a few of them.
+  std::vector<Trajectory> iterates(options.max_iterations + 1, solver.Solve().trajectory);
+  solver.SetIterationCallback([&](const IterationRecord& record, const Trajectory& trajectory) {
+    iterates[record.iteration] = trajectory;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  });
+  const IlqResults& results = solver.Solve();
+  ASSERT_EQ(results.status, SolveStatus::kTimeLimit) << results.message;
+  ASSERT_GE(results.iterations, 2);
+  int closest = 1;
+  for (int p = 1; p <= results.iterations; ++p) {
+    if (results.log[p].trajectory_change < results.log[closest].trajectory_change) closest = p;
+  }
+  EXPECT_EQ(results.returned_iteration, closest);
+  EXPECT_EQ(results.trajectory.states, iterates[closest].states);
+  EXPECT_EQ(results.player_costs, results.cost_log.col(closest));
+}
+
+TEST(IlqSolver, PhaseTimesAddUpToAtMostTheSolveTime) {
+  IlqSolver solver(TwoUnicyclesSwapping(), IlqOptions{});
+  const IlqResults& results = solver.Solve();
+  const PhaseTimes& t = results.phase_times;
+  for (double phase : {t.linearize_s, t.quadraticize_s, t.lq_solve_s, t.line_search_s, t.costs_s}) {
+    EXPECT_GT(phase, 0.0);
+  }
+  EXPECT_LE(t.linearize_s + t.quadraticize_s + t.lq_solve_s + t.line_search_s + t.costs_s,
+            results.solve_time_s);
 }
 
 TEST(IlqSolver, WarmStartFromASolutionConvergesAtOnce) {

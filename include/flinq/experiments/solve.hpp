@@ -19,7 +19,7 @@ SolverKind ParseSolverKind(const std::string& name);
 
 /// Overrides of a scenario's solver options, as given on the command line.
 struct OptionOverrides {
-  std::optional<double> eta0, epsilon, tolerance;
+  std::optional<double> eta0, epsilon, tolerance, max_time_s;
   std::optional<int> max_iterations;
 };
 

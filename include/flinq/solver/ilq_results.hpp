@@ -30,12 +30,25 @@ struct IterationRecord {
   double time_s{0.0};             ///< wall time since the solve started
 };
 
+/// Wall time of each phase of a solve, summed over its iterations (seconds).
+struct PhaseTimes {
+  double linearize_s{0.0};     ///< A_k, B_k of the dynamics (once for linear dynamics)
+  double quadraticize_s{0.0};  ///< every player's Q, l, R, r, H
+  double lq_solve_s{0.0};      ///< the coupled Riccati recursion
+  double line_search_s{0.0};   ///< trial rollouts with their trust-region and admissibility tests
+  double costs_s{0.0};         ///< the players' costs J_i of each accepted iterate
+};
+
 struct IlqResults {
   SolveStatus status{SolveStatus::kMaxIterations};
   std::string message;       ///< why the solve ended, in words
   int iterations{0};         ///< LQ steps taken
   int failed_iteration{-1};  ///< iteration at which a failure status arose
+  /// Iterate returned in `trajectory`: the last one, except on kTimeLimit, which returns the
+  /// iterate whose step changed the trajectory least (the closest to a fixed point).
+  int returned_iteration{0};
   double solve_time_s{0.0};
+  PhaseTimes phase_times;
   /// Final trajectory; with `feedback` it defines the equilibrium strategies
   /// u_k = û_k − P_k (x_k − x̂_k) about it (α = 0 at the returned point).
   Trajectory trajectory;

@@ -23,6 +23,8 @@ struct IlqWorkspace {
   LqGame lq_game;
   FeedbackStrategy strategy;
   Trajectory current, trial;    // double buffer of the line search
+  Trajectory best;              // the iterate a time-limited solve returns
+  std::vector<Matrix> best_feedback;
   Vector dx, u;                 // per-step rollout scratch
   Vector x_trial, x_reference;  // nonlinear states for a trust region measured in x
   Matrix cost_history;          // N × (max_log): J_i after each iteration
@@ -58,7 +60,7 @@ class IlqSolver {
   /// Rolls out u = û − P(x − x̂) − η α about `reference` into `out`; false if not finite.
   bool Rollout(const Trajectory& reference, double step, Trajectory& out);
   void ComputeCosts(const Trajectory& trajectory, VectorRef costs);
-  void BuildLqGame(const Trajectory& trajectory);
+  void BuildLqGame(const Trajectory& trajectory, PhaseTimes& times);
   bool Admissible(const Trajectory& trajectory) const;
   std::string SingularityReason(const Trajectory& trajectory) const;
   bool WithinTrustRegion(const Trajectory& trial, const Trajectory& reference);
