@@ -38,6 +38,7 @@ LqGame FirstLqGame(const GameProblem& problem) {
   const GameDims& dims = problem.dims();
   const int K = problem.horizon;
   LqGame game(dims, K);
+  game.sparsity = problem.dynamics->sparsity();
   auto dynamics_data = problem.dynamics->CreateData();
   Trajectory rollout(dims.nx(), dims.nu(), K);
   rollout.states.col(0) = problem.initial_state;
@@ -63,9 +64,7 @@ LqGame FirstLqGame(const GameProblem& problem) {
   return game;
 }
 
-void ScalingLqSolve(benchmark::State& state, SolverKind kind) {
-  const Scenario scenario = CircleCrossing(state);
-  const GameProblem& problem = Problem(scenario, kind);
+void RunLqSolve(benchmark::State& state, const GameProblem& problem) {
   const LqGame game = FirstLqGame(problem);
   LqGameSolver solver(problem.dims(), problem.horizon);
   FeedbackStrategy strategy(problem.dims().nx(), problem.dims().nu(), problem.horizon);
@@ -76,6 +75,17 @@ void ScalingLqSolve(benchmark::State& state, SolverKind kind) {
     }
     benchmark::ClobberMemory();
   }
+}
+
+void ScalingLqSolve(benchmark::State& state, SolverKind kind) {
+  const Scenario scenario = CircleCrossing(state);
+  RunLqSolve(state, Problem(scenario, kind));
+}
+
+/// The LQ game of a paper game's first iteration, with its real dims and sparsity.
+void BundledLqSolve(benchmark::State& state, const char* game, SolverKind kind) {
+  const Scenario scenario = LoadScenario(game);
+  RunLqSolve(state, Problem(scenario, kind));
 }
 
 /// Solve() with max_iterations = 1: the rollout of zero inputs and its costs, then one
@@ -159,6 +169,18 @@ BENCHMARK_CAPTURE(ScalingSolve, flat, SolverKind::kFlat)
     ->ArgsProduct({{2, 3, 4}, {100}})
     ->Unit(benchmark::kMillisecond);
 
+BENCHMARK_CAPTURE(BundledLqSolve, intersection_baseline, "intersection", SolverKind::kBaseline)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BundledLqSolve, intersection_flat, "intersection", SolverKind::kFlat)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BundledLqSolve, overtaking_baseline, "overtaking", SolverKind::kBaseline)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BundledLqSolve, overtaking_flat, "overtaking", SolverKind::kFlat)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BundledLqSolve, roundabout_baseline, "roundabout", SolverKind::kBaseline)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BundledLqSolve, roundabout_flat, "roundabout", SolverKind::kFlat)
+    ->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BundledIteration, intersection_baseline, "intersection", SolverKind::kBaseline)
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BundledIteration, intersection_flat, "intersection", SolverKind::kFlat)
