@@ -12,6 +12,7 @@
 #include "flinq/models/flat_unicycle_4d.hpp"
 #include "flinq/models/linear_dynamics.hpp"
 #include "support/random.hpp"
+#include "support/sparsity.hpp"
 
 namespace flinq {
 namespace {
@@ -76,6 +77,7 @@ TEST(FlatJointDynamics, LinearizationIsConstantAndBlockDiagonal) {
   flat->Linearize(Vector::Ones(d.nx()), Vector::Ones(d.nu()), A, B, *data);
   EXPECT_EQ(A, flat->A());
   EXPECT_EQ(B, flat->B());
+  testing::ExpectWithinSparsity(flat->sparsity(), d, A, B);
   EXPECT_TRUE(A.block(0, 6, 6, 4).isZero(0.0));
   EXPECT_TRUE(B.block(0, 2, 6, 2).isZero(0.0));
   // Car chain p ← v ← a ← z: p gains dt³/6 z.

@@ -17,6 +17,7 @@
 #include "support/alloc_counter.hpp"
 #include "support/finite_difference.hpp"
 #include "support/random.hpp"
+#include "support/sparsity.hpp"
 
 namespace flinq {
 namespace {
@@ -94,6 +95,7 @@ TEST_F(JointDynamicsTest, LinearizeIsBlockStructuredAndMatchesFiniteDifferences)
     Matrix A = Matrix::Zero(dims.nx(), dims.nx());
     Matrix B = Matrix::Zero(dims.nx(), dims.nu());
     dynamics_.Linearize(x, u, A, B, *data);
+    testing::ExpectWithinSparsity(dynamics_.sparsity(), dims, A, B);
     for (int i = 0; i < dims.num_players(); ++i) {
       for (int j = 0; j < dims.num_players(); ++j) {
         if (i == j) continue;
