@@ -11,11 +11,14 @@
 #include <sstream>
 
 #include "flinq/scenarios/bundled.hpp"
+#include "sweep_io.hpp"
 
 namespace flinq {
 namespace {
 
-using Json = nlohmann::json;
+using detail::Json;
+using detail::ReadJson;
+using detail::WriteText;
 
 /// The loader's default min_speed (docs/scenarios.md), for players whose file omits it.
 constexpr double kDefaultMinSpeed = 0.01;
@@ -41,23 +44,6 @@ Json ParseText(const ScenarioSource& game) {
   } catch (const Json::exception& e) {
     throw ScenarioError(game.source + ": " + e.what());
   }
-}
-
-void WriteText(const std::string& path, const std::string& text) {
-  std::ofstream file(path);
-  FLINQ_THROW_UNLESS(file.good(), "cannot write " << path);
-  file << text;
-}
-
-Json ReadJson(const std::string& path) {
-  std::ifstream file(path);
-  FLINQ_THROW_UNLESS(file.good(), "cannot read " << path);
-  try {
-    return Json::parse(file);
-  } catch (const Json::exception& e) {
-    FLINQ_THROW_UNLESS(false, path << ": " << e.what());
-  }
-  return {};
 }
 
 Json NumberOrNull(double value) { return std::isfinite(value) ? Json(value) : Json(); }
@@ -88,15 +74,12 @@ MonteCarloStatistics Accumulate(const std::vector<RowSummary>& rows, const std::
 
 Json SolverSummary(const std::vector<RowSummary>& rows, const std::string& solver, int samples) {
   const MonteCarloStatistics stats = Accumulate(rows, solver);
-  return {{"samples", samples},
-          {"completed", stats.completed},
-          {"successes", stats.successes},
-          {"success_rate",
-           stats.completed > 0 ? Json(double(stats.successes) / stats.completed) : Json()},
-          {"time_p50_s", NumberOrNull(stats.time_p50_s)},
-          {"time_p90_s", NumberOrNull(stats.time_p90_s)},
-          {"time_p99_s", NumberOrNull(stats.time_p99_s)},
-          {"statuses", stats.statuses}};
+  Json summary = detail::SuccessCounts(samples, stats.completed, stats.successes);
+  summary["time_p50_s"] = NumberOrNull(stats.time_p50_s);
+  summary["time_p90_s"] = NumberOrNull(stats.time_p90_s);
+  summary["time_p99_s"] = NumberOrNull(stats.time_p99_s);
+  summary["statuses"] = stats.statuses;
+  return summary;
 }
 
 std::string CsvHeader(int players) {
@@ -315,16 +298,12 @@ MonteCarloResult RunMonteCarlo(const ScenarioSource& game, const MonteCarloOptio
     if (!InShard(n, options.shard_index, options.shard_count)) continue;
     for (SolverKind kind : options.solvers) tasks.push_back({n, kind});
   }
-  std::vector<MonteCarloRow> rows(tasks.size());
-  const auto run = [&](int t) {
+  const auto solve = [&](int t) {
     const Task& task = tasks[t];
-    rows[t] = Solve(game, WithInitialState(game, states[task.index]), task.solver, task.index);
+    return Solve(game, WithInitialState(game, states[task.index]), task.solver, task.index);
   };
-  const std::vector<char> done =
-      RunTasks(static_cast<int>(tasks.size()), options.jobs, run, progress, stop);
-  for (std::size_t t = 0; t < tasks.size(); ++t) {
-    if (done[t]) result.rows.push_back(std::move(rows[t]));
-  }
+  result.rows = detail::RunRows<MonteCarloRow>(static_cast<int>(tasks.size()), options.jobs, solve,
+                                               progress, stop);
   result.interrupted = result.rows.size() < tasks.size();
   return result;
 }
@@ -367,29 +346,22 @@ void WriteMonteCarlo(const std::string& directory, const ScenarioSource& game,
 
 void MergeMonteCarlo(const std::vector<std::string>& directories, const std::string& output) {
   FLINQ_THROW_UNLESS(!directories.empty(), "merge: no shard directories given");
-  Json summary = ReadJson(directories.front() + "/monte_carlo.json");
+  const std::string& first = directories.front();
+  Json summary = ReadJson(first + "/monte_carlo.json");
   std::string header, csv;
   std::vector<RowSummary> rows;
   std::set<std::string> seen;
   bool interrupted = false;
   for (const std::string& dir : directories) {
-    const Json shard = ReadJson(dir + "/monte_carlo.json");
-    for (const char* key : {"game", "samples", "seed", "sigma", "spread", "players"}) {
-      FLINQ_THROW_UNLESS(shard.at(key) == summary.at(key), "merge: " << dir << " has another "
-                                                                     << key << " than "
-                                                                     << directories.front());
-    }
+    const Json shard =
+        detail::ReadShardSummary(dir, "monte_carlo.json", summary, first,
+                                 {"game", "samples", "seed", "sigma", "spread", "players"});
     interrupted = interrupted || shard.at("interrupted").get<bool>();
-    std::ifstream file(dir + "/monte_carlo.csv");
-    FLINQ_THROW_UNLESS(file.good(), "cannot read " << dir << "/monte_carlo.csv");
-    std::string line;
-    std::getline(file, line);
-    if (header.empty()) header = line;
-    FLINQ_THROW_UNLESS(line == header,
-                       dir << "/monte_carlo.csv: another header than " << directories.front());
-    std::vector<std::string> columns;
-    std::stringstream header_stream(header);
-    for (std::string column; std::getline(header_stream, column, ',');) columns.push_back(column);
+    const detail::CsvLines shard_csv = detail::ReadCsvLines(dir + "/monte_carlo.csv");
+    if (header.empty()) header = shard_csv.header;
+    FLINQ_THROW_UNLESS(shard_csv.header == header,
+                       dir << "/monte_carlo.csv: another header than " << first);
+    const std::vector<std::string> columns = detail::SplitFields(header);
     const auto column = [&](const char* name) {
       const auto it = std::find(columns.begin(), columns.end(), name);
       FLINQ_THROW_UNLESS(it != columns.end(),
@@ -397,10 +369,8 @@ void MergeMonteCarlo(const std::vector<std::string>& directories, const std::str
       return static_cast<std::size_t>(it - columns.begin());
     };
     const std::size_t status = column("status"), time = column("solve_time_s");
-    while (std::getline(file, line)) {
-      std::vector<std::string> fields;
-      std::stringstream stream(line);
-      for (std::string field; std::getline(stream, field, ',');) fields.push_back(field);
+    for (const std::string& line : shard_csv.lines) {
+      const std::vector<std::string> fields = detail::SplitFields(line);
       FLINQ_THROW_UNLESS(fields.size() == columns.size(),
                          dir << "/monte_carlo.csv: malformed row: " << line);
       // Shards of one run never overlap; a rerun may.
@@ -411,16 +381,10 @@ void MergeMonteCarlo(const std::vector<std::string>& directories, const std::str
   }
   std::filesystem::create_directories(output);
   WriteText(output + "/monte_carlo.csv", header + "\n" + csv);
-  summary["shard"] = {0, 1};
-  summary["interrupted"] = interrupted;
-  const int samples = summary.at("samples").get<int>();
-  for (auto& [name, solver] : summary.at("solvers").items()) {
-    Json merged = SolverSummary(rows, name, samples);
-    merged["nominal"] = solver.at("nominal");
-    summary["solvers"][name] = merged;
-  }
-  std::filesystem::copy_file(directories.front() + "/scene.json", output + "/scene.json",
-                             std::filesystem::copy_options::overwrite_existing);
+  detail::MergeSolverSummaries(
+      summary, interrupted, "nominal",
+      [&](const std::string& name, int samples) { return SolverSummary(rows, name, samples); });
+  detail::CopyFromShard(first, output, "scene.json");
   WriteText(output + "/monte_carlo.json", summary.dump(2) + "\n");
 }
 

@@ -5,20 +5,23 @@
 #include <cmath>
 #include <exception>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <random>
+#include <set>
 #include <sstream>
 #include <thread>
 
 #include "flinq/experiments/monte_carlo.hpp"
+#include "sweep_io.hpp"
 
 namespace flinq {
 namespace {
 
-using Json = nlohmann::json;
+using detail::Json;
+using detail::ReadJson;
+using detail::WriteText;
 
 /// The subset of a row that the summary needs, so that merged CSV rows serve too.
 struct RowSummary {
@@ -53,13 +56,10 @@ SuccessStatistics Accumulate(const std::vector<RowSummary>& rows, const std::str
 Json SolverSummary(const std::vector<RowSummary>& rows, const std::string& solver, int samples) {
   const SuccessStatistics stats = Accumulate(rows, solver);
   const bool any = stats.successes > 0;
-  return {{"samples", samples},
-          {"completed", stats.completed},
-          {"successes", stats.successes},
-          {"success_rate",
-           stats.completed > 0 ? Json(double(stats.successes) / stats.completed) : Json()},
-          {"time_mean_s", any ? Json(stats.time_mean_s) : Json()},
-          {"time_std_s", any ? Json(stats.time_std_s) : Json()}};
+  Json summary = detail::SuccessCounts(samples, stats.completed, stats.successes);
+  summary["time_mean_s"] = any ? Json(stats.time_mean_s) : Json();
+  summary["time_std_s"] = any ? Json(stats.time_std_s) : Json();
+  return summary;
 }
 
 Json ReferenceSummary(const SolveOutcome& reference) {
@@ -70,23 +70,6 @@ Json ReferenceSummary(const SolveOutcome& reference) {
           {"epsilon", reference.options.trust_region},
           {"tolerance", reference.options.convergence_tolerance},
           {"max_iterations", reference.options.max_iterations}};
-}
-
-void WriteText(const std::string& path, const std::string& text) {
-  std::ofstream file(path);
-  FLINQ_THROW_UNLESS(file.good(), "cannot write " << path);
-  file << text;
-}
-
-Json ReadJson(const std::string& path) {
-  std::ifstream file(path);
-  FLINQ_THROW_UNLESS(file.good(), "cannot read " << path);
-  try {
-    return Json::parse(file);
-  } catch (const Json::exception& e) {
-    FLINQ_THROW_UNLESS(false, path << ": " << e.what());
-  }
-  return {};
 }
 
 const char* kCsvHeader = "game,solver,index,eta0,epsilon,status,iterations,solve_time_s,q,success";
@@ -237,10 +220,9 @@ SweepResult RunSweep(const Scenario& scenario, const SweepOptions& options,
       if (InShard(n, options.shard_index, options.shard_count)) tasks.push_back({s, n});
     }
   }
-  std::vector<SweepRow> rows(tasks.size());
   const GameDims& dims = scenario.baseline->dims();
   const int stride = options.trajectory_stride;
-  const auto run = [&](int t) {
+  const auto solve = [&](int t) {
     const Task& task = tasks[t];
     const SolverKind kind = options.solvers[task.solver_slot];
     OptionOverrides overrides;
@@ -248,7 +230,7 @@ SweepResult RunSweep(const Scenario& scenario, const SweepOptions& options,
     overrides.epsilon = pairs[task.index].second;
     const SolveOutcome outcome =
         SolveScenario(scenario, kind, ResolveOptions(scenario, kind, overrides));
-    SweepRow& row = rows[t];
+    SweepRow row;
     row.solver = kind;
     row.index = task.index;
     row.eta0 = pairs[task.index].first;
@@ -268,12 +250,10 @@ SweepResult RunSweep(const Scenario& scenario, const SweepOptions& options,
         row.positions(2 * i + 1, c) = x(dims.state_offset(i) + 1, c * stride);
       }
     }
+    return row;
   };
-  const std::vector<char> done =
-      RunTasks(static_cast<int>(tasks.size()), options.jobs, run, progress, stop);
-  for (std::size_t t = 0; t < tasks.size(); ++t) {
-    if (done[t]) result.rows.push_back(std::move(rows[t]));
-  }
+  result.rows = detail::RunRows<SweepRow>(static_cast<int>(tasks.size()), options.jobs, solve,
+                                          progress, stop);
   result.interrupted = result.rows.size() < tasks.size();
   return result;
 }
@@ -331,34 +311,25 @@ void WriteScene(const std::string& directory, const Scenario& scenario) {
 namespace {
 
 void MergePairSweeps(const std::vector<std::string>& directories, const std::string& output) {
-  Json summary = ReadJson(directories.front() + "/summary.json");
+  const std::string& first = directories.front();
+  Json summary = ReadJson(first + "/summary.json");
   std::string csv = std::string(kCsvHeader) + "\n";
   std::vector<RowSummary> rows;
   std::map<std::string, Json> runs;
-  std::map<std::string, bool> seen;
+  std::set<std::string> seen;
   bool interrupted = false;
   for (const std::string& dir : directories) {
-    const Json shard = ReadJson(dir + "/summary.json");
-    for (const char* key :
-         {"game", "samples", "seed", "eta0_range", "epsilon_range", "q_star", "metric"}) {
-      FLINQ_THROW_UNLESS(shard.at(key) == summary.at(key), "merge: " << dir << " has another "
-                                                                     << key << " than "
-                                                                     << directories.front());
-    }
+    const Json shard = detail::ReadShardSummary(
+        dir, "summary.json", summary, first,
+        {"game", "samples", "seed", "eta0_range", "epsilon_range", "q_star", "metric"});
     interrupted = interrupted || shard.at("interrupted").get<bool>();
-    std::ifstream file(dir + "/sweep.csv");
-    FLINQ_THROW_UNLESS(file.good(), "cannot read " << dir << "/sweep.csv");
-    std::string line;
-    std::getline(file, line);
-    FLINQ_THROW_UNLESS(line == kCsvHeader, dir << "/sweep.csv: unexpected header");
-    while (std::getline(file, line)) {
-      std::vector<std::string> fields;
-      std::stringstream stream(line);
-      for (std::string field; std::getline(stream, field, ',');) fields.push_back(field);
+    const detail::CsvLines shard_csv = detail::ReadCsvLines(dir + "/sweep.csv");
+    FLINQ_THROW_UNLESS(shard_csv.header == kCsvHeader, dir << "/sweep.csv: unexpected header");
+    for (const std::string& line : shard_csv.lines) {
+      const std::vector<std::string> fields = detail::SplitFields(line);
       FLINQ_THROW_UNLESS(fields.size() >= 9, dir << "/sweep.csv: malformed row: " << line);
-      const std::string key = fields[1] + "/" + fields[2];
-      if (seen[key]) continue;  // shards of one sweep never overlap; a rerun may
-      seen[key] = true;
+      // Shards of one sweep never overlap; a rerun may.
+      if (!seen.insert(fields[1] + "/" + fields[2]).second) continue;
       csv += line + "\n";
       rows.push_back({fields[1], line.back() == '1', std::stod(fields[7])});
     }
@@ -370,23 +341,17 @@ void MergePairSweeps(const std::vector<std::string>& directories, const std::str
   }
   std::filesystem::create_directories(output);
   WriteText(output + "/sweep.csv", csv);
-  summary["shard"] = {0, 1};
-  summary["interrupted"] = interrupted;
-  const int samples = summary.at("samples").get<int>();
-  for (auto& [name, solver] : summary.at("solvers").items()) {
-    Json merged = SolverSummary(rows, name, samples);
-    merged["reference"] = solver.at("reference");
-    summary["solvers"][name] = merged;
+  detail::MergeSolverSummaries(
+      summary, interrupted, "reference",
+      [&](const std::string& name, int samples) { return SolverSummary(rows, name, samples); });
+  for (const auto& [name, solver] : summary.at("solvers").items()) {
     const Json traj = {{"stride", summary.at("stride")},
                        {"runs", runs.count(name) ? runs[name] : Json::array()}};
     WriteText(output + "/trajectories_" + name + ".json", traj.dump() + "\n");
-    std::filesystem::copy_file(directories.front() + "/reference_" + name + ".json",
-                               output + "/reference_" + name + ".json",
-                               std::filesystem::copy_options::overwrite_existing);
+    detail::CopyFromShard(first, output, "reference_" + name + ".json");
   }
   summary.erase("stride");
-  std::filesystem::copy_file(directories.front() + "/scene.json", output + "/scene.json",
-                             std::filesystem::copy_options::overwrite_existing);
+  detail::CopyFromShard(first, output, "scene.json");
   WriteText(output + "/summary.json", summary.dump(2) + "\n");
 }
 
