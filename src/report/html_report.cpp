@@ -7,6 +7,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <initializer_list>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -72,6 +74,13 @@ std::optional<double> NumberOrNull(const Json& value, const std::string& where) 
   return FiniteNumber(value, where);
 }
 
+/// object[key] when present and not null; `where` names the object in messages.
+std::optional<double> OptionalNumber(const Json& object, const char* key,
+                                     const std::string& where) {
+  if (!Has(object, key)) return std::nullopt;
+  return FiniteNumber(object.at(key), where + "." + key);
+}
+
 int Integer(const Json& value, const std::string& where) {
   FLINQ_THROW_UNLESS(value.is_number_integer(),
                      where << ": expected an integer, got " << value.dump());
@@ -124,6 +133,77 @@ std::optional<int> ParseInt(const std::string& text) {
     return std::nullopt;
   }
   return static_cast<int>(value);
+}
+
+/// A data line of a CSV file read by ForEachCsvLine; messages name its "file:line" and the
+/// column.
+class CsvLine {
+ public:
+  CsvLine(std::string where, std::vector<std::string> fields,
+          const std::map<std::string, std::size_t>& column)
+      : where_(std::move(where)), fields_(std::move(fields)), column_(column) {}
+
+  const std::string& where() const { return where_; }
+  const std::string& Field(const char* key) const { return fields_[column_.at(key)]; }
+
+  double Number(const char* key) const {
+    const std::optional<double> value = ParseDouble(Field(key));
+    FLINQ_THROW_UNLESS(value && std::isfinite(*value), where_ << ": " << key
+                                                              << ": expected a number, got \""
+                                                              << Field(key) << "\"");
+    return *value;
+  }
+
+  int Int(const char* key) const {
+    const std::optional<int> value = ParseInt(Field(key));
+    FLINQ_THROW_UNLESS(
+        value, where_ << ": " << key << ": expected an integer, got \"" << Field(key) << "\"");
+    return *value;
+  }
+
+  /// "0" or "1".
+  bool Flag(const char* key) const {
+    const std::string& value = Field(key);
+    FLINQ_THROW_UNLESS(value == "0" || value == "1",
+                       where_ << ": " << key << ": expected 0 or 1, got \"" << value << "\"");
+    return value == "1";
+  }
+
+  const std::string& NonEmpty(const char* key) const {
+    FLINQ_THROW_UNLESS(!Field(key).empty(), where_ << ": " << key << ": empty");
+    return Field(key);
+  }
+
+ private:
+  std::string where_;
+  std::vector<std::string> fields_;
+  const std::map<std::string, std::size_t>& column_;
+};
+
+/// Reads a CSV file whose header line names at least the `required` columns and calls `each`
+/// on every non-blank line after it, once the line has as many fields as the header.
+void ForEachCsvLine(const fs::path& path, std::initializer_list<const char*> required,
+                    const std::function<void(const CsvLine&)>& each) {
+  const std::string file = path.string();
+  std::istringstream text(ReadText(path));
+  std::string line;
+  FLINQ_THROW_UNLESS(std::getline(text, line), file << ": empty file (expected a header line)");
+  if (!line.empty() && line.back() == '\r') line.pop_back();
+  const std::vector<std::string> header = SplitCsv(line);
+  std::map<std::string, std::size_t> column;
+  for (std::size_t c = 0; c < header.size(); ++c) column[header[c]] = c;
+  for (const char* key : required) {
+    FLINQ_THROW_UNLESS(column.count(key), file << ":1: header has no column \"" << key << "\"");
+  }
+  for (int number = 2; std::getline(text, line); ++number) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty()) continue;
+    std::vector<std::string> fields = SplitCsv(line);
+    const std::string where = file + ":" + std::to_string(number);
+    FLINQ_THROW_UNLESS(fields.size() == header.size(),
+                       where << ": expected " << header.size() << " fields, got " << fields.size());
+    each(CsvLine(where, std::move(fields), column));
+  }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -255,6 +335,24 @@ std::optional<unsigned long long> Seed(const Json& summary, const std::string& f
   return summary.at("seed").get<unsigned long long>();
 }
 
+/// The optional "interrupted": true or false (false when absent).
+bool Interrupted(const Json& summary, const std::string& file) {
+  if (!Has(summary, "interrupted")) return false;
+  FLINQ_THROW_UNLESS(summary.at("interrupted").is_boolean(),
+                     file << ": interrupted: expected true or false");
+  return summary.at("interrupted").get<bool>();
+}
+
+/// The optional "shard": [index, count].
+std::optional<std::pair<int, int>> Shard(const Json& summary, const std::string& file) {
+  if (!Has(summary, "shard")) return std::nullopt;
+  const Json& shard = summary.at("shard");
+  FLINQ_THROW_UNLESS(shard.is_array() && shard.size() == 2,
+                     file << ": shard: expected [index, count]");
+  return std::make_pair(Integer(shard[0], file + ": shard[0]"),
+                        Integer(shard[1], file + ": shard[1]"));
+}
+
 void ReadSummary(const fs::path& dir, Game& game, std::vector<std::string>& solver_names,
                  std::set<std::string>& used_ids) {
   const fs::path path = dir / "summary.json";
@@ -267,18 +365,8 @@ void ReadSummary(const fs::path& dir, Game& game, std::vector<std::string>& solv
   if (Has(summary, "samples")) game.samples = Integer(summary.at("samples"), file + ": samples");
   game.seed = Seed(summary, file);
   if (Has(summary, "metric")) game.metric = String(summary.at("metric"), file + ": metric");
-  if (Has(summary, "interrupted")) {
-    FLINQ_THROW_UNLESS(summary.at("interrupted").is_boolean(),
-                       file << ": interrupted: expected true or false");
-    game.interrupted = summary.at("interrupted").get<bool>();
-  }
-  if (Has(summary, "shard")) {
-    const Json& shard = summary.at("shard");
-    FLINQ_THROW_UNLESS(shard.is_array() && shard.size() == 2,
-                       file << ": shard: expected [index, count]");
-    game.shard = std::make_pair(Integer(shard[0], file + ": shard[0]"),
-                                Integer(shard[1], file + ": shard[1]"));
-  }
+  game.interrupted = Interrupted(summary, file);
+  game.shard = Shard(summary, file);
   for (const char* key : {"eta0_range", "epsilon_range"}) {
     if (!Has(summary, key)) {
       game.data[key] = nullptr;
@@ -312,14 +400,10 @@ void ReadSummary(const fs::path& dir, Game& game, std::vector<std::string>& solv
     stats.reference_status = String(At(reference, "status", ref_where), ref_where + ".status");
     stats.reference_iterations =
         Integer(At(reference, "iterations", ref_where), ref_where + ".iterations");
-    auto optional_number = [&](const char* key) -> std::optional<double> {
-      if (!Has(reference, key)) return std::nullopt;
-      return FiniteNumber(reference.at(key), ref_where + "." + key);
-    };
-    stats.reference_time = optional_number("solve_time_s");
-    stats.reference_eta0 = optional_number("eta0");
-    stats.reference_epsilon = optional_number("epsilon");
-    stats.reference_tolerance = optional_number("tolerance");
+    stats.reference_time = OptionalNumber(reference, "solve_time_s", ref_where);
+    stats.reference_eta0 = OptionalNumber(reference, "eta0", ref_where);
+    stats.reference_epsilon = OptionalNumber(reference, "epsilon", ref_where);
+    stats.reference_tolerance = OptionalNumber(reference, "tolerance", ref_where);
     game.solvers.push_back(std::move(stats));
   }
   game.data["name"] = game.name;
@@ -328,85 +412,89 @@ void ReadSummary(const fs::path& dir, Game& game, std::vector<std::string>& solv
   game.data["metric"] = game.metric;
 }
 
+/// The runs of sweep.csv or monte_carlo.csv grouped by solver, as the page's `runs` arrays.
+/// Every line's solver must be one of the summary's (`summary_file` names it in messages) and
+/// each (solver, index) appear once; `Solver` (SolverStats, MonteCarloSolver) counts the
+/// lines and successes that the summary's counts are checked against.
+template <class Solver>
+class SolverRuns {
+ public:
+  SolverRuns(std::vector<Solver>& solvers, std::string summary_file)
+      : solvers_(solvers), summary_file_(std::move(summary_file)) {
+    for (const Solver& s : solvers_) runs_[s.name] = Json::array();
+  }
+
+  /// The line's solver and index, checked.
+  std::pair<std::string, int> Key(const CsvLine& line) {
+    const std::string solver = line.Field("solver");
+    FLINQ_THROW_UNLESS(runs_.count(solver), line.where()
+                                                << ": solver \"" << solver << "\" is not in "
+                                                << summary_file_ << "'s solvers");
+    const int index = line.Int("index");
+    FLINQ_THROW_UNLESS(seen_.insert({solver, index}).second,
+                       line.where() << ": run " << solver << " " << index << " appears twice");
+    return {solver, index};
+  }
+
+  void Add(const std::string& solver, bool success, Json run) {
+    runs_[solver].push_back(std::move(run));
+    for (Solver& s : solvers_) {
+      if (s.name != solver) continue;
+      ++s.csv_rows;
+      if (success) ++s.csv_successes;
+    }
+  }
+
+  /// The runs, once each solver's lines agree with the summary: the table shows the summary
+  /// and the plots show the CSV file, so they must tell the same story.
+  std::map<std::string, Json> Checked(const std::string& csv_file) {
+    for (const Solver& s : solvers_) {
+      FLINQ_THROW_UNLESS(s.csv_rows == s.completed && s.csv_successes == s.successes,
+                         csv_file << ": has " << s.csv_rows << " " << s.name << " runs with "
+                                  << s.csv_successes << " successes, but " << summary_file_
+                                  << " says " << s.completed << " completed with " << s.successes
+                                  << " successes");
+    }
+    return std::move(runs_);
+  }
+
+ private:
+  std::vector<Solver>& solvers_;
+  std::string summary_file_;
+  std::map<std::string, Json> runs_;
+  std::set<std::pair<std::string, int>> seen_;
+};
+
 /// sweep.csv rows, grouped by solver, as the page's `runs` arrays.
 std::map<std::string, Json> ReadRuns(const fs::path& dir, Game& game) {
   const fs::path path = dir / "sweep.csv";
-  const std::string file = path.string();
-  std::istringstream text(ReadText(path));
-  std::string line;
-  FLINQ_THROW_UNLESS(std::getline(text, line), file << ": empty file (expected a header line)");
-  if (!line.empty() && line.back() == '\r') line.pop_back();
-  const std::vector<std::string> header = SplitCsv(line);
-  std::map<std::string, std::size_t> column;
-  for (std::size_t c = 0; c < header.size(); ++c) column[header[c]] = c;
-  for (const char* key : {"solver", "index", "eta0", "epsilon", "status", "iterations",
-                          "solve_time_s", "q", "success"}) {
-    FLINQ_THROW_UNLESS(column.count(key), file << ":1: header has no column \"" << key << "\"");
-  }
-  std::map<std::string, Json> runs;
-  for (const SolverStats& s : game.solvers) runs[s.name] = Json::array();
-  std::set<std::pair<std::string, int>> seen;
-  for (int number = 2; std::getline(text, line); ++number) {
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.empty()) continue;
-    const std::vector<std::string> fields = SplitCsv(line);
-    const std::string where = file + ":" + std::to_string(number);
-    FLINQ_THROW_UNLESS(fields.size() == header.size(),
-                       where << ": expected " << header.size() << " fields, got " << fields.size());
-    auto field = [&](const char* key) { return fields[column.at(key)]; };
-    const std::string solver = field("solver");
-    FLINQ_THROW_UNLESS(runs.count(solver),
-                       where << ": solver \"" << solver << "\" is not in summary.json's solvers");
-    auto number_field = [&](const char* key) {
-      const std::optional<double> value = ParseDouble(field(key));
-      FLINQ_THROW_UNLESS(value && std::isfinite(*value), where << ": " << key
-                                                               << ": expected a number, got \""
-                                                               << field(key) << "\"");
-      return *value;
-    };
-    auto int_field = [&](const char* key) {
-      const std::optional<int> value = ParseInt(field(key));
-      FLINQ_THROW_UNLESS(
-          value, where << ": " << key << ": expected an integer, got \"" << field(key) << "\"");
-      return *value;
-    };
-    const int index = int_field("index");
-    FLINQ_THROW_UNLESS(seen.insert({solver, index}).second,
-                       where << ": run " << solver << " " << index << " appears twice");
-    Json q = nullptr;
-    if (!field("q").empty()) {
-      const std::optional<double> value = ParseDouble(field("q"));
-      FLINQ_THROW_UNLESS(
-          value, where << ": q: expected a number or nothing, got \"" << field("q") << "\"");
-      if (std::isfinite(*value)) q = *value;
-    }
-    const std::string success = field("success");
-    FLINQ_THROW_UNLESS(success == "0" || success == "1",
-                       where << ": success: expected 0 or 1, got \"" << success << "\"");
-    const std::string status = field("status");
-    FLINQ_THROW_UNLESS(!status.empty(), where << ": status: empty");
-    runs[solver].push_back({{"index", index},
-                            {"eta0", number_field("eta0")},
-                            {"epsilon", number_field("epsilon")},
-                            {"status", status},
-                            {"iterations", int_field("iterations")},
-                            {"time", number_field("solve_time_s")},
-                            {"q", q},
-                            {"success", success == "1"}});
-    for (SolverStats& s : game.solvers) {
-      if (s.name != solver) continue;
-      ++s.csv_rows;
-      if (success == "1") ++s.csv_successes;
-    }
-  }
-  // The table shows summary.json and the plots show sweep.csv: they must tell the same story.
-  for (const SolverStats& s : game.solvers) {
-    FLINQ_THROW_UNLESS(s.csv_rows == s.completed && s.csv_successes == s.successes,
-                       file << ": has " << s.csv_rows << " " << s.name << " runs with "
-                            << s.csv_successes << " successes, but summary.json says "
-                            << s.completed << " completed with " << s.successes << " successes");
-  }
-  return runs;
+  SolverRuns<SolverStats> runs(game.solvers, "summary.json");
+  ForEachCsvLine(path,
+                 {"solver", "index", "eta0", "epsilon", "status", "iterations", "solve_time_s", "q",
+                  "success"},
+                 [&](const CsvLine& line) {
+                   const auto [solver, index] = runs.Key(line);
+                   Json q = nullptr;
+                   if (!line.Field("q").empty()) {
+                     const std::optional<double> value = ParseDouble(line.Field("q"));
+                     FLINQ_THROW_UNLESS(value, line.where() << ": q: expected a number or "
+                                                               "nothing, got \""
+                                                            << line.Field("q") << "\"");
+                     if (std::isfinite(*value)) q = *value;
+                   }
+                   const bool success = line.Flag("success");
+                   const std::string status = line.NonEmpty("status");
+                   runs.Add(solver, success,
+                            {{"index", index},
+                             {"eta0", line.Number("eta0")},
+                             {"epsilon", line.Number("epsilon")},
+                             {"status", status},
+                             {"iterations", line.Int("iterations")},
+                             {"time", line.Number("solve_time_s")},
+                             {"q", q},
+                             {"success", success}});
+                 });
+  return runs.Checked(path.string());
 }
 
 /// paths[player][step] = [x, y] or null, from the result file of `flinq solve -o`.
@@ -500,18 +588,8 @@ void ReadMonteCarlo(const fs::path& dir, Game& game, std::set<std::string>& used
           FiniteNumber(floors[i], spread_where + ".speed_floor_mps[" + std::to_string(i) + "]"));
     }
   }
-  if (Has(summary, "interrupted")) {
-    FLINQ_THROW_UNLESS(summary.at("interrupted").is_boolean(),
-                       file << ": interrupted: expected true or false");
-    info.interrupted = summary.at("interrupted").get<bool>();
-  }
-  if (Has(summary, "shard")) {
-    const Json& shard = summary.at("shard");
-    FLINQ_THROW_UNLESS(shard.is_array() && shard.size() == 2,
-                       file << ": shard: expected [index, count]");
-    info.shard = std::make_pair(Integer(shard[0], file + ": shard[0]"),
-                                Integer(shard[1], file + ": shard[1]"));
-  }
+  info.interrupted = Interrupted(summary, file);
+  info.shard = Shard(summary, file);
   const Json& solvers = At(summary, "solvers", file);
   FLINQ_THROW_UNLESS(solvers.is_object() && !solvers.empty(),
                      file << ": solvers: expected an object with at least one solver");
@@ -540,79 +618,39 @@ void ReadMonteCarlo(const fs::path& dir, Game& game, std::set<std::string>& used
           String(At(nominal, "status", nominal_where), nominal_where + ".status");
       stats.nominal_iterations =
           Integer(At(nominal, "iterations", nominal_where), nominal_where + ".iterations");
-      auto optional_number = [&](const char* key) -> std::optional<double> {
-        if (!Has(nominal, key)) return std::nullopt;
-        return NumberOrNull(nominal.at(key), nominal_where + "." + key);
-      };
-      stats.nominal_time = optional_number("solve_time_s");
-      stats.nominal_distance = optional_number("min_distance_m");
-      stats.nominal_eta0 = optional_number("eta0");
-      stats.nominal_epsilon = optional_number("epsilon");
+      stats.nominal_time = OptionalNumber(nominal, "solve_time_s", nominal_where);
+      stats.nominal_distance = OptionalNumber(nominal, "min_distance_m", nominal_where);
+      stats.nominal_eta0 = OptionalNumber(nominal, "eta0", nominal_where);
+      stats.nominal_epsilon = OptionalNumber(nominal, "epsilon", nominal_where);
     }
     info.solvers.push_back(std::move(stats));
   }
 
   const fs::path csv_path = dir / "monte_carlo.csv";
-  const std::string csv_file = csv_path.string();
-  std::istringstream text(ReadText(csv_path));
-  std::string line;
-  FLINQ_THROW_UNLESS(std::getline(text, line), csv_file << ": empty file (expected a header line)");
-  if (!line.empty() && line.back() == '\r') line.pop_back();
-  const std::vector<std::string> header = SplitCsv(line);
-  std::map<std::string, std::size_t> column;
-  for (std::size_t c = 0; c < header.size(); ++c) column[header[c]] = c;
-  for (const char* key : {"solver", "index", "status", "iterations", "solve_time_s", "success"}) {
-    FLINQ_THROW_UNLESS(column.count(key), csv_file << ":1: header has no column \"" << key << "\"");
-  }
-  std::map<std::string, Json> runs;
-  for (const MonteCarloSolver& s : info.solvers) runs[s.name] = Json::array();
-  std::set<std::pair<std::string, int>> seen;
-  for (int number = 2; std::getline(text, line); ++number) {
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.empty()) continue;
-    const std::vector<std::string> fields = SplitCsv(line);
-    const std::string where = csv_file + ":" + std::to_string(number);
-    FLINQ_THROW_UNLESS(fields.size() == header.size(),
-                       where << ": expected " << header.size() << " fields, got " << fields.size());
-    auto field = [&](const char* key) { return fields[column.at(key)]; };
-    const std::string solver = field("solver");
-    FLINQ_THROW_UNLESS(runs.count(solver), where << ": solver \"" << solver
-                                                 << "\" is not in monte_carlo.json's solvers");
-    const std::optional<int> index = ParseInt(field("index"));
-    FLINQ_THROW_UNLESS(index,
-                       where << ": index: expected an integer, got \"" << field("index") << "\"");
-    FLINQ_THROW_UNLESS(seen.insert({solver, *index}).second,
-                       where << ": run " << solver << " " << *index << " appears twice");
-    const std::optional<double> time = ParseDouble(field("solve_time_s"));
-    FLINQ_THROW_UNLESS(time && std::isfinite(*time) && *time >= 0.0,
-                       where << ": solve_time_s: expected a non-negative number, got \""
-                             << field("solve_time_s") << "\"");
-    const std::string success = field("success");
-    FLINQ_THROW_UNLESS(success == "0" || success == "1",
-                       where << ": success: expected 0 or 1, got \"" << success << "\"");
-    const std::string status = field("status");
-    FLINQ_THROW_UNLESS(!status.empty(), where << ": status: empty");
-    runs[solver].push_back(
-        {{"index", *index}, {"status", status}, {"time", *time}, {"success", success == "1"}});
-    for (MonteCarloSolver& s : info.solvers) {
-      if (s.name != solver) continue;
-      ++s.csv_rows;
-      if (success == "1") ++s.csv_successes;
-    }
-  }
+  SolverRuns<MonteCarloSolver> runs(info.solvers, "monte_carlo.json");
+  ForEachCsvLine(
+      csv_path, {"solver", "index", "status", "iterations", "solve_time_s", "success"},
+      [&](const CsvLine& line) {
+        const auto [solver, index] = runs.Key(line);
+        const std::optional<double> time = ParseDouble(line.Field("solve_time_s"));
+        FLINQ_THROW_UNLESS(time && std::isfinite(*time) && *time >= 0.0,
+                           line.where() << ": solve_time_s: expected a non-negative number, "
+                                           "got \""
+                                        << line.Field("solve_time_s") << "\"");
+        const bool success = line.Flag("success");
+        const std::string status = line.NonEmpty("status");
+        runs.Add(solver, success,
+                 {{"index", index}, {"status", status}, {"time", *time}, {"success", success}});
+      });
+  std::map<std::string, Json> runs_by_solver = runs.Checked(csv_path.string());
   Json solver_data = Json::array();
   for (const MonteCarloSolver& s : info.solvers) {
-    FLINQ_THROW_UNLESS(s.csv_rows == s.completed && s.csv_successes == s.successes,
-                       csv_file << ": has " << s.csv_rows << " " << s.name << " runs with "
-                                << s.csv_successes << " successes, but monte_carlo.json says "
-                                << s.completed << " completed with " << s.successes
-                                << " successes");
     auto or_null = [](const std::optional<double>& v) { return v ? Json(*v) : Json(); };
     solver_data.push_back({{"name", s.name},
                            {"p50", or_null(s.p50)},
                            {"p90", or_null(s.p90)},
                            {"p99", or_null(s.p99)},
-                           {"runs", std::move(runs[s.name])}});
+                           {"runs", std::move(runs_by_solver[s.name])}});
   }
   game.data["monte_carlo"] = {{"solvers", std::move(solver_data)}};
   game.monte_carlo = std::move(info);
@@ -737,6 +775,17 @@ std::string SolverTitle(const std::string& solver) {
   return Escape(solver);
 }
 
+/// The runs completed, "of" the samples when fewer (an interrupted run or a shard).
+std::string SamplesText(int samples, int completed) {
+  std::string text = std::to_string(completed);
+  if (samples > completed) text += " of " + std::to_string(samples);
+  return text;
+}
+
+std::string SuccessRateText(int successes, int completed) {
+  return completed > 0 ? Fixed(100.0 * successes / completed, 1) + " %" : kDash;
+}
+
 std::string SummaryTable(const Game& game) {
   const PaperTimes* paper = FindPaperTimes(game.name);
   std::string html =
@@ -751,10 +800,8 @@ std::string SummaryTable(const Game& game) {
       "<th>status</th><th>iterations</th><th>time (s)</th><th>settings</th></tr>\n"
       "</thead>\n<tbody>\n";
   for (const SolverStats& s : game.solvers) {
-    std::string samples = std::to_string(s.completed);
-    if (s.samples > s.completed) samples += " of " + std::to_string(s.samples);
-    const std::string rate =
-        s.completed > 0 ? Fixed(100.0 * s.successes / s.completed, 1) + " %" : kDash;
+    const std::string samples = SamplesText(s.samples, s.completed);
+    const std::string rate = SuccessRateText(s.successes, s.completed);
     std::string paper_time = kDash;
     if (paper && s.name == "baseline") {
       paper_time = MeanSd(paper->baseline_mean, paper->baseline_sd);
@@ -909,10 +956,8 @@ std::string MonteCarloTable(const MonteCarloInfo& mc) {
       "</tr>\n"
       "</thead>\n<tbody>\n";
   for (const MonteCarloSolver& s : mc.solvers) {
-    std::string samples = std::to_string(s.completed);
-    if (s.samples > s.completed) samples += " of " + std::to_string(s.samples);
-    const std::string rate =
-        s.completed > 0 ? Fixed(100.0 * s.successes / s.completed, 1) + " %" : kDash;
+    const std::string samples = SamplesText(s.samples, s.completed);
+    const std::string rate = SuccessRateText(s.successes, s.completed);
     std::string failures;
     for (const auto& [status, count] : s.statuses) {
       if (status == "converged") continue;
@@ -1083,6 +1128,19 @@ constexpr const char* kScript = R"js(
     return e;
   }
   function tooltip(e, text) { el(e, 'title', null, text); }
+
+  // A histogram bin's bar: b.ok successes solid, b.bad failures stacked on top, faint.
+  function stackedBar(bars, x0, w, Y, b, color, tip) {
+    if (b.ok) {
+      tooltip(el(bars, 'rect', {'class': 'bar', x: x0, y: Y(b.ok), width: w,
+                                height: Y(0) - Y(b.ok), fill: color}), tip);
+    }
+    if (b.bad) {
+      tooltip(el(bars, 'rect', {'class': 'bar', x: x0, y: Y(b.ok + b.bad), width: w,
+                                height: Y(b.ok) - Y(b.ok + b.bad), fill: color,
+                                'fill-opacity': 0.3, stroke: color, 'stroke-width': 1}), tip);
+    }
+  }
 
   function hexToRgb(h) {
     return [parseInt(h.substr(1, 2), 16), parseInt(h.substr(3, 2), 16),
@@ -1628,15 +1686,7 @@ constexpr const char* kScript = R"js(
       var q1 = qs * Math.pow(10, (bins.jlo + j + 1) / B);
       var x0 = X(q0) + 0.75, w = Math.max(1, X(q1) - X(q0) - 1.5);
       var tip = fmt(q0) + '–' + fmt(q1) + ' m: ' + b.ok + ' successes, ' + b.bad + ' failures';
-      if (b.ok) {
-        tooltip(el(bars, 'rect', {'class': 'bar', x: x0, y: Y(b.ok), width: w,
-                                  height: Y(0) - Y(b.ok), fill: color}), tip);
-      }
-      if (b.bad) {
-        tooltip(el(bars, 'rect', {'class': 'bar', x: x0, y: Y(b.ok + b.bad), width: w,
-                                  height: Y(b.ok) - Y(b.ok + b.bad), fill: color,
-                                  'fill-opacity': 0.3, stroke: color, 'stroke-width': 1}), tip);
-      }
+      stackedBar(bars, x0, w, Y, b, color, tip);
     });
     var nx = logRight + gap + 6, nw = naWidth - 12;
     if (counts.na) {
@@ -1732,15 +1782,7 @@ constexpr const char* kScript = R"js(
       var t0 = Math.pow(10, (bins.jlo + j) / B), t1 = Math.pow(10, (bins.jlo + j + 1) / B);
       var x0 = X(t0) + 0.75, w = Math.max(1, X(t1) - X(t0) - 1.5);
       var tip = fmt(t0) + '–' + fmt(t1) + ' s: ' + b.ok + ' successes, ' + b.bad + ' failures';
-      if (b.ok) {
-        tooltip(el(bars, 'rect', {'class': 'bar', x: x0, y: Y(b.ok), width: w,
-                                  height: Y(0) - Y(b.ok), fill: color}), tip);
-      }
-      if (b.bad) {
-        tooltip(el(bars, 'rect', {'class': 'bar', x: x0, y: Y(b.ok + b.bad), width: w,
-                                  height: Y(b.ok) - Y(b.ok + b.bad), fill: color,
-                                  'fill-opacity': 0.3, stroke: color, 'stroke-width': 1}), tip);
-      }
+      stackedBar(bars, x0, w, Y, b, color, tip);
     });
     // Percentile markers, labels staggered so that close ones stay readable.
     [['p50', solver.p50], ['p90', solver.p90], ['p99', solver.p99]].forEach(function (p, i) {

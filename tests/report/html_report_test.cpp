@@ -278,14 +278,26 @@ TEST(HtmlReportTest, RefusesIncompleteDirectoriesNamingTheFile) {
   }
 }
 
+/// A fixture file edited by replacing `from` with `to`, and what the refusal must mention.
+struct MalformedCase {
+  const char* file;
+  const char* from;
+  const char* to;
+  std::vector<std::string> needles;
+};
+
+/// Each case applied to its own copy of `fixture` must be refused with its needles.
+void ExpectEachRefused(const std::string& fixture, const std::vector<MalformedCase>& cases) {
+  for (const MalformedCase& c : cases) {
+    SCOPED_TRACE(std::string(c.file) + ": " + c.to);
+    FixtureCopy copy(fixture);
+    copy.Edit(c.file, c.from, c.to);
+    ExpectInvalid([&] { RenderHtmlReport({copy.dir()}); }, c.needles);
+  }
+}
+
 TEST(HtmlReportTest, RefusesMalformedFilesNamingTheFileAndProblem) {
-  struct Case {
-    const char* file;
-    const char* from;
-    const char* to;
-    std::vector<std::string> needles;
-  };
-  const std::vector<Case> cases = {
+  const std::vector<MalformedCase> cases = {
       {"summary.json",
        "\"game\": \"toy\",",
        "\"game\": \"toy\"",
@@ -322,12 +334,7 @@ TEST(HtmlReportTest, RefusesMalformedFilesNamingTheFileAndProblem) {
        "[[[0.0, 0.0]],",
        {"trajectories_baseline.json", "runs[0].positions[0]", "2 players"}},
   };
-  for (const Case& c : cases) {
-    SCOPED_TRACE(std::string(c.file) + ": " + c.to);
-    FixtureCopy copy(kToy);
-    copy.Edit(c.file, c.from, c.to);
-    ExpectInvalid([&] { RenderHtmlReport({copy.dir()}); }, c.needles);
-  }
+  ExpectEachRefused(kToy, cases);
 }
 
 TEST(HtmlReportTest, ReferencesMustHaveThePlayersOfTheScene) {
@@ -384,13 +391,7 @@ TEST(HtmlReportTest, ShowsMonteCarloRunsBesideTheSweep) {
 }
 
 TEST(HtmlReportTest, RefusesMalformedMonteCarloFiles) {
-  struct Case {
-    const char* file;
-    const char* from;
-    const char* to;
-    std::vector<std::string> needles;
-  };
-  const std::vector<Case> cases = {
+  const std::vector<MalformedCase> cases = {
       {"monte_carlo.json",
        "\"successes\": 4",
        "\"successes\": 3",
@@ -404,12 +405,7 @@ TEST(HtmlReportTest, RefusesMalformedMonteCarloFiles) {
       {"monte_carlo.csv", "toy,flat,0,", "toy,fast,0,", {"monte_carlo.csv:3", "solver \"fast\""}},
       {"monte_carlo.csv", "3.5,1\n", "3.5,yes\n", {"monte_carlo.csv:2", "success"}},
   };
-  for (const Case& c : cases) {
-    SCOPED_TRACE(std::string(c.file) + ": " + c.to);
-    FixtureCopy copy(kMonteCarlo);
-    copy.Edit(c.file, c.from, c.to);
-    ExpectInvalid([&] { RenderHtmlReport({copy.dir()}); }, c.needles);
-  }
+  ExpectEachRefused(kMonteCarlo, cases);
   FixtureCopy copy(kMonteCarlo);
   fs::remove(copy.file("monte_carlo.json"));
   ExpectInvalid([&] { RenderHtmlReport({copy.dir()}); },
