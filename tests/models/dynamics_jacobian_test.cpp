@@ -146,8 +146,8 @@ TEST(Car6DTest, KnownValue) {
 TEST(Car6DTest, RejectsInvalidLength) {
   EXPECT_THROW(Car6D(0.0), InvalidArgument);
   EXPECT_THROW(Car6D(-1.0), InvalidArgument);
-  EXPECT_THROW(Car6D(std::numeric_limits<double>::quiet_NaN()), InvalidArgument);
-  EXPECT_THROW(Car6D(std::numeric_limits<double>::infinity()), InvalidArgument);
+  EXPECT_THROW(Car6D{std::numeric_limits<double>::quiet_NaN()}, InvalidArgument);
+  EXPECT_THROW(Car6D{std::numeric_limits<double>::infinity()}, InvalidArgument);
   EXPECT_NO_THROW(Car6D(2.5));
 }
 
