@@ -1181,6 +1181,17 @@ constexpr const char* kScript = R"js(
     }
     return {values: out, step: step};
   }
+  // A histogram's count axis up to ymax: integer ticks, and headroom above the highest bar
+  // for its count label.
+  function countAxis(ymax, box) {
+    var yt = ticks(0, ymax, 5);
+    if (yt.step < 1) yt = {values: [0, 1], step: 1};
+    while (yt.values.length > 1 && yt.values[yt.values.length - 1] < ymax) {
+      yt.values.push(yt.values[yt.values.length - 1] + yt.step);
+    }
+    var ytop = Math.max(ymax * 1.15, yt.values[yt.values.length - 1]);
+    return {ticks: yt, y: function (v) { return box.b - v / ytop * (box.b - box.t); }};
+  }
   function fmtSeconds(t, dt) {
     var decimals = dt >= 0.1 - 1e-12 ? 1 : dt >= 0.01 - 1e-12 ? 2 : 3;
     return 't = ' + t.toFixed(decimals) + ' s';
@@ -1655,14 +1666,7 @@ constexpr const char* kScript = R"js(
     var naWidth = 46, gap = 18;
     var logRight = box.r - naWidth - gap;
     var X = function (q) { return box.l + (Math.log10(q) - lo) / (hi - lo) * (logRight - box.l); };
-    // Integer ticks, and headroom above the highest bar for its count label.
-    var yt = ticks(0, bins.ymax, 5);
-    if (yt.step < 1) yt = {values: [0, 1], step: 1};
-    while (yt.values.length > 1 && yt.values[yt.values.length - 1] < bins.ymax) {
-      yt.values.push(yt.values[yt.values.length - 1] + yt.step);
-    }
-    var ytop = Math.max(bins.ymax * 1.15, yt.values[yt.values.length - 1]);
-    var Y = function (v) { return box.b - v / ytop * (box.b - box.t); };
+    var countsAxis = countAxis(bins.ymax, box), yt = countsAxis.ticks, Y = countsAxis.y;
     var decades = [];
     for (var d = Math.ceil(lo - 1e-9); d <= hi + 1e-9; ++d) decades.push(Math.pow(10, d));
     var xt = {values: decades, step: 1};
@@ -1754,13 +1758,7 @@ constexpr const char* kScript = R"js(
     sized(svg, W, H);
     var lo = bins.jlo / B, hi = bins.jhi / B;
     var X = function (t) { return box.l + (Math.log10(t) - lo) / (hi - lo) * (box.r - box.l); };
-    var yt = ticks(0, bins.ymax, 5);
-    if (yt.step < 1) yt = {values: [0, 1], step: 1};
-    while (yt.values.length > 1 && yt.values[yt.values.length - 1] < bins.ymax) {
-      yt.values.push(yt.values[yt.values.length - 1] + yt.step);
-    }
-    var ytop = Math.max(bins.ymax * 1.15, yt.values[yt.values.length - 1]);
-    var Y = function (v) { return box.b - v / ytop * (box.b - box.t); };
+    var countsAxis = countAxis(bins.ymax, box), yt = countsAxis.ticks, Y = countsAxis.y;
     // Ticks at 1, 2 and 5 times each power of ten inside the axis.
     var xt = [];
     for (var d = Math.floor(lo) - 1; d <= Math.ceil(hi); ++d) {
