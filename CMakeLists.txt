@@ -75,6 +75,7 @@ flinq_add_library(solver
   src/solver/ilq_results.cpp
   src/solver/ilq_solver.cpp
   src/solver/nash_certificate.cpp
+  src/solver/stationarity.cpp
 )
 target_link_libraries(flinq_solver PUBLIC flinq::models flinq::costs flinq::lq)
 

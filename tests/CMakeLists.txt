@@ -35,6 +35,7 @@ flinq_add_test(solver_test
   solver/nomalloc_test.cpp
   solver/options_test.cpp
   solver/nash_certificate_test.cpp
+  solver/stationarity_test.cpp
 )
 flinq_add_test(flat_test
   flat/transformed_cost_test.cpp

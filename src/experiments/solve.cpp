@@ -157,10 +157,14 @@ std::string ResultJson(const Scenario& scenario, const SolveOutcome& outcome) {
   nlohmann::json log = nlohmann::json::array();
   for (std::size_t p = 0; p < r.log.size(); ++p) {
     const IterationRecord& record = r.log[p];
-    nlohmann::json costs = nlohmann::json::array();
-    for (int i = 0; i < d.num_players(); ++i) costs.push_back(Number(r.cost_log(i, p)));
+    nlohmann::json costs = nlohmann::json::array(), stationarity = nlohmann::json::array();
+    for (int i = 0; i < d.num_players(); ++i) {
+      costs.push_back(Number(r.cost_log(i, p)));
+      stationarity.push_back(Number(r.stationarity_log(i, p)));
+    }
     log.push_back({{"iteration", record.iteration},
                    {"costs", costs},
+                   {"stationarity", stationarity},
                    {"step", record.step_size},
                    {"backtracks", record.backtracks},
                    {"change", Number(record.trajectory_change)},

@@ -8,12 +8,32 @@
 
 namespace flinq {
 
+IlqOptions IlqOptions::Paper() {
+  IlqOptions options;
+  options.convergence_test = ConvergenceTest::kTrajectoryChange;
+  options.step_growth = 1.0;
+  options.stall_window = 0;
+  return options;
+}
+
+const char* ToString(ConvergenceTest test) {
+  return test == ConvergenceTest::kStationarity ? "stationarity" : "trajectory_change";
+}
+
 void IlqOptions::Validate(int nx) const {
   FLINQ_THROW_UNLESS(max_iterations >= 1,
                      "max_iterations must be at least 1, got " << max_iterations);
   FLINQ_THROW_UNLESS(
       std::isfinite(convergence_tolerance) && convergence_tolerance > 0.0,
       "convergence_tolerance must be positive and finite, got " << convergence_tolerance);
+  FLINQ_THROW_UNLESS(
+      std::isfinite(stationarity_tolerance) && stationarity_tolerance > 0.0,
+      "stationarity_tolerance must be positive and finite, got " << stationarity_tolerance);
+  FLINQ_THROW_UNLESS(std::isfinite(step_growth) && step_growth >= 1.0,
+                     "step_growth must be finite and >= 1, got " << step_growth);
+  FLINQ_THROW_UNLESS(stall_window >= 0, "stall_window must be >= 0, got " << stall_window);
+  FLINQ_THROW_UNLESS(stall_decrease > 0.0 && stall_decrease < 1.0,
+                     "stall_decrease must lie in (0, 1), got " << stall_decrease);
   FLINQ_THROW_UNLESS(initial_step > 0.0 && initial_step <= 1.0,
                      "initial_step (eta0) must lie in (0, 1], got " << initial_step);
   FLINQ_THROW_UNLESS(step_decay > 0.0 && step_decay < 1.0,

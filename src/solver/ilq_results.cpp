@@ -17,6 +17,8 @@ const char* ToString(SolveStatus status) {
       return "singular";
     case SolveStatus::kTimeLimit:
       return "time_limit";
+    case SolveStatus::kStalled:
+      return "stalled";
   }
   return "unknown";
 }

@@ -16,6 +16,9 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
 double SecondsSince(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
@@ -40,7 +43,10 @@ IlqWorkspace::IlqWorkspace(const GameProblem& problem, int max_log)
       u(Vector::Zero(problem.dims().nu())),
       x_trial(Vector::Zero(problem.dims().nx())),
       x_reference(Vector::Zero(problem.dims().nx())),
-      cost_history(Matrix::Zero(problem.dims().num_players(), max_log)) {
+      cost_history(Matrix::Zero(problem.dims().num_players(), max_log)),
+      stationarity_history(cost_history),
+      gradient_history(cost_history),
+      best_measure(Vector::Zero(max_log)) {
   lq_game.sparsity = problem.dynamics->sparsity();
   const int n = problem.dims().num_players();
   for (int i = 0; i < n; ++i) {
@@ -53,11 +59,14 @@ IlqSolver::IlqSolver(std::shared_ptr<const GameProblem> problem, IlqOptions opti
     : problem_(std::move(problem)),
       options_((Validated(problem_), std::move(options))),
       workspace_(*problem_, options_.max_iterations + 1),
-      lq_solver_(problem_->dims(), problem_->horizon) {
+      lq_solver_(problem_->dims(), problem_->horizon),
+      stationarity_(problem_->dims()) {
   options_.Validate(problem_->dims().nx());
   results_.trajectory = workspace_.current;
   results_.feedback = workspace_.strategy.P;
   results_.player_costs = Vector::Zero(problem_->dims().num_players());
+  results_.stationarity = results_.player_costs;
+  results_.gradient_norms = results_.player_costs;
   results_.log.reserve(options_.max_iterations + 1);
 }
 
@@ -212,6 +221,83 @@ bool IlqSolver::WithinTrustRegion(const Trajectory& trial, const Trajectory& ref
   return true;
 }
 
+void IlqSolver::EvaluateStationarity(int p) {
+  IlqWorkspace& ws = workspace_;
+  stationarity_.Evaluate(ws.lq_game, ws.strategy.P, ws.cost_history.col(p),
+                         ws.gradient_history.col(p), ws.stationarity_history.col(p));
+  const double measure = ws.stationarity_history.col(p).maxCoeff();
+  results_.log[p].stationarity = measure;
+  const double previous = p > 0 ? ws.best_measure(p - 1) : kInfinity;
+  ws.best_measure(p) = std::isnan(measure) ? previous : std::min(previous, measure);
+}
+
+IlqSolver::Outcome IlqSolver::SolveLqGame(int p) {
+  const auto start = Clock::now();
+  const LqSolveStatus status = lq_solver_.Solve(workspace_.lq_game, workspace_.strategy);
+  results_.phase_times.lq_solve_s += SecondsSince(start);
+  if (status == LqSolveStatus::kSuccess) return {};
+  std::ostringstream why;
+  why << "the LQ game of iteration " << p + 1 << " is "
+      << (status == LqSolveStatus::kSingular ? "singular" : "not finite") << " at step "
+      << lq_solver_.failed_stage();
+  return Outcome::Stop(SolveStatus::kNumericalFailure, why.str());
+}
+
+IlqSolver::Step IlqSolver::LineSearch(int p, double initial_step) {
+  IlqWorkspace& ws = workspace_;
+  const auto start = Clock::now();
+  Step result;
+  result.step_size = initial_step;
+  bool any_finite = false, last_trial_singular = false;
+  for (; result.backtracks <= options_.max_backtracks; ++result.backtracks) {
+    const bool finite = Rollout(ws.current, result.step_size, ws.trial);
+    any_finite |= finite;
+    last_trial_singular = finite && !Admissible(ws.trial);
+    if (finite && !last_trial_singular && WithinTrustRegion(ws.trial, ws.current)) break;
+    result.step_size *= options_.step_decay;
+  }
+  results_.phase_times.line_search_s += SecondsSince(start);
+  if (result.backtracks <= options_.max_backtracks) return result;
+  std::ostringstream why;
+  if (!any_finite) {
+    why << "every trial rollout of iteration " << p + 1 << " was not finite";
+    result.outcome = Outcome::Stop(SolveStatus::kNumericalFailure, why.str());
+  } else if (last_trial_singular) {
+    why << "every trial step of iteration " << p + 1
+        << " crossed a singular state: " << SingularityReason(ws.trial);
+    result.outcome = Outcome::Stop(SolveStatus::kSingular, why.str());
+  } else {
+    why << "no step in " << options_.max_backtracks + 1 << " trials of iteration " << p + 1
+        << " stayed inside the trust region";
+    result.outcome = Outcome::Stop(SolveStatus::kLineSearchFailed, why.str());
+  }
+  return result;
+}
+
+IlqSolver::Outcome IlqSolver::Test(int p) const {
+  const IterationRecord& last = results_.log[p];
+  const bool small_step = last.trajectory_change < options_.convergence_tolerance;
+  if (options_.convergence_test == ConvergenceTest::kTrajectoryChange) {
+    // A backtracked step is bounded by the trust region, not by the game.
+    if (small_step && last.backtracks == 0) {
+      return Outcome::Stop(SolveStatus::kConverged,
+                           "the trajectory changed by less than the tolerance");
+    }
+  } else if (small_step && last.stationarity <= options_.stationarity_tolerance) {
+    return Outcome::Stop(SolveStatus::kConverged,
+                         "every player is stationary to the tolerance and the step is small");
+  }
+  const int window = options_.stall_window;
+  if (window > 0 && p >= window &&
+      !(workspace_.best_measure(p) <= options_.stall_decrease * workspace_.best_measure(p - window))) {
+    std::ostringstream why;
+    why << "the stationarity measure fell by less than a factor " << options_.stall_decrease
+        << " in " << window << " iterations (best " << workspace_.best_measure(p) << ")";
+    return Outcome::Stop(SolveStatus::kStalled, why.str());
+  }
+  return {};
+}
+
 void IlqSolver::Run() {
   const auto start = Clock::now();
   IlqWorkspace& ws = workspace_;
@@ -220,126 +306,93 @@ void IlqSolver::Run() {
   results_.log.clear();
   results_.failed_iteration = -1;
   results_.iterations = 0;
-  results_.status = SolveStatus::kMaxIterations;
-  std::string message;
   int best_iteration = 0;
-  double best_change = std::numeric_limits<double>::infinity();
+  double best_measure = kInfinity;
 
-  auto finish = [&](SolveStatus status, std::string why) {
-    results_.status = status;
-    message = std::move(why);
-  };
-  auto fail = [&](SolveStatus status, int iteration, std::string why) {
-    finish(status, std::move(why));
-    results_.failed_iteration = iteration;
-  };
-  auto record = [&](int iteration, double step, int backtracks, double change) {
+  auto record = [&](int p, const Step& step, double change) {
     const auto costs_start = Clock::now();
-    ComputeCosts(ws.current, ws.cost_history.col(iteration));
+    ComputeCosts(ws.current, ws.cost_history.col(p));
     times.costs_s += SecondsSince(costs_start);
-    results_.log.push_back({iteration, step, backtracks, change, SecondsSince(start)});
+    ws.stationarity_history.col(p).setConstant(kNaN);
+    ws.gradient_history.col(p).setConstant(kNaN);
+    results_.log.push_back(
+        {p, step.step_size, step.backtracks, change, SecondsSince(start), kNaN});
     if (callback_) callback_(results_.log.back(), ws.current);
   };
 
-  bool done = false;
+  Outcome outcome;
   if (!ws.current.states.allFinite() || !ws.current.controls.allFinite()) {
-    fail(SolveStatus::kNumericalFailure, 0, "the initial rollout is not finite");
-    done = true;
-  }
-  if (!done) {
-    record(0, 0.0, 0, 0.0);
+    outcome = Outcome::Stop(SolveStatus::kNumericalFailure, "the initial rollout is not finite");
+  } else {
+    record(0, Step{}, 0.0);
     if (!ws.cost_history.col(0).allFinite()) {
-      fail(SolveStatus::kNumericalFailure, 0, "the initial trajectory's cost is not finite");
-      done = true;
+      outcome = Outcome::Stop(SolveStatus::kNumericalFailure,
+                              "the initial trajectory's cost is not finite");
     }
   }
-
-  for (int p = 1; !done && p <= options_.max_iterations; ++p) {
+  double step_start = options_.initial_step;
+  for (int p = 0; !outcome.done; ++p) {
     if (SecondsSince(start) > options_.max_time_s) {
-      finish(SolveStatus::kTimeLimit, "the time budget max_time_s ran out");
+      outcome = Outcome::Stop(SolveStatus::kTimeLimit, "the time budget max_time_s ran out");
       break;
     }
     NoMallocScope no_malloc;
     BuildLqGame(ws.current, times);
-    const auto lq_start = Clock::now();
-    const LqSolveStatus lq_status = lq_solver_.Solve(ws.lq_game, ws.strategy);
-    times.lq_solve_s += SecondsSince(lq_start);
-    if (lq_status != LqSolveStatus::kSuccess) {
-      std::ostringstream why;
-      why << "the LQ game of iteration " << p << " is "
-          << (lq_status == LqSolveStatus::kSingular ? "singular" : "not finite") << " at step "
-          << lq_solver_.failed_stage();
-      fail(SolveStatus::kNumericalFailure, p, why.str());
-      break;
-    }
-
-    const auto search_start = Clock::now();
-    double step = options_.initial_step;
-    bool accepted = false;
-    bool any_finite = false;
-    bool last_trial_singular = false;
-    int backtracks = 0;
-    for (; backtracks <= options_.max_backtracks; ++backtracks) {
-      const bool finite = Rollout(ws.current, step, ws.trial);
-      any_finite |= finite;
-      last_trial_singular = finite && !Admissible(ws.trial);
-      if (finite && !last_trial_singular && WithinTrustRegion(ws.trial, ws.current)) {
-        accepted = true;
-        break;
-      }
-      step *= options_.step_decay;
-    }
-    times.line_search_s += SecondsSince(search_start);
-    if (!accepted) {
-      std::ostringstream why;
-      if (!any_finite) {
-        why << "every trial rollout of iteration " << p << " was not finite";
-        fail(SolveStatus::kNumericalFailure, p, why.str());
-      } else if (last_trial_singular) {
-        why << "every trial step of iteration " << p
-            << " crossed a singular state: " << SingularityReason(ws.trial);
-        fail(SolveStatus::kSingular, p, why.str());
-      } else {
-        why << "no step in " << options_.max_backtracks + 1 << " trials of iteration " << p
-            << " stayed inside the trust region";
-        fail(SolveStatus::kLineSearchFailed, p, why.str());
-      }
-      break;
-    }
-    const double change = (ws.trial.states - ws.current.states).cwiseAbs().maxCoeff();
-    std::swap(ws.current, ws.trial);
-    results_.iterations = p;
-    record(p, step, backtracks, change);
-    if (!ws.cost_history.col(p).allFinite()) {
-      fail(SolveStatus::kNumericalFailure, p, "a player's cost is not finite");
-      break;
-    }
-    if (std::isfinite(options_.max_time_s) && change < best_change) {
-      best_change = change;
+    EvaluateStationarity(p);
+    if (std::isfinite(options_.max_time_s) && results_.log[p].stationarity < best_measure) {
+      best_measure = results_.log[p].stationarity;
       best_iteration = p;
       ws.best = ws.current;
       for (int k = 0; k < problem_->horizon; ++k) ws.best_feedback[k] = ws.strategy.P[k];
     }
-    // A backtracked step is bounded by the trust region, not by the game: never converged.
-    if (change < options_.convergence_tolerance && backtracks == 0) {
-      finish(SolveStatus::kConverged, "the trajectory changed by less than the tolerance");
+    if (p > 0 && (outcome = Test(p)).done) break;
+    if (p == options_.max_iterations) {
+      outcome = Outcome::Stop(SolveStatus::kMaxIterations,
+                              "max_iterations reached before convergence");
       break;
     }
-    if (p == options_.max_iterations) {
-      finish(SolveStatus::kMaxIterations, "max_iterations reached before convergence");
+    if ((outcome = SolveLqGame(p)).done) {
+      results_.failed_iteration = p + 1;
+      break;
+    }
+    const Step step = LineSearch(p, step_start);
+    if ((outcome = step.outcome).done) {
+      results_.failed_iteration = p + 1;
+      break;
+    }
+    const double change = (ws.trial.states - ws.current.states).cwiseAbs().maxCoeff();
+    std::swap(ws.current, ws.trial);
+    results_.iterations = p + 1;
+    record(p + 1, step, change);
+    if (!ws.cost_history.col(p + 1).allFinite()) {
+      outcome = Outcome::Stop(SolveStatus::kNumericalFailure, "a player's cost is not finite");
+      results_.failed_iteration = p + 1;
+      break;
+    }
+    if (options_.step_growth > 1.0) {
+      step_start = step.backtracks == 0 ? std::min(1.0, step.step_size * options_.step_growth)
+                                        : step.step_size;
     }
   }
-  results_.message = std::move(message);
+  results_.status = outcome.status;
+  results_.message = std::move(outcome.message);
   const bool return_best = results_.status == SolveStatus::kTimeLimit && best_iteration > 0;
-  results_.returned_iteration = return_best ? best_iteration : results_.iterations;
+  const int returned = return_best ? best_iteration : results_.iterations;
+  results_.returned_iteration = returned;
   results_.trajectory = return_best ? ws.best : ws.current;
   results_.feedback = return_best ? ws.best_feedback : ws.strategy.P;
   const int logged = static_cast<int>(results_.log.size());
   results_.cost_log = ws.cost_history.leftCols(logged);
+  results_.stationarity_log = ws.stationarity_history.leftCols(logged);
+  results_.gradient_norm_log = ws.gradient_history.leftCols(logged);
   if (logged > 0) {
-    results_.player_costs = ws.cost_history.col(return_best ? best_iteration : logged - 1);
+    results_.player_costs = ws.cost_history.col(returned);
+    results_.stationarity = ws.stationarity_history.col(returned);
+    results_.gradient_norms = ws.gradient_history.col(returned);
   } else {
-    results_.player_costs.setConstant(std::numeric_limits<double>::quiet_NaN());
+    results_.player_costs.setConstant(kNaN);
+    results_.stationarity.setConstant(kNaN);
+    results_.gradient_norms.setConstant(kNaN);
   }
   results_.solve_time_s = SecondsSince(start);
 }

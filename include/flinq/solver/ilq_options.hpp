@@ -7,14 +7,36 @@
 
 namespace flinq {
 
+/// What `converged` is checked against.
+enum class ConvergenceTest {
+  /// The step changed the trajectory by less than convergence_tolerance and every player's
+  /// stationarity measure σ_i (StationarityEvaluator) is at most stationarity_tolerance.
+  kStationarity,
+  /// The paper's test alone: an un-backtracked step that changed the trajectory by less than
+  /// convergence_tolerance. It can fire far from an equilibrium (docs/algorithm.md).
+  kTrajectoryChange,
+};
+
 /// Line search and stopping rules. Defaults follow the reference executables (η0 = 0.75,
-/// ε = 10, halving) except where noted.
+/// ε = 10, halving) except the convergence test and the globalization (docs/algorithm.md);
+/// Paper() gives the paper's protocol.
 struct IlqOptions {
   int max_iterations{500};
-  /// Converged when max_k ‖x_k − x̂_k‖∞ between consecutive iterates is below this (m, m/s, rad).
+  ConvergenceTest convergence_test{ConvergenceTest::kStationarity};
+  /// Bound on max_k ‖x_k − x̂_k‖∞ between consecutive iterates (m, m/s, rad).
   double convergence_tolerance{0.1};
+  /// Bound on every σ_i under kStationarity: a relative first-order gain of J_i.
+  double stationarity_tolerance{1e-4};
   double initial_step{0.75};  ///< η0 ∈ (0, 1]
   double step_decay{0.5};     ///< backtracking factor ∈ (0, 1)
+  /// > 1: after an accepted un-backtracked step η the next iteration tries
+  /// min(1, η·step_growth), after a backtracked one it starts at the accepted η.
+  /// 1: every iteration starts at η0 (the paper).
+  double step_growth{2.0};
+  /// kStalled when max_i σ_i has not fallen below stall_decrease × its best value of
+  /// stall_window iterations earlier; 0 never stops early.
+  int stall_window{60};
+  double stall_decrease{0.5};
   int max_backtracks{30};     ///< η0·0.5^30 ≈ 1e-9: past that the step is no step
   double trust_region{10.0};  ///< ε: trial accepted iff ‖x_k − x̂_k‖∞ < ε ∀k
   /// State dims the trust region measures; empty means all.
@@ -28,8 +50,14 @@ struct IlqOptions {
   /// Wall-clock budget; when exceeded the solve stops with kTimeLimit.
   double max_time_s{std::numeric_limits<double>::infinity()};
 
+  /// The paper's protocol: fixed η0, the trajectory-change test, no stall detection.
+  static IlqOptions Paper();
+
   /// Throws InvalidArgument naming the offending option; nx bounds trust_region_dims.
   void Validate(int nx) const;
 };
+
+/// "stationarity" or "trajectory_change".
+const char* ToString(ConvergenceTest test);
 
 }  // namespace flinq

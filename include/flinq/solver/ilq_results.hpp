@@ -10,12 +10,13 @@
 namespace flinq {
 
 enum class SolveStatus {
-  kConverged,         ///< the trajectory stopped moving (below convergence_tolerance)
+  kConverged,         ///< passed the options' convergence test (IlqOptions::convergence_test)
   kMaxIterations,     ///< max_iterations reached first
   kLineSearchFailed,  ///< no step within max_backtracks satisfied the trust region
   kNumericalFailure,  ///< a non-finite rollout, cost or LQ step, or a singular LQ game
   kSingular,          ///< every trial step crossed a state where the dynamics are undefined
   kTimeLimit,         ///< max_time_s reached; the best iterate so far is returned
+  kStalled,           ///< the stationarity measure stopped decreasing (stall_window)
 };
 
 /// Snake-case name used in JSON and on the command line, e.g. "line_search_failed".
@@ -28,6 +29,9 @@ struct IterationRecord {
   int backtracks{0};              ///< halvings before acceptance
   double trajectory_change{0.0};  ///< max_k ‖x_k − x̂_k‖∞ of the accepted step
   double time_s{0.0};             ///< wall time since the solve started
+  /// max_i σ_i at this iterate (StationarityEvaluator); NaN if the solve ended before it
+  /// was evaluated (a failure right after the step).
+  double stationarity{0.0};
 };
 
 /// Wall time of each phase of a solve, summed over its iterations (seconds).
@@ -45,7 +49,7 @@ struct IlqResults {
   int iterations{0};         ///< LQ steps taken
   int failed_iteration{-1};  ///< iteration at which a failure status arose
   /// Iterate returned in `trajectory`: the last one, except on kTimeLimit, which returns the
-  /// iterate whose step changed the trajectory least (the closest to a fixed point).
+  /// iterate with the smallest max_i σ_i (the closest to stationarity).
   int returned_iteration{0};
   double solve_time_s{0.0};
   PhaseTimes phase_times;
@@ -54,8 +58,13 @@ struct IlqResults {
   Trajectory trajectory;
   std::vector<Matrix> feedback;  ///< P_k, nu × nx, k = 0 … K−1
   Vector player_costs;           ///< J_i of `trajectory`
+  /// σ_i and ‖∇_{u_i} J_i‖₂ of `trajectory` per player (NaN if not evaluated).
+  Vector stationarity;
+  Vector gradient_norms;
   std::vector<IterationRecord> log;
   Matrix cost_log;  ///< N × log.size(): column p holds every J_i after iteration p
+  Matrix stationarity_log;  ///< N × log.size(): σ_i after iteration p
+  Matrix gradient_norm_log;  ///< N × log.size(): ‖∇_{u_i} J_i‖₂ after iteration p
 
   bool converged() const { return status == SolveStatus::kConverged; }
 };

@@ -11,6 +11,7 @@
 #include "flinq/solver/game_problem.hpp"
 #include "flinq/solver/ilq_options.hpp"
 #include "flinq/solver/ilq_results.hpp"
+#include "flinq/solver/stationarity.hpp"
 
 namespace flinq {
 
@@ -28,13 +29,17 @@ struct IlqWorkspace {
   Vector dx, u;                 // per-step rollout scratch
   Vector x_trial, x_reference;  // nonlinear states for a trust region measured in x
   Matrix cost_history;          // N × (max_log): J_i after each iteration
+  Matrix stationarity_history;  // N × (max_log): σ_i of each iterate
+  Matrix gradient_history;      // N × (max_log): ‖∇_{u_i} J_i‖₂ of each iterate
+  Vector best_measure;          // running minimum of max_i σ_i, for the stall test
   bool linearized{false};       // linear dynamics: A and B are computed once per solver
 };
 
-/// Solves a GameProblem by iterating: roll out the current strategies, linearize the
-/// dynamics, quadraticize every player's cost, solve the LQ game, and take the step
-/// u_k = û_k − P_k (x_k − x̂_k) − η α_k with η the first of η0, η0/2, … whose rollout stays in
-/// the trust region max_k ‖x_k − x̂_k‖∞ < ε on the chosen dims (and is admissible).
+/// Solves a GameProblem by iterating: build the LQ game at the current iterate (linearize the
+/// dynamics, quadraticize every player's cost), measure how far each player is from
+/// stationarity, stop if converged, else solve the LQ game and take the step
+/// u_k = û_k − P_k (x_k − x̂_k) − η α_k with η the first of η_start, η_start/2, … whose rollout
+/// stays in the trust region max_k ‖x_k − x̂_k‖∞ < ε on the chosen dims (and is admissible).
 /// The same machinery runs the feedback-linearized solver, whose dynamics are linear.
 class IlqSolver {
  public:
@@ -56,11 +61,33 @@ class IlqSolver {
   const IlqOptions& options() const { return options_; }
 
  private:
+  /// Why an iteration ended the solve, if it did.
+  struct Outcome {
+    bool done{false};
+    SolveStatus status{SolveStatus::kMaxIterations};
+    std::string message;
+    static Outcome Stop(SolveStatus status, std::string message) {
+      return {true, status, std::move(message)};
+    }
+  };
+  struct Step {
+    double step_size{0.0};
+    int backtracks{0};
+    Outcome outcome;  ///< done when no trial was accepted
+  };
+
   void Run();
   /// Rolls out u = û − P(x − x̂) − η α about `reference` into `out`; false if not finite.
   bool Rollout(const Trajectory& reference, double step, Trajectory& out);
   void ComputeCosts(const Trajectory& trajectory, VectorRef costs);
   void BuildLqGame(const Trajectory& trajectory, PhaseTimes& times);
+  /// σ_i and ‖∇_{u_i} J_i‖ of iterate p from the LQ game just built at it.
+  void EvaluateStationarity(int p);
+  Outcome SolveLqGame(int p);
+  /// Backtracks from `initial_step` until a trial is finite, admissible and in the trust region.
+  Step LineSearch(int p, double initial_step);
+  /// The convergence and stall tests of iterate p ≥ 1 against the step that produced it.
+  Outcome Test(int p) const;
   bool Admissible(const Trajectory& trajectory) const;
   std::string SingularityReason(const Trajectory& trajectory) const;
   bool WithinTrustRegion(const Trajectory& trial, const Trajectory& reference);
@@ -69,6 +96,7 @@ class IlqSolver {
   IlqOptions options_;
   IlqWorkspace workspace_;
   LqGameSolver lq_solver_;
+  StationarityEvaluator stationarity_;
   IlqResults results_;
   IterationCallback callback_;
 };

@@ -1,0 +1,40 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The first-order Nash residual of an iterate, read off the LQ game built at it.
+#pragma once
+
+#include <vector>
+
+#include <Eigen/Cholesky>
+
+#include "flinq/core/types.hpp"
+#include "flinq/lq/lq_game.hpp"
+
+namespace flinq {
+
+/// For each player i, g_i = ∇_{u_i} J_i along the horizon when the others keep their feedback
+/// strategies δu_j = −P_j δx (the residual NashCertifier reports), by the adjoint recursion
+///   λ_K = l_i^K,   g_{i,k} = r_ii + B_iᵀ λ_{k+1},
+///   λ_k = l_i − Σ_{j≠i} P_jᵀ (r_ij + B_jᵀ λ_{k+1}) + Aᵀ λ_{k+1},
+/// on the LQ game's A, B, l, r (which are exact first derivatives at the iterate).
+/// The scale-free stationarity measure is σ_i = ½ Σ_k g_{i,k}ᵀ R_ii,k⁻¹ g_{i,k} / |J_i|: the
+/// relative decrease of J_i that a Newton step on player i's stage-wise input curvature
+/// predicts. When player i's cost-to-go is convex, its true input Hessian is R_ii + B_iᵀ V B_i
+/// ⪰ R_ii, so σ_i bounds the relative gain of the local quadratic model from above.
+/// Sized once; Evaluate allocates nothing.
+class StationarityEvaluator {
+ public:
+  explicit StationarityEvaluator(const GameDims& dims);
+
+  /// `feedback` holds the strategy that produced the iterate the game was built at; `costs`
+  /// its J_i. Writes ‖g_i‖₂ and σ_i per player.
+  void Evaluate(const LqGame& game, const std::vector<Matrix>& feedback, const Vector& costs,
+                VectorRef gradient_norms, VectorRef measures);
+
+ private:
+  GameDims dims_;
+  Vector adjoint_, next_adjoint_, input_adjoint_, g_, solved_;
+  std::vector<Matrix> R_;  // R_ii per player, for its Cholesky factor
+  std::vector<Eigen::LLT<Matrix>> llt_;
+};
+
+}  // namespace flinq
