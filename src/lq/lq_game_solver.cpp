@@ -34,6 +34,10 @@ LqGameSolver::LqGameSolver(const GameDims& dims, int horizon) : dims_(dims), hor
   v_ = Vector::Zero(nx);
   input_tmp_ = Vector::Zero(nu);
   pivots_ = Eigen::VectorXi::Zero(nu);
+  for (int i = 0; i < n; ++i) {
+    own_hessian_.push_back(Matrix::Zero(dims.input_dim(i), dims.input_dim(i)));
+    own_hessian_llt_.emplace_back(dims.input_dim(i));
+  }
 }
 
 LqValues LqGameSolver::MakeValues() const {
@@ -162,6 +166,19 @@ void LqGameSolver::UpdateValues(const LqGame& game, int k, const FeedbackStrateg
   }
 }
 
+void LqGameSolver::CheckConvexity(int k) {
+  for (int i = 0; i < dims_.num_players(); ++i) {
+    const int oi = dims_.input_offset(i), mi = dims_.input_dim(i);
+    own_hessian_[i] = W_[i].block(oi, oi, mi, mi);
+    own_hessian_llt_[i].compute(own_hessian_[i]);
+    if (own_hessian_llt_[i].info() != Eigen::Success) {
+      nonconvex_player_ = i;
+      nonconvex_stage_ = k;
+      return;
+    }
+  }
+}
+
 LqSolveStatus LqGameSolver::Run(const LqGame& game, FeedbackStrategy& strategy, LqValues* values) {
   FLINQ_THROW_UNLESS(game.dims == dims_ && game.horizon() == horizon_,
                      "LQ game dimensions differ from the solver's");
@@ -170,6 +187,7 @@ LqSolveStatus LqGameSolver::Run(const LqGame& game, FeedbackStrategy& strategy, 
   NoMallocScope no_malloc;
   const int n = dims_.num_players(), nx = dims_.nx();
   failed_stage_ = -1;
+  nonconvex_player_ = nonconvex_stage_ = -1;
   Bt_.setZero();  // only the declared blocks are written per stage
 
   for (int i = 0; i < n; ++i) {
@@ -187,6 +205,7 @@ LqSolveStatus LqGameSolver::Run(const LqGame& game, FeedbackStrategy& strategy, 
       failed_stage_ = k;
       return LqSolveStatus::kNotFinite;
     }
+    if (check_convexity && nonconvex_player_ < 0) CheckConvexity(k);
     lu_ = S_;
     const double min_pivot = detail::FactorizeLu(lu_, pivots_);
     const double scale = std::max(S_.cwiseAbs().maxCoeff(), 1e-300);

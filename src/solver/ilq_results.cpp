@@ -19,6 +19,8 @@ const char* ToString(SolveStatus status) {
       return "time_limit";
     case SolveStatus::kStalled:
       return "stalled";
+    case SolveStatus::kSaddlePoint:
+      return "saddle_point";
   }
   return "unknown";
 }

@@ -35,6 +35,7 @@ IlqWorkspace::IlqWorkspace(const GameProblem& problem, int max_log)
     : dynamics_data(problem.dynamics->CreateData()),
       lq_game(problem.dims(), problem.horizon),
       strategy(problem.dims().nx(), problem.dims().nu(), problem.horizon),
+      check_strategy(strategy),
       current(problem.dims().nx(), problem.dims().nu(), problem.horizon),
       trial(current),
       best(current),
@@ -298,6 +299,27 @@ IlqSolver::Outcome IlqSolver::Test(int p) const {
   return {};
 }
 
+IlqSolver::Outcome IlqSolver::SecondOrderTest(Outcome converged) {
+  if (options_.convergence_test != ConvergenceTest::kStationarity) return converged;
+  const auto start = Clock::now();
+  lq_solver_.check_convexity = true;
+  const LqSolveStatus status = lq_solver_.Solve(workspace_.lq_game, workspace_.check_strategy);
+  lq_solver_.check_convexity = false;
+  results_.phase_times.lq_solve_s += SecondsSince(start);
+  if (status == LqSolveStatus::kSuccess && lq_solver_.nonconvex_player() < 0) return converged;
+  std::ostringstream why;
+  if (status != LqSolveStatus::kSuccess) {
+    why << "stationary, but the LQ game at the iterate is "
+        << (status == LqSolveStatus::kSingular ? "singular" : "not finite") << " at step "
+        << lq_solver_.failed_stage();
+    return Outcome::Stop(SolveStatus::kNumericalFailure, why.str());
+  }
+  why << "stationary, but player " << lq_solver_.nonconvex_player()
+      << "'s input Hessian is not positive definite at step " << lq_solver_.nonconvex_stage()
+      << ": a saddle of its problem, not an equilibrium";
+  return Outcome::Stop(SolveStatus::kSaddlePoint, why.str());
+}
+
 void IlqSolver::Run() {
   const auto start = Clock::now();
   IlqWorkspace& ws = workspace_;
@@ -345,7 +367,10 @@ void IlqSolver::Run() {
       ws.best = ws.current;
       for (int k = 0; k < problem_->horizon; ++k) ws.best_feedback[k] = ws.strategy.P[k];
     }
-    if (p > 0 && (outcome = Test(p)).done) break;
+    if (p > 0 && (outcome = Test(p)).done) {
+      if (outcome.status == SolveStatus::kConverged) outcome = SecondOrderTest(std::move(outcome));
+      break;
+    }
     if (p == options_.max_iterations) {
       outcome = Outcome::Stop(SolveStatus::kMaxIterations,
                               "max_iterations reached before convergence");

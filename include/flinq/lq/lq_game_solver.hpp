@@ -4,6 +4,8 @@
 
 #include <vector>
 
+#include <Eigen/Cholesky>
+
 #include "flinq/core/trajectory.hpp"
 #include "flinq/lq/lq_game.hpp"
 
@@ -41,6 +43,13 @@ class LqGameSolver {
   LqSolveStatus Solve(const LqGame& game, FeedbackStrategy& strategy, LqValues& values);
 
   int failed_stage() const { return failed_stage_; }
+  /// When set, Solve also tests each player's second-order condition: its own input Hessian
+  /// R_ii + B_iᵀZ_iB_i must be positive definite at every stage, or the player's stage
+  /// problem has no minimum (a saddle) and the strategies are not a feedback Nash equilibrium.
+  bool check_convexity{false};
+  /// After a solve with check_convexity: the first player and stage failing that test, or −1.
+  int nonconvex_player() const { return nonconvex_player_; }
+  int nonconvex_stage() const { return nonconvex_stage_; }
   /// Relative pivot size below which S_k counts as singular.
   double singular_tolerance{1e-12};
 
@@ -53,6 +62,8 @@ class LqGameSolver {
   void BuildStageSystem(const LqGame& game, int k);
   /// Z_i, ζ_i one stage back, given the stage's strategies P_k, α_k.
   void UpdateValues(const LqGame& game, int k, const FeedbackStrategy& strategy);
+  /// Records the first player whose own input Hessian in W_i is not positive definite.
+  void CheckConvexity(int k);
 
   GameDims dims_;
   int horizon_;
@@ -71,7 +82,10 @@ class LqGameSolver {
   Vector v_;                // ζ_i − Z_iBα, nx
   Vector input_tmp_;        // nu
   Eigen::VectorXi pivots_;
+  std::vector<Matrix> own_hessian_;  // R_ii + B_iᵀZ_iB_i per player, for its Cholesky test
+  std::vector<Eigen::LLT<Matrix>> own_hessian_llt_;
   int failed_stage_{-1};
+  int nonconvex_player_{-1}, nonconvex_stage_{-1};
 };
 
 }  // namespace flinq

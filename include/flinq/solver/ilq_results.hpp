@@ -17,6 +17,7 @@ enum class SolveStatus {
   kSingular,          ///< every trial step crossed a state where the dynamics are undefined
   kTimeLimit,         ///< max_time_s reached; the best iterate so far is returned
   kStalled,           ///< the stationarity measure stopped decreasing (stall_window)
+  kSaddlePoint,       ///< stationary, but some player's stage problem has no minimum there
 };
 
 /// Snake-case name used in JSON and on the command line, e.g. "line_search_failed".

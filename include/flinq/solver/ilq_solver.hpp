@@ -23,6 +23,7 @@ struct IlqWorkspace {
   std::vector<std::unique_ptr<CostData>> cost_data;  // one per player
   LqGame lq_game;
   FeedbackStrategy strategy;
+  FeedbackStrategy check_strategy;  // the second-order test's LQ solve, kept apart from P
   Trajectory current, trial;    // double buffer of the line search
   Trajectory best;              // the iterate a time-limited solve returns
   std::vector<Matrix> best_feedback;
@@ -88,6 +89,9 @@ class IlqSolver {
   Step LineSearch(int p, double initial_step);
   /// The convergence and stall tests of iterate p ≥ 1 against the step that produced it.
   Outcome Test(int p) const;
+  /// Under kStationarity, a converged outcome is kept only if every player's own input
+  /// Hessian is positive definite in the LQ game at the iterate (else kSaddlePoint).
+  Outcome SecondOrderTest(Outcome converged);
   bool Admissible(const Trajectory& trajectory) const;
   std::string SingularityReason(const Trajectory& trajectory) const;
   bool WithinTrustRegion(const Trajectory& trial, const Trajectory& reference);
