@@ -1,7 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "flinq/solver/nash_certificate.hpp"
 
-#include <Eigen/Cholesky>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -48,6 +47,8 @@ void CertificateOptions::Validate() const {
   FLINQ_THROW_UNLESS(
       std::isfinite(max_damping) && max_damping >= min_damping,
       "certificate max_damping must be finite and >= min_damping, got " << max_damping);
+  FLINQ_THROW_UNLESS(max_time_s > 0.0,
+                     "certificate max_time_s must be positive (or infinite), got " << max_time_s);
 }
 
 const char* ToString(BestResponseStatus status) {
@@ -60,6 +61,20 @@ const char* ToString(BestResponseStatus status) {
       return "line_search_failed";
     case BestResponseStatus::kNumericalFailure:
       return "numerical_failure";
+    case BestResponseStatus::kInconclusive:
+      return "inconclusive";
+  }
+  return "unknown";
+}
+
+const char* ToString(CertificateStatus status) {
+  switch (status) {
+    case CertificateStatus::kCertified:
+      return "certified";
+    case CertificateStatus::kNotCertified:
+      return "not_certified";
+    case CertificateStatus::kInconclusive:
+      return "inconclusive";
   }
   return "unknown";
 }
@@ -79,8 +94,39 @@ CertificateWorkspace::CertificateWorkspace(const GameProblem& problem)
   gain.assign(K, Matrix());
   nominal = Trajectory(nx, nu, K);
   trial = nominal;
-  dx = Vector::Zero(nx);
+  V = V_transpose = Qxx = VA = Matrix::Zero(nx, nx);
+  v = qx = adjoint = next_adjoint = dx = Vector::Zero(nx);
   u = Vector::Zero(nu);
+}
+
+void NashCertifier::SizeWorkspaceFor(int player) {
+  CertificateWorkspace& ws = workspace_;
+  const GameDims& d = problem_->dims();
+  const int nx = d.nx(), m = d.input_dim(player);
+  for (Matrix& G : ws.gain) G.resize(m, nx);
+  ws.feedforward.resize(m, problem_->horizon);
+  ws.Qux.resize(m, nx);
+  ws.Quu.resize(m, m);
+  ws.VB.resize(nx, m);
+  ws.QuuG.resize(m, nx);
+  ws.qu.resize(m);
+  ws.llt = Eigen::LLT<Matrix>(m);
+}
+
+bool NashCertifier::OutOfTime() const { return Clock::now() > deadline_; }
+
+void NashCertifier::Report(int player, const PlayerCertificate& current, double cost,
+                           bool finished) const {
+  if (!progress_) return;
+  CertificateProgress progress;
+  progress.player = player;
+  progress.num_players = problem_->dims().num_players();
+  progress.iterations = current.iterations;
+  progress.cost = current.cost;
+  progress.best_response_cost = cost;
+  progress.elapsed_s = std::chrono::duration<double>(Clock::now() - start_).count();
+  progress.finished = finished;
+  progress_(progress);
 }
 
 NashCertifier::NashCertifier(std::shared_ptr<const GameProblem> problem, CertificateOptions options)
@@ -129,17 +175,31 @@ void NashCertifier::Validate(const Trajectory& solution, const std::vector<Matri
 
 const CertificateResults& NashCertifier::Certify(const Trajectory& solution,
                                                  const std::vector<Matrix>& feedback) {
-  const auto start = Clock::now();
+  start_ = Clock::now();
+  // Past ~30 years the budget is no budget (and start + it could overflow the clock).
+  deadline_ = options_.max_time_s < 1e9
+                  ? start_ + std::chrono::duration_cast<Clock::duration>(
+                                 std::chrono::duration<double>(options_.max_time_s))
+                  : Clock::time_point::max();
   Validate(solution, feedback);
   solution_ = solution;
   feedback_ = feedback;
   results_ = CertificateResults{};
+  results_.players.reserve(problem_->dims().num_players());
   results_.certified = true;
   results_.relative_gap_threshold = options_.relative_gap_threshold;
+  results_.time_budget_s = options_.max_time_s;
+  bool proven_not_nash = false, cut_short = false;
   for (int i = 0; i < problem_->dims().num_players(); ++i) {
     results_.players.push_back(BestResponse(i));
     const PlayerCertificate& player = results_.players.back();
     results_.certified = results_.certified && player.certified;
+    if (player.status == BestResponseStatus::kInconclusive &&
+        !(player.relative_nash_gap > options_.relative_gap_threshold)) {
+      cut_short = true;
+    } else if (!player.certified) {
+      proven_not_nash = true;
+    }
     // A NaN gap (a failed player) must not hide behind std::max.
     if (std::isnan(player.relative_nash_gap) || std::isnan(results_.max_relative_gap)) {
       results_.max_relative_gap = std::numeric_limits<double>::quiet_NaN();
@@ -147,7 +207,10 @@ const CertificateResults& NashCertifier::Certify(const Trajectory& solution,
       results_.max_relative_gap = std::max(results_.max_relative_gap, player.relative_nash_gap);
     }
   }
-  results_.time_s = std::chrono::duration<double>(Clock::now() - start).count();
+  results_.status = results_.certified              ? CertificateStatus::kCertified
+                    : proven_not_nash || !cut_short ? CertificateStatus::kNotCertified
+                                                    : CertificateStatus::kInconclusive;
+  results_.time_s = std::chrono::duration<double>(Clock::now() - start_).count();
   return results_;
 }
 
@@ -210,7 +273,8 @@ void NashCertifier::BuildClosedLoopModel(int player, const Trajectory& nominal) 
     for (int j = 0; j < d.num_players(); ++j) {
       if (j == player || !cost.ReadsInput(j)) continue;
       const auto Pj = P.middleRows(d.input_offset(j), d.input_dim(j));
-      q.Q.noalias() += Pj.transpose() * (q.R[j] * Pj);
+      ws.RP.noalias() = q.R[j] * Pj;
+      q.Q.noalias() += Pj.transpose() * ws.RP;
       q.Q.noalias() -= Pj.transpose() * q.H[j];
       q.Q.noalias() -= q.H[j].transpose() * Pj;
       q.l.noalias() -= Pj.transpose() * q.r[j];
@@ -240,8 +304,7 @@ NashCertifier::PassResult NashCertifier::BackwardPass(int player, double damping
   CertificateWorkspace& ws = workspace_;
   const GameDims& d = problem_->dims();
   const int o = d.input_offset(player), m = d.input_dim(player);
-  Eigen::LLT<Matrix> llt(m);
-  ws.feedforward.resize(m, problem_->horizon);
+  Eigen::LLT<Matrix>& llt = ws.llt;
   ws.V = ws.terminal_Q;
   ws.v = ws.terminal_l;
   slope = 0.0;
@@ -279,10 +342,13 @@ NashCertifier::PassResult NashCertifier::BackwardPass(int player, double damping
     // minimizer, so the Hessian keeps every term. The gradient is the α = 0 one, which
     // makes `slope` the exact derivative of J_i along the line search.
     ws.V = ws.Qxx;
-    ws.V.noalias() += G.transpose() * (ws.Quu * G);
+    ws.QuuG.noalias() = ws.Quu * G;
+    ws.V.noalias() += G.transpose() * ws.QuuG;
     ws.V.noalias() -= G.transpose() * ws.Qux;
     ws.V.noalias() -= ws.Qux.transpose() * G;
-    ws.V = 0.5 * (ws.V + ws.V.transpose()).eval();
+    ws.V_transpose = ws.V.transpose();
+    ws.V += ws.V_transpose;
+    ws.V *= 0.5;
     ws.v = ws.qx;
     ws.v.noalias() -= G.transpose() * ws.qu;
     slope -= ws.qu.dot(dk);
@@ -294,6 +360,7 @@ PlayerCertificate NashCertifier::BestResponse(int player) {
   CertificateWorkspace& ws = workspace_;
   const CertificateOptions& opt = options_;
   PlayerCertificate out;
+  SizeWorkspaceFor(player);
   ws.nominal = solution_;
   double cost = Cost(player, ws.nominal);
   out.cost = cost;
@@ -303,6 +370,7 @@ PlayerCertificate NashCertifier::BestResponse(int player) {
     out.status = status;
     out.message = std::move(why);
     out.nash_gap = out.relative_nash_gap = std::numeric_limits<double>::quiet_NaN();
+    Report(player, out, cost, true);
     return out;
   };
   if (!std::isfinite(cost)) return fail(BestResponseStatus::kNumericalFailure, "J_i is not finite");
@@ -325,6 +393,12 @@ PlayerCertificate NashCertifier::BestResponse(int player) {
   bool model_current = true;
   std::ostringstream why;
   for (;;) {
+    if (OutOfTime()) {
+      why << "the time budget of " << opt.max_time_s << " s ran out after " << out.iterations
+          << " iterations";
+      out.status = BestResponseStatus::kInconclusive;
+      break;
+    }
     if (!model_current) {
       BuildClosedLoopModel(player, ws.nominal);
       model_current = true;
@@ -371,7 +445,9 @@ PlayerCertificate NashCertifier::BestResponse(int player) {
 
     double step = 1.0, trial_cost = cost;
     bool accepted = false;
+    bool out_of_time = false;
     for (int b = 0; b <= opt.max_backtracks; ++b, step *= 0.5) {
+      if ((out_of_time = OutOfTime())) break;
       if (!Rollout(player, ws.nominal, step, ws.trial)) continue;
       bool admissible = true;
       for (int k = 0; k <= problem_->horizon && admissible; ++k) {
@@ -383,6 +459,7 @@ PlayerCertificate NashCertifier::BestResponse(int player) {
           std::isfinite(trial_cost) && trial_cost <= cost + opt.armijo_fraction * step * slope;
       if (accepted) break;
     }
+    if (out_of_time) continue;  // the loop's head reports it
     if (!accepted) {
       damping = raise(damping);
       if (damping > opt.max_damping) {
@@ -397,6 +474,7 @@ PlayerCertificate NashCertifier::BestResponse(int player) {
     model_current = false;
     damping = lower(damping);
     ++out.iterations;
+    Report(player, out, cost, false);
   }
   out.message = why.str();
   out.best_response_cost = cost;
@@ -405,6 +483,7 @@ PlayerCertificate NashCertifier::BestResponse(int player) {
   out.relative_nash_gap = out.nash_gap / CostScale(out.cost);
   out.certified = out.status == BestResponseStatus::kConverged &&
                   out.relative_nash_gap <= opt.relative_gap_threshold;
+  Report(player, out, cost, true);
   return out;
 }
 

@@ -8,13 +8,17 @@
 
 #include <Eigen/Cholesky>
 #include <algorithm>
+#include <chrono>
+#include <cmath>
 #include <limits>
 #include <memory>
+#include <thread>
 
 #include "flinq/costs/basic_terms.hpp"
 #include "flinq/costs/cost_term.hpp"
 #include "flinq/flat/flat_game.hpp"
 #include "flinq/solver/ilq_solver.hpp"
+#include "support/alloc_counter.hpp"
 #include "support/expect_invalid.hpp"
 #include "support/finite_difference.hpp"
 #include "support/games.hpp"
@@ -62,6 +66,19 @@ std::shared_ptr<GameProblem> CoupledLqGame() {
     cost->AddControlTerm(
         1 - i, std::make_shared<QuadraticCost>("other_effort", 0.2, std::vector<int>{0}, 0.3));
     cost->AddStateTerm(std::make_shared<DifferenceCost>(2.0 + i, 0, 2, 1.0 - i));
+    problem->costs[i] = cost;
+  }
+  return problem;
+}
+
+/// The two unicycles, each also charged for the other's turn rate: a nonlinear game whose
+/// closed-loop model folds R_ij through the others' gains.
+std::shared_ptr<GameProblem> CoupledUnicycles() {
+  auto problem = testing::TwoUnicyclesSwapping();
+  for (int i = 0; i < 2; ++i) {
+    auto cost = std::make_shared<PlayerCost>(static_cast<const PlayerCost&>(*problem->costs[i]));
+    cost->AddControlTerm(
+        1 - i, std::make_shared<QuadraticCost>("other_turn", 0.5, std::vector<int>{0}, 0.0));
     problem->costs[i] = cost;
   }
   return problem;
@@ -289,6 +306,109 @@ TEST(NashCertificate, ZeroInputTrajectoryIsNotCertified) {
   }
 }
 
+TEST(NashCertificate, ExhaustedTimeBudgetIsInconclusiveNotCertified) {
+  const auto problem = testing::TwoUnicyclesSwapping();
+  const IlqResults iterate = SolveWith(problem, 2, 0.5);  // far from an equilibrium
+  CertificateOptions options;
+  options.max_time_s = 1e-9;
+  NashCertifier certifier(problem, options);
+  const CertificateResults& c = certifier.Certify(iterate);
+  EXPECT_EQ(c.status, CertificateStatus::kInconclusive);
+  EXPECT_FALSE(c.certified);
+  for (const PlayerCertificate& p : c.players) {
+    EXPECT_EQ(p.status, BestResponseStatus::kInconclusive);
+    EXPECT_EQ(p.iterations, 0);
+    EXPECT_FALSE(p.certified);
+    EXPECT_NE(p.message.find("time budget"), std::string::npos) << p.message;
+    EXPECT_GT(p.residual, 0.0);  // J_i and its gradient are still evaluated
+  }
+  // With no budget the same iterate is refuted: the budget, not the iterate, was the limit.
+  EXPECT_EQ(NashCertifier(problem, CertificateOptions{}).Certify(iterate).status,
+            CertificateStatus::kNotCertified);
+}
+
+TEST(NashCertificate, GapFoundBeforeTheBudgetRanOutRefutesTheSolution) {
+  const auto problem = testing::TwoUnicyclesSwapping();
+  const IlqResults iterate = SolveWith(problem, 2, 0.5);
+  CertificateOptions options;
+  options.max_time_s = 0.05;
+  NashCertifier certifier(problem, options);
+  // Player 0's first accepted step takes longer than the whole budget.
+  certifier.SetProgressCallback([](const CertificateProgress& progress) {
+    if (progress.player == 0 && progress.iterations == 1 && !progress.finished) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+  });
+  const CertificateResults& c = certifier.Certify(iterate);
+  const PlayerCertificate& p0 = c.players[0];
+  EXPECT_EQ(p0.status, BestResponseStatus::kInconclusive);
+  EXPECT_EQ(p0.iterations, 1);
+  EXPECT_GT(p0.relative_nash_gap, options.relative_gap_threshold);
+  // The deviation found is a real one: its cost by an independent rollout.
+  EXPECT_NEAR(DeviationCost(*problem, iterate.trajectory, iterate.feedback, 0,
+                            PlayerInputs(*problem, p0.best_response, 0)),
+              p0.best_response_cost, 1e-9 * std::abs(p0.best_response_cost));
+  EXPECT_EQ(c.players[1].status, BestResponseStatus::kInconclusive);
+  EXPECT_EQ(c.status, CertificateStatus::kNotCertified);
+}
+
+TEST(NashCertificate, ProgressReportsEveryStepAndEachPlayersEnd) {
+  const auto problem = testing::TwoUnicyclesSwapping();
+  const IlqResults iterate = SolveWith(problem, 2, 0.5);
+  NashCertifier certifier(problem, CertificateOptions{});
+  std::vector<CertificateProgress> reports;
+  certifier.SetProgressCallback([&](const CertificateProgress& p) { reports.push_back(p); });
+  const CertificateResults& c = certifier.Certify(iterate);
+  for (int i = 0; i < 2; ++i) {
+    std::vector<CertificateProgress> own;
+    for (const CertificateProgress& p : reports) {
+      if (p.player == i) own.push_back(p);
+    }
+    const PlayerCertificate& result = c.players[i];
+    ASSERT_EQ(own.size(), static_cast<std::size_t>(result.iterations + 1)) << "player " << i;
+    for (std::size_t r = 0; r < own.size(); ++r) {
+      EXPECT_EQ(own[r].num_players, 2);
+      EXPECT_EQ(own[r].finished, r + 1 == own.size());
+      EXPECT_EQ(own[r].iterations, std::min<int>(r + 1, result.iterations));
+      EXPECT_EQ(own[r].cost, result.cost);
+      if (r == 0) continue;
+      EXPECT_LE(own[r].best_response_cost, own[r - 1].best_response_cost);
+      EXPECT_GE(own[r].elapsed_s, own[r - 1].elapsed_s);
+    }
+    EXPECT_EQ(own.back().best_response_cost, result.best_response_cost);
+  }
+}
+
+/// Heap allocations between consecutive best-response iterations of each player, read in
+/// the progress callback (which itself allocates nothing).
+void ExpectBestResponseIterationsDoNotAllocate(std::shared_ptr<const GameProblem> problem,
+                                               const IlqResults& iterate) {
+  NashCertifier certifier(problem, CertificateOptions{});
+  std::vector<std::vector<std::size_t>> counts(problem->dims().num_players());
+  for (auto& c : counts) c.reserve(CertificateOptions{}.max_iterations + 2);
+  certifier.SetProgressCallback([&](const CertificateProgress& p) {
+    if (!p.finished) counts[p.player].push_back(testing::AllocationCount());
+  });
+  certifier.Certify(iterate);
+  for (std::size_t i = 0; i < counts.size(); ++i) {
+    // Each iteration rebuilds the model, runs the Riccati pass over every stage and a line
+    // search: K = problem->horizon stages that may not touch the heap.
+    ASSERT_GE(counts[i].size(), 3u) << "player " << i << ": too few iterations to tell";
+    for (std::size_t p = 1; p < counts[i].size(); ++p) {
+      EXPECT_EQ(counts[i][p], counts[i][0]) << "player " << i << ", iteration " << p + 1;
+    }
+  }
+}
+
+TEST(NashCertificate, BestResponseIterationsDoNotAllocate) {
+  if (!testing::AllocationCountingEnabled()) GTEST_SKIP() << "allocation counting unavailable";
+  const auto problem = CoupledUnicycles();
+  ExpectBestResponseIterationsDoNotAllocate(problem, SolveWith(problem, 2, 0.5));
+  // Flat coordinates: transformed costs with ξ–z cross terms H_ij.
+  const FlatGame flat = MakeTransformedFlatGame(*testing::TwoUnicyclesSwapping(), false);
+  ExpectBestResponseIterationsDoNotAllocate(flat.problem, SolveWith(flat.problem, 2, 0.5));
+}
+
 TEST(NashCertificate, RejectsMalformedSolutions) {
   const auto problem = CoupledLqGame();
   const IlqResults solved = SolveWith(problem, 5);
@@ -354,6 +474,8 @@ TEST(NashCertificate, RejectsInvalidOptions) {
   ExpectInvalid(with([](CertificateOptions& o) { o.armijo_fraction = 0.5; }), "armijo_fraction");
   ExpectInvalid(with([](CertificateOptions& o) { o.damping_growth = 1.0; }), "damping_growth");
   ExpectInvalid(with([](CertificateOptions& o) { o.max_damping = 1e-9; }), "max_damping");
+  ExpectInvalid(with([](CertificateOptions& o) { o.max_time_s = 0.0; }), "max_time_s");
+  ExpectInvalid(with([](CertificateOptions& o) { o.max_time_s = std::nan(""); }), "max_time_s");
   ExpectInvalid([] { NashCertifier(nullptr, CertificateOptions{}); }, "problem is null");
 }
 

@@ -2,6 +2,10 @@
 // An a-posteriori check of a feedback Nash solution: each player's best unilateral deviation.
 #pragma once
 
+#include <Eigen/Cholesky>
+#include <chrono>
+#include <functional>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -30,6 +34,9 @@ struct CertificateOptions {
   double min_damping{1e-6};
   double damping_growth{10.0};
   double max_damping{1e12};
+  /// Wall-clock budget of one Certify over all players, checked at every iteration and
+  /// backtrack; a player whose best response is cut short by it is kInconclusive.
+  double max_time_s{std::numeric_limits<double>::infinity()};
 
   /// Throws InvalidArgument naming the offending option.
   void Validate() const;
@@ -40,10 +47,25 @@ enum class BestResponseStatus {
   kMaxIterations,     ///< still improving when max_iterations ran out
   kLineSearchFailed,  ///< no descent step even at max_damping
   kNumericalFailure,  ///< a non-finite cost or gradient along the way
+  /// max_time_s ran out first: the gap found so far is a lower bound, nothing more.
+  kInconclusive,
 };
 
 /// Snake-case name, e.g. "max_iterations".
 const char* ToString(BestResponseStatus status);
+
+/// The verdict on the whole profile.
+enum class CertificateStatus {
+  kCertified,  ///< every player certified
+  /// Some player is not certified for a reason other than the time budget, or found a gap
+  /// above the threshold before the budget ran out (a proof: that deviation pays).
+  kNotCertified,
+  /// Not certified only because the budget ran out before a verdict was reached.
+  kInconclusive,
+};
+
+/// "certified", "not_certified" or "inconclusive".
+const char* ToString(CertificateStatus status);
 
 /// Player i's deviation problem with every other player's feedback strategy held fixed.
 struct PlayerCertificate {
@@ -64,10 +86,24 @@ struct PlayerCertificate {
 
 struct CertificateResults {
   std::vector<PlayerCertificate> players;
-  bool certified{false};  ///< every player certified
+  CertificateStatus status{CertificateStatus::kNotCertified};
+  bool certified{false};  ///< status == kCertified
   double max_relative_gap{0.0};
   double relative_gap_threshold{0.0};  ///< the options' threshold the players were held to
+  double time_budget_s{0.0};           ///< the options' max_time_s
   double time_s{0.0};
+};
+
+/// What a progress callback sees: after each accepted best-response step of a player, and
+/// once when that player's best response ends (`finished`).
+struct CertificateProgress {
+  int player{0};
+  int num_players{0};
+  int iterations{0};               ///< of this player's best response so far
+  double cost{0.0};                ///< J_i of the solution
+  double best_response_cost{0.0};  ///< J_i of the current best deviation
+  double elapsed_s{0.0};           ///< since Certify started
+  bool finished{false};
 };
 
 /// Buffers of one certification; sized once per problem.
@@ -81,11 +117,13 @@ struct CertificateWorkspace {
   std::vector<StageQuadratic> stage;                 // player i's cost quadratic per step
   Matrix terminal_Q;
   Vector terminal_l;
-  std::vector<Matrix> gain;         // iLQR feedback K_k, k_i × nx
-  Matrix feedforward;               // iLQR d_k, k_i × K
-  Trajectory nominal, trial;        // best-response iterate and line-search trial
-  Matrix V, Qxx, Qux, Quu, VA, VB;  // backward-pass scratch
+  std::vector<Matrix> gain;   // iLQR feedback K_k, k_i × nx
+  Matrix feedforward;         // iLQR d_k, k_i × K
+  Trajectory nominal, trial;  // best-response iterate and line-search trial
+  // Backward-pass scratch, sized once per player so that no stage allocates.
+  Matrix V, V_transpose, Qxx, Qux, Quu, VA, VB, QuuG, RP;
   Vector v, qx, qu, adjoint, next_adjoint, dx, u;
+  Eigen::LLT<Matrix> llt;
 };
 
 /// Tests the feedback-Nash condition of a strategy profile u_k = û_k − P_k (x_k − x̂_k): for
@@ -107,12 +145,20 @@ class NashCertifier {
     return Certify(results.trajectory, results.feedback);
   }
 
+  /// Called from inside Certify (see CertificateProgress); it must not throw. Unset: none.
+  using ProgressCallback = std::function<void(const CertificateProgress&)>;
+  void SetProgressCallback(ProgressCallback callback) { progress_ = std::move(callback); }
+
   const GameProblem& problem() const { return *problem_; }
   const CertificateOptions& options() const { return options_; }
 
  private:
   void Validate(const Trajectory& solution, const std::vector<Matrix>& feedback);
   PlayerCertificate BestResponse(int player);
+  /// Sizes the player-dependent scratch (k_i rows) before its best response.
+  void SizeWorkspaceFor(int player);
+  bool OutOfTime() const;
+  void Report(int player, const PlayerCertificate& current, double cost, bool finished) const;
   /// Rolls out player i's inputs ū_i − K(x − x̄) − step·d about `nominal` (no K, d when
   /// `step` < 0) with the others on their strategies, into `out`; false if not finite.
   bool Rollout(int player, const Trajectory& nominal, double step, Trajectory& out);
@@ -132,6 +178,8 @@ class NashCertifier {
   Trajectory solution_;
   std::vector<Matrix> feedback_;
   CertificateResults results_;
+  ProgressCallback progress_;
+  std::chrono::steady_clock::time_point start_, deadline_;
 };
 
 }  // namespace flinq
