@@ -1,5 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
+#include <cerrno>
+#include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <iostream>
 #include <memory>
@@ -12,90 +15,159 @@
 namespace flinq::cli {
 namespace {
 
+/// `--certify` ran out of its time budget before reaching a verdict; the solve converged.
+/// (3 is main's internal error.)
+constexpr int kExitCertificateInconclusive = 4;
+
 struct SolveArgs {
   std::string game;
   std::string solver{"flat"};
   OptionOverrides overrides;
   std::string output;
   bool certify{false};
+  double certify_time_s{10.0};
 };
 
-void PrintSummary(const Scenario& scenario, const SolveOutcome& outcome) {
+void PrintSummary(std::FILE* out, const Scenario& scenario, const SolveOutcome& outcome) {
   const IlqResults& r = outcome.results;
-  std::printf("%s (%s): %s after %d iterations in %.1f ms\n", scenario.name.c_str(),
-              ToString(outcome.solver), ToString(r.status), r.iterations, 1e3 * r.solve_time_s);
-  std::printf("  %s\n", r.message.c_str());
+  std::fprintf(out, "%s (%s): %s after %d iterations in %.1f ms\n", scenario.name.c_str(),
+               ToString(outcome.solver), ToString(r.status), r.iterations, 1e3 * r.solve_time_s);
+  std::fprintf(out, "  %s\n", r.message.c_str());
   if (r.returned_iteration != r.iterations) {
-    std::printf("  returned iterate %d, the one closest to a fixed point\n", r.returned_iteration);
+    std::fprintf(out, "  returned iterate %d, the one closest to a fixed point\n",
+                 r.returned_iteration);
   }
   const PhaseTimes& t = r.phase_times;
-  std::printf("  time by phase (ms): linearize %.2f, quadraticize %.2f, LQ solve %.2f, "
-              "line search %.2f, costs %.2f\n",
-              1e3 * t.linearize_s, 1e3 * t.quadraticize_s, 1e3 * t.lq_solve_s,
-              1e3 * t.line_search_s, 1e3 * t.costs_s);
+  std::fprintf(out,
+               "  time by phase (ms): linearize %.2f, quadraticize %.2f, LQ solve %.2f, "
+               "line search %.2f, costs %.2f\n",
+               1e3 * t.linearize_s, 1e3 * t.quadraticize_s, 1e3 * t.lq_solve_s,
+               1e3 * t.line_search_s, 1e3 * t.costs_s);
+  const bool flat = outcome.solver == SolverKind::kFlat;
   for (std::size_t i = 0; i < scenario.players.size(); ++i) {
-    std::printf("  %-12s cost %12.3f\n", scenario.players[i].name.c_str(), r.player_costs(i));
+    std::fprintf(out, "  %-12s cost J_i %12.3f", scenario.players[i].name.c_str(),
+                 outcome.game_costs(i));
+    if (flat) std::fprintf(out, "  (flat game's own cost %.3f)", r.player_costs(i));
+    if (!std::isnan(outcome.max_lane_deviation(i))) {
+      std::fprintf(out, "  lane deviation up to %.2f m", outcome.max_lane_deviation(i));
+    }
+    std::fprintf(out, "\n");
   }
-  std::printf("  minimum distance between players: %.2f m\n", outcome.minimum_distance);
+  std::fprintf(out, "  minimum distance between players: %.2f m\n", outcome.minimum_distance);
 }
 
-void PrintCertificate(const Scenario& scenario, const CertificateResults& certificate) {
-  std::printf("  certificate (%s): largest relative Nash gap %.3g, threshold %.3g, %.1f ms\n",
-              certificate.certified ? "certified" : "FAILED", certificate.max_relative_gap,
-              certificate.relative_gap_threshold, 1e3 * certificate.time_s);
+const char* CertificateWord(CertificateStatus status) {
+  switch (status) {
+    case CertificateStatus::kCertified:
+      return "certified";
+    case CertificateStatus::kInconclusive:
+      return "INCONCLUSIVE";
+    case CertificateStatus::kNotCertified:
+      break;
+  }
+  return "FAILED";
+}
+
+void PrintCertificate(std::FILE* out, const Scenario& scenario,
+                      const CertificateResults& certificate) {
+  std::fprintf(out, "  certificate (%s): largest relative Nash gap %.3g, threshold %.3g, %.1f ms\n",
+               CertificateWord(certificate.status), certificate.max_relative_gap,
+               certificate.relative_gap_threshold, 1e3 * certificate.time_s);
   for (std::size_t i = 0; i < certificate.players.size(); ++i) {
     const PlayerCertificate& p = certificate.players[i];
-    std::printf("  %-12s gap %10.3g (relative %9.3g)  residual %9.3g  %2d iterations  %s\n",
-                scenario.players[i].name.c_str(), p.nash_gap, p.relative_nash_gap, p.residual,
-                p.iterations, ToString(p.status));
+    std::fprintf(out, "  %-12s gap %10.3g (relative %9.3g)  residual %9.3g  %2d iterations  %s\n",
+                 scenario.players[i].name.c_str(), p.nash_gap, p.relative_nash_gap, p.residual,
+                 p.iterations, ToString(p.status));
   }
 }
 
-/// Why the certificate failed, naming the players, for stderr.
+/// Why the certificate failed or is inconclusive, naming the players, for stderr.
 std::string CertificateFailure(const Scenario& scenario, const CertificateResults& certificate) {
-  std::string why = "the solution is not certified as a feedback Nash equilibrium:";
+  std::string why =
+      certificate.status == CertificateStatus::kInconclusive
+          ? "the certificate is inconclusive: its time budget ran out before a verdict "
+            "(raise --certify-time):"
+          : "the solution is not certified as a feedback Nash equilibrium:";
   for (std::size_t i = 0; i < certificate.players.size(); ++i) {
     const PlayerCertificate& p = certificate.players[i];
     if (p.certified) continue;
-    char line[256];
-    std::snprintf(line, sizeof line, "\n  %s could lower its cost by %.3g (relative %.3g): %s",
-                  scenario.players[i].name.c_str(), p.nash_gap, p.relative_nash_gap,
-                  p.message.c_str());
+    const bool open = p.status == BestResponseStatus::kInconclusive;
+    char line[320];
+    std::snprintf(
+        line, sizeof line, "\n  %s %s %.3g (relative %.3g): %s", scenario.players[i].name.c_str(),
+        open ? "has no verdict; its best deviation so far gains" : "could lower its cost by",
+        p.nash_gap, p.relative_nash_gap, p.message.c_str());
     why += line;
   }
   return why;
+}
+
+/// One line on stderr per finished player, and at most one a second in between, once the
+/// certificate has run for a second.
+NashCertifier::ProgressCallback ProgressPrinter(const Scenario& scenario) {
+  return [&scenario, next_line_s = 1.0](const CertificateProgress& p) mutable {
+    if (p.elapsed_s < next_line_s && !(p.finished && p.elapsed_s >= 1.0)) return;
+    next_line_s = p.elapsed_s + 1.0;
+    std::fprintf(stderr, "certificate: %.1f s, %s (player %d of %d): %d iterations, gap %.3g%s\n",
+                 p.elapsed_s, scenario.players[p.player].name.c_str(), p.player + 1, p.num_players,
+                 p.iterations, p.cost - p.best_response_cost, p.finished ? ", done" : "");
+  };
 }
 
 int RunSolve(const SolveArgs& args) {
   const Scenario scenario = LoadScenario(args.game);
   const SolverKind kind = ParseSolverKind(args.solver);
   const IlqOptions options = ResolveOptions(scenario, kind, args.overrides);
+  CertificateOptions certificate_options;
+  certificate_options.max_time_s = args.certify_time_s;
+  // The result file is opened before the solve, so that a path that cannot be written
+  // fails at once, not after a long solve. "-" is stdout; the summary then goes to stderr.
+  const bool to_stdout = args.output == "-";
+  std::ofstream file;
+  if (!args.output.empty() && !to_stdout) {
+    file.open(args.output);
+    if (!file) {
+      std::cerr << "error: cannot write the result file " << args.output << ": "
+                << std::strerror(errno) << "\n";
+      return kExitInvalidInput;
+    }
+  }
+  std::FILE* summary = to_stdout ? stderr : stdout;
+
   SolveOutcome outcome = SolveScenario(scenario, kind, options);
-  PrintSummary(scenario, outcome);
-  bool certificate_failed = false;
+  PrintSummary(summary, scenario, outcome);
+  int exit_code = outcome.results.converged() ? kExitOk : kExitNotConverged;
   if (args.certify) {
     if (outcome.results.trajectory.states.allFinite() &&
         outcome.results.trajectory.controls.allFinite()) {
-      outcome.certificate = CertifyOutcome(scenario, outcome);
-      PrintCertificate(scenario, *outcome.certificate);
-      certificate_failed = !outcome.certificate->certified;
-      if (certificate_failed)
+      outcome.certificate =
+          CertifyOutcome(scenario, outcome, certificate_options, ProgressPrinter(scenario));
+      PrintCertificate(summary, scenario, *outcome.certificate);
+      const CertificateStatus status = outcome.certificate->status;
+      if (status != CertificateStatus::kCertified) {
         std::cerr << CertificateFailure(scenario, *outcome.certificate) << "\n";
+      }
+      if (status == CertificateStatus::kNotCertified) exit_code = kExitNotConverged;
+      if (status == CertificateStatus::kInconclusive && exit_code == kExitOk) {
+        exit_code = kExitCertificateInconclusive;
+      }
     } else {
       std::cerr << "the solution is not finite: nothing to certify\n";
-      certificate_failed = true;
+      exit_code = kExitNotConverged;
     }
   }
-  if (!args.output.empty()) {
-    std::ofstream file(args.output);
+  if (to_stdout) {
+    std::cout << ResultJson(scenario, outcome) << std::flush;
+  } else if (file.is_open()) {
+    file << ResultJson(scenario, outcome);
+    file.close();
     if (!file) {
-      std::cerr << "error: cannot write " << args.output << "\n";
+      std::cerr << "error: writing the result file " << args.output << " failed\n";
       return kExitInvalidInput;
     }
-    file << ResultJson(scenario, outcome);
-    std::printf("  wrote %s\n", args.output.c_str());
+    std::fprintf(summary, "  wrote %s\n", args.output.c_str());
   }
-  return outcome.results.converged() && !certificate_failed ? kExitOk : kExitNotConverged;
+  return exit_code;
 }
 
 }  // namespace
@@ -117,7 +189,7 @@ void AddSolveCommand(CLI::App& app) {
       "solve",
       "Solve one game and print status, iterations, time, per-player cost and the minimum\n"
       "distance between players. Exit code 0 when converged (and certified, with --certify),\n"
-      "1 when not, 2 for invalid input.");
+      "1 when not, 2 for invalid input, 4 when converged but the certificate ran out of time.");
   solve->add_option("game", args->game, "a bundled game (see `flinq list`) or a scenario file")
       ->required();
   solve
@@ -142,11 +214,18 @@ void AddSolveCommand(CLI::App& app) {
       "--max-time", [args](double v) { args->overrides.max_time_s = v; },
       "wall-clock budget in seconds; when it runs out the solve ends with status time_limit\n"
       "and returns the iterate closest to a fixed point (default: none)");
-  solve->add_option("-o,--output", args->output, "write the result as JSON to this file");
+  solve->add_option("-o,--output", args->output,
+                    "write the result as JSON (docs/results.md) to this file; - for stdout,\n"
+                    "which sends the summary to stderr");
   solve->add_flag("--certify", args->certify,
                   "check the solution's feedback-Nash condition: each player's best deviation\n"
                   "with the others' strategies fixed (docs/certificate.md); exit code 1 if a\n"
-                  "player gains more than 1e-3 of its cost");
+                  "player gains more than 1e-3 of its cost, 4 if the time budget ran out first");
+  solve
+      ->add_option("--certify-time", args->certify_time_s,
+                   "wall-clock budget of --certify in seconds (inf for none)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   solve->callback([args] { throw CLI::RuntimeError(RunSolve(*args)); });
 }
 

@@ -4,7 +4,9 @@
 #include <cmath>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <utility>
 
+#include "flinq/costs/player_cost.hpp"
 #include "flinq/flat/flat_game.hpp"
 #include "flinq/solver/ilq_solver.hpp"
 
@@ -43,32 +45,40 @@ SolveOutcome SolveScenario(const Scenario& scenario, SolverKind kind, const IlqO
   outcome.options = options;
   if (kind == SolverKind::kBaseline) {
     IlqSolver solver(scenario.baseline, options);
-    outcome.results = warm_start ? solver.Solve(warm_start->results.trajectory,
-                                                warm_start->results.feedback)
-                                 : solver.Solve();
+    outcome.results =
+        warm_start ? solver.Solve(warm_start->results.trajectory, warm_start->results.feedback)
+                   : solver.Solve();
     outcome.nonlinear = outcome.results.trajectory;
   } else {
     FLINQ_THROW_UNLESS(scenario.flat.problem != nullptr, scenario.name
                                                              << ": the flat solver is unavailable: "
                                                              << scenario.flat_unavailable);
     FlatIlqSolver solver(scenario.flat, options);
-    const FlatResults& flat = warm_start ? solver.Solve(warm_start->results.trajectory,
-                                                        warm_start->results.feedback)
-                                         : solver.Solve();
+    const FlatResults& flat =
+        warm_start ? solver.Solve(warm_start->results.trajectory, warm_start->results.feedback)
+                   : solver.Solve();
     outcome.results = flat.flat;
     outcome.nonlinear = flat.nonlinear;
   }
+  outcome.game_costs = TrajectoryCosts(*scenario.baseline, outcome.nonlinear);
   outcome.minimum_distance = MinimumDistance(scenario, outcome.nonlinear.states);
+  const int players = static_cast<int>(scenario.players.size());
+  outcome.max_lane_deviation.resize(players);
+  for (int i = 0; i < players; ++i) {
+    outcome.max_lane_deviation(i) = MaxLaneDeviation(scenario, i, outcome.nonlinear.states);
+  }
   return outcome;
 }
 
 CertificateResults CertifyOutcome(const Scenario& scenario, const SolveOutcome& outcome,
-                                  const CertificateOptions& options) {
+                                  const CertificateOptions& options,
+                                  NashCertifier::ProgressCallback progress) {
   const std::shared_ptr<const GameProblem>& problem =
       outcome.solver == SolverKind::kBaseline ? scenario.baseline : scenario.flat.problem;
   FLINQ_THROW_UNLESS(problem != nullptr, scenario.name << ": the flat game is unavailable: "
                                                        << scenario.flat_unavailable);
   NashCertifier certifier(problem, options);
+  certifier.SetProgressCallback(std::move(progress));
   return certifier.Certify(outcome.results);
 }
 
@@ -85,6 +95,61 @@ double MinimumDistance(const Scenario& scenario, const Matrix& states) {
     }
   }
   return closest;
+}
+
+double MaxLaneDeviation(const Scenario& scenario, int player, const Matrix& states) {
+  const std::string& lane = scenario.players.at(player).lane;
+  if (lane.empty()) return std::numeric_limits<double>::quiet_NaN();
+  const Polyline2& line = *scenario.polylines.at(lane);
+  const int o = scenario.baseline->dims().state_offset(player);
+  double farthest = 0.0;
+  for (int k = 0; k < states.cols(); ++k) {
+    const double distance = line.Project(Point2(states(o, k), states(o + 1, k))).distance;
+    if (std::isnan(distance)) return distance;  // std::max would skip it
+    farthest = std::max(farthest, distance);
+  }
+  return farthest;
+}
+
+Vector TrajectoryCosts(const GameProblem& problem, const Trajectory& trajectory) {
+  const int players = problem.dims().num_players(), K = problem.horizon;
+  Vector costs(players);
+  for (int i = 0; i < players; ++i) {
+    const PlayerCostModel& cost = *problem.costs[i];
+    const auto data = cost.CreateData();
+    costs(i) = cost.TerminalCost(problem.time(K), trajectory.states.col(K), *data);
+    for (int k = 0; k < K; ++k) {
+      costs(i) += cost.StageCost(problem.time(k), trajectory.states.col(k),
+                                 trajectory.controls.col(k), *data);
+    }
+  }
+  return costs;
+}
+
+std::vector<TermCost> CostByTerm(const Scenario& scenario, int player,
+                                 const Trajectory& nonlinear) {
+  const GameProblem& game = *scenario.baseline;
+  const auto* cost = dynamic_cast<const PlayerCost*>(game.costs.at(player).get());
+  if (cost == nullptr) return {};
+  const GameDims& d = game.dims();
+  const int K = game.horizon;
+  std::vector<TermCost> terms;
+  // State terms count at every stage and at t_K, control terms at the stages (PlayerCost).
+  for (const PlayerCost::StateEntry& entry : cost->state_terms()) {
+    TermCost term{entry.term->name(), -1, 0.0};
+    for (int k = 0; k <= K; ++k)
+      term.value += entry.term->Evaluate(game.time(k), nonlinear.states.col(k));
+    terms.push_back(std::move(term));
+  }
+  for (const PlayerCost::ControlEntry& entry : cost->control_terms()) {
+    TermCost term{entry.term->name(), entry.player, 0.0};
+    const int o = d.input_offset(entry.player), m = d.input_dim(entry.player);
+    for (int k = 0; k < K; ++k) {
+      term.value += entry.term->Evaluate(game.time(k), nonlinear.controls.col(k).segment(o, m));
+    }
+    terms.push_back(std::move(term));
+  }
+  return terms;
 }
 
 namespace {
@@ -104,6 +169,32 @@ nlohmann::json Number(double value) {
   return std::isfinite(value) ? nlohmann::json(value) : nlohmann::json(nullptr);
 }
 
+/// Player i's strategy in absolute coordinates, u_i,k = −P_i,k s_k − α_i,k on the solver's
+/// joint state s: the IlqResults form û − P (s − ŝ) with α_i,k = −(û_i,k + P_i,k ŝ_k).
+nlohmann::json StrategyJson(const GameDims& d, int player, const IlqResults& r) {
+  const int c = d.input_offset(player), m = d.input_dim(player);
+  nlohmann::json gains = nlohmann::json::array();
+  Matrix alpha(m, r.trajectory.horizon());
+  for (int k = 0; k < r.trajectory.horizon(); ++k) {
+    const auto P = r.feedback[k].middleRows(c, m);
+    gains.push_back(Rows(P.transpose()));  // row-major: k_i rows of nx gains
+    alpha.col(k) = -(r.trajectory.controls.col(k).segment(c, m) + P * r.trajectory.states.col(k));
+  }
+  return {{"P", std::move(gains)}, {"alpha", Rows(alpha)}};
+}
+
+nlohmann::json CostTermsJson(const Scenario& scenario, int player, const Trajectory& nonlinear) {
+  nlohmann::json terms = nlohmann::json::array();
+  for (const TermCost& term : CostByTerm(scenario, player, nonlinear)) {
+    terms.push_back(
+        {{"name", term.name},
+         {"input_of", term.input_of < 0 ? nlohmann::json(nullptr)
+                                        : nlohmann::json(scenario.players[term.input_of].name)},
+         {"value", Number(term.value)}});
+  }
+  return terms;
+}
+
 nlohmann::json CertificateJson(const Scenario& scenario, const CertificateResults& certificate) {
   nlohmann::json players = nlohmann::json::array();
   for (std::size_t i = 0; i < certificate.players.size(); ++i) {
@@ -119,8 +210,10 @@ nlohmann::json CertificateJson(const Scenario& scenario, const CertificateResult
                        {"message", p.message},
                        {"certified", p.certified}});
   }
-  return {{"certified", certificate.certified},
+  return {{"status", ToString(certificate.status)},
+          {"certified", certificate.certified},
           {"relative_gap_threshold", certificate.relative_gap_threshold},
+          {"time_budget_s", Number(certificate.time_budget_s)},
           {"max_relative_gap", Number(certificate.max_relative_gap)},
           {"time_s", certificate.time_s},
           {"players", std::move(players)}};
@@ -131,10 +224,14 @@ nlohmann::json CertificateJson(const Scenario& scenario, const CertificateResult
 std::string ResultJson(const Scenario& scenario, const SolveOutcome& outcome) {
   const IlqResults& r = outcome.results;
   const GameDims& d = scenario.baseline->dims();
+  const bool flat = outcome.solver == SolverKind::kFlat;
   nlohmann::json out;
+  out["format"] = "flinq-result";
+  out["format_version"] = 1;
   out["scenario"] = scenario.name;
   out["source"] = scenario.source;
   out["solver"] = ToString(outcome.solver);
+  out["coordinates"] = flat ? "xi_z" : "x_u";
   out["status"] = ToString(r.status);
   out["message"] = r.message;
   out["iterations"] = r.iterations;
@@ -147,8 +244,14 @@ std::string ResultJson(const Scenario& scenario, const SolveOutcome& outcome) {
                           {"line_search", r.phase_times.line_search_s},
                           {"costs", r.phase_times.costs_s}};
   out["dt"] = scenario.baseline->dt();
+  out["initial_time"] = scenario.baseline->initial_time;
   out["horizon"] = scenario.baseline->horizon;
   out["minimum_distance"] = Number(outcome.minimum_distance);
+  double lane_deviation = std::numeric_limits<double>::quiet_NaN();  // players with a lane
+  for (const double deviation : outcome.max_lane_deviation) {
+    if (!std::isnan(deviation)) lane_deviation = std::fmax(lane_deviation, deviation);
+  }
+  out["max_lane_deviation"] = Number(lane_deviation);
   out["options"] = {{"eta0", outcome.options.initial_step},
                     {"epsilon", outcome.options.trust_region},
                     {"tolerance", outcome.options.convergence_tolerance},
@@ -172,18 +275,26 @@ std::string ResultJson(const Scenario& scenario, const SolveOutcome& outcome) {
     const ScenarioPlayer& player = scenario.players[i];
     const int o = d.state_offset(i), n = d.state_dim(i);
     const int c = d.input_offset(i), m = d.input_dim(i);
-    nlohmann::json entry = {{"name", player.name},
-                            {"model", player.model},
-                            {"cost", Number(r.player_costs(i))},
-                            {"state_names", player.state_names},
-                            {"input_names", player.input_names},
-                            {"states", Rows(outcome.nonlinear.states.middleRows(o, n))},
-                            {"controls", Rows(outcome.nonlinear.controls.middleRows(c, m))}};
-    if (outcome.solver == SolverKind::kFlat) {
+    nlohmann::json entry = {
+        {"name", player.name},
+        {"model", player.model},
+        {"cost", Number(outcome.game_costs(i))},
+        {"cost_terms", CostTermsJson(scenario, i, outcome.nonlinear)},
+        {"lane", player.lane.empty() ? nlohmann::json(nullptr) : nlohmann::json(player.lane)},
+        {"max_lane_deviation", Number(outcome.max_lane_deviation(i))},
+        {"state_names", player.state_names},
+        {"input_names", player.input_names},
+        {"states", Rows(outcome.nonlinear.states.middleRows(o, n))},
+        {"controls", Rows(outcome.nonlinear.controls.middleRows(c, m))}};
+    if (flat) {
+      entry["flat_game_cost"] = Number(r.player_costs(i));
       entry["flat_state_names"] = player.flat_state_names;
       entry["flat_input_names"] = player.flat_input_names;
       entry["flat_states"] = Rows(r.trajectory.states.middleRows(o, n));
       entry["flat_controls"] = Rows(r.trajectory.controls.middleRows(c, m));
+    }
+    if (static_cast<int>(r.feedback.size()) == r.trajectory.horizon()) {
+      entry["strategy"] = StrategyJson(d, i, r);
     }
     players.push_back(std::move(entry));
   }

@@ -103,5 +103,60 @@ expect_exit 0 "a report of Monte Carlo runs" "$flinq" report "$work/mc" -o "$wor
 grep -q "Robustness over initial states" "$work/mc.html" ||
   { echo "FAIL: the report has no Monte Carlo section"; failures=$((failures + 1)); }
 
+# Result files against schemas/result.schema.json (JSON Schema 2020-12, python3-jsonschema).
+schema="$(dirname "$0")/../../schemas/result.schema.json"
+expect_valid() {  # expect_valid FILE DESCRIPTION [invalid]: validates, or expects a rejection
+  python3 - "$schema" "$1" >"$work/validation" 2>&1 <<'PY'
+import json, sys
+import jsonschema
+schema = json.load(open(sys.argv[1]))
+jsonschema.Draft202012Validator.check_schema(schema)
+errors = list(jsonschema.Draft202012Validator(schema).iter_errors(json.load(open(sys.argv[2]))))
+for e in errors[:5]:
+    print("/".join(map(str, e.absolute_path)) + ": " + e.message[:300])
+sys.exit(1 if errors else 0)
+PY
+  local got=$?
+  if [ "${3:-}" = invalid ]; then
+    [ "$got" -eq 1 ] || { echo "FAIL: $2: the schema accepted it (exit $got)"; cat "$work/validation"; failures=$((failures + 1)); }
+  elif [ "$got" -ne 0 ]; then
+    echo "FAIL: $2 does not match the schema"; cat "$work/validation"; failures=$((failures + 1))
+  fi
+}
+expect_valid "$work/r.json" "a flat result file"
+expect_valid "$work/c.json" "a flat result file with a certificate"
+expect_valid "$work/t.json" "a result file stopped by the time limit"
+expect_exit 0 "a baseline solve" "$flinq" solve overtaking --solver baseline --certify -o "$work/b.json"
+expect_output "lane deviation" "the summary gives the lane deviation"
+expect_valid "$work/b.json" "a baseline result file with a certificate"
+expect_exit 0 "a flat intersection" "$flinq" solve intersection --solver flat -o "$work/i.json"
+expect_output "flat game's own cost" "the flat game's own cost is labelled"
+expect_valid "$work/i.json" "a flat intersection result file"
+# The schema has teeth: a file missing a required field, or with a misspelt one, is refused.
+python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); del d["players"][0]["cost"]; json.dump(d,open(sys.argv[2],"w"))' "$work/b.json" "$work/bad1.json"
+expect_valid "$work/bad1.json" "a result file without a player's cost" invalid
+python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); d["certificate"]["status"]="maybe"; json.dump(d,open(sys.argv[2],"w"))' "$work/b.json" "$work/bad2.json"
+expect_valid "$work/bad2.json" "a result file with an unknown certificate status" invalid
+
+# -o - writes the JSON alone to stdout and the summary to stderr.
+expect_exit 0 "-o -" "$flinq" solve two_unicycles --solver baseline -o -
+cp "$work/out" "$work/stdout.json"
+expect_valid "$work/stdout.json" "the result written to stdout"
+grep -q "converged after" "$work/err" || { echo "FAIL: -o -: the summary is not on stderr"; failures=$((failures + 1)); }
+# An unwritable -o fails at once, before the solve, with the reason.
+expect_exit 2 "an unwritable -o" "$flinq" solve roundabout -o "$work/no/such/dir/r.json"
+expect_output "No such file or directory" "the reason the file cannot be written"
+if grep -q "iterations in" "$work/out" "$work/err"; then
+  echo "FAIL: an unwritable -o was found only after the solve"; failures=$((failures + 1))
+fi
+# A certificate whose budget runs out is inconclusive: exit 4, said so, and in the file.
+expect_exit 4 "an exhausted --certify-time" "$flinq" solve two_unicycles --certify --certify-time 1e-9 -o "$work/inc.json"
+expect_output "certificate (INCONCLUSIVE)" "the summary says inconclusive"
+expect_output "raise --certify-time" "stderr says what to do"
+expect_valid "$work/inc.json" "an inconclusive certificate's result file"
+grep -q '"status": "inconclusive"' "$work/inc.json" || { echo "FAIL: inconclusive not in the result file"; failures=$((failures + 1)); }
+expect_exit 2 "a zero --certify-time" "$flinq" solve two_unicycles --certify --certify-time 0
+expect_output "certify-time" "the bad budget is named"
+
 echo "$((failures == 0 ? 1 : 0)) passed, $failures failed"
 [ "$failures" -eq 0 ]

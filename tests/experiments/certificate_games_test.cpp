@@ -58,12 +58,14 @@ TEST_P(CertifiedGame, EquilibriumCertifies) {
     EXPECT_TRUE(p.certified) << who;
   }
   EXPECT_TRUE(certificate.certified);
+  EXPECT_EQ(certificate.status, CertificateStatus::kCertified);
 
   // The result file carries the certificate.
   const nlohmann::json json = nlohmann::json::parse(ResultJson(scenario, outcome));
   ASSERT_TRUE(json.contains("certificate"));
   const nlohmann::json& section = json["certificate"];
   EXPECT_EQ(section["certified"], true);
+  EXPECT_EQ(section["status"], "certified");
   EXPECT_EQ(section["relative_gap_threshold"], 1e-3);
   ASSERT_EQ(section["players"].size(), scenario.players.size());
   for (std::size_t i = 0; i < scenario.players.size(); ++i) {
@@ -98,6 +100,7 @@ TEST_P(CertifiedGame, ZeroInputStartIsNotCertified) {
       certifier.Certify(zero, std::vector<Matrix>(game.horizon, Matrix::Zero(d.nu(), d.nx())));
   EXPECT_FALSE(certificate.certified);
   // Not merely inconclusive: some player found a cheaper deviation beyond the threshold.
+  EXPECT_EQ(certificate.status, CertificateStatus::kNotCertified);
   EXPECT_GT(certificate.max_relative_gap, 1e-3);
 }
 

@@ -4,6 +4,7 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "flinq/scenarios/scenario.hpp"
 #include "flinq/solver/ilq_results.hpp"
@@ -25,10 +26,16 @@ struct OptionOverrides {
 
 struct SolveOutcome {
   SolverKind solver{SolverKind::kBaseline};
-  IlqOptions options;       ///< what the solve used
-  IlqResults results;       ///< in the solver's coordinates: (x, u) or (ξ, z)
-  Trajectory nonlinear;     ///< (x, u) for both solvers
+  IlqOptions options;    ///< what the solve used
+  IlqResults results;    ///< in the solver's coordinates: (x, u) or (ξ, z)
+  Trajectory nonlinear;  ///< (x, u) for both solvers
+  /// J_i of the original (x, u) game at `nonlinear`, for both solvers. For the flat solver
+  /// `results.player_costs` is the flat game's own J_i, which differs unless its costs are
+  /// the exact transformation of these.
+  Vector game_costs;
   double minimum_distance;  ///< closest approach of any two players, m
+  /// Per player, the largest distance from its lane's centre line, m (NaN without a lane).
+  Vector max_lane_deviation;
   /// The feedback-Nash certificate, when one was requested (CertifyOutcome).
   std::optional<CertificateResults> certificate;
 };
@@ -45,15 +52,33 @@ SolveOutcome SolveScenario(const Scenario& scenario, SolverKind kind, const IlqO
 /// Certifies an outcome for the game its solver solved: the (x, u) game for the baseline,
 /// the (ξ, z) game of `scenario.flat` for the flat solver. Throws InvalidArgument if the
 /// outcome's trajectory is not finite (a failed solve has nothing to certify).
+/// `progress`, if set, is called as NashCertifier::SetProgressCallback describes.
 CertificateResults CertifyOutcome(const Scenario& scenario, const SolveOutcome& outcome,
-                                  const CertificateOptions& options = CertificateOptions{});
+                                  const CertificateOptions& options = CertificateOptions{},
+                                  NashCertifier::ProgressCallback progress = {});
 
 /// Smallest distance between two players' positions over all steps (∞ for one player).
 double MinimumDistance(const Scenario& scenario, const Matrix& states);
+/// Largest distance of player i's position from the centre line of its lane (the polyline
+/// of its first lane_center term) over all steps; NaN if it has no lane.
+double MaxLaneDeviation(const Scenario& scenario, int player, const Matrix& states);
+/// Every J_i of `problem` along a trajectory (stage costs plus the terminal cost).
+Vector TrajectoryCosts(const GameProblem& problem, const Trajectory& trajectory);
 
-/// The result file of `flinq solve` (docs/cli.md): scenario, solver, status, iterations,
-/// timing, per-iteration log and every player's states, controls and cost; and the
-/// certificate when the outcome has one.
+/// One named term's share of J_i along a trajectory.
+struct TermCost {
+  std::string name;
+  int input_of{-1};  ///< the player whose input a control term reads; −1 for a state term
+  double value{0.0};
+};
+/// J_i of the original (x, u) game split by cost term (they sum to game_costs(i)); empty
+/// when player i's cost is not a PlayerCost of named terms.
+std::vector<TermCost> CostByTerm(const Scenario& scenario, int player, const Trajectory& nonlinear);
+
+/// The result file of `flinq solve -o`, documented in docs/results.md and
+/// schemas/result.schema.json: scenario, solver, status, timing, per-iteration log, every
+/// player's trajectory, costs (original game, per term, the flat game's own), lane
+/// deviation and feedback strategy; and the certificate when the outcome has one.
 std::string ResultJson(const Scenario& scenario, const SolveOutcome& outcome);
 
 }  // namespace flinq
