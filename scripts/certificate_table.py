@@ -1,42 +1,70 @@
 #!/usr/bin/env python3
 """Certifies every bundled game with both solvers, at its default tolerance and at 0.01,
-and prints the markdown table of docs/certificate.md and docs/RESULTS.md.
+and prints the markdown table of docs/certificate.md (with --residuals) and docs/RESULTS.md,
+under a line naming the commit it was measured at.
 
-Usage: python3 scripts/certificate_table.py ./build/flinq
+Usage: python3 scripts/certificate_table.py [--residuals] ./build/flinq
 """
+import argparse
 import json
+import os
 import subprocess
-import sys
 import tempfile
 
 GAMES = ["two_unicycles", "intersection", "overtaking", "roundabout"]
+# Long enough that no bundled game's certificate is cut short: the table shows verdicts.
+CERTIFY_TIME_S = 600
 
 
 def certify(flinq, game, solver, tolerance):
     with tempfile.NamedTemporaryFile(suffix=".json") as out:
-        command = [flinq, "solve", game, "--solver", solver, "--certify", "-o", out.name]
+        command = [flinq, "solve", game, "--solver", solver, "--certify",
+                   "--certify-time", str(CERTIFY_TIME_S), "-o", out.name]
         if tolerance is not None:
             command += ["--tol", str(tolerance)]
         subprocess.run(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, check=False)
         return json.load(open(out.name))
 
 
+def measured_at():
+    """The source revision, marked when files other than docs/ differ from it."""
+    root = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..")
+    git = ["git", "-C", root]
+    revision = subprocess.run(git + ["rev-parse", "--short", "HEAD"], capture_output=True,
+                              text=True).stdout.strip() or "unknown"
+    changed = subprocess.run(git + ["status", "--porcelain", "--", ".", ":!docs"],
+                             capture_output=True, text=True).stdout.strip()
+    return revision + (" plus uncommitted changes" if changed else "")
+
+
+def number_list(players, key):
+    return ", ".join("n/a" if p[key] is None else f"{p[key]:.2g}" for p in players)
+
+
 def main():
-    flinq = sys.argv[1] if len(sys.argv) > 1 else "./build/flinq"
-    print("| game | solver | tolerance | status | iterations | relative Nash gap per player "
-          "| certified |")
-    print("|---|---|---|---|---|---|---|")
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--residuals", action="store_true", help="add the residual column")
+    parser.add_argument("flinq", nargs="?", default="./build/flinq")
+    args = parser.parse_args()
+    residual_header = " residual per player |" if args.residuals else ""
+    print(f"Measured at commit {measured_at()} by "
+          f"`python3 scripts/certificate_table.py{' --residuals' if args.residuals else ''} "
+          f"./build/flinq`.\n")
+    print("| game | solver | tolerance | status | iterations | relative Nash gap per player |"
+          f"{residual_header} certified |")
+    print("|---|---|---|---|---|---|" + ("---|" if args.residuals else "") + "---|")
+    verdict = {"certified": "yes", "not_certified": "**no**", "inconclusive": "inconclusive"}
     for game in GAMES:
         for solver in ["baseline", "flat"]:
             for tolerance in [None, 0.01]:
-                result = certify(flinq, game, solver, tolerance)
+                result = certify(args.flinq, game, solver, tolerance)
                 certificate = result["certificate"]
-                gaps = ", ".join(
-                    "n/a" if p["relative_nash_gap"] is None else f"{p['relative_nash_gap']:.2g}"
-                    for p in certificate["players"])
+                players = certificate["players"]
                 label = f"{result['options']['tolerance']:g}" + (" (default)" if tolerance is None else "")
+                residuals = f" {number_list(players, 'residual')} |" if args.residuals else ""
                 print(f"| {game} | {solver} | {label} | {result['status']} | {result['iterations']} "
-                      f"| {gaps} | {'yes' if certificate['certified'] else '**no**'} |")
+                      f"| {number_list(players, 'relative_nash_gap')} |{residuals} "
+                      f"{verdict[certificate['status']]} |")
 
 
 if __name__ == "__main__":
