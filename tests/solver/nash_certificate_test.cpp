@@ -331,12 +331,12 @@ TEST(NashCertificate, GapFoundBeforeTheBudgetRanOutRefutesTheSolution) {
   const auto problem = testing::TwoUnicyclesSwapping();
   const IlqResults iterate = SolveWith(problem, 2, 0.5);
   CertificateOptions options;
-  options.max_time_s = 0.05;
+  options.max_time_s = 0.5;  // ample for one step, even in a sanitizer build
   NashCertifier certifier(problem, options);
   // Player 0's first accepted step takes longer than the whole budget.
   certifier.SetProgressCallback([](const CertificateProgress& progress) {
     if (progress.player == 0 && progress.iterations == 1 && !progress.finished) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      std::this_thread::sleep_for(std::chrono::milliseconds(600));
     }
   });
   const CertificateResults& c = certifier.Certify(iterate);
