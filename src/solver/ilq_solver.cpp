@@ -40,6 +40,7 @@ IlqWorkspace::IlqWorkspace(const GameProblem& problem, int max_log)
       trial(current),
       best(current),
       best_feedback(strategy.P),
+      x0(problem.initial_state),
       dx(Vector::Zero(problem.dims().nx())),
       u(Vector::Zero(problem.dims().nu())),
       x_trial(Vector::Zero(problem.dims().nx())),
@@ -71,7 +72,21 @@ IlqSolver::IlqSolver(std::shared_ptr<const GameProblem> problem, IlqOptions opti
   results_.log.reserve(options_.max_iterations + 1);
 }
 
-const IlqResults& IlqSolver::Solve() {
+void IlqSolver::SetInitialState(const VectorCRef& x0) {
+  FLINQ_THROW_UNLESS(x0.size() == problem_->dims().nx(),
+                     "x0 has " << x0.size() << " entries, the game's state " << problem_->dims().nx());
+  FLINQ_THROW_UNLESS(x0.allFinite(), "x0 is not finite");
+  workspace_.x0 = x0;
+}
+
+const IlqResults& IlqSolver::Solve() { return Solve(problem_->initial_state); }
+
+const IlqResults& IlqSolver::Solve(const Trajectory& initial, const std::vector<Matrix>& feedback) {
+  return Solve(problem_->initial_state, initial, feedback);
+}
+
+const IlqResults& IlqSolver::Solve(const VectorCRef& x0) {
+  SetInitialState(x0);
   workspace_.current.controls.setZero();
   for (Matrix& P : workspace_.strategy.P) P.setZero();
   workspace_.strategy.alpha.setZero();
@@ -81,7 +96,9 @@ const IlqResults& IlqSolver::Solve() {
   return results_;
 }
 
-const IlqResults& IlqSolver::Solve(const Trajectory& initial, const std::vector<Matrix>& feedback) {
+const IlqResults& IlqSolver::Solve(const VectorCRef& x0, const Trajectory& initial,
+                                   const std::vector<Matrix>& feedback) {
+  SetInitialState(x0);
   const GameDims& d = problem_->dims();
   const int K = problem_->horizon;
   FLINQ_THROW_UNLESS(initial.states.rows() == d.nx() && initial.states.cols() == K + 1,
@@ -110,7 +127,7 @@ bool IlqSolver::Rollout(const Trajectory& reference, double step, Trajectory& ou
   const FeedbackStrategy& strategy = workspace_.strategy;
   Vector& dx = workspace_.dx;
   Vector& u = workspace_.u;
-  out.states.col(0) = problem_->initial_state;
+  out.states.col(0) = workspace_.x0;
   for (int k = 0; k < problem_->horizon; ++k) {
     dx = out.states.col(k) - reference.states.col(k);
     u = reference.controls.col(k) - step * strategy.alpha.col(k);

@@ -157,9 +157,10 @@ void NashCertifier::Validate(const Trajectory& solution, const std::vector<Matri
                                         << feedback[k].rows() << " x " << feedback[k].cols());
     FLINQ_THROW_UNLESS(feedback[k].allFinite(), "feedback gain " << k << " is not finite");
   }
-  // The strategies are certified by their own outcome from x0; a trajectory that is not
-  // that outcome would make "J_i of the solution" ambiguous.
-  Vector x = problem_->initial_state, x_next(d.nx());
+  // The strategies are certified by their own outcome from the solution's x0 (any initial
+  // state: the game's, or a replan's); a trajectory that is not that outcome would make
+  // "J_i of the solution" ambiguous.
+  Vector x = solution.states.col(0), x_next(d.nx());
   for (int k = 0; k <= K; ++k) {
     const double scale = std::max(1.0, x.cwiseAbs().maxCoeff());
     const double mismatch = (solution.states.col(k) - x).cwiseAbs().maxCoeff();
@@ -218,7 +219,7 @@ bool NashCertifier::Rollout(int player, const Trajectory& nominal, double step, 
   CertificateWorkspace& ws = workspace_;
   const GameDims& d = problem_->dims();
   const int o = d.input_offset(player), m = d.input_dim(player);
-  out.states.col(0) = problem_->initial_state;
+  out.states.col(0) = solution_.states.col(0);
   for (int k = 0; k < problem_->horizon; ++k) {
     ws.dx = out.states.col(k) - solution_.states.col(k);
     ws.u = solution_.controls.col(k);

@@ -27,6 +27,7 @@ struct IlqWorkspace {
   Trajectory current, trial;    // double buffer of the line search
   Trajectory best;              // the iterate a time-limited solve returns
   std::vector<Matrix> best_feedback;
+  Vector x0;                    // the initial state of the current solve
   Vector dx, u;                 // per-step rollout scratch
   Vector x_trial, x_reference;  // nonlinear states for a trust region measured in x
   Matrix cost_history;          // N × (max_log): J_i after each iteration
@@ -47,11 +48,16 @@ class IlqSolver {
   /// Validates problem and options (throws InvalidArgument).
   IlqSolver(std::shared_ptr<const GameProblem> problem, IlqOptions options);
 
-  /// Starts from zero inputs.
+  /// Starts from zero inputs at x0 (the problem's initial_state when omitted). One solver
+  /// serves any number of initial states; after the first solve none allocates.
   const IlqResults& Solve();
-  /// Starts from the rollout of u_k = û_k − P_k (x_k − x̂_k) about a given trajectory;
-  /// `feedback` may be empty (open loop). Throws InvalidArgument on wrong shapes.
+  const IlqResults& Solve(const VectorCRef& x0);
+  /// Starts at x0 from the rollout of u_k = û_k − P_k (x_k − x̂_k) about a given trajectory
+  /// (a warm start); `feedback` may be empty (open loop). Throws InvalidArgument on wrong
+  /// shapes or a non-finite x0.
   const IlqResults& Solve(const Trajectory& initial, const std::vector<Matrix>& feedback = {});
+  const IlqResults& Solve(const VectorCRef& x0, const Trajectory& initial,
+                          const std::vector<Matrix>& feedback = {});
 
   /// Called after the initial rollout and after each iteration with that iteration's record
   /// and trajectory; it must not allocate if the caller wants an allocation-free loop.
@@ -78,6 +84,7 @@ class IlqSolver {
   };
 
   void Run();
+  void SetInitialState(const VectorCRef& x0);
   /// Rolls out u = û − P(x − x̂) − η α about `reference` into `out`; false if not finite.
   bool Rollout(const Trajectory& reference, double step, Trajectory& out);
   void ComputeCosts(const Trajectory& trajectory, VectorRef costs);

@@ -138,7 +138,7 @@ class NashCertifier {
 
   /// Certifies the trajectory (x̂, û) with the gains P_k. Throws InvalidArgument on wrong
   /// shapes, non-finite entries, or a trajectory that is not the rollout of its controls
-  /// from the problem's initial state.
+  /// from its own initial state x̂_0.
   const CertificateResults& Certify(const Trajectory& solution,
                                     const std::vector<Matrix>& feedback);
   const CertificateResults& Certify(const IlqResults& results) {
