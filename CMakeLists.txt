@@ -107,6 +107,12 @@ flinq_add_library(scenarios
 )
 target_link_libraries(flinq_scenarios PUBLIC flinq::flat PRIVATE nlohmann_json::nlohmann_json)
 
+# The sweep files' CSV columns and reader, shared by their writers and the report.
+flinq_add_library(io
+  src/io/csv.cpp
+)
+target_link_libraries(flinq_io PUBLIC flinq::core)
+
 flinq_add_library(experiments
   src/experiments/solve.cpp
   src/experiments/quality.cpp
@@ -117,24 +123,51 @@ flinq_add_library(experiments
 find_package(Threads REQUIRED)
 target_link_libraries(flinq_experiments PRIVATE Threads::Threads)
 target_link_libraries(flinq_experiments PUBLIC flinq::scenarios PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(flinq_experiments PRIVATE flinq::io)
 
-# The report reads sweep directories only: it needs no solver.
+# The report's page (style, scripts) and the paper's numbers are files under assets/report/,
+# compiled in like the bundled games: C++ writes only the data.
+set(FLINQ_REPORT_ASSET_FILES report.css common.js road.js plots.js sweep.js solve.js main.js
+    paper.json)
+set(FLINQ_REPORT_ASSET_ENTRIES "")
+foreach(name IN LISTS FLINQ_REPORT_ASSET_FILES)
+  set(file ${PROJECT_SOURCE_DIR}/assets/report/${name})
+  file(READ ${file} text)
+  string(FIND "${text}" ")flinq_asset" clash)
+  if(NOT clash EQUAL -1)
+    message(FATAL_ERROR "${file} contains ')flinq_asset', the end of its raw string literal")
+  endif()
+  string(APPEND FLINQ_REPORT_ASSET_ENTRIES "      {\"${name}\", R\"flinq_asset(${text})flinq_asset\"},\n")
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${file})
+endforeach()
+configure_file(cmake/report_assets.cpp.in ${PROJECT_BINARY_DIR}/generated/report_assets.cpp @ONLY)
+
+# The report reads sweep directories and result files only: it needs no solver.
 flinq_add_library(report
   src/report/html_report.cpp
+  src/report/html_text.cpp
+  src/report/json_read.cpp
+  src/report/paper.cpp
+  src/report/solve_report.cpp
+  src/report/sweep_html.cpp
+  src/report/sweep_reader.cpp
+  ${PROJECT_BINARY_DIR}/generated/report_assets.cpp
 )
-target_link_libraries(flinq_report PUBLIC flinq::core PRIVATE nlohmann_json::nlohmann_json)
+target_include_directories(flinq_report PRIVATE ${PROJECT_SOURCE_DIR}/src/report)
+target_link_libraries(flinq_report PUBLIC flinq::core PRIVATE flinq::io nlohmann_json::nlohmann_json)
 
 add_executable(flinq
   apps/flinq/main.cpp
   apps/flinq/solve_command.cpp
   apps/flinq/reproduce_command.cpp
   apps/flinq/sweep_command.cpp
+  apps/flinq/report_command.cpp
 )
 target_link_libraries(flinq PRIVATE flinq::experiments flinq::report CLI11::CLI11)
 flinq_set_warnings(flinq)
 target_compile_definitions(flinq PRIVATE FLINQ_VERSION="${PROJECT_VERSION}")
 
-install(TARGETS flinq_core flinq_models flinq_costs flinq_lq flinq_solver flinq_flat flinq_scenarios flinq_experiments flinq_report
+install(TARGETS flinq_core flinq_models flinq_costs flinq_lq flinq_solver flinq_flat flinq_scenarios flinq_io flinq_experiments flinq_report
         EXPORT flinqTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

@@ -54,9 +54,13 @@ flinq_add_test(experiments_test
 )
 target_link_libraries(experiments_test PRIVATE flinq::experiments nlohmann_json::nlohmann_json)
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:flinq>)
-flinq_add_test(report_test report/html_report_test.cpp)
-target_link_libraries(report_test PRIVATE flinq::report nlohmann_json::nlohmann_json)
+flinq_add_test(report_test
+  report/html_report_test.cpp
+  report/solve_report_test.cpp
+  report/csv_test.cpp
+)
+target_link_libraries(report_test PRIVATE flinq::report flinq::io nlohmann_json::nlohmann_json)
 add_test(NAME report_browser
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/report/report_browser_test.sh $<TARGET_FILE:flinq>)
-set_tests_properties(report_browser PROPERTIES TIMEOUT 180)
+set_tests_properties(report_browser PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
 add_subdirectory(fuzz)

@@ -15,7 +15,7 @@ void AddListCommand(CLI::App& app);
 void AddSolveCommand(CLI::App& app);
 /// `flinq sweep GAME` and `flinq merge DIR...`: the (η0, ε) sensitivity study.
 void AddSweepCommand(CLI::App& app);
-/// `flinq report DIR... -o FILE`: the HTML report of sweeps.
+/// `flinq report INPUT... -o FILE`: the HTML report of sweeps and result files.
 void AddReportCommand(CLI::App& app);
 /// `flinq reproduce`: the paper's games with both solvers, results and RESULTS.md.
 void AddReproduceCommand(CLI::App& app);

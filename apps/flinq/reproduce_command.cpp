@@ -11,21 +11,11 @@
 #include "commands.hpp"
 #include "flinq/experiments/sweep.hpp"
 #include "flinq/report/html_report.hpp"
+#include "flinq/report/paper.hpp"
 #include "flinq/scenarios/bundled.hpp"
 
 namespace flinq::cli {
 namespace {
-
-struct PaperGame {
-  const char* name;
-  const char* flat_time;  // the paper's mean ± sd solve time of successful runs
-  const char* baseline_time;
-};
-constexpr PaperGame kPaperGames[] = {
-    {"intersection", "0.3982 ± 0.3122 s", "0.8744 ± 0.9582 s"},
-    {"overtaking", "0.5112 ± 0.3228 s", "0.4417 ± 0.4142 s"},
-    {"roundabout", "0.2797 ± 0.1274 s", "0.4244 ± 0.5259 s"},
-};
 
 struct ReproduceArgs {
   std::string directory{"out"};
@@ -40,13 +30,17 @@ std::string Row(const PaperGame& game, SolverKind kind, const SweepResult& resul
   if (stats.successes > 0) {
     std::snprintf(time, sizeof time, "%.4f ± %.4f s", stats.time_mean_s, stats.time_std_s);
   }
+  // The paper's mean ± sd solve time of successful runs (assets/report/paper.json).
+  const PaperSolveTime& paper = game.solve_time.at(ToString(kind));
+  char paper_time[64];
+  std::snprintf(paper_time, sizeof paper_time, "%.4f ± %.4f s", paper.mean_s, paper.sd_s);
   const int slot = kind == options.solvers.front() ? 0 : 1;
   const IlqResults& reference = result.references[slot].results;
   char row[512];
   std::snprintf(row, sizeof row, "| %s | %s | %d/%d (%.0f%%) | %s | %s | %s, %d iterations |\n",
-                game.name, ToString(kind), stats.successes, stats.completed,
+                game.name.c_str(), ToString(kind), stats.successes, stats.completed,
                 stats.completed > 0 ? 100.0 * stats.successes / stats.completed : 0.0, time,
-                kind == SolverKind::kFlat ? game.flat_time : game.baseline_time,
+                paper_time,
                 ToString(reference.status), reference.iterations);
   return row;
 }
@@ -57,13 +51,13 @@ int RunReproduce(const ReproduceArgs& args) {
   table << "| game | solver | successes | time of successful runs (ours) | paper | reference "
            "equilibrium |\n|---|---|---|---|---|---|\n";
   std::vector<std::string> sweeps;
-  for (const PaperGame& game : kPaperGames) {
+  for (const PaperGame& game : PaperGames()) {
     const Scenario scenario = LoadScenario(game.name);
     SweepOptions options;
     SetPaperRanges(game.name, options);
     options.samples = args.samples;
     options.jobs = args.jobs;
-    std::fprintf(stderr, "%s: %d pairs x 2 solvers\n", game.name, options.samples);
+    std::fprintf(stderr, "%s: %d pairs x 2 solvers\n", game.name.c_str(), options.samples);
     const SweepResult result = RunSweep(scenario, options, nullptr, nullptr);
     sweeps.push_back(args.directory + "/" + game.name);
     WriteSweep(sweeps.back(), scenario, options, result);
@@ -85,19 +79,6 @@ int RunReproduce(const ReproduceArgs& args) {
 }
 
 }  // namespace
-
-void AddReportCommand(CLI::App& app) {
-  auto args = std::make_shared<std::pair<std::vector<std::string>, std::string>>();
-  args->second = "report.html";
-  CLI::App* report = app.add_subcommand(
-      "report", "Write one self-contained HTML page from sweep directories (flinq sweep -o DIR)");
-  report->add_option("sweeps", args->first, "sweep directories")->required();
-  report->add_option("-o,--output", args->second, "the HTML file")->capture_default_str();
-  report->callback([args] {
-    WriteHtmlReport(args->first, args->second);
-    std::printf("wrote %s\n", args->second.c_str());
-  });
-}
 
 void AddReproduceCommand(CLI::App& app) {
   auto args = std::make_shared<ReproduceArgs>();

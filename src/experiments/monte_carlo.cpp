@@ -10,6 +10,7 @@
 #include <set>
 #include <sstream>
 
+#include "flinq/io/csv.hpp"
 #include "flinq/scenarios/bundled.hpp"
 #include "sweep_io.hpp"
 
@@ -24,7 +25,7 @@ using detail::WriteText;
 constexpr double kDefaultMinSpeed = 0.01;
 
 /// The perturbed states of a player, in the order the generator draws them.
-constexpr const char* kPerturbedStates[] = {"px", "py", "theta", "v"};
+using csv::kPerturbedStates;
 
 double Scale(const std::string& state) {
   if (state == "theta") return PerturbationScale::kHeadingRad;
@@ -82,17 +83,7 @@ Json SolverSummary(const std::vector<RowSummary>& rows, const std::string& solve
   return summary;
 }
 
-std::string CsvHeader(int players) {
-  std::string header = "game,solver,index";
-  for (int i = 0; i < players; ++i) {
-    for (const char* state : kPerturbedStates)
-      header += ",d" + std::string(state) + "_" + std::to_string(i);
-  }
-  header += ",status,iterations,solve_time_s";
-  for (int i = 0; i < players; ++i) header += ",cost_" + std::to_string(i);
-  return header + ",min_distance_m,success";
-}
-
+/// One line of monte_carlo.csv, its fields in the order of csv::MonteCarloColumns().
 std::string CsvRow(const Scenario& scenario, const MonteCarloRow& row) {
   const GameDims& dims = scenario.baseline->dims();
   std::ostringstream line;
@@ -313,7 +304,7 @@ void WriteMonteCarlo(const std::string& directory, const ScenarioSource& game,
   const Scenario& scenario = game.nominal;
   WriteScene(directory, scenario);
   const int players = scenario.baseline->dims().num_players();
-  std::string csv = CsvHeader(players) + "\n";
+  std::string csv = csv::HeaderLine(csv::MonteCarloColumns(players)) + "\n";
   std::vector<RowSummary> summaries;
   for (const MonteCarloRow& row : result.rows) {
     csv += CsvRow(scenario, row);
@@ -348,7 +339,9 @@ void MergeMonteCarlo(const std::vector<std::string>& directories, const std::str
   FLINQ_THROW_UNLESS(!directories.empty(), "merge: no shard directories given");
   const std::string& first = directories.front();
   Json summary = ReadJson(first + "/monte_carlo.json");
-  std::string header, csv;
+  const std::string header =
+      csv::HeaderLine(csv::MonteCarloColumns(static_cast<int>(summary.at("players").size())));
+  std::string csv;
   std::vector<RowSummary> rows;
   std::set<std::string> seen;
   bool interrupted = false;
@@ -357,27 +350,18 @@ void MergeMonteCarlo(const std::vector<std::string>& directories, const std::str
         detail::ReadShardSummary(dir, "monte_carlo.json", summary, first,
                                  {"game", "samples", "seed", "sigma", "spread", "players"});
     interrupted = interrupted || shard.at("interrupted").get<bool>();
-    const detail::CsvLines shard_csv = detail::ReadCsvLines(dir + "/monte_carlo.csv");
-    if (header.empty()) header = shard_csv.header;
-    FLINQ_THROW_UNLESS(shard_csv.header == header,
-                       dir << "/monte_carlo.csv: another header than " << first);
-    const std::vector<std::string> columns = detail::SplitFields(header);
-    const auto column = [&](const char* name) {
-      const auto it = std::find(columns.begin(), columns.end(), name);
-      FLINQ_THROW_UNLESS(it != columns.end(),
-                         dir << "/monte_carlo.csv: header has no column " << name);
-      return static_cast<std::size_t>(it - columns.begin());
-    };
-    const std::size_t status = column("status"), time = column("solve_time_s");
-    for (const std::string& line : shard_csv.lines) {
-      const std::vector<std::string> fields = detail::SplitFields(line);
-      FLINQ_THROW_UNLESS(fields.size() == columns.size(),
-                         dir << "/monte_carlo.csv: malformed row: " << line);
-      // Shards of one run never overlap; a rerun may.
-      if (!seen.insert(fields[1] + "/" + fields[2]).second) continue;
-      csv += line + "\n";
-      rows.push_back({fields[1], fields[status], fields.back() == "1", std::stod(fields[time])});
-    }
+    const csv::Table table = csv::ReadTable(dir + "/monte_carlo.csv");
+    FLINQ_THROW_UNLESS(csv::HeaderLine(table.header) == header,
+                       dir << "/monte_carlo.csv: unexpected header");
+    csv::ForEachRow(
+        table, {"solver", "index", "status", "solve_time_s", "success"},
+        [&](const csv::Row& row) {
+          // Shards of one run never overlap; a rerun may.
+          if (!seen.insert(row.Field("solver") + "/" + row.Field("index")).second) return;
+          csv += csv::HeaderLine(row.fields()) + "\n";
+          rows.push_back({row.Field("solver"), row.Field("status"), row.Flag("success"),
+                          row.Number("solve_time_s")});
+        });
   }
   std::filesystem::create_directories(output);
   WriteText(output + "/monte_carlo.csv", header + "\n" + csv);

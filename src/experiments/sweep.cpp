@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "flinq/experiments/monte_carlo.hpp"
+#include "flinq/io/csv.hpp"
 #include "sweep_io.hpp"
 
 namespace flinq {
@@ -72,8 +73,7 @@ Json ReferenceSummary(const SolveOutcome& reference) {
           {"max_iterations", reference.options.max_iterations}};
 }
 
-const char* kCsvHeader = "game,solver,index,eta0,epsilon,status,iterations,solve_time_s,q,success";
-
+/// One line of sweep.csv, its fields in the order of csv::SweepColumns().
 std::string CsvRow(const std::string& game, const SweepRow& row) {
   std::ostringstream line;
   line.precision(10);
@@ -261,7 +261,7 @@ SweepResult RunSweep(const Scenario& scenario, const SweepOptions& options,
 void WriteSweep(const std::string& directory, const Scenario& scenario, const SweepOptions& options,
                 const SweepResult& result) {
   std::filesystem::create_directories(directory);
-  std::string csv = std::string(kCsvHeader) + "\n";
+  std::string csv = csv::HeaderLine(csv::SweepColumns()) + "\n";
   std::vector<RowSummary> summaries;
   std::map<std::string, Json> trajectories;
   for (const SweepRow& row : result.rows) {
@@ -313,7 +313,7 @@ namespace {
 void MergePairSweeps(const std::vector<std::string>& directories, const std::string& output) {
   const std::string& first = directories.front();
   Json summary = ReadJson(first + "/summary.json");
-  std::string csv = std::string(kCsvHeader) + "\n";
+  std::string csv = csv::HeaderLine(csv::SweepColumns()) + "\n";
   std::vector<RowSummary> rows;
   std::map<std::string, Json> runs;
   std::set<std::string> seen;
@@ -323,16 +323,14 @@ void MergePairSweeps(const std::vector<std::string>& directories, const std::str
         dir, "summary.json", summary, first,
         {"game", "samples", "seed", "eta0_range", "epsilon_range", "q_star", "metric"});
     interrupted = interrupted || shard.at("interrupted").get<bool>();
-    const detail::CsvLines shard_csv = detail::ReadCsvLines(dir + "/sweep.csv");
-    FLINQ_THROW_UNLESS(shard_csv.header == kCsvHeader, dir << "/sweep.csv: unexpected header");
-    for (const std::string& line : shard_csv.lines) {
-      const std::vector<std::string> fields = detail::SplitFields(line);
-      FLINQ_THROW_UNLESS(fields.size() >= 9, dir << "/sweep.csv: malformed row: " << line);
+    const csv::Table table = csv::ReadTable(dir + "/sweep.csv");
+    FLINQ_THROW_UNLESS(table.header == csv::SweepColumns(), dir << "/sweep.csv: unexpected header");
+    csv::ForEachRow(table, csv::SweepColumns(), [&](const csv::Row& row) {
       // Shards of one sweep never overlap; a rerun may.
-      if (!seen.insert(fields[1] + "/" + fields[2]).second) continue;
-      csv += line + "\n";
-      rows.push_back({fields[1], line.back() == '1', std::stod(fields[7])});
-    }
+      if (!seen.insert(row.Field("solver") + "/" + row.Field("index")).second) return;
+      csv += csv::HeaderLine(row.fields()) + "\n";
+      rows.push_back({row.Field("solver"), row.Flag("success"), row.Number("solve_time_s")});
+    });
     for (const auto& [name, solver] : shard.at("solvers").items()) {
       const Json traj = ReadJson(dir + "/trajectories_" + name + ".json");
       for (const Json& run : traj.at("runs")) runs[name].push_back(run);

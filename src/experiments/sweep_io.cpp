@@ -3,7 +3,6 @@
 
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 
 #include "flinq/core/check.hpp"
 
@@ -41,22 +40,6 @@ Json ReadShardSummary(const std::string& dir, const std::string& file, const Jso
                        "merge: " << dir << " has another " << key << " than " << first_dir);
   }
   return shard;
-}
-
-CsvLines ReadCsvLines(const std::string& path) {
-  std::ifstream file(path);
-  FLINQ_THROW_UNLESS(file.good(), "cannot read " << path);
-  CsvLines csv;
-  std::getline(file, csv.header);
-  for (std::string line; std::getline(file, line);) csv.lines.push_back(line);
-  return csv;
-}
-
-std::vector<std::string> SplitFields(const std::string& line) {
-  std::vector<std::string> fields;
-  std::stringstream stream(line);
-  for (std::string field; std::getline(stream, field, ',');) fields.push_back(field);
-  return fields;
 }
 
 void MergeSolverSummaries(Json& summary, bool interrupted, const char* kept,

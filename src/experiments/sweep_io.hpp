@@ -46,16 +46,6 @@ Json SuccessCounts(int samples, int completed, int successes);
 Json ReadShardSummary(const std::string& dir, const std::string& file, const Json& first,
                       const std::string& first_dir, std::initializer_list<const char*> keys);
 
-/// A CSV file as written: its header line and the lines after it.
-struct CsvLines {
-  std::string header;
-  std::vector<std::string> lines;
-};
-CsvLines ReadCsvLines(const std::string& path);
-
-/// The fields between the commas of a CSV line (no empty field after a trailing comma).
-std::vector<std::string> SplitFields(const std::string& line);
-
 /// Completes the merged `summary`: a single shard, interrupted if any shard was, and each
 /// solver's statistics from `recompute(solver, samples)` with the shards' `kept` entry (the
 /// reference or nominal solve, the same in every shard).

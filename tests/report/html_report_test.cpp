@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdint>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -14,87 +15,24 @@
 #include <vector>
 
 #include "flinq/core/check.hpp"
+#include "flinq/report/paper.hpp"
+#include "flinq/scenarios/bundled.hpp"
+#include "report_test_support.hpp"
 #include "support/expect_invalid.hpp"
 
 namespace flinq {
 namespace {
 
-namespace fs = std::filesystem;
-using Json = nlohmann::json;
+using namespace flinq::report_testing;
 using flinq::testing::ExpectInvalid;
 using flinq::testing::ThrownMessage;
 
-// The fixtures live beside this file; CMake compiles it by absolute path.
-const fs::path kFixtures = fs::path(__FILE__).parent_path() / "fixtures";
-const std::string kToy = (kFixtures / "toy").string();
-const std::string kSolo = (kFixtures / "toy_baseline_only").string();
-const std::string kMonteCarlo = (kFixtures / "toy_monte_carlo").string();
-
-std::string ReadFile(const fs::path& path) {
-  std::ifstream file(path);
-  std::ostringstream text;
-  text << file.rdbuf();
-  return text.str();
+/// "mean ± sd" as the table shows it.
+std::string MeanSd(const PaperSolveTime& t) {
+  char text[64];
+  std::snprintf(text, sizeof text, "%.4f ± %.4f", t.mean_s, t.sd_s);
+  return text;
 }
-
-void WriteFile(const fs::path& path, const std::string& text) { std::ofstream(path) << text; }
-
-int Count(const std::string& text, const std::string& needle) {
-  int n = 0;
-  for (std::size_t at = text.find(needle); at != std::string::npos;
-       at = text.find(needle, at + needle.size())) {
-    ++n;
-  }
-  return n;
-}
-
-bool Contains(const std::string& text, const std::string& needle) {
-  return text.find(needle) != std::string::npos;
-}
-
-/// The page's <script type="application/json" id="flinq-data"> content, parsed.
-Json EmbeddedData(const std::string& html) {
-  const std::string open = "<script type=\"application/json\" id=\"flinq-data\">";
-  const std::size_t begin = html.find(open);
-  EXPECT_NE(begin, std::string::npos);
-  if (begin == std::string::npos) return {};
-  const std::size_t start = begin + open.size();
-  const std::size_t end = html.find("</script>", start);
-  EXPECT_NE(end, std::string::npos);
-  return Json::parse(html.substr(start, end - start));
-}
-
-/// A scratch copy of a fixture directory, removed afterwards.
-class FixtureCopy {
- public:
-  explicit FixtureCopy(const std::string& fixture) {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    root_ = fs::temp_directory_path() / ("flinq_report_test_" + std::string(info->name()) + "_" +
-                                         std::to_string(reinterpret_cast<std::uintptr_t>(this)));
-    fs::remove_all(root_);
-    dir_ = root_ / fs::path(fixture).filename();
-    fs::create_directories(root_);
-    fs::copy(fixture, dir_, fs::copy_options::recursive);
-  }
-  ~FixtureCopy() {
-    std::error_code error;
-    fs::remove_all(root_, error);
-  }
-  std::string dir() const { return dir_.string(); }
-  fs::path file(const std::string& name) const { return dir_ / name; }
-  fs::path root() const { return root_; }
-  /// Replaces the first `from` by `to` in one of the files.
-  void Edit(const std::string& name, const std::string& from, const std::string& to) const {
-    std::string text = ReadFile(file(name));
-    const std::size_t at = text.find(from);
-    ASSERT_NE(at, std::string::npos) << "'" << from << "' is not in " << name;
-    text.replace(at, from.size(), to);
-    WriteFile(file(name), text);
-  }
-
- private:
-  fs::path root_, dir_;
-};
 
 TEST(HtmlReportTest, HasTheGameSectionAndItsPlots) {
   const std::string html = RenderHtmlReport({kToy});
@@ -109,7 +47,8 @@ TEST(HtmlReportTest, HasTheGameSectionAndItsPlots) {
   EXPECT_TRUE(Contains(html, "class=\"time-label\">t = 0.0 s<"));
   // The explanation, axis labels and the hook the browser test uses.
   for (const char* text : {"initial step size η0", "trust region ε (m)", "x (m)", "y (m)", "q (m)",
-                           "q* = ", "window.flinqSetTime", "reference equilibrium"}) {
+                           "q* = ", "setupSweep", "reference equilibrium",
+                           "<div class=\"row plots convergence\">"}) {
     EXPECT_TRUE(Contains(html, text)) << text;
   }
 }
@@ -169,22 +108,73 @@ TEST(HtmlReportTest, SummarizesEachSolver) {
   EXPECT_FALSE(Contains(html, "0.8744"));  // the paper has no numbers for this game
 }
 
-TEST(HtmlReportTest, ShowsThePapersTimesBesideOurs) {
-  struct Expected {
-    const char* game;
-    const char* baseline;
-    const char* flat;
-  };
-  for (const Expected& e : {Expected{"intersection", "0.8744 ± 0.9582", "0.3982 ± 0.3122"},
-                            Expected{"roundabout", "0.4244 ± 0.5259", "0.2797 ± 0.1274"},
-                            Expected{"overtaking", "0.4417 ± 0.4142", "0.5112 ± 0.3228"}}) {
-    FixtureCopy copy(kToy);
-    copy.Edit("summary.json", "\"game\": \"toy\"", std::string("\"game\": \"") + e.game + "\"");
-    const std::string html = RenderHtmlReport({copy.dir()});
-    EXPECT_TRUE(Contains(html, std::string("id=\"game-") + e.game + "\"")) << e.game;
-    EXPECT_TRUE(Contains(html, e.baseline)) << e.game;
-    EXPECT_TRUE(Contains(html, e.flat)) << e.game;
+/// The toy fixture made to look like one of the paper's games: its name, players and time grid.
+void DisguiseAs(const FixtureCopy& copy, const PaperGame& game) {
+  copy.Edit("summary.json", "\"game\": \"toy\"", "\"game\": \"" + game.name + "\"");
+  Json scene = Json::parse(ReadFile(copy.file("scene.json")));
+  scene["dt"] = game.dt;
+  scene["horizon"] = game.horizon;
+  scene["players"] = Json::array();
+  for (const std::string& name : game.players) scene["players"].push_back({{"name", name}});
+  WriteFile(copy.file("scene.json"), scene.dump());
+  for (const char* solver : {"baseline", "flat"}) {
+    const fs::path file = copy.file(std::string("reference_") + solver + ".json");
+    Json reference = Json::parse(ReadFile(file));
+    while (reference["players"].size() < game.players.size()) {
+      reference["players"].push_back(reference["players"][0]);
+    }
+    while (reference["players"].size() > game.players.size()) reference["players"].erase(0);
+    for (Json& entry : reference["log"]) entry["costs"] = Json::array();
+    for (std::size_t i = 0; i < game.players.size(); ++i) {
+      for (Json& entry : reference["log"]) entry["costs"].push_back(1.0);
+    }
+    WriteFile(file, reference.dump());
+    fs::remove(copy.file(std::string("trajectories_") + solver + ".json"));  // of 2 players
   }
+}
+
+TEST(HtmlReportTest, ShowsThePapersTimesOnlyOnThePapersGames) {
+  ASSERT_EQ(PaperGames().size(), 3u);
+  for (const PaperGame& game : PaperGames()) {
+    SCOPED_TRACE(game.name);
+    const std::string baseline = MeanSd(game.solve_time.at("baseline"));
+    const std::string flat = MeanSd(game.solve_time.at("flat"));
+    {
+      FixtureCopy copy(kToy);
+      DisguiseAs(copy, game);
+      const std::string html = RenderHtmlReport({copy.dir()});
+      EXPECT_TRUE(Contains(html, "id=\"game-" + game.name + "\""));
+      EXPECT_TRUE(Contains(html, baseline));
+      EXPECT_TRUE(Contains(html, flat));
+    }
+    {  // The name alone is not enough: a user's game called "intersection" is not the paper's.
+      FixtureCopy copy(kToy);
+      copy.Edit("summary.json", "\"game\": \"toy\"", "\"game\": \"" + game.name + "\"");
+      const std::string html = RenderHtmlReport({copy.dir()});
+      EXPECT_FALSE(Contains(html, baseline));
+      EXPECT_FALSE(Contains(html, flat));
+    }
+    {  // Nor the players and time grid under another name (today's substring match took it).
+      FixtureCopy copy(kToy);
+      DisguiseAs(copy, game);
+      copy.Edit("summary.json", "\"game\": \"" + game.name + "\"",
+                "\"game\": \"my_" + game.name + "\"");
+      EXPECT_FALSE(Contains(RenderHtmlReport({copy.dir()}), baseline));
+    }
+  }
+}
+
+TEST(HtmlReportTest, ThePapersGamesAreTheBundledOnes) {
+  for (const PaperGame& game : PaperGames()) {
+    const Scenario scenario = LoadScenario(game.name);
+    std::vector<std::string> players;
+    for (const ScenarioPlayer& p : scenario.players) players.push_back(p.name);
+    EXPECT_EQ(FindPaperGame(scenario.name, scenario.baseline->dt(), scenario.baseline->horizon,
+                            players),
+              &game)
+        << game.name;
+  }
+  EXPECT_EQ(FindPaperGame("intersection", 0.1, 99, PaperGames()[0].players), nullptr);
 }
 
 TEST(HtmlReportTest, EscapesTextFromTheFiles) {

@@ -1,0 +1,91 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "json_read.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "flinq/core/check.hpp"
+
+namespace flinq::report_detail {
+
+std::string ReadText(const std::string& path) {
+  std::error_code error;
+  FLINQ_THROW_UNLESS(std::filesystem::is_regular_file(path, error),
+                     path << ": no such file (expected in a sweep directory written by "
+                             "`flinq sweep`, see docs/sweep_format.md)");
+  std::ifstream file(path, std::ios::binary);
+  FLINQ_THROW_UNLESS(file.good(), path << ": cannot read");
+  std::ostringstream text;
+  text << file.rdbuf();
+  return text.str();
+}
+
+Json ReadJson(const std::string& path) {
+  const std::string text = ReadText(path);
+  try {
+    return Json::parse(text);
+  } catch (const Json::parse_error& e) {
+    FLINQ_THROW_UNLESS(false, path << ": not valid JSON: " << e.what());
+  }
+  return {};
+}
+
+const Json& At(const Json& object, const std::string& key, const std::string& where) {
+  FLINQ_THROW_UNLESS(object.is_object(), where << ": expected an object");
+  const auto it = object.find(key);
+  FLINQ_THROW_UNLESS(it != object.end(), where << ": missing \"" << key << "\"");
+  return *it;
+}
+
+bool Has(const Json& object, const std::string& key) {
+  return object.is_object() && object.contains(key) && !object.at(key).is_null();
+}
+
+double FiniteNumber(const Json& value, const std::string& where) {
+  FLINQ_THROW_UNLESS(value.is_number() && std::isfinite(value.get<double>()),
+                     where << ": expected a finite number, got " << value.dump());
+  return value.get<double>();
+}
+
+std::optional<double> NumberOrNull(const Json& value, const std::string& where) {
+  if (value.is_null()) return std::nullopt;
+  return FiniteNumber(value, where);
+}
+
+std::optional<double> OptionalNumber(const Json& object, const char* key,
+                                     const std::string& where) {
+  if (!Has(object, key)) return std::nullopt;
+  return FiniteNumber(object.at(key), where + "." + key);
+}
+
+int Integer(const Json& value, const std::string& where) {
+  FLINQ_THROW_UNLESS(value.is_number_integer(),
+                     where << ": expected an integer, got " << value.dump());
+  return value.get<int>();
+}
+
+std::string String(const Json& value, const std::string& where) {
+  FLINQ_THROW_UNLESS(value.is_string(), where << ": expected a string, got " << value.dump());
+  return value.get<std::string>();
+}
+
+Json OrNull(const std::optional<double>& value) {
+  return value && std::isfinite(*value) ? Json(*value) : Json();
+}
+
+double Round3(double v) { return std::round(v * 1000.0) / 1000.0; }
+
+Json Point(const Json& row, const std::string& where) {
+  FLINQ_THROW_UNLESS(row.is_array() && row.size() >= 2,
+                     where << ": expected an array of at least 2 numbers (p_x, p_y)");
+  for (int d = 0; d < 2; ++d) {
+    FLINQ_THROW_UNLESS(row[d].is_null() || row[d].is_number(),
+                       where << "[" << d << "]: expected a number, got " << row[d].dump());
+    if (row[d].is_null() || !std::isfinite(row[d].get<double>())) return nullptr;
+  }
+  return Json::array({Round3(row[0].get<double>()), Round3(row[1].get<double>())});
+}
+
+}  // namespace flinq::report_detail
