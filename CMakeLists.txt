@@ -110,6 +110,7 @@ target_link_libraries(flinq_scenarios PUBLIC flinq::flat PRIVATE nlohmann_json::
 # The sweep files' CSV columns and reader, shared by their writers and the report.
 flinq_add_library(io
   src/io/csv.cpp
+  src/io/text_file.cpp
 )
 target_link_libraries(flinq_io PUBLIC flinq::core)
 

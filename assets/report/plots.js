@@ -84,7 +84,7 @@ function linePlot(svg, opts) {
     for (var xi = Math.ceil(xmin); xi <= xmax; ++xi) xt.values.push(xi);
   }
   drawAxes(svg, box, X, Y, xt, yt, opts.xlabel, opts.ylabel + (log ? ', logarithmic' : ''),
-           {yfmt: log ? fmt : null, ylabelOffset: 52});
+           {yfmt: log ? decade : null, ylabelOffset: 54});
   var lines = el(svg, 'g', {'class': 'series', fill: 'none', 'stroke-width': 2});
   opts.series.forEach(function (s) {
     var points = s.values.map(function (v, i) {
@@ -115,6 +115,12 @@ function linePlot(svg, opts) {
       cursor.setAttribute('data-x', x);
     }
   };
+}
+
+// A log axis' tick 10^d: short, so that the axis label beside it stays clear.
+function decade(v) {
+  var d = Math.round(Math.log10(v));
+  return d >= -2 && d <= 3 ? fmt(v) : '1e' + d;
 }
 
 // An empty SVG for a plot, appended to `container`.

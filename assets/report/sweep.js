@@ -15,6 +15,20 @@ function stackedBar(bars, x0, w, Y, b, color, tip) {
   }
 }
 
+// A histogram's title, run count and success/failure legend; returns where the legend ends.
+function histogramHeader(svg, box, solver, color, failure) {
+  el(svg, 'text', {'class': 'title', x: box.l, y: 18, fill: color}, solverLabel(solver.name));
+  el(svg, 'text', {x: box.r, y: 18, 'text-anchor': 'end'}, solver.runs.length + ' runs');
+  var lx = box.l, ly = 40;
+  el(svg, 'rect', {x: lx, y: ly - 10, width: 12, height: 12, fill: color});
+  el(svg, 'text', {x: lx + 17, y: ly}, 'success');
+  lx += 80;
+  el(svg, 'rect', {x: lx, y: ly - 10, width: 12, height: 12, fill: color, 'fill-opacity': 0.3,
+                   stroke: color});
+  el(svg, 'text', {x: lx + 17, y: ly}, failure);
+  return lx + 250;
+}
+
 function hexToRgb(h) {
   return [parseInt(h.substr(1, 2), 16), parseInt(h.substr(3, 2), 16),
           parseInt(h.substr(5, 2), 16)];
@@ -91,7 +105,11 @@ function selectRun(si, solverName, index) {
     st.clear.hidden = false;
     return;
   }
-  st.info.textContent = text + ' Shown dotted, positions as squares.';
+  st.info.textContent = text + ' Shown dotted, positions as squares' +
+      (traj.log ? '; its convergence is drawn with the references\' below.' :
+                  '; the sweep stored no log of it, so its convergence is not shown.');
+  st.showConvergence(traj.log ? {label: solverName + ' run ' + index, dash: '1.5 4',
+                                 color: solverColor(solverName), log: traj.log} : null);
   st.clear.hidden = false;
   var squares = [];
   game.players.forEach(function (player, p) {
@@ -110,6 +128,7 @@ function clearRun(si) {
   var st = sweepStates[si];
   while (st.road.overlay.firstChild) st.road.overlay.removeChild(st.road.overlay.firstChild);
   st.run = null;
+  st.showConvergence(null);
   st.rings.forEach(function (r) { r.node.setAttribute('visibility', 'hidden'); });
   st.info.textContent = 'Click a point in a scatter plot below to overlay that run\'s ' +
       'trajectory (dotted) and its positions (squares).';
@@ -298,18 +317,7 @@ function drawHistogram(st, solverIndex, bins, svg) {
                    'stroke-width': 1.5, 'stroke-dasharray': '6 4'});
   el(svg, 'text', {'class': 'qstar-label', x: qx, y: box.t - 9, 'text-anchor': 'middle'},
      'q* = ' + (Number.isInteger(qs) ? qs.toFixed(1) : fmt(qs)) + ' m');
-  // Title and legend.
-  var total = solver.runs.length;
-  el(svg, 'text', {'class': 'title', x: box.l, y: 18, fill: color}, solverLabel(solver.name));
-  el(svg, 'text', {x: box.r, y: 18, 'text-anchor': 'end'}, total + ' runs');
-  var lx = box.l, ly = 40;
-  el(svg, 'rect', {x: lx, y: ly - 10, width: 12, height: 12, fill: color});
-  el(svg, 'text', {x: lx + 17, y: ly}, 'success');
-  lx += 80;
-  el(svg, 'rect', {x: lx, y: ly - 10, width: 12, height: 12, fill: color, 'fill-opacity': 0.3,
-                   stroke: color});
-  el(svg, 'text', {x: lx + 17, y: ly}, 'failure (not converged or q > q*)');
-  lx += 250;
+  var lx = histogramHeader(svg, box, solver, color, 'failure (not converged or q > q*)'), ly = 40;
   el(svg, 'rect', {x: lx, y: ly - 10, width: 12, height: 12, fill: NA_COLOR});
   el(svg, 'text', {x: lx + 17, y: ly}, 'no finite q');
 }
@@ -382,15 +390,7 @@ function drawTimeHistogram(mc, solverIndex, bins, svg) {
     el(svg, 'text', {'class': 'halo', x: px + 3, y: box.t + 12 + 12 * i},
        p[0] + ' ' + fmt(p[1]) + ' s');
   });
-  el(svg, 'text', {'class': 'title', x: box.l, y: 18, fill: color}, solverLabel(solver.name));
-  el(svg, 'text', {x: box.r, y: 18, 'text-anchor': 'end'}, solver.runs.length + ' runs');
-  var lx = box.l, ly = 40;
-  el(svg, 'rect', {x: lx, y: ly - 10, width: 12, height: 12, fill: color});
-  el(svg, 'text', {x: lx + 17, y: ly}, 'success');
-  lx += 80;
-  el(svg, 'rect', {x: lx, y: ly - 10, width: 12, height: 12, fill: color, 'fill-opacity': 0.3,
-                   stroke: color});
-  el(svg, 'text', {x: lx + 17, y: ly}, 'failure (not converged, or not finite)');
+  histogramHeader(svg, box, solver, color, 'failure (not converged, or not finite)');
 }
 
 function setupMonteCarlo(mc, section) {
@@ -422,10 +422,16 @@ function setupSweep(si, game, section) {
   var hists = section.querySelectorAll('svg.histogram');
   game.solvers.forEach(function (s, i) { if (hists[i]) drawHistogram(st, i, bins, hists[i]); });
   st.clear.addEventListener('click', function () { clearRun(si); });
-  drawConvergence(section.querySelector('.convergence'), game.players, game.solvers.map(
-      function (s, n) {
-        return {label: s.name + ' reference', dash: styles[n].dash, color: solverColor(s.name),
-                log: s.reference.log};
-      }));
+  // The references' convergence, and a clicked run's when the sweep stored its log.
+  var references = game.solvers.map(function (s, n) {
+    return {label: s.name + ' reference', dash: styles[n].dash, color: solverColor(s.name),
+            log: s.reference.log};
+  });
+  var convergence = section.querySelector('.convergence');
+  st.showConvergence = function (run) {
+    while (convergence.firstChild) convergence.removeChild(convergence.firstChild);
+    drawConvergence(convergence, game.players, run ? references.concat([run]) : references);
+  };
+  st.showConvergence(null);
   wirePlayback(st, section);
 }

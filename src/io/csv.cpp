@@ -3,14 +3,13 @@
 
 #include <cmath>
 #include <cstdlib>
-#include <filesystem>
-#include <fstream>
 #include <limits>
 #include <optional>
 #include <sstream>
 #include <utility>
 
 #include "flinq/core/check.hpp"
+#include "flinq/io/text_file.hpp"
 
 namespace flinq::csv {
 namespace {
@@ -121,12 +120,7 @@ const std::string& Row::NonEmpty(const std::string& column) const {
 }
 
 Table ReadTable(const std::string& path) {
-  std::error_code error;
-  FLINQ_THROW_UNLESS(std::filesystem::is_regular_file(path, error),
-                     path << ": no such file (expected in a sweep directory written by "
-                             "`flinq sweep`, see docs/sweep_format.md)");
-  std::ifstream file(path, std::ios::binary);
-  FLINQ_THROW_UNLESS(file.good(), path << ": cannot read");
+  std::istringstream file(io::ReadTextFile(path));
   Table table;
   table.path = path;
   std::string line;

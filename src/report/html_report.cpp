@@ -63,6 +63,9 @@ std::string RenderHtmlReport(const std::vector<std::string>& inputs,
   std::vector<ResultFile> results;
   for (const std::string& input : inputs) {
     std::error_code error;
+    FLINQ_THROW_UNLESS(std::filesystem::exists(input, error),
+                       input << ": no such file or directory (expected a sweep directory of "
+                                "`flinq sweep -o` or a result file of `flinq solve -o`)");
     if (std::filesystem::is_regular_file(input, error)) {
       results.push_back(ReadResult(input));
     } else {

@@ -2,28 +2,13 @@
 #include "json_read.hpp"
 
 #include <cmath>
-#include <filesystem>
-#include <fstream>
-#include <sstream>
-
 #include "flinq/core/check.hpp"
+#include "flinq/io/text_file.hpp"
 
 namespace flinq::report_detail {
 
-std::string ReadText(const std::string& path) {
-  std::error_code error;
-  FLINQ_THROW_UNLESS(std::filesystem::is_regular_file(path, error),
-                     path << ": no such file (expected in a sweep directory written by "
-                             "`flinq sweep`, see docs/sweep_format.md)");
-  std::ifstream file(path, std::ios::binary);
-  FLINQ_THROW_UNLESS(file.good(), path << ": cannot read");
-  std::ostringstream text;
-  text << file.rdbuf();
-  return text.str();
-}
-
 Json ReadJson(const std::string& path) {
-  const std::string text = ReadText(path);
+  const std::string text = io::ReadTextFile(path);
   try {
     return Json::parse(text);
   } catch (const Json::parse_error& e) {

@@ -10,8 +10,7 @@ namespace flinq::report_detail {
 
 using Json = nlohmann::json;
 
-/// The whole file; InvalidArgument naming it when it is missing or unreadable.
-std::string ReadText(const std::string& path);
+/// The file as JSON; InvalidArgument naming it when it is missing, unreadable or not JSON.
 Json ReadJson(const std::string& path);
 
 /// object[key]; `where` ("file: json.path") names the object in messages.

@@ -42,9 +42,9 @@ std::vector<std::string> Names(const Json& player, const char* key, const std::s
   return out;
 }
 
-/// The per-iteration log: costs per player, step size, trajectory change, and the
-/// stationarity when the solver recorded it (one number, or one per player).
-Json LogData(const Json& result, int players, const std::string& file) {
+}  // namespace
+
+Json IterationLog(const Json& result, int players, const std::string& file) {
   Json iteration = Json::array(), step = Json::array(), change = Json::array();
   Json costs = Json::array(), stationarity = nullptr;
   for (int i = 0; i < players; ++i) costs.push_back(Json::array());
@@ -93,8 +93,6 @@ Json LogData(const Json& result, int players, const std::string& file) {
           {"change", change},
           {"stationarity", stationarity}};
 }
-
-}  // namespace
 
 ResultFile ReadResult(const std::string& path, int expected_players, const char* source) {
   const Json result = ReadJson(path);
@@ -167,7 +165,7 @@ ResultFile ReadResult(const std::string& path, int expected_players, const char*
             {"positions", std::move(positions)},
             {"speeds", std::move(speeds)},
             {"inputs", std::move(inputs)},
-            {"log", LogData(result, static_cast<int>(players.size()), path)}};
+            {"log", IterationLog(result, static_cast<int>(players.size()), path)}};
   return r;
 }
 

@@ -26,6 +26,11 @@ struct ResultFile {
   Json data;
 };
 
+/// The per-iteration log of `solve`'s "log" (a result file, or a sweep run that stored one) as
+/// the page's data: iteration, costs[player], step, change, stationarity (null when no entry
+/// has it; one series, or one per player). `where` names `solve` in messages.
+Json IterationLog(const Json& solve, int players, const std::string& where);
+
 /// Throws InvalidArgument naming the file and the JSON path of the problem, and when
 /// `players` >= 0 and the file has another number of players (`source` says whose).
 ResultFile ReadResult(const std::string& path, int players = -1, const char* source = "");

@@ -165,9 +165,9 @@ std::string PairSweepSection(const Game& game) {
       "trajectory in the n/a bar. Both histograms share their axes.</p>\n"
       "<h3>Convergence of the reference solves</h3>\n<div class=\"row plots convergence\">"
       "</div>\n<p class=\"note\">The references' per-iteration logs (reference_&lt;solver&gt;"
-      ".json). The sweep's runs store no log, so a clicked run shows its trajectory but not its "
-      "convergence; solve it alone (<code>flinq solve GAME --eta0 … --epsilon … -o r.json</code>) "
-      "and report r.json for that.</p>\n";
+      ".json), and a clicked run's (dotted) when the sweep stored its log in "
+      "trajectories_&lt;solver&gt;.json; otherwise solve that run alone (<code>flinq solve GAME "
+      "--eta0 … --epsilon … -o r.json</code>) and report r.json.</p>\n";
   return html;
 }
 

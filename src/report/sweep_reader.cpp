@@ -96,6 +96,25 @@ std::optional<std::pair<int, int>> Shard(const Json& summary, const std::string&
                         Integer(shard[1], file + ": shard[1]"));
 }
 
+/// The summary's "solvers": an object with at least one solver.
+const Json& Solvers(const Json& summary, const std::string& file) {
+  const Json& solvers = At(summary, "solvers", file);
+  FLINQ_THROW_UNLESS(solvers.is_object() && !solvers.empty(),
+                     file << ": solvers: expected an object with at least one solver");
+  return solvers;
+}
+
+/// A solver's counts (SolverStats, MonteCarloSolver): samples, completed, successes.
+template <class Stats>
+Stats Counts(const Json& s, const std::string& name, const std::string& where) {
+  Stats stats;
+  stats.name = name;
+  stats.samples = Has(s, "samples") ? Integer(s.at("samples"), where + ".samples") : 0;
+  stats.completed = Integer(At(s, "completed", where), where + ".completed");
+  stats.successes = Integer(At(s, "successes", where), where + ".successes");
+  return stats;
+}
+
 void ReadSummary(const fs::path& dir, Game& game, std::vector<std::string>& solver_names,
                  std::set<std::string>& used_ids) {
   const fs::path path = dir / "summary.json";
@@ -120,18 +139,12 @@ void ReadSummary(const fs::path& dir, Game& game, std::vector<std::string>& solv
     FLINQ_THROW_UNLESS(range.is_array() && range.size() == 2, where << ": expected [lo, hi]");
     game.data[key] = {FiniteNumber(range[0], where + "[0]"), FiniteNumber(range[1], where + "[1]")};
   }
-  const Json& solvers = At(summary, "solvers", file);
-  FLINQ_THROW_UNLESS(solvers.is_object() && !solvers.empty(),
-                     file << ": solvers: expected an object with at least one solver");
+  const Json& solvers = Solvers(summary, file);
   solver_names = SolverOrder(solvers);
   for (const std::string& name : solver_names) {
     const std::string where = file + ": solvers." + name;
     const Json& s = solvers.at(name);
-    SolverStats stats;
-    stats.name = name;
-    stats.samples = Has(s, "samples") ? Integer(s.at("samples"), where + ".samples") : 0;
-    stats.completed = Integer(At(s, "completed", where), where + ".completed");
-    stats.successes = Integer(At(s, "successes", where), where + ".successes");
+    SolverStats stats = Counts<SolverStats>(s, name, where);
     if (Has(s, "time_mean_s")) {
       stats.time_mean = NumberOrNull(s.at("time_mean_s"), where + ".time_mean_s");
     }
@@ -272,7 +285,12 @@ Json ReadTrajectories(const fs::path& dir, const std::string& solver, const Game
       }
       positions.push_back(std::move(step));
     }
-    out.push_back({{"index", index}, {"positions", std::move(positions)}});
+    Json run = {{"index", index}, {"positions", std::move(positions)}};
+    // A run's convergence, when the sweep stored its log.
+    if (Has(runs[r], "log")) {
+      run["log"] = IterationLog(runs[r], static_cast<int>(game.players.size()), where);
+    }
+    out.push_back(std::move(run));
   }
   return {{"stride", stride}, {"runs", std::move(out)}};
 }
@@ -311,17 +329,11 @@ void ReadMonteCarlo(const fs::path& dir, Game& game, std::set<std::string>& used
   }
   info.interrupted = Interrupted(summary, file);
   info.shard = Shard(summary, file);
-  const Json& solvers = At(summary, "solvers", file);
-  FLINQ_THROW_UNLESS(solvers.is_object() && !solvers.empty(),
-                     file << ": solvers: expected an object with at least one solver");
+  const Json& solvers = Solvers(summary, file);
   for (const std::string& solver : SolverOrder(solvers)) {
     const std::string where = file + ": solvers." + solver;
     const Json& s = solvers.at(solver);
-    MonteCarloSolver stats;
-    stats.name = solver;
-    stats.samples = Has(s, "samples") ? Integer(s.at("samples"), where + ".samples") : 0;
-    stats.completed = Integer(At(s, "completed", where), where + ".completed");
-    stats.successes = Integer(At(s, "successes", where), where + ".successes");
+    MonteCarloSolver stats = Counts<MonteCarloSolver>(s, solver, where);
     stats.p50 = NumberOrNull(At(s, "time_p50_s", where), where + ".time_p50_s");
     stats.p90 = NumberOrNull(At(s, "time_p90_s", where), where + ".time_p90_s");
     stats.p99 = NumberOrNull(At(s, "time_p99_s", where), where + ".time_p99_s");

@@ -80,6 +80,14 @@ TEST(HtmlReportTest, EmbedsTheDataAsParsableJson) {
   EXPECT_DOUBLE_EQ(paths[0][10][0].get<double>(), 10.0);
   EXPECT_EQ(baseline.at("trajectories").at("stride"), 2);
   EXPECT_EQ(baseline.at("trajectories").at("runs").size(), 5u);  // the failed run has none
+  // A run's log, when the sweep stored one (flat run 0 here), as the reference's is drawn.
+  const Json& run = game["solvers"][1]["trajectories"]["runs"][0];
+  ASSERT_TRUE(run.contains("log"));
+  EXPECT_EQ(run["log"]["iteration"], Json::array({0, 1, 2}));
+  EXPECT_DOUBLE_EQ(run["log"]["costs"][1][2].get<double>(), 5.2);
+  EXPECT_TRUE(run["log"]["change"][0].is_null());
+  EXPECT_FALSE(baseline["trajectories"]["runs"][0].contains("log"));
+  EXPECT_EQ(game["solvers"][1]["reference"]["log"]["iteration"].size(), 4u);
 }
 
 TEST(HtmlReportTest, IsSelfContained) {
@@ -253,7 +261,10 @@ TEST(HtmlReportTest, RefusesAMissingDirectoryNamingTheFile) {
       [&] {
         WriteHtmlReport({kToy, missing}, out.string());
       },
-      std::vector<std::string>{missing + "/summary.json", "no such file"});
+      std::vector<std::string>{missing + ": no such file or directory", "flinq solve -o"});
+  fs::create_directories(missing);  // a directory, but not a sweep's
+  ExpectInvalid([&] { RenderHtmlReport({missing}); },
+                std::vector<std::string>{missing + "/summary.json", "no such file"});
   EXPECT_FALSE(fs::exists(out)) << "no partial report";
   ExpectInvalid([] { RenderHtmlReport({}); }, "no sweep directories");
 }

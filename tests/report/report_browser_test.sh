@@ -1,23 +1,26 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: BSD-3-Clause
-# Renders the report of the fixture sweeps (one with Monte Carlo runs only) and checks it in
-# headless Chromium: the script draws the SVG plots, logs nothing to the console, the time slider moves the players, and a
-# screenshot is taken.
+# Checks the report in headless Chromium: a page of the fixture sweeps (one with Monte Carlo
+# runs only) and a page of single solves (real `flinq solve -o` results of the intersection
+# by both solvers, and the toy results with a stationarity log). The scripts draw the SVG plots and log nothing to
+# the console; browser_checks.js, injected into test copies of the pages, drives the time
+# slider, play/pause, a scatter point and "clear run" by DOM events and checks the drawn
+# positions against the data at each step; screenshots are taken.
 #
-# Usage: report_browser_test.sh [FLINQ_BINARY]
-#   With FLINQ_BINARY, the page is made by `FLINQ_BINARY report DIR... -o report.html`.
-#   Without it (standalone), a small driver of src/report/html_report.cpp is compiled with g++.
-# Environment: FLINQ_REPORT_SCREENSHOT=PATH keeps the screenshot there (default: a temp dir,
-#   removed on exit); CHROMIUM=PATH picks the browser.
+# Usage: report_browser_test.sh FLINQ_BINARY
+# Environment: FLINQ_REPORT_SCREENSHOTS=DIR keeps the screenshots there (default: a temp dir,
+#   removed on exit); CHROMIUM=PATH picks the browser. Without Chromium the test fails when
+#   CI=true (CI must not pass without it) and is skipped otherwise (exit 77, CTest's
+#   SKIP_RETURN_CODE).
 #
 # Console errors: Chromium run with --enable-logging=stderr writes each console message of the
-# page as a line `...:INFO:CONSOLE:<line>] "<message>", source: file://...`. The page itself
-# logs nothing, so every such line from the report counts as an error (console.error carries
-# no level marker there; uncaught exceptions read "Uncaught ...").
+# page as a line `...:INFO:CONSOLE:<line>] "<message>", source: file://...`. The pages log
+# nothing, so every such line from them counts as an error (console.error carries no level
+# marker there; uncaught exceptions read "Uncaught ..."). That this catches errors is checked
+# on a copy of the page that logs one.
 set -u
-flinq="${1:-}"
+flinq="${1:?usage: report_browser_test.sh FLINQ_BINARY}"
 here=$(cd "$(dirname "$0")" && pwd)
-root=$(cd "$here/../.." && pwd)
 fixtures="$here/fixtures"
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
@@ -38,47 +41,41 @@ finish() {
 
 browser="${CHROMIUM:-$(command -v chromium || command -v chromium-browser || true)}"
 if [ -z "$browser" ] || [ ! -x "$browser" ]; then
+  if [ "${CI:-}" = "true" ]; then
+    fail "chromium is not installed (apt-get install chromium), and CI=true: the report must be checked"
+    finish
+  fi
   echo "SKIP: chromium is not installed (apt-get install chromium); the report is not checked"
-  echo "0 passed, 0 failed, 1 skipped"
-  exit 0
+  exit 77
 fi
 
-# ---- the page ---------------------------------------------------------------------------------
-html="$work/report.html"
-if [ -n "$flinq" ]; then
-  "$flinq" report "$fixtures/toy" "$fixtures/toy_baseline_only" "$fixtures/toy_monte_carlo" \
-    -o "$html" >"$work/gen.log" 2>&1
-else
-  cat >"$work/driver.cpp" <<'EOF'
-#include <iostream>
-#include "flinq/core/check.hpp"
-#include "flinq/report/html_report.hpp"
-int main(int argc, char** argv) {
-  std::vector<std::string> dirs(argv + 2, argv + argc);
-  try {
-    flinq::WriteHtmlReport(dirs, argv[1]);
-  } catch (const flinq::InvalidArgument& e) {
-    std::cerr << e.what() << "\n";
-    return 2;
-  }
-  return 0;
+# ---- the pages --------------------------------------------------------------------------------
+# solved FILE ARGS...: the intersection solved into FILE (exit 1, not converged, is a result too).
+solved() {
+  local file="$1"
+  shift
+  "$flinq" solve intersection "$@" -o "$file" >>"$work/gen.log" 2>&1
+  [ $? -le 1 ] && [ -s "$file" ]
 }
-EOF
-  g++ -std=c++17 -O1 -I "$root/include" "$root/src/report/html_report.cpp" "$work/driver.cpp" \
-      -o "$work/driver" >"$work/gen.log" 2>&1 &&
-    "$work/driver" "$html" "$fixtures/toy" "$fixtures/toy_baseline_only" \
-      "$fixtures/toy_monte_carlo" >>"$work/gen.log" 2>&1
-fi
-if [ $? -ne 0 ] || [ ! -s "$html" ]; then
-  fail "the report is generated"
+sweep="$work/sweep.html"
+solve="$work/solve.html"
+"$flinq" report "$fixtures/toy" "$fixtures/toy_baseline_only" "$fixtures/toy_monte_carlo" \
+  -o "$sweep" >"$work/gen.log" 2>&1 &&
+  solved "$work/flat.json" --solver flat && solved "$work/baseline.json" --solver baseline &&
+  "$flinq" report "$work/flat.json" "$work/baseline.json" "$fixtures/toy_solve/flat.json" \
+    "$fixtures/toy_solve/baseline.json" -o "$solve" >>"$work/gen.log" 2>&1
+if [ $? -ne 0 ] || [ ! -s "$sweep" ] || [ ! -s "$solve" ]; then
+  fail "the pages are generated"
   cat "$work/gen.log"
   finish
 fi
-pass "the report is generated"
+pass "the pages are generated"
 
-# Self-contained: nothing is fetched, so the page names no URL at all.
-check "the page references no URL (no 'http', no 'src=')" \
-  bash -c "! grep -q -e 'http' -e 'src=' '$html'"
+# Self-contained: nothing is fetched, so the pages name no URL at all.
+for page in "$sweep" "$solve"; do
+  check "$(basename "$page"): no URL ('http', 'src=')" \
+    bash -c "! grep -q -e 'http' -e 'src=' '$page'"
+done
 
 # ---- the browser ------------------------------------------------------------------------------
 run_chromium() {  # run_chromium LOG ARGS... URL: headless, offline, fresh profile
@@ -88,95 +85,97 @@ run_chromium() {  # run_chromium LOG ARGS... URL: headless, offline, fresh profi
     --disable-background-networking --disable-component-update --disable-sync \
     --disable-extensions --host-resolver-rules="MAP * ~NOTFOUND" \
     --user-data-dir="$(mktemp -d "$work/profile.XXXX")" \
-    --enable-logging=stderr --v=0 --virtual-time-budget=2000 "$@" 2>"$log"
+    --enable-logging=stderr --v=0 --virtual-time-budget=8000 "$@" 2>"$log"
 }
-
-url="file://$html"
-run_chromium "$work/t0.log" --dump-dom "$url#t=0" >"$work/t0.html"
-run_chromium "$work/t5.log" --dump-dom "$url#t=5&run=flat:1" >"$work/t5.html"
+# console_lines LOG PAGE: the console messages of PAGE in Chromium's log.
+console_lines() { grep -h -E ':CONSOLE[:(]' "$1" | grep -F "$2" || true; }
+# inject PAGE OUT FILE: a copy of PAGE with FILE's script run after the page's own.
+inject() {
+  perl -0777 -pe 'BEGIN { local $/; open(F, "<", "'"$3"'") or die; $s = <F>; }
+                  s{</body>}{<script>\n$s\n</script>\n</body>}' "$1" >"$2"
+}
 
 # extract FILE PERL_REGEX: prints every match (across lines), one per line.
 extract() { perl -0777 -ne 'while (/'"$2"'/sg) { print "$&\n" }' "$1"; }
 count() { extract "$1" "$2" | wc -l; }
+
+for page in "$sweep" "$solve"; do
+  name=$(basename "$page" .html)
+  run_chromium "$work/$name.log" --dump-dom "file://$page#t=5" >"$work/$name.dom"
+  check "$name: the script finished (data-flinq-ready)" grep -q 'data-flinq-ready="1"' "$work/$name.dom"
+  check "$name: no error box" bash -c "! grep -q '<pre class=\"flinq-error' '$work/$name.dom'"
+  console=$(console_lines "$work/$name.log" "$page")
+  if [ -z "$console" ]; then pass "$name: no console messages"; else
+    fail "$name: console messages:"
+    echo "$console"
+  fi
+  # The events: slider, play, pause, clicks, checked against the data.
+  inject "$page" "$work/$name.test.html" "$here/browser_checks.js"
+  run_chromium "$work/$name.test.log" --dump-dom "file://$work/$name.test.html" >"$work/$name.test.dom"
+  check "$name: the checks ran to their end" grep -q 'data-test-done="1"' "$work/$name.test.dom"
+  results=$(perl -0777 -ne 'print $1 if /<pre id="flinq-test-results">(.*?)<\/pre>/s' "$work/$name.test.dom")
+  while IFS= read -r line; do
+    case "$line" in
+      PASS:*) pass "$name: ${line#PASS: }" ;;
+      FAIL:*) fail "$name: ${line#FAIL: }" ;;
+    esac
+  done <<<"$results"
+  check "$name: the checks logged nothing to the console either" \
+    test -z "$(console_lines "$work/$name.test.log" "$work/$name.test.html")"
+done
+
+# The console check catches an error: a copy of the page that logs one.
+printf 'console.error("flinq test: a deliberate error");\n' >"$work/error.js"
+inject "$sweep" "$work/error.html" "$work/error.js"
+run_chromium "$work/error.log" --dump-dom "file://$work/error.html" >/dev/null
+check "the console check sees a page's console.error" \
+  bash -c "console_lines() { grep -h -E ':CONSOLE[:(]' \"\$1\" | grep -F \"\$2\" || true; };
+           console_lines '$work/error.log' '$work/error.html' | grep -q 'a deliberate error'"
+
+# ---- what the static DOM shows ----------------------------------------------------------------
 section() {  # section FILE ID: the <section> of one game
-  perl -0777 -ne 'print $1 if /(<section class="game" id="'"$2"'".*?<\/section>)/s' "$1"
+  perl -0777 -ne 'print $1 if /(<section class="game[^"]*" id="'"$2"'".*?<\/section>)/s' "$1"
 }
-section "$work/t0.html" game-toy >"$work/toy0.html"
-section "$work/t5.html" game-toy >"$work/toy5.html"
-section "$work/t0.html" game-toy-solo >"$work/solo0.html"
+section "$work/sweep.dom" game-toy >"$work/toy.html"
+section "$work/sweep.dom" game-toy-solo >"$work/solo.html"
+section "$work/sweep.dom" game-toy-2 >"$work/mc.html"
+check "sweep: three game sections" test "$(count "$work/sweep.dom" '<section class="game"')" -eq 3
+check "sweep: lanes, axes x (m), y (m), player names" bash -c \
+  "grep -q 'lane road' '$work/toy.html' && grep -q '>x (m)<' '$work/toy.html' &&
+   grep -q 'class=\"marker-label halo\"[^>]*>car<' '$work/toy.html'"
+check "sweep: 12 scatter points (8 successes, 4 failures)" bash -c \
+  "[ \$(grep -o 'class=\"point success\"' '$work/toy.html' | wc -l) -eq 8 ] &&
+   [ \$(grep -o 'class=\"point failure\"' '$work/toy.html' | wc -l) -eq 4 ]"
+check "sweep: histograms with q* = 1.0 m and an n/a bar" bash -c \
+  "grep -q 'q\\* = 1.0 m' '$work/toy.html' && grep -q 'class=\"bar na\"' '$work/toy.html'"
+check "sweep: the references' convergence (flat has a log, baseline none)" bash -c \
+  "[ \$(grep -o '<svg class=\"convergence-costs\"' '$work/toy.html' | wc -l) -eq 1 ] &&
+   grep -q 'No per-iteration log' '$work/solo.html'"
+check "sweep: one-solver game: one scatter, one histogram, 2 markers" bash -c \
+  "[ \$(grep -o '<svg class=\"scatter\"' '$work/solo.html' | wc -l) -eq 1 ] &&
+   [ \$(grep -o '<circle class=\"marker\"' '$work/solo.html' | wc -l) -eq 2 ]"
+check "sweep: Monte Carlo histograms with p50/p90/p99 lines" bash -c \
+  "[ \$(grep -o '<svg class=\"time-histogram\"' '$work/mc.html' | wc -l) -eq 2 ] &&
+   [ \$(grep -o 'class=\"percentile\"' '$work/mc.html' | wc -l) -eq 6 ]"
+check "sweep: escaped names are text, not markup" bash -c \
+  "grep -q '&lt;b&gt;car&lt;/b&gt;' '$work/solo.html' && ! grep -q '<b>car</b>' '$work/solo.html'"
+section "$work/solve.dom" game-intersection >"$work/intersection.html"
+check "solve: two sections, the intersection's with its lanes, the toy's without" bash -c \
+  "[ \$(grep -o '<section class=\"game solve\"' '$work/solve.dom' | wc -l) -eq 2 ] &&
+   [ \$(grep -o 'Lanes not shown' '$work/solve.dom' | wc -l) -eq 1 ] &&
+   ! grep -q 'Lanes not shown' '$work/intersection.html' && grep -q 'lane lane_car1' '$work/intersection.html'"
+check "solve: the time label reads t = 0.5 s at #t=5 (dt 0.1)" grep -q 't = 0.5 s' "$work/intersection.html"
 
-# (a) the script ran to its end and drew the plots.
-check "the script finished (data-flinq-ready)" grep -q 'data-flinq-ready="1"' "$work/t0.html"
-check "no error box on the page" bash -c "! grep -q '<pre class=\"flinq-error' '$work/t0.html'"
-check "three game sections" test "$(count "$work/t0.html" '<section class="game"')" -eq 3
-extract "$work/toy0.html" '<svg class="topdown".*?<\/svg>' >"$work/topdown.svg"
-check "top-down view: a marker circle for each player and solver (4)" \
-  test "$(count "$work/topdown.svg" '<circle class="marker"')" -eq 4
-check "top-down view: reference paths of both solvers (4)" \
-  test "$(count "$work/topdown.svg" '<path [^>]*class="reference"')" -eq 4
-check "top-down view: lanes drawn" grep -q 'lane road' "$work/topdown.svg"
-check "top-down view: axes labelled x (m), y (m)" \
-  bash -c "grep -q '>x (m)<' '$work/topdown.svg' && grep -q '>y (m)<' '$work/topdown.svg'"
-check "top-down view: player names beside the markers" \
-  bash -c "grep -q 'class=\"marker-label halo\"[^>]*>car<' '$work/topdown.svg'"
-extract "$work/toy0.html" '<svg class="scatter".*?<\/svg>' >"$work/scatter.svg"
-check "scatter: two plots" test "$(count "$work/scatter.svg" '<svg class="scatter"')" -eq 2
-check "scatter: 12 points (8 successes, 4 failures)" bash -c \
-  "[ \$(grep -o 'class=\"point success\"' '$work/scatter.svg' | wc -l) -eq 8 ] &&
-   [ \$(grep -o 'class=\"point failure\"' '$work/scatter.svg' | wc -l) -eq 4 ]"
-check "scatter: axis labels and colour bar" bash -c \
-  "grep -q 'initial step size η0' '$work/scatter.svg' && grep -q 'trust region ε (m)' \
-   '$work/scatter.svg' && grep -q '>q (m)<' '$work/scatter.svg'"
-extract "$work/toy0.html" '<svg class="histogram".*?<\/svg>' >"$work/hist.svg"
-check "histograms: two plots with bars" bash -c \
-  "[ \$(grep -o '<svg class=\"histogram\"' '$work/hist.svg' | wc -l) -eq 2 ] &&
-   [ \$(grep -o 'class=\"bar' '$work/hist.svg' | wc -l) -ge 4 ]"
-check "histograms: q* line labelled 'q* = 1.0 m' and an n/a bar" bash -c \
-  "grep -q 'q\\* = 1.0 m' '$work/hist.svg' && grep -q 'class=\"bar na\"' '$work/hist.svg'"
-check "time label reads t = 0.0 s" grep -q 't = 0.0 s' "$work/toy0.html"
-check "one-solver game: one scatter, one histogram, 2 markers" bash -c \
-  "[ \$(grep -o '<svg class=\"scatter\"' '$work/solo0.html' | wc -l) -eq 1 ] &&
-   [ \$(grep -o '<svg class=\"histogram\"' '$work/solo0.html' | wc -l) -eq 1 ] &&
-   [ \$(grep -o '<circle class=\"marker\"' '$work/solo0.html' | wc -l) -eq 2 ]"
-section "$work/t0.html" game-toy-2 >"$work/mc0.html"
-check "Monte Carlo section: two solve-time histograms with bars and p50/p90/p99 lines" bash -c \
-  "[ \$(grep -o '<svg class=\"time-histogram\"' '$work/mc0.html' | wc -l) -eq 2 ] &&
-   [ \$(grep -o 'class=\"bar\"' '$work/mc0.html' | wc -l) -ge 6 ] &&
-   [ \$(grep -o 'class=\"percentile\"' '$work/mc0.html' | wc -l) -eq 6 ]"
-check "escaped names are shown as text, not markup" bash -c \
-  "grep -q '&lt;b&gt;car&lt;/b&gt;' '$work/solo0.html' && ! grep -q '<b>car</b>' '$work/solo0.html'"
-
-# (b) nothing on the console.
-console=$(grep -h -E ':CONSOLE[:(]' "$work/t0.log" "$work/t5.log" | grep -F "$html" || true)
-if [ -z "$console" ]; then
-  pass "no console messages (errors, uncaught exceptions)"
-else
-  fail "console messages from the page:"
-  echo "$console"
-fi
-
-# (c) #t=5 moves the markers; #run=flat:1 overlays that run.
-first_marker() { extract "$1" '<circle class="marker"[^>]*>' | head -n 1 |
-  sed -E 's/.* cx="([^"]*)" cy="([^"]*)".*/\1 \2/'; }
-at0=$(first_marker "$work/toy0.html")
-at5=$(first_marker "$work/toy5.html")
-if [ -n "$at0" ] && [ -n "$at5" ] && [ "$at0" != "$at5" ]; then
-  pass "the first marker moved from ($at0) at step 0 to ($at5) at step 5"
-else
-  fail "the first marker did not move: '$at0' at step 0, '$at5' at step 5"
-fi
-check "time label reads t = 2.5 s at step 5" grep -q 't = 2.5 s' "$work/toy5.html"
-check "#run=flat:1 overlays the run (2 squares) and describes it" bash -c \
-  "[ \$(grep -o 'class=\"run-marker\"' '$work/toy5.html' | wc -l) -eq 2 ] &&
-   grep -q 'flat run 1: η0 = 0.18' '$work/toy5.html'"
-
-# (d) a screenshot.
-shot="${FLINQ_REPORT_SCREENSHOT:-$work/report.png}"
-mkdir -p "$(dirname "$shot")"
-rm -f "$shot"
-run_chromium "$work/shot.log" --screenshot="$shot" --window-size=1280,2400 \
-  "$url#t=5&run=baseline:3" >/dev/null
-check "screenshot $shot is a non-empty PNG" bash -c \
-  "[ -s '$shot' ] && [ \"\$(head -c 8 '$shot' | od -An -tx1 | tr -d ' \n')\" = 89504e470d0a1a0a ]"
+# ---- screenshots ------------------------------------------------------------------------------
+shots="${FLINQ_REPORT_SCREENSHOTS:-$work/shots}"
+mkdir -p "$shots"
+for page in "$sweep#t=5&run=flat:0" "$solve#t=40"; do
+  name=$(basename "${page%%#*}" .html)
+  rm -f "$shots/$name.png"
+  run_chromium "$work/shot.log" --screenshot="$shots/$name.png" --window-size=1400,3000 \
+    "file://$page" >/dev/null
+  check "screenshot $shots/$name.png is a non-empty PNG" bash -c \
+    "[ -s '$shots/$name.png' ] && [ \"\$(head -c 8 '$shots/$name.png' | od -An -tx1 | tr -d ' \n')\" = 89504e470d0a1a0a ]"
+done
 
 finish
