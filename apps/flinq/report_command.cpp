@@ -27,11 +27,12 @@ SceneGeometry LookUpGeometry(const std::string& scenario_name, const std::string
     return geometry;
   }
   try {
-    const Scenario scenario = bundled ? LoadScenario(source.substr(std::string(kBundledPrefix).size()))
-                                      : LoadScenarioFile(source);
+    const Scenario scenario = bundled
+                                  ? LoadScenario(source.substr(std::string(kBundledPrefix).size()))
+                                  : LoadScenarioFile(source);
     if (scenario.name != scenario_name) {
-      geometry.unavailable = source + " is now the game \"" + scenario.name + "\", not \"" +
-                             scenario_name + "\"";
+      geometry.unavailable =
+          source + " is now the game \"" + scenario.name + "\", not \"" + scenario_name + "\"";
       return geometry;
     }
     for (const auto& [name, polyline] : scenario.polylines) {

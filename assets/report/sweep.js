@@ -29,6 +29,17 @@ function histogramHeader(svg, box, solver, color, failure) {
   return lx + 250;
 }
 
+// Tick marks and labels at `values` under a histogram's logarithmic x axis; returns their group.
+function logTicks(svg, box, X, values) {
+  var tl = el(svg, 'g', {'class': 'ticks'});
+  values.forEach(function (v) {
+    var px = X(v);
+    el(tl, 'line', {x1: px, x2: px, y1: box.b, y2: box.b + 4, stroke: '#495057'});
+    el(tl, 'text', {x: px, y: box.b + 17, 'text-anchor': 'middle'}, fmt(v));
+  });
+  return tl;
+}
+
 function hexToRgb(h) {
   return [parseInt(h.substr(1, 2), 16), parseInt(h.substr(3, 2), 16),
           parseInt(h.substr(5, 2), 16)];
@@ -279,14 +290,8 @@ function drawHistogram(st, solverIndex, bins, svg) {
   var countsAxis = countAxis(bins.ymax, box), yt = countsAxis.ticks, Y = countsAxis.y;
   var decades = [];
   for (var d = Math.ceil(lo - 1e-9); d <= hi + 1e-9; ++d) decades.push(Math.pow(10, d));
-  var xt = {values: decades, step: 1};
   drawAxes(svg, box, X, Y, null, yt, 'q (m), logarithmic', 'runs', {yfmt: String});
-  var tl = el(svg, 'g', {'class': 'ticks'});
-  decades.forEach(function (q) {
-    var px = X(q);
-    el(tl, 'line', {x1: px, x2: px, y1: box.b, y2: box.b + 4, stroke: '#495057'});
-    el(tl, 'text', {x: px, y: box.b + 17, 'text-anchor': 'middle'}, fmt(q));
-  });
+  var tl = logTicks(svg, box, X, decades);
   // An axis break between the log axis and the n/a bar.
   el(svg, 'rect', {x: logRight + 4, y: box.b - 2, width: gap - 8, height: 4, fill: '#fff'});
   [logRight + 4, logRight + gap - 4].forEach(function (bx) {
@@ -367,12 +372,7 @@ function drawTimeHistogram(mc, solverIndex, bins, svg) {
     });
   }
   drawAxes(svg, box, X, Y, null, yt, 'solve time (s), logarithmic', 'runs', {yfmt: String});
-  var tl = el(svg, 'g', {'class': 'ticks'});
-  xt.forEach(function (t) {
-    var px = X(t);
-    el(tl, 'line', {x1: px, x2: px, y1: box.b, y2: box.b + 4, stroke: '#495057'});
-    el(tl, 'text', {x: px, y: box.b + 17, 'text-anchor': 'middle'}, fmt(t));
-  });
+  logTicks(svg, box, X, xt);
   var color = solverColor(solver.name);
   var bars = el(svg, 'g', {'class': 'bars'});
   bins.counts[solverIndex].forEach(function (b, j) {

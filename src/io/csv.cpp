@@ -37,8 +37,8 @@ std::optional<int> ParseInt(const std::string& text) {
 
 const std::vector<std::string>& SweepColumns() {
   static const std::vector<std::string> columns = {
-      "game", "solver", "index", "eta0", "epsilon", "status", "iterations", "solve_time_s",
-      "q",    "success"};
+      "game",   "solver",     "index",        "eta0", "epsilon",
+      "status", "iterations", "solve_time_s", "q",    "success"};
   return columns;
 }
 
@@ -147,10 +147,9 @@ void ForEachRow(const Table& table, const std::vector<std::string>& required,
   for (std::size_t n = 0; n < table.lines.size(); ++n) {
     std::vector<std::string> fields = SplitFields(table.lines[n]);
     const std::string where = table.path + ":" + std::to_string(table.line_numbers[n]);
-    FLINQ_THROW_UNLESS(fields.size() == table.header.size(), where << ": expected "
-                                                                   << table.header.size()
-                                                                   << " fields, got "
-                                                                   << fields.size());
+    FLINQ_THROW_UNLESS(
+        fields.size() == table.header.size(),
+        where << ": expected " << table.header.size() << " fields, got " << fields.size());
     each(Row(where, std::move(fields), column));
   }
 }

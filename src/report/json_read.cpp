@@ -2,6 +2,7 @@
 #include "json_read.hpp"
 
 #include <cmath>
+
 #include "flinq/core/check.hpp"
 #include "flinq/io/text_file.hpp"
 

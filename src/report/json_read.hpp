@@ -21,8 +21,7 @@ double FiniteNumber(const Json& value, const std::string& where);
 /// A finite number, or nullopt for null (JSON's NaN and ∞).
 std::optional<double> NumberOrNull(const Json& value, const std::string& where);
 /// object[key] when present and not null.
-std::optional<double> OptionalNumber(const Json& object, const char* key,
-                                     const std::string& where);
+std::optional<double> OptionalNumber(const Json& object, const char* key, const std::string& where);
 int Integer(const Json& value, const std::string& where);
 std::string String(const Json& value, const std::string& where);
 /// The finite number or null, as JSON, with null for NaN and ∞.

@@ -55,9 +55,9 @@ Json IterationLog(const Json& result, int players, const std::string& file) {
     const Json& entry = log[n];
     iteration.push_back(Integer(At(entry, "iteration", where), where + ".iteration"));
     const Json& c = At(entry, "costs", where);
-    FLINQ_THROW_UNLESS(c.is_array() && int(c.size()) == players,
-                       where << ".costs: expected one cost for each of the " << players
-                             << " players");
+    FLINQ_THROW_UNLESS(
+        c.is_array() && int(c.size()) == players,
+        where << ".costs: expected one cost for each of the " << players << " players");
     for (int i = 0; i < players; ++i) {
       costs[i].push_back(Plotted(c[i], where + ".costs[" + std::to_string(i) + "]"));
     }
@@ -120,9 +120,9 @@ ResultFile ReadResult(const std::string& path, int expected_players, const char*
   const Json& players = At(result, "players", path);
   FLINQ_THROW_UNLESS(players.is_array() && !players.empty(),
                      path << ": players: expected a non-empty array");
-  FLINQ_THROW_UNLESS(expected_players < 0 || int(players.size()) == expected_players,
-                     path << ": players: expected " << expected_players << " players as in "
-                          << source);
+  FLINQ_THROW_UNLESS(
+      expected_players < 0 || int(players.size()) == expected_players,
+      path << ": players: expected " << expected_players << " players as in " << source);
   Json positions = Json::array(), speeds = Json::array(), inputs = Json::array();
   for (std::size_t i = 0; i < players.size(); ++i) {
     const std::string where = path + ": players[" + std::to_string(i) + "]";
@@ -226,9 +226,14 @@ std::vector<SolveGroup> GroupResults(std::vector<ResultFile> results,
     for (std::size_t i = 0; i < g.players.size(); ++i) {
       players.push_back({{"name", g.players[i]}, {"lane", g.lanes[i]}});
     }
-    g.data = {{"kind", "solve"}, {"name", g.name},         {"id", g.id},
-              {"dt", g.dt},      {"horizon", g.horizon},   {"players", players},
-              {"polylines", polylines}, {"results", labelled}};
+    g.data = {{"kind", "solve"},
+              {"name", g.name},
+              {"id", g.id},
+              {"dt", g.dt},
+              {"horizon", g.horizon},
+              {"players", players},
+              {"polylines", polylines},
+              {"results", labelled}};
   }
   return groups;
 }
@@ -246,8 +251,8 @@ std::string SolveSection(const SolveGroup& g, int index) {
     html += (i ? ", " : "") + std::string("<span class=\"player\">") + Escape(g.players[i]) +
             "</span>" + (g.lanes[i].empty() ? "" : " (lane " + Escape(g.lanes[i]) + ")");
   }
-  html += "</li>\n<li><b>time grid</b> " + std::to_string(g.horizon) + " steps of " +
-          Short(g.dt) + " s (" + Short(g.horizon * g.dt) + " s)</li>\n</ul>\n";
+  html += "</li>\n<li><b>time grid</b> " + std::to_string(g.horizon) + " steps of " + Short(g.dt) +
+          " s (" + Short(g.horizon * g.dt) + " s)</li>\n</ul>\n";
   if (!g.geometry_note.empty()) {
     html += "<p class=\"warning\">Lanes not shown: " + Escape(g.geometry_note) + ".</p>\n";
   }
@@ -266,7 +271,8 @@ std::string SolveSection(const SolveGroup& g, int index) {
             "</td><td>" + std::to_string(r.iterations) + "</td><td>" + FixedOrDash(r.time, 3) +
             "</td><td class=\"settings\">" + (settings.empty() ? std::string(kDash) : settings) +
             "</td><td>" + FixedOrDash(r.minimum_distance, 2) + "</td>";
-    for (const std::optional<double>& cost : r.costs) html += "<td>" + FixedOrDash(cost, 3) + "</td>";
+    for (const std::optional<double>& cost : r.costs)
+      html += "<td>" + FixedOrDash(cost, 3) + "</td>";
     html += "</tr>\n";
   }
   html += "</tbody>\n</table>\n";

@@ -39,17 +39,16 @@ std::string SummaryTable(const Game& game) {
       paper_time = MeanSd(t.mean_s, t.sd_s);
     }
     const std::string settings =
-        SettingsText(s.reference_eta0, s.reference_epsilon, s.reference_tolerance, "<br>");
-    const std::string status_class = s.reference_status == "converged" ? "status-ok" : "status-bad";
+        SettingsText(s.reference.eta0, s.reference.epsilon, s.reference.tolerance, "<br>");
+    const std::string status_class = s.reference.status == "converged" ? "status-ok" : "status-bad";
     html += "<tr class=\"" + SolverClass(s.name) + "\"><th class=\"left\"><span class=\"swatch\">" +
             "</span>" + SolverTitle(s.name) + "</th><td>" + samples + "</td><td>" +
             std::to_string(s.successes) + "</td><td>" + rate + "</td><td>" +
             MeanSd(s.time_mean, s.time_std, s.successes) + "</td><td>" + kDash + "</td><td>" +
-            paper_time + "</td><td class=\"" + status_class + "\">" + Escape(s.reference_status) +
-            "</td><td>" + std::to_string(s.reference_iterations) + "</td><td>" +
-            FixedOrDash(s.reference_time, 3) +
-            "</td><td class=\"settings\">" + (settings.empty() ? std::string(kDash) : settings) +
-            "</td></tr>\n";
+            paper_time + "</td><td class=\"" + status_class + "\">" + Escape(s.reference.status) +
+            "</td><td>" + std::to_string(s.reference.iterations) + "</td><td>" +
+            FixedOrDash(s.reference.time, 3) + "</td><td class=\"settings\">" +
+            (settings.empty() ? std::string(kDash) : settings) + "</td></tr>\n";
   }
   html += "</tbody>\n</table>\n";
   html += "<p class=\"note\">A run succeeds when it converged and q ≤ q* = " + Short(game.q_star) +
@@ -191,19 +190,19 @@ std::string MonteCarloTable(const MonteCarloInfo& mc) {
       failures += (failures.empty() ? "" : "<br>") + std::to_string(count) + " " + Escape(status);
     }
     // The settings every run used, under the solver's name: the table is wide enough.
-    std::string settings = SettingsText(s.nominal_eta0, s.nominal_epsilon, std::nullopt, "");
+    std::string settings = SettingsText(s.nominal.eta0, s.nominal.epsilon, std::nullopt, "");
     if (!settings.empty()) settings = "<br><small class=\"settings\">" + settings + "</small>";
-    const std::string status_class = s.nominal_status == "converged" ? "status-ok" : "status-bad";
-    html +=
-        "<tr class=\"" + SolverClass(s.name) + "\"><th class=\"left\"><span class=\"swatch\">" +
-        "</span>" + SolverTitle(s.name) + settings + "</th><td>" + samples + "</td><td>" +
-        std::to_string(s.successes) + "</td><td>" + rate + "</td><td>" + FixedOrDash(s.p50, 3) +
-        "</td><td>" + FixedOrDash(s.p90, 3) + "</td><td>" + FixedOrDash(s.p99, 3) +
-        "</td><td class=\"failures\">" + (failures.empty() ? "none" : failures) +
-        "</td><td class=\"" + status_class + "\">" +
-        (s.nominal_status.empty() ? std::string(kDash) : Escape(s.nominal_status)) + "</td><td>" +
-        std::to_string(s.nominal_iterations) + "</td><td>" + FixedOrDash(s.nominal_time, 3) + "</td><td>" +
-        FixedOrDash(s.nominal_distance, 2) + "</td></tr>\n";
+    const std::string status_class = s.nominal.status == "converged" ? "status-ok" : "status-bad";
+    html += "<tr class=\"" + SolverClass(s.name) + "\"><th class=\"left\"><span class=\"swatch\">" +
+            "</span>" + SolverTitle(s.name) + settings + "</th><td>" + samples + "</td><td>" +
+            std::to_string(s.successes) + "</td><td>" + rate + "</td><td>" + FixedOrDash(s.p50, 3) +
+            "</td><td>" + FixedOrDash(s.p90, 3) + "</td><td>" + FixedOrDash(s.p99, 3) +
+            "</td><td class=\"failures\">" + (failures.empty() ? "none" : failures) +
+            "</td><td class=\"" + status_class + "\">" +
+            (s.nominal.status.empty() ? std::string(kDash) : Escape(s.nominal.status)) +
+            "</td><td>" + std::to_string(s.nominal.iterations) + "</td><td>" +
+            FixedOrDash(s.nominal.time, 3) + "</td><td>" + FixedOrDash(s.nominal.min_distance, 2) +
+            "</td></tr>\n";
   }
   return html + "</tbody>\n</table>\n";
 }

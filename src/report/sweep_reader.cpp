@@ -1,11 +1,12 @@
 // SPDX-License-Identifier: BSD-3-Clause
+#include "sweep_reader.hpp"
+
 #include <filesystem>
 
 #include "flinq/core/check.hpp"
 #include "flinq/io/csv.hpp"
 #include "html_text.hpp"
 #include "solve_report.hpp"
-#include "sweep_reader.hpp"
 
 namespace flinq::report_detail {
 namespace {
@@ -115,6 +116,18 @@ Stats Counts(const Json& s, const std::string& name, const std::string& where) {
   return stats;
 }
 
+SolveSummary ReadSolveSummary(const Json& solve, const std::string& where) {
+  SolveSummary summary;
+  summary.status = String(At(solve, "status", where), where + ".status");
+  summary.iterations = Integer(At(solve, "iterations", where), where + ".iterations");
+  summary.time = OptionalNumber(solve, "solve_time_s", where);
+  summary.eta0 = OptionalNumber(solve, "eta0", where);
+  summary.epsilon = OptionalNumber(solve, "epsilon", where);
+  summary.tolerance = OptionalNumber(solve, "tolerance", where);
+  summary.min_distance = OptionalNumber(solve, "min_distance_m", where);
+  return summary;
+}
+
 void ReadSummary(const fs::path& dir, Game& game, std::vector<std::string>& solver_names,
                  std::set<std::string>& used_ids) {
   const fs::path path = dir / "summary.json";
@@ -152,14 +165,7 @@ void ReadSummary(const fs::path& dir, Game& game, std::vector<std::string>& solv
       stats.time_std = NumberOrNull(s.at("time_std_s"), where + ".time_std_s");
     }
     const Json& reference = At(s, "reference", where);
-    const std::string ref_where = where + ".reference";
-    stats.reference_status = String(At(reference, "status", ref_where), ref_where + ".status");
-    stats.reference_iterations =
-        Integer(At(reference, "iterations", ref_where), ref_where + ".iterations");
-    stats.reference_time = OptionalNumber(reference, "solve_time_s", ref_where);
-    stats.reference_eta0 = OptionalNumber(reference, "eta0", ref_where);
-    stats.reference_epsilon = OptionalNumber(reference, "epsilon", ref_where);
-    stats.reference_tolerance = OptionalNumber(reference, "tolerance", ref_where);
+    stats.reference = ReadSolveSummary(reference, where + ".reference");
     game.solvers.push_back(std::move(stats));
   }
   game.data["name"] = game.name;
@@ -249,8 +255,8 @@ Json ReadReference(const fs::path& dir, const SolverStats& stats, const Game& ga
   const std::string file = (dir / ("reference_" + stats.name + ".json")).string();
   const ResultFile reference =
       ReadResult(file, static_cast<int>(game.players.size()), "scene.json");
-  return {{"status", stats.reference_status},
-          {"iterations", stats.reference_iterations},
+  return {{"status", stats.reference.status},
+          {"iterations", stats.reference.iterations},
           {"paths", reference.data.at("positions")},
           {"log", reference.data.at("log")}};
 }
@@ -344,18 +350,7 @@ void ReadMonteCarlo(const fs::path& dir, Game& game, std::set<std::string>& used
         stats.statuses[status] = Integer(count, where + ".statuses." + status);
       }
     }
-    if (Has(s, "nominal")) {
-      const Json& nominal = s.at("nominal");
-      const std::string nominal_where = where + ".nominal";
-      stats.nominal_status =
-          String(At(nominal, "status", nominal_where), nominal_where + ".status");
-      stats.nominal_iterations =
-          Integer(At(nominal, "iterations", nominal_where), nominal_where + ".iterations");
-      stats.nominal_time = OptionalNumber(nominal, "solve_time_s", nominal_where);
-      stats.nominal_distance = OptionalNumber(nominal, "min_distance_m", nominal_where);
-      stats.nominal_eta0 = OptionalNumber(nominal, "eta0", nominal_where);
-      stats.nominal_epsilon = OptionalNumber(nominal, "epsilon", nominal_where);
-    }
+    if (Has(s, "nominal")) stats.nominal = ReadSolveSummary(s.at("nominal"), where + ".nominal");
     info.solvers.push_back(std::move(stats));
   }
 
@@ -432,6 +427,5 @@ Game ReadGame(const std::string& directory, std::set<std::string>& used_ids) {
   game.data["solvers"] = std::move(solvers);
   return game;
 }
-
 
 }  // namespace flinq::report_detail

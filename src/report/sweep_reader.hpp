@@ -15,13 +15,18 @@
 
 namespace flinq::report_detail {
 
+/// A single solve summarized in summary.json ("reference") or monte_carlo.json ("nominal").
+struct SolveSummary {
+  std::string status;
+  int iterations{0};
+  std::optional<double> time, eta0, epsilon, tolerance, min_distance;
+};
+
 struct SolverStats {
   std::string name;
   int samples{0}, completed{0}, successes{0};
   std::optional<double> time_mean, time_std;
-  std::string reference_status;
-  int reference_iterations{0};
-  std::optional<double> reference_time, reference_eta0, reference_epsilon, reference_tolerance;
+  SolveSummary reference;
   int csv_rows{0}, csv_successes{0};
 };
 
@@ -35,9 +40,7 @@ struct MonteCarloSolver {
   int samples{0}, completed{0}, successes{0};
   std::optional<double> p50, p90, p99;
   std::map<std::string, int> statuses;
-  std::string nominal_status;
-  int nominal_iterations{0};
-  std::optional<double> nominal_time, nominal_distance, nominal_eta0, nominal_epsilon;
+  SolveSummary nominal;  ///< empty status when absent
   int csv_rows{0}, csv_successes{0};
 };
 
@@ -63,7 +66,7 @@ struct Game {
   std::vector<PlayerInfo> players;
   std::vector<SolverStats> solvers;
   const PaperGame* paper{nullptr};  ///< the paper's game, when this is one of them
-  Json data;  ///< this game's entry of the page's data blob
+  Json data;                        ///< this game's entry of the page's data blob
 };
 
 /// Reads one sweep directory; throws InvalidArgument naming the file and the problem.

@@ -35,8 +35,7 @@ TEST(CsvTest, ColumnsAreTheDocumentedOnes) {
             "game,solver,index,dpx_0,dpy_0,dtheta_0,dv_0,dpx_1,dpy_1,dtheta_1,dv_1,status,"
             "iterations,solve_time_s,cost_0,cost_1,min_distance_m,success");
   // The fixtures were written with these headers.
-  EXPECT_EQ(csv::ReadTable((kFixtures / "toy" / "sweep.csv").string()).header,
-            csv::SweepColumns());
+  EXPECT_EQ(csv::ReadTable((kFixtures / "toy" / "sweep.csv").string()).header, csv::SweepColumns());
   EXPECT_EQ(csv::ReadTable((kFixtures / "toy_monte_carlo" / "monte_carlo.csv").string()).header,
             csv::MonteCarloColumns(2));
 }

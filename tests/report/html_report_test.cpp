@@ -46,9 +46,9 @@ TEST(HtmlReportTest, HasTheGameSectionAndItsPlots) {
   EXPECT_TRUE(Contains(html, "<input type=\"range\" class=\"time-slider\" min=\"0\" max=\"10\""));
   EXPECT_TRUE(Contains(html, "class=\"time-label\">t = 0.0 s<"));
   // The explanation, axis labels and the hook the browser test uses.
-  for (const char* text : {"initial step size η0", "trust region ε (m)", "x (m)", "y (m)", "q (m)",
-                           "q* = ", "setupSweep", "reference equilibrium",
-                           "<div class=\"row plots convergence\">"}) {
+  for (const char* text :
+       {"initial step size η0", "trust region ε (m)", "x (m)", "y (m)", "q (m)",
+        "q* = ", "setupSweep", "reference equilibrium", "<div class=\"row plots convergence\">"}) {
     EXPECT_TRUE(Contains(html, text)) << text;
   }
 }
@@ -177,9 +177,9 @@ TEST(HtmlReportTest, ThePapersGamesAreTheBundledOnes) {
     const Scenario scenario = LoadScenario(game.name);
     std::vector<std::string> players;
     for (const ScenarioPlayer& p : scenario.players) players.push_back(p.name);
-    EXPECT_EQ(FindPaperGame(scenario.name, scenario.baseline->dt(), scenario.baseline->horizon,
-                            players),
-              &game)
+    EXPECT_EQ(
+        FindPaperGame(scenario.name, scenario.baseline->dt(), scenario.baseline->horizon, players),
+        &game)
         << game.name;
   }
   EXPECT_EQ(FindPaperGame("intersection", 0.1, 99, PaperGames()[0].players), nullptr);

@@ -32,7 +32,9 @@ inline std::string ReadFile(const fs::path& path) {
   return text.str();
 }
 
-inline void WriteFile(const fs::path& path, const std::string& text) { std::ofstream(path) << text; }
+inline void WriteFile(const fs::path& path, const std::string& text) {
+  std::ofstream(path) << text;
+}
 
 inline int Count(const std::string& text, const std::string& needle) {
   int n = 0;

@@ -61,7 +61,8 @@ TEST(SolveReportTest, OverlaysTheResultsOfOneGameInOneSection) {
   EXPECT_EQ(group["results"][1].at("label"), "baseline");
 
   // Every drawn series against the file it came from.
-  for (const auto& [index, file] : {std::pair<int, std::string>{0, kSolveFlat}, {1, kSolveBaseline}}) {
+  for (const auto& [index, file] :
+       {std::pair<int, std::string>{0, kSolveFlat}, {1, kSolveBaseline}}) {
     SCOPED_TRACE(file);
     const Json result = Json::parse(ReadFile(file));
     const Json& drawn = group["results"][index];
@@ -128,8 +129,8 @@ TEST(SolveReportTest, SaysWhyLanesAreMissing) {
 TEST(SolveReportTest, SeparatesGamesAndSitsBesideSweeps) {
   FixtureCopy copy((kFixtures / "toy_solve").string());
   copy.Edit("baseline.json", "\"scenario\": \"toy\"", "\"scenario\": \"other\"");
-  const std::string html =
-      RenderHtmlReport({kToy, copy.file("flat.json").string(), copy.file("baseline.json").string()});
+  const std::string html = RenderHtmlReport(
+      {kToy, copy.file("flat.json").string(), copy.file("baseline.json").string()});
   EXPECT_EQ(Count(html, "<section class=\"game\""), 1);
   EXPECT_EQ(Count(html, "<section class=\"game solve\""), 2);
   // The sweep is "toy" and so is the first solve: the ids stay unique.
@@ -161,7 +162,9 @@ TEST(SolveReportTest, RefusesMalformedResultsNamingTheField) {
       {"\"scenario\": \"toy\",", "", {"flat.json", "missing \"scenario\""}},
       {"\"dt\": 0.5", "\"dt\": 0", {"flat.json", "dt", "positive"}},
       {"\"costs\": [\n    112.0", "\"costs\": [\n    \"lots\"", {"flat.json", "log[0].costs[0]"}},
-      {"\"stationarity\": [\n    0.2,\n", "\"stationarity\": [\n", {"log[1].stationarity", "2 numbers"}},
+      {"\"stationarity\": [\n    0.2,\n",
+       "\"stationarity\": [\n",
+       {"log[1].stationarity", "2 numbers"}},
       {"\"states\"", "\"xs\"", {"flat.json", "players[0]", "states"}},
   };
   for (const Case& c : cases) {
