@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include <cerrno>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -34,7 +35,7 @@ void PrintSummary(std::FILE* out, const Scenario& scenario, const SolveOutcome& 
                ToString(outcome.solver), ToString(r.status), r.iterations, 1e3 * r.solve_time_s);
   std::fprintf(out, "  %s\n", r.message.c_str());
   if (r.returned_iteration != r.iterations) {
-    std::fprintf(out, "  returned iterate %d, the one closest to a fixed point\n",
+    std::fprintf(out, "  returned iterate %d, the one closest to stationarity\n",
                  r.returned_iteration);
   }
   const PhaseTimes& t = r.phase_times;
@@ -51,9 +52,11 @@ void PrintSummary(std::FILE* out, const Scenario& scenario, const SolveOutcome& 
     if (!std::isnan(outcome.max_lane_deviation(i))) {
       std::fprintf(out, "  lane deviation up to %.2f m", outcome.max_lane_deviation(i));
     }
-    std::fprintf(out, "\n");
+    std::fprintf(out, "  stationarity %.2g\n", r.stationarity(i));
   }
   std::fprintf(out, "  minimum distance between players: %.2f m\n", outcome.minimum_distance);
+  std::fprintf(out, "  convergence test: %s (stationarity tolerance %.2g)\n",
+               ToString(outcome.options.convergence_test), outcome.options.stationarity_tolerance);
 }
 
 const char* CertificateWord(CertificateStatus status) {
@@ -207,13 +210,21 @@ void AddSolveCommand(CLI::App& app) {
   solve->add_option_function<double>(
       "--tol", [args](double v) { args->overrides.tolerance = v; },
       "convergence tolerance on the L-infinity state change (default: the game's)");
+  solve->add_option_function<double>(
+      "--stationarity-tol", [args](double v) { args->overrides.stationarity_tolerance = v; },
+      "bound on every player's stationarity measure, a relative first-order gain of its\n"
+      "cost (docs/algorithm.md; default: the game's)");
+  solve->add_flag_function(
+      "--paper-protocol", [args](std::int64_t) { args->overrides.paper_protocol = true; },
+      "the paper's protocol: fixed eta0 and converged when the trajectory stops moving,\n"
+      "without the stationarity test, adaptive step and stall detection (docs/algorithm.md)");
   solve->add_option_function<int>(
       "--max-iters", [args](int v) { args->overrides.max_iterations = v; },
       "maximum number of iterations (default: the game's)");
   solve->add_option_function<double>(
       "--max-time", [args](double v) { args->overrides.max_time_s = v; },
       "wall-clock budget in seconds; when it runs out the solve ends with status time_limit\n"
-      "and returns the iterate closest to a fixed point (default: none)");
+      "and returns the iterate closest to stationarity (default: none)");
   solve->add_option("-o,--output", args->output,
                     "write the result as JSON (docs/results.md) to this file; - for stdout,\n"
                     "which sends the summary to stderr");

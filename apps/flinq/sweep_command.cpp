@@ -37,6 +37,7 @@ struct SweepArgs {
   std::string output;
   double perturb{0.0};  // spread σ of the initial states; used when perturb_given
   bool perturb_given{false};
+  bool paper_protocol{false};
 };
 
 std::pair<double, double> ParseRange(const std::string& text, const char* option) {
@@ -166,6 +167,7 @@ int RunSweepCommand(const SweepArgs& args) {
   options.q_star = args.q_star;
   options.metric = ParseQualityMetric(args.metric.c_str());
   std::tie(options.shard_index, options.shard_count) = ParseShard(args.shard);
+  options.paper_protocol = args.paper_protocol;
   options.Validate();
   const std::string directory = args.output.empty() ? "sweep_" + scenario.name : args.output;
 
@@ -245,9 +247,15 @@ void AddSweepCommand(CLI::App& app) {
                    "I/N: run only the pairs with index = I mod N (for job arrays; join the "
                    "shards with flinq merge)")
       ->capture_default_str();
+  CLI::Option* paper_protocol = sweep->add_flag(
+      "--paper-protocol", args->paper_protocol,
+      "solve the runs under the paper's protocol (fixed eta0, converged when the trajectory\n"
+      "stops moving); the references keep the stationarity test (docs/algorithm.md)");
   sweep->add_option("-o,--output", args->output, "output directory (default sweep_GAME)");
   // The Monte Carlo runs use the game's own settings and have no reference to measure q by.
-  for (CLI::Option* option : {eta0, epsilon, q_star, metric}) perturb->excludes(option);
+  for (CLI::Option* option : {eta0, epsilon, q_star, metric, paper_protocol}) {
+    perturb->excludes(option);
+  }
   sweep->callback([args, perturb] {
     args->perturb_given = perturb->count() > 0;
     throw CLI::RuntimeError(RunSweepCommand(*args));

@@ -29,7 +29,11 @@ IlqOptions ResolveOptions(const Scenario& scenario, SolverKind kind,
       kind == SolverKind::kBaseline ? scenario.baseline_options : scenario.flat_options;
   if (overrides.eta0) options.initial_step = *overrides.eta0;
   if (overrides.epsilon) options.trust_region = *overrides.epsilon;
+  if (overrides.paper_protocol) options.UsePaperProtocol();
   if (overrides.tolerance) options.convergence_tolerance = *overrides.tolerance;
+  if (overrides.stationarity_tolerance) {
+    options.stationarity_tolerance = *overrides.stationarity_tolerance;
+  }
   if (overrides.max_iterations) options.max_iterations = *overrides.max_iterations;
   if (overrides.max_time_s) options.max_time_s = *overrides.max_time_s;
   options.Validate(scenario.baseline->dims().nx());
@@ -252,11 +256,16 @@ std::string ResultJson(const Scenario& scenario, const SolveOutcome& outcome) {
     if (!std::isnan(deviation)) lane_deviation = std::fmax(lane_deviation, deviation);
   }
   out["max_lane_deviation"] = Number(lane_deviation);
-  out["options"] = {{"eta0", outcome.options.initial_step},
-                    {"epsilon", outcome.options.trust_region},
-                    {"tolerance", outcome.options.convergence_tolerance},
-                    {"max_iterations", outcome.options.max_iterations},
-                    {"max_time_s", Number(outcome.options.max_time_s)}};
+  const IlqOptions& options = outcome.options;
+  out["options"] = {{"eta0", options.initial_step},
+                    {"epsilon", options.trust_region},
+                    {"tolerance", options.convergence_tolerance},
+                    {"convergence_test", ToString(options.convergence_test)},
+                    {"stationarity_tolerance", options.stationarity_tolerance},
+                    {"step_growth", options.step_growth},
+                    {"stall_window", options.stall_window},
+                    {"max_iterations", options.max_iterations},
+                    {"max_time_s", Number(options.max_time_s)}};
   nlohmann::json log = nlohmann::json::array();
   for (std::size_t p = 0; p < r.log.size(); ++p) {
     const IterationRecord& record = r.log[p];
@@ -286,6 +295,8 @@ std::string ResultJson(const Scenario& scenario, const SolveOutcome& outcome) {
         {"cost_terms", CostTermsJson(scenario, i, outcome.nonlinear)},
         {"lane", player.lane.empty() ? nlohmann::json(nullptr) : nlohmann::json(player.lane)},
         {"max_lane_deviation", Number(outcome.max_lane_deviation(i))},
+        {"stationarity", Number(r.stationarity(i))},
+        {"gradient_norm", Number(r.gradient_norms(i))},
         {"state_names", player.state_names},
         {"input_names", player.input_names},
         {"states", Rows(outcome.nonlinear.states.middleRows(o, n))},

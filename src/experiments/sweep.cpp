@@ -228,6 +228,7 @@ SweepResult RunSweep(const Scenario& scenario, const SweepOptions& options,
     OptionOverrides overrides;
     overrides.eta0 = pairs[task.index].first;
     overrides.epsilon = pairs[task.index].second;
+    overrides.paper_protocol = options.paper_protocol;
     const SolveOutcome outcome =
         SolveScenario(scenario, kind, ResolveOptions(scenario, kind, overrides));
     SweepRow row;
@@ -286,6 +287,7 @@ void WriteSweep(const std::string& directory, const Scenario& scenario, const Sw
                   {"epsilon_range", {options.epsilon_range.first, options.epsilon_range.second}},
                   {"q_star", options.q_star},
                   {"metric", ToString(options.metric)},
+                  {"protocol", options.paper_protocol ? "paper" : "stationarity"},
                   {"shard", {options.shard_index, options.shard_count}},
                   {"interrupted", result.interrupted}};
   for (std::size_t s = 0; s < options.solvers.size(); ++s) {

@@ -8,12 +8,11 @@
 
 namespace flinq {
 
-IlqOptions IlqOptions::Paper() {
-  IlqOptions options;
-  options.convergence_test = ConvergenceTest::kTrajectoryChange;
-  options.step_growth = 1.0;
-  options.stall_window = 0;
-  return options;
+IlqOptions& IlqOptions::UsePaperProtocol() {
+  convergence_test = ConvergenceTest::kTrajectoryChange;
+  step_growth = 1.0;
+  stall_window = 0;
+  return *this;
 }
 
 const char* ToString(ConvergenceTest test) {

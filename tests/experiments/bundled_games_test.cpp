@@ -1,11 +1,12 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Every bundled game converges with its default options under both solvers, and its
-// equilibrium is sensible: players keep their distance, stay in their lanes, and progress.
-// Except the baseline intersection: whether its default solve stops within 500 iterations
-// depends on floating-point rounding, and where it stops is no certified equilibrium
-// (docs/RESULTS.md); tests/experiments/certificate_games_test.cpp covers the other seven.
+// equilibrium is physically sensible: players keep at least 1 m apart (more where the game
+// says so), stay within 4 m of their lanes, progress, and no player turns through more than
+// its lane does plus 90° (no loops). tests/experiments/certificate_games_test.cpp certifies
+// the same solves.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <ostream>
 #include <string>
@@ -15,6 +16,17 @@
 
 namespace flinq {
 namespace {
+
+/// Total absolute turning of a polyline, rad.
+double Turning(const Polyline2& polyline) {
+  const std::vector<Point2>& v = polyline.vertices();
+  double total = 0.0;
+  for (std::size_t k = 2; k < v.size(); ++k) {
+    const Point2 a = v[k - 1] - v[k - 2], b = v[k] - v[k - 1];
+    total += std::abs(std::atan2(a.x() * b.y() - a.y() * b.x(), a.dot(b)));
+  }
+  return total;
+}
 
 struct GameCase {
   std::string game;
@@ -50,11 +62,18 @@ TEST_P(BundledGame, ConvergesToASensibleEquilibrium) {
       path += std::hypot(x(o, k) - x(o, k - 1), x(o + 1, k) - x(o + 1, k - 1));
     }
     EXPECT_GT(path, 1.0 * scenario.baseline->horizon * scenario.baseline->dt()) << who;
+    // Headings are unwrapped states (index 2 of both models): their spread is the turning.
+    const auto heading = x.row(o + 2);
+    const double turned = heading.maxCoeff() - heading.minCoeff();
     // Players with a lane stay near it: its boundaries (2.5 m) are soft (weight 100), so
     // allow 1.5 m beyond them while merging, cornering or making room.
     const std::string& lane = scenario.players[i].lane;
-    if (lane.empty()) continue;
+    if (lane.empty()) {
+      EXPECT_LT(turned, kPi / 2) << who << " turns through " << turned << " rad";
+      continue;
+    }
     const Polyline2& polyline = *scenario.polylines.at(lane);
+    EXPECT_LT(turned, Turning(polyline) + kPi / 2) << who << " turns through " << turned << " rad";
     double worst = 0.0;
     for (int k = 0; k < x.cols(); ++k) {
       worst = std::max(worst, polyline.Project(Point2(x(o, k), x(o + 1, k))).distance);
@@ -66,6 +85,7 @@ TEST_P(BundledGame, ConvergesToASensibleEquilibrium) {
 INSTANTIATE_TEST_SUITE_P(AllGames, BundledGame,
                          ::testing::Values(GameCase{"two_unicycles", SolverKind::kBaseline, 1.0},
                                            GameCase{"two_unicycles", SolverKind::kFlat, 1.0},
+                                           GameCase{"intersection", SolverKind::kBaseline, 3.0},
                                            GameCase{"intersection", SolverKind::kFlat, 3.0},
                                            GameCase{"overtaking", SolverKind::kBaseline, 3.0},
                                            GameCase{"overtaking", SolverKind::kFlat, 3.0},

@@ -4,7 +4,6 @@
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
-#include <optional>
 #include <ostream>
 #include <string>
 
@@ -18,9 +17,6 @@ namespace {
 struct GameCase {
   std::string game;
   SolverKind solver;
-  /// Convergence tolerance of the solve when the game's default does not reach a
-  /// certifiable point (docs/certificate.md has the gaps at the defaults).
-  std::optional<double> tolerance;
 };
 
 void PrintTo(const GameCase& c, std::ostream* os) { *os << c.game << " " << ToString(c.solver); }
@@ -38,10 +34,8 @@ class CertifiedGame : public ::testing::TestWithParam<GameCase> {};
 TEST_P(CertifiedGame, EquilibriumCertifies) {
   const GameCase& c = GetParam();
   const Scenario scenario = LoadScenario(c.game);
-  OptionOverrides overrides;
-  overrides.tolerance = c.tolerance;
   SolveOutcome outcome =
-      SolveScenario(scenario, c.solver, ResolveOptions(scenario, c.solver, overrides));
+      SolveScenario(scenario, c.solver, ResolveOptions(scenario, c.solver, OptionOverrides{}));
   ASSERT_EQ(outcome.results.status, SolveStatus::kConverged) << outcome.results.message;
   outcome.certificate = CertifyOutcome(scenario, outcome);
   const CertificateResults& certificate = *outcome.certificate;
@@ -104,19 +98,18 @@ TEST_P(CertifiedGame, ZeroInputStartIsNotCertified) {
   EXPECT_GT(certificate.max_relative_gap, 1e-3);
 }
 
-// Two solves need a tighter tolerance than their default 0.1 (docs/certificate.md): stopped
-// there, a player can still gain 0.6% (two unicycles, baseline) or 0.55% (intersection, flat).
-// The baseline intersection is left out: from its default start it reaches no certified
-// equilibrium at any tolerance we tried; where it stops depends on rounding (docs/RESULTS.md).
+// Every bundled game × solver at its defaults: converged under the stationarity test must
+// mean certified (issue "converged means Nash"; docs/algorithm.md).
 INSTANTIATE_TEST_SUITE_P(
     AllGames, CertifiedGame,
-    ::testing::Values(GameCase{"two_unicycles", SolverKind::kBaseline, 0.01},
-                      GameCase{"two_unicycles", SolverKind::kFlat, std::nullopt},
-                      GameCase{"intersection", SolverKind::kFlat, 0.01},
-                      GameCase{"overtaking", SolverKind::kBaseline, std::nullopt},
-                      GameCase{"overtaking", SolverKind::kFlat, std::nullopt},
-                      GameCase{"roundabout", SolverKind::kBaseline, std::nullopt},
-                      GameCase{"roundabout", SolverKind::kFlat, std::nullopt}),
+    ::testing::Values(GameCase{"two_unicycles", SolverKind::kBaseline},
+                      GameCase{"two_unicycles", SolverKind::kFlat},
+                      GameCase{"intersection", SolverKind::kBaseline},
+                      GameCase{"intersection", SolverKind::kFlat},
+                      GameCase{"overtaking", SolverKind::kBaseline},
+                      GameCase{"overtaking", SolverKind::kFlat},
+                      GameCase{"roundabout", SolverKind::kBaseline},
+                      GameCase{"roundabout", SolverKind::kFlat}),
     Name);
 
 }  // namespace

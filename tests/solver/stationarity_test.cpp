@@ -7,6 +7,7 @@
 #include <string>
 
 #include "flinq/scenarios/bundled.hpp"
+#include "flinq/scenarios/circle_crossing.hpp"
 #include "flinq/solver/ilq_solver.hpp"
 #include "flinq/solver/nash_certificate.hpp"
 
@@ -107,6 +108,32 @@ TEST(StationarityTest, CatchesThePaperTestsFalsePositives) {
     EXPECT_FALSE(certifier.Certify(results).certified) << game;
     EXPECT_GT(results.stationarity.maxCoeff(), scenario.baseline_options.stationarity_tolerance)
         << game;
+  }
+}
+
+// Three unicycles swapping places on a circle: started exactly symmetric, every gradient
+// vanishes where all drive through the center, a saddle; the solve must not call it converged.
+// With the symmetry broken the default test reaches certified equilibria.
+TEST(StationarityTest, SymmetricStartIsNeverAFalseConvergence) {
+  for (double offset : {0.0, 0.1}) {
+    CircleCrossingConfig config;
+    config.num_players = 3;
+    config.heading_offset = offset;
+    const Scenario scenario = MakeCircleCrossing(config);
+    for (bool flat : {false, true}) {
+      const auto problem = flat ? scenario.flat.problem : scenario.baseline;
+      IlqSolver solver(problem, flat ? scenario.flat_options : scenario.baseline_options);
+      const IlqResults& results = solver.Solve();
+      const std::string what =
+          std::string(flat ? "flat" : "baseline") + ", offset " + std::to_string(offset);
+      if (offset == 0.0) {
+        EXPECT_EQ(results.status, SolveStatus::kSaddlePoint) << what << ": " << results.message;
+        continue;
+      }
+      ASSERT_EQ(results.status, SolveStatus::kConverged) << what << ": " << results.message;
+      NashCertifier certifier(problem, CertificateOptions{});
+      EXPECT_TRUE(certifier.Certify(results).certified) << what;
+    }
   }
 }
 

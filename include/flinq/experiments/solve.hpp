@@ -20,8 +20,9 @@ SolverKind ParseSolverKind(const std::string& name);
 
 /// Overrides of a scenario's solver options, as given on the command line.
 struct OptionOverrides {
-  std::optional<double> eta0, epsilon, tolerance, max_time_s;
+  std::optional<double> eta0, epsilon, tolerance, stationarity_tolerance, max_time_s;
   std::optional<int> max_iterations;
+  bool paper_protocol{false};  ///< IlqOptions::UsePaperProtocol
 };
 
 struct SolveOutcome {

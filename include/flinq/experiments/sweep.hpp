@@ -26,6 +26,9 @@ struct SweepOptions {
   QualityMetric metric{QualityMetric::kTimeAligned};
   int shard_index{0}, shard_count{1};  ///< run the pairs with index ≡ shard_index mod count
   int trajectory_stride{5};            ///< keep every stride-th position for the report
+  /// Runs under the paper's protocol (IlqOptions::UsePaperProtocol); the references are
+  /// always solved under the default, stationarity-tested one.
+  bool paper_protocol{false};
 
   /// Throws InvalidArgument naming the option.
   void Validate() const;

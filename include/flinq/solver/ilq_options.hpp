@@ -50,8 +50,11 @@ struct IlqOptions {
   /// Wall-clock budget; when exceeded the solve stops with kTimeLimit.
   double max_time_s{std::numeric_limits<double>::infinity()};
 
-  /// The paper's protocol: fixed η0, the trajectory-change test, no stall detection.
-  static IlqOptions Paper();
+  /// Switches to the paper's protocol: fixed η0, the trajectory-change test, no stall
+  /// detection (every other option kept).
+  IlqOptions& UsePaperProtocol();
+  /// The defaults under the paper's protocol.
+  static IlqOptions Paper() { return IlqOptions{}.UsePaperProtocol(); }
 
   /// Throws InvalidArgument naming the offending option; nx bounds trust_region_dims.
   void Validate(int nx) const;
