@@ -66,6 +66,7 @@ target_link_libraries(flinq_costs PUBLIC flinq::core)
 flinq_add_library(lq
   src/lq/lq_game.cpp
   src/lq/lq_game_solver.cpp
+  src/lq/dense_lq_game_solver.cpp
 )
 target_link_libraries(flinq_lq PUBLIC flinq::costs)
 

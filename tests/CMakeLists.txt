@@ -29,7 +29,7 @@ flinq_add_test(costs_test
   costs/cost_terms_test.cpp
   costs/player_cost_test.cpp
 )
-flinq_add_test(lq_test lq/lq_game_solver_test.cpp)
+flinq_add_test(lq_test lq/lq_game_solver_test.cpp lq/best_response_test.cpp)
 flinq_add_test(solver_test
   solver/ilq_solver_test.cpp
   solver/nomalloc_test.cpp

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// The LQ game solver against independent solutions: batch least squares for one player,
-// the stationary coupled Riccati equations, unilateral deviations, and shifted nominals.
+// Both LQ game solvers (fast and textbook) against independent solutions: batch least squares
+// for one player, the stationary coupled Riccati equations, unilateral deviations, and
+// shifted nominals. The exact N-player best-response oracle is in best_response_test.cpp.
 #include "flinq/lq/lq_game_solver.hpp"
 
 #include <gtest/gtest.h>
@@ -8,49 +9,32 @@
 #include <Eigen/Cholesky>
 #include <limits>
 #include <random>
+#include <string>
+#include <type_traits>
 
 #include "flinq/core/check.hpp"
-#include "support/random.hpp"
+#include "flinq/lq/dense_lq_game_solver.hpp"
+#include "lq/random_lq_games.hpp"
 
 namespace flinq {
 namespace {
 
+using testing::RandomGame;
 using testing::UniformMatrix;
 using testing::UniformVector;
 
-Matrix RandomPsd(std::mt19937& rng, int n, double min_eig) {
-  const Matrix M = UniformMatrix(rng, n, n, -1.0, 1.0);
-  return M * M.transpose() + min_eig * Matrix::Identity(n, n);
-}
-
-/// A game with random stage data: stable-ish A, random B, PSD Q_i, PD R_ii, linear terms.
-LqGame RandomGame(std::mt19937& rng, const GameDims& dims, int horizon, bool cross_terms,
-                  bool other_input_costs) {
-  LqGame game(dims, horizon);
-  const int nx = dims.nx(), n = dims.num_players();
-  for (LqStage& stage : game.stages) {
-    stage.A = Matrix::Identity(nx, nx) + UniformMatrix(rng, nx, nx, -0.1, 0.1);
-    stage.B = UniformMatrix(rng, nx, dims.nu(), -0.5, 0.5);
-    for (int i = 0; i < n; ++i) {
-      StageQuadratic& c = stage.costs[i];
-      c.Q = RandomPsd(rng, nx, 0.1);
-      c.l = UniformVector(rng, nx, -1.0, 1.0);
-      for (int j = 0; j < n; ++j) {
-        if (j != i && !other_input_costs) continue;
-        const int mj = dims.input_dim(j);
-        c.R[j] = RandomPsd(rng, mj, j == i ? 0.5 : 0.05);
-        c.r[j] = UniformVector(rng, mj, -1.0, 1.0);
-        if (cross_terms) c.H[j] = UniformMatrix(rng, mj, nx, -0.1, 0.1);
-      }
-    }
+/// Every test runs against the fast solver and the textbook one.
+template <typename Solver>
+class LqSolverTest : public ::testing::Test {};
+using Solvers = ::testing::Types<LqGameSolver, DenseLqGameSolver>;
+class SolverName {
+ public:
+  template <typename T>
+  static std::string GetName(int) {
+    return std::is_same_v<T, LqGameSolver> ? "Fast" : "Dense";
   }
-  for (int i = 0; i < n; ++i) {
-    game.terminal[i].Q = RandomPsd(rng, nx, 0.1);
-    game.terminal[i].l = UniformVector(rng, nx, -1.0, 1.0);
-    for (int j = 0; j < n; ++j) game.reads_input[i][j] = other_input_costs || j == i;
-  }
-  return game;
-}
+};
+TYPED_TEST_SUITE(LqSolverTest, Solvers, SolverName);
 
 /// Rolls out δu = −P δx − α from x0; returns the states (nx × K+1) and inputs (nu × K).
 void RolloutPolicy(const LqGame& game, const FeedbackStrategy& s, const Vector& x0, Matrix& states,
@@ -115,11 +99,11 @@ Vector BatchOptimalInputs(const LqGame& game, const Vector& x0) {
   return H.ldlt().solve(-g);
 }
 
-TEST(LqGameSolver, OnePlayerMatchesBatchLeastSquares) {
+TYPED_TEST(LqSolverTest, OnePlayerMatchesBatchLeastSquares) {
   std::mt19937 rng(7);
   const GameDims dims({4}, {2});
   const LqGame game = RandomGame(rng, dims, 15, /*cross_terms=*/true, false);
-  LqGameSolver solver(dims, game.horizon());
+  TypeParam solver(dims, game.horizon());
   FeedbackStrategy strategy(dims.nx(), dims.nu(), game.horizon());
   ASSERT_EQ(solver.Solve(game, strategy), LqSolveStatus::kSuccess);
 
@@ -132,11 +116,11 @@ TEST(LqGameSolver, OnePlayerMatchesBatchLeastSquares) {
   }
 }
 
-TEST(LqGameSolver, OnePlayerMatchesStandardRiccatiRecursion) {
+TYPED_TEST(LqSolverTest, OnePlayerMatchesStandardRiccatiRecursion) {
   std::mt19937 rng(11);
   const GameDims dims({3}, {1});
   const LqGame game = RandomGame(rng, dims, 30, true, false);
-  LqGameSolver solver(dims, game.horizon());
+  TypeParam solver(dims, game.horizon());
   FeedbackStrategy strategy(dims.nx(), dims.nu(), game.horizon());
   LqValues values = solver.MakeValues();
   ASSERT_EQ(solver.Solve(game, strategy, values), LqSolveStatus::kSuccess);
@@ -182,10 +166,10 @@ LqGame PointMassGame(int horizon) {
   return game;
 }
 
-TEST(LqGameSolver, LongHorizonReachesCoupledRiccatiFixedPoint) {
+TYPED_TEST(LqSolverTest, LongHorizonReachesCoupledRiccatiFixedPoint) {
   const LqGame game = PointMassGame(2000);
   const GameDims& dims = game.dims;
-  LqGameSolver solver(dims, game.horizon());
+  TypeParam solver(dims, game.horizon());
   FeedbackStrategy strategy(dims.nx(), dims.nu(), game.horizon());
   LqValues values = solver.MakeValues();
   ASSERT_EQ(solver.Solve(game, strategy, values), LqSolveStatus::kSuccess);
@@ -212,11 +196,11 @@ TEST(LqGameSolver, LongHorizonReachesCoupledRiccatiFixedPoint) {
   EXPECT_LT((strategy.P[0] - strategy.P[100]).cwiseAbs().maxCoeff(), 1e-10);
 }
 
-TEST(LqGameSolver, EachPlayersGainIsItsBestResponse) {
+TYPED_TEST(LqSolverTest, EachPlayersGainIsItsBestResponse) {
   // Holding the other player's gain fixed, player i's problem is an LQR on the closed loop
   // A − B_j P_j; its textbook solution must reproduce the game's P_i.
   const LqGame game = PointMassGame(1000);
-  LqGameSolver solver(game.dims, game.horizon());
+  TypeParam solver(game.dims, game.horizon());
   FeedbackStrategy strategy(game.dims.nx(), game.dims.nu(), game.horizon());
   ASSERT_EQ(solver.Solve(game, strategy), LqSolveStatus::kSuccess);
   const Matrix& A = game.stages[0].A;
@@ -236,12 +220,12 @@ TEST(LqGameSolver, EachPlayersGainIsItsBestResponse) {
   }
 }
 
-TEST(LqGameSolver, NoUnilateralDeviationLowersAPlayersCost) {
+TYPED_TEST(LqSolverTest, NoUnilateralDeviationLowersAPlayersCost) {
   std::mt19937 rng(3);
   for (int trial = 0; trial < 5; ++trial) {
     const GameDims dims({6, 0, 0}, {2, 1, 2});
     const LqGame game = RandomGame(rng, dims, 12, trial % 2 == 1, /*other_input_costs=*/true);
-    LqGameSolver solver(dims, game.horizon());
+    TypeParam solver(dims, game.horizon());
     FeedbackStrategy nash(dims.nx(), dims.nu(), game.horizon());
     ASSERT_EQ(solver.Solve(game, nash), LqSolveStatus::kSuccess);
     const Vector x0 = UniformVector(rng, dims.nx(), -1.0, 1.0);
@@ -265,7 +249,7 @@ TEST(LqGameSolver, NoUnilateralDeviationLowersAPlayersCost) {
   }
 }
 
-TEST(LqGameSolver, LinearTermsShiftTheSolutionToTheNominal) {
+TYPED_TEST(LqSolverTest, LinearTermsShiftTheSolutionToTheNominal) {
   // Costs ½(x − x̄_k)ᵀQ_i(x − x̄_k) + ½(u_i − ū_ik)ᵀR(u_i − ū_ik) about a dynamically consistent
   // nominal (x̄_{k+1} = A x̄_k + B ū_k) are the unshifted game in deviation coordinates, so
   // the gains are unchanged and u = ū_k − P_k(x − x̄_k), i.e. α_k = −(ū_k + P_k x̄_k).
@@ -291,7 +275,7 @@ TEST(LqGameSolver, LinearTermsShiftTheSolutionToTheNominal) {
   LqGame base_with_terminal = base;
   for (int i = 0; i < 2; ++i) base_with_terminal.terminal[i].Q = shifted.terminal[i].Q;
 
-  LqGameSolver solver(base.dims, K);
+  TypeParam solver(base.dims, K);
   FeedbackStrategy s0(2, 2, K), s1(2, 2, K);
   ASSERT_EQ(solver.Solve(base_with_terminal, s0), LqSolveStatus::kSuccess);
   ASSERT_EQ(solver.Solve(shifted, s1), LqSolveStatus::kSuccess);
@@ -302,11 +286,11 @@ TEST(LqGameSolver, LinearTermsShiftTheSolutionToTheNominal) {
   }
 }
 
-TEST(LqGameSolver, ReportsSingularAndNonFiniteStages) {
+TYPED_TEST(LqSolverTest, ReportsSingularAndNonFiniteStages) {
   const GameDims dims({2}, {1});
   LqGame game(dims, 5);  // B = 0 and R = 0: S is the zero matrix
   for (LqStage& s : game.stages) s.A.setIdentity();
-  LqGameSolver solver(dims, 5);
+  TypeParam solver(dims, 5);
   FeedbackStrategy strategy(2, 1, 5);
   EXPECT_EQ(solver.Solve(game, strategy), LqSolveStatus::kSingular);
   EXPECT_EQ(solver.failed_stage(), 4);
@@ -317,7 +301,7 @@ TEST(LqGameSolver, ReportsSingularAndNonFiniteStages) {
   EXPECT_EQ(solver.failed_stage(), 1);  // the NaN reaches S through Z one stage earlier
 }
 
-TEST(LqGameSolver, DeclaredSparsityGivesTheDenseSolution) {
+TYPED_TEST(LqSolverTest, DeclaredSparsityGivesTheDenseSolution) {
   std::mt19937 rng(17);
   const GameDims dims({3, 2, 4}, {2, 1, 2});
   LqGame dense = RandomGame(rng, dims, 20, /*cross_terms=*/true, /*other_input_costs=*/true);
@@ -339,7 +323,7 @@ TEST(LqGameSolver, DeclaredSparsityGivesTheDenseSolution) {
   LqGame sparse = dense;
   sparse.sparsity = JacobianSparsity::PerPlayer(dims);
 
-  LqGameSolver solver(dims, 20);
+  TypeParam solver(dims, 20);
   FeedbackStrategy from_dense(dims.nx(), dims.nu(), 20), from_sparse = from_dense;
   LqValues dense_values = solver.MakeValues(), sparse_values = solver.MakeValues();
   ASSERT_EQ(solver.Solve(dense, from_dense, dense_values), LqSolveStatus::kSuccess);
@@ -354,9 +338,9 @@ TEST(LqGameSolver, DeclaredSparsityGivesTheDenseSolution) {
   }
 }
 
-TEST(LqGameSolver, RejectsInvalidSparsity) {
+TYPED_TEST(LqSolverTest, RejectsInvalidSparsity) {
   const GameDims dims({2, 2}, {1, 1});
-  LqGameSolver solver(dims, 3);
+  TypeParam solver(dims, 3);
   FeedbackStrategy strategy(4, 2, 3);
   LqGame game(dims, 3);
   game.sparsity.a_blocks = {2, 1};
@@ -368,13 +352,13 @@ TEST(LqGameSolver, RejectsInvalidSparsity) {
   EXPECT_THROW(solver.Solve(game, strategy), InvalidArgument);
 }
 
-TEST(LqGameSolver, RejectsMismatchedDimensions) {
+TYPED_TEST(LqSolverTest, RejectsMismatchedDimensions) {
   const GameDims dims({2}, {1});
-  LqGameSolver solver(dims, 5);
+  TypeParam solver(dims, 5);
   FeedbackStrategy strategy(2, 1, 5);
   LqGame other(GameDims({3}, {1}), 5);
   EXPECT_THROW(solver.Solve(other, strategy), InvalidArgument);
-  EXPECT_THROW(LqGameSolver(dims, 0), InvalidArgument);
+  EXPECT_THROW(TypeParam(dims, 0), InvalidArgument);
 }
 
 }  // namespace
