@@ -8,7 +8,9 @@ namespace flinq::testing {
 
 /// True when this build can count (not under AddressSanitizer, which owns malloc).
 bool AllocationCountingEnabled();
-/// Number of malloc/calloc/realloc calls (operator new and Eigen both end there).
+/// Number of calls to malloc, calloc, realloc and the aligned entry points (aligned_alloc,
+/// posix_memalign, memalign, valloc, pvalloc): every operator new, std::allocator and Eigen
+/// allocation ends in one of them.
 std::size_t AllocationCount();
 
 }  // namespace flinq::testing
