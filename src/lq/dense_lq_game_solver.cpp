@@ -55,7 +55,9 @@ LqSolveStatus DenseLqGameSolver::Run(const LqGame& game, FeedbackStrategy& strat
   FLINQ_THROW_UNLESS(strategy.horizon() == horizon_, "strategy horizon differs from the solver's");
   game.sparsity.Validate(dims_);
   const int n = dims_.num_players(), nx = dims_.nx();
-  const auto rows = [&](int j) { return std::make_pair(dims_.input_offset(j), dims_.input_dim(j)); };
+  const auto rows = [&](int j) {
+    return std::make_pair(dims_.input_offset(j), dims_.input_dim(j));
+  };
   const auto store = [&](int k) {
     for (int i = 0; values && i < n; ++i) {
       values->Z[k][i] = Z_[i];

@@ -75,8 +75,8 @@ inline LqGame RandomMixedGame(std::mt19937& rng, bool separate_dynamics) {
       for (int j = 0; j < n; ++j) {
         if (!game.reads_input[i][j]) continue;
         const int mj = dims.input_dim(j);
-        c.R[j] = j == i ? RandomPsd(rng, mj, 0.5) : RandomPsd(rng, mj, 0.0) / mj -
-                                                        0.05 * Matrix::Identity(mj, mj);
+        c.R[j] = j == i ? RandomPsd(rng, mj, 0.5)
+                        : RandomPsd(rng, mj, 0.0) / mj - 0.05 * Matrix::Identity(mj, mj);
         c.r[j] = UniformVector(rng, mj, -1.0, 1.0);
         c.H[j] = UniformMatrix(rng, mj, nx, -0.2, 0.2);
       }

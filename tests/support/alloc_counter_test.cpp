@@ -61,9 +61,9 @@ TEST(AllocationCounter, CountsEveryWayToTheHeap) {
             1u)
       << "aligned operator new (alignas(64))";
   EXPECT_GE(AllocationsOf([] {
-              void* p = ::operator new(256, std::align_val_t{128});
+              void* p = ::operator new (256, std::align_val_t{128});
               Escape(p);
-              ::operator delete(p, std::align_val_t{128});
+              ::operator delete (p, std::align_val_t{128});
             }),
             1u)
       << "operator new(size, align_val_t)";

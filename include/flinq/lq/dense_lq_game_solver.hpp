@@ -4,9 +4,8 @@
 // LqGameSolver computes fast, and the test oracle it is checked against.
 #pragma once
 
-#include <vector>
-
 #include <Eigen/LU>
+#include <vector>
 
 #include "flinq/core/trajectory.hpp"
 #include "flinq/lq/lq_game.hpp"
@@ -44,9 +43,9 @@ class DenseLqGameSolver {
   int horizon_;
   std::vector<Matrix> Z_, Z_next_;  // per player, nx × nx
   std::vector<Vector> zeta_, zeta_next_;
-  Matrix S_;                        // nu × nu
-  Matrix Y_;                        // nu × (nx + 1): [B_iᵀZ_iA + H_ii, B_iᵀζ_i + r_ii] per row block
-  Matrix X_;                        // [P α], the solution of S X = Y
+  Matrix S_;  // nu × nu
+  Matrix Y_;  // nu × (nx + 1): [B_iᵀZ_iA + H_ii, B_iᵀζ_i + r_ii] per row block
+  Matrix X_;  // [P α], the solution of S X = Y
   Eigen::PartialPivLU<Matrix> lu_;  // of S
   Matrix F_;                        // closed loop A − BP, nx × nx
   Vector beta_;                     // −Bα, nx
