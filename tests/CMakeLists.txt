@@ -17,7 +17,7 @@ function(flinq_add_test name)
 endfunction()
 
 flinq_add_test(core_test core/game_dims_test.cpp core/jet_test.cpp)
-flinq_add_test(support_test support/alloc_counter_test.cpp)
+flinq_add_test(support_test support/alloc_counter_test.cpp support/finite_difference_test.cpp)
 flinq_add_test(models_test
   models/dynamics_jacobian_test.cpp
   models/discretization_test.cpp

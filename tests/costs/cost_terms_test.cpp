@@ -23,13 +23,13 @@ namespace {
 
 using testing::ExpectInvalid;
 
-using testing::NumericalGradient;
-using testing::NumericalJacobian;
+using testing::CentralDifferences;
+using testing::EntryBlocks;
+using testing::MatchesPerBlock;
 using testing::RelativeError;
 using testing::UniformVector;
 
 constexpr int kDim = 8;                 // size of the vector the terms read from
-constexpr double kFdTol = 1e-5;         // relative agreement with finite differences
 constexpr double kKinkRadius = 1e-3;    // random points this close to a kink are not compared
 constexpr double kNearKink = 2e-3;      // explicit points just beyond the skip radius
 constexpr double kVeryNearKink = 1e-4;  // still several FD steps away from the kink
@@ -60,12 +60,12 @@ void ExpectDerivativesMatch(const CostTerm& term, double t, const Vector& v,
   where << term.name() << " at t = " << t << ", v = [" << v.transpose() << "]";
   SCOPED_TRACE(where.str());
   const Derivatives d = DerivativesOf(term, t, v);
-  const Vector fd_grad = NumericalGradient([&](const Vector& x) { return term.Evaluate(t, x); }, v);
-  const Matrix fd_hess =
-      NumericalJacobian([&](const Vector& x) { return Vector(DerivativesOf(term, t, x).grad); }, v);
-  EXPECT_LT(RelativeError(d.grad, fd_grad), kFdTol)
-      << "grad " << d.grad.transpose() << "\nfd   " << fd_grad.transpose();
-  EXPECT_LT(RelativeError(d.hess, fd_hess), kFdTol) << "hess\n" << d.hess << "\nfd\n" << fd_hess;
+  const int n = static_cast<int>(v.size());
+  const auto fd_grad = CentralDifferences([&](const Vector& x) { return term.Evaluate(t, x); }, v);
+  const auto fd_hess = CentralDifferences(
+      [&](const Vector& x) { return Vector(DerivativesOf(term, t, x).grad); }, v);
+  EXPECT_TRUE(MatchesPerBlock(d.grad, fd_grad, EntryBlocks(n), {1})) << "grad";
+  EXPECT_TRUE(MatchesPerBlock(d.hess, fd_hess, EntryBlocks(n), EntryBlocks(n))) << "hess";
   EXPECT_LT(RelativeError(d.hess, d.hess.transpose()), 1e-14);
   for (int i = 0; i < v.size(); ++i) {
     if (!Contains(reads, i)) {

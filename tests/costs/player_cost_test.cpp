@@ -22,12 +22,13 @@ namespace {
 
 using testing::ExpectInvalid;
 
-using testing::NumericalGradient;
-using testing::NumericalJacobian;
+using testing::CentralDifferences;
+using testing::EntryBlocks;
+using testing::MatchesPerBlock;
 using testing::RelativeError;
+using testing::StateBlocks;
 using testing::UniformVector;
 
-constexpr double kFdTol = 1e-5;
 constexpr double kT = 0.3;
 
 // Player 0 is a 4-D unicycle (p_x, p_y, θ, v), player 1 a 6-D car with position (4, 5).
@@ -133,10 +134,12 @@ TEST(PlayerCost, QuadraticizeStageMatchesFiniteDifferences) {
       f.cost.QuadraticizeStage(kT, xs, u, qs);
       return Vector(qs.l);
     };
-    const Vector fd_l =
-        NumericalGradient([&](const Vector& xs) { return f.cost.StageCost(kT, xs, u); }, x);
-    EXPECT_LT(RelativeError(q.l, fd_l), kFdTol) << q.l.transpose() << "\n" << fd_l.transpose();
-    EXPECT_LT(RelativeError(q.Q, NumericalJacobian(l_at, x)), kFdTol);
+    const auto fd_l =
+        CentralDifferences([&](const Vector& xs) { return f.cost.StageCost(kT, xs, u); }, x);
+    EXPECT_TRUE(MatchesPerBlock(q.l, fd_l, StateBlocks(dims), {1})) << "l, point " << i;
+    EXPECT_TRUE(
+        MatchesPerBlock(q.Q, CentralDifferences(l_at, x), StateBlocks(dims), StateBlocks(dims)))
+        << "Q, point " << i;
 
     for (int j = 0; j < 2; ++j) {
       const int offset = dims.input_offset(j), k = dims.input_dim(j);
@@ -151,10 +154,12 @@ TEST(PlayerCost, QuadraticizeStageMatchesFiniteDifferences) {
         return Vector(qs.r[j]);
       };
       const Vector uj = u.segment(offset, k);
-      const Vector fd_r = NumericalGradient(
+      const auto fd_r = CentralDifferences(
           [&](const Vector& ujs) { return f.cost.StageCost(kT, x, with_uj(ujs)); }, uj);
-      EXPECT_LT(RelativeError(q.r[j], fd_r), kFdTol) << "player " << j;
-      EXPECT_LT(RelativeError(q.R[j], NumericalJacobian(r_at, uj)), kFdTol) << "player " << j;
+      EXPECT_TRUE(MatchesPerBlock(q.r[j], fd_r, EntryBlocks(k), {1})) << "r of player " << j;
+      EXPECT_TRUE(
+          MatchesPerBlock(q.R[j], CentralDifferences(r_at, uj), EntryBlocks(k), EntryBlocks(k)))
+          << "R of player " << j;
       EXPECT_TRUE(q.H[j].isZero(0.0)) << "player " << j;
       EXPECT_FALSE(q.r[j].isZero(0.0)) << "player " << j;
     }
@@ -229,9 +234,9 @@ TEST(PlayerCost, TerminalCostExcludesControlTerms) {
     f.cost.QuadraticizeStage(kT, x, u, stage);
     EXPECT_LT(RelativeError(Q, stage.Q), 1e-14);
     EXPECT_LT(RelativeError(l, stage.l), 1e-14);
-    const Vector fd_l =
-        NumericalGradient([&](const Vector& xs) { return f.cost.TerminalCost(kT, xs); }, x);
-    EXPECT_LT(RelativeError(l, fd_l), kFdTol);
+    const auto fd_l =
+        CentralDifferences([&](const Vector& xs) { return f.cost.TerminalCost(kT, xs); }, x);
+    EXPECT_TRUE(MatchesPerBlock(l, fd_l, StateBlocks(dims), {1}));
   }
 }
 

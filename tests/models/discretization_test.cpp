@@ -23,8 +23,9 @@
 namespace flinq {
 namespace {
 
-using testing::NumericalJacobian;
-using testing::RelativeError;
+using testing::CentralDifferences;
+using testing::EntryBlocks;
+using testing::MatchesPerBlock;
 using testing::UniformVector;
 
 std::shared_ptr<const ControlAffineDynamics> MakeModel(const std::string& name) {
@@ -71,8 +72,12 @@ TEST_P(StepJacobianTest, MatchesFiniteDifferencesOfIntegrateStep) {
     const auto step_of_u = [&](const Vector& us) {
       return Integrate(model, discretization_, x, us);
     };
-    EXPECT_LT(RelativeError(A, NumericalJacobian(step_of_x, x)), 1e-6) << "point " << p;
-    EXPECT_LT(RelativeError(B, NumericalJacobian(step_of_u, u)), 1e-6) << "point " << p;
+    EXPECT_TRUE(
+        MatchesPerBlock(A, CentralDifferences(step_of_x, x), EntryBlocks(n), EntryBlocks(n)))
+        << "A, point " << p;
+    EXPECT_TRUE(
+        MatchesPerBlock(B, CentralDifferences(step_of_u, u), EntryBlocks(n), EntryBlocks(m)))
+        << "B, point " << p;
     EXPECT_EQ(x_next, Integrate(model, discretization_, x, u)) << "point " << p;
   }
 }

@@ -22,14 +22,15 @@ namespace {
 
 using testing::ThrownMessage;
 
-using testing::NumericalJacobian;
+using testing::CentralDifferences;
+using testing::EntryBlocks;
+using testing::MatchesPerBlock;
 using testing::RelativeError;
 using testing::UniformMatrix;
 using testing::UniformScalar;
 using testing::UniformVector;
 
 constexpr int kNumPoints = 20;
-constexpr double kJacobianTol = 1e-6;
 constexpr double kAffineTol = 1e-12;
 
 struct ModelCase {
@@ -78,8 +79,10 @@ TEST_P(DynamicsJacobianTest, LinearizeMatchesFiniteDifferences) {
       model->Evaluate(x, us, xdot);
       return xdot;
     };
-    EXPECT_LT(RelativeError(fx, NumericalJacobian(f_of_x, x)), kJacobianTol) << "point " << p;
-    EXPECT_LT(RelativeError(fu, NumericalJacobian(f_of_u, u)), kJacobianTol) << "point " << p;
+    EXPECT_TRUE(MatchesPerBlock(fx, CentralDifferences(f_of_x, x), EntryBlocks(n), EntryBlocks(n)))
+        << "f_x, point " << p;
+    EXPECT_TRUE(MatchesPerBlock(fu, CentralDifferences(f_of_u, u), EntryBlocks(n), EntryBlocks(m)))
+        << "f_u, point " << p;
   }
 }
 

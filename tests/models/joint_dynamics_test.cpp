@@ -22,8 +22,10 @@
 namespace flinq {
 namespace {
 
-using testing::NumericalJacobian;
-using testing::RelativeError;
+using testing::CentralDifferences;
+using testing::InputBlocks;
+using testing::MatchesPerBlock;
+using testing::StateBlocks;
 using testing::UniformMatrix;
 using testing::UniformVector;
 using Players = std::vector<std::shared_ptr<const ControlAffineDynamics>>;
@@ -119,8 +121,12 @@ TEST_F(JointDynamicsTest, LinearizeIsBlockStructuredAndMatchesFiniteDifferences)
       dynamics_.Step(x, us, x_next, *data);
       return x_next;
     };
-    EXPECT_LT(RelativeError(A, NumericalJacobian(step_of_x, x)), 1e-6) << "point " << p;
-    EXPECT_LT(RelativeError(B, NumericalJacobian(step_of_u, u)), 1e-6) << "point " << p;
+    EXPECT_TRUE(
+        MatchesPerBlock(A, CentralDifferences(step_of_x, x), StateBlocks(dims), StateBlocks(dims)))
+        << "A, point " << p;
+    EXPECT_TRUE(
+        MatchesPerBlock(B, CentralDifferences(step_of_u, u), StateBlocks(dims), InputBlocks(dims)))
+        << "B, point " << p;
   }
 }
 
