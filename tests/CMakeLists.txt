@@ -17,6 +17,7 @@ function(flinq_add_test name)
 endfunction()
 
 flinq_add_test(core_test core/game_dims_test.cpp core/jet_test.cpp)
+flinq_add_test(support_test support/alloc_counter_test.cpp support/finite_difference_test.cpp)
 flinq_add_test(models_test
   models/dynamics_jacobian_test.cpp
   models/discretization_test.cpp
@@ -29,7 +30,7 @@ flinq_add_test(costs_test
   costs/cost_terms_test.cpp
   costs/player_cost_test.cpp
 )
-flinq_add_test(lq_test lq/lq_game_solver_test.cpp)
+flinq_add_test(lq_test lq/lq_game_solver_test.cpp lq/best_response_test.cpp)
 flinq_add_test(solver_test
   solver/ilq_solver_test.cpp
   solver/nomalloc_test.cpp
