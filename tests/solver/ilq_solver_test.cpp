@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "flinq/core/check.hpp"
+#include "flinq/lq/dense_lq_game_solver.hpp"
 #include "support/games.hpp"
 #include "support/random.hpp"
 
@@ -55,9 +56,10 @@ TEST(IlqSolver, SolvesAnLqGameInOneStep) {
   EXPECT_EQ(results.iterations, 2);  // the second LQ step only confirms the first
   EXPECT_LT(results.log[2].trajectory_change, 1e-9);
 
-  // Independent: the LQ game about zero, solved once and rolled out from x0.
+  // Independent: the LQ game about zero, solved once by the textbook dense solver and rolled
+  // out from x0.
   const LqGame game = LqGameAboutZero(*problem);
-  LqGameSolver lq(game.dims, game.horizon());
+  DenseLqGameSolver lq(game.dims, game.horizon());
   FeedbackStrategy strategy(game.dims.nx(), game.dims.nu(), game.horizon());
   ASSERT_EQ(lq.Solve(game, strategy), LqSolveStatus::kSuccess);
   Vector x = problem->initial_state;
