@@ -31,10 +31,11 @@ TransformedCostData& Cast(CostData& data) { return static_cast<TransformedCostDa
 
 TransformedCost::TransformedCost(std::shared_ptr<const PlayerCostModel> cost,
                                  std::shared_ptr<const FlatJointDynamics> flat,
-                                 bool drop_control_state_terms)
+                                 bool drop_control_state_terms, TransformCurvature curvature)
     : cost_(std::move(cost)),
       flat_(std::move(flat)),
-      drop_control_state_terms_(drop_control_state_terms) {
+      drop_control_state_terms_(drop_control_state_terms),
+      curvature_(curvature) {
   FLINQ_THROW_UNLESS(cost_ != nullptr, "transformed cost: the x-space cost is null");
   FLINQ_THROW_UNLESS(flat_ != nullptr, "transformed cost: the flat system is null");
   FLINQ_THROW_UNLESS(cost_->dims() == flat_->dims(),
@@ -74,8 +75,9 @@ double TransformedCost::TerminalCost(double t, const VectorCRef& xi, CostData& d
 
 namespace {
 
-/// Q̃ = JᵀQJ + Σ_p l_p ∇²λ_p and l̃ = Jᵀl with J = ∂λ/∂ξ block diagonal.
-void TransformStateTerms(const GameDims& d, const MatrixCRef& Q, const VectorCRef& l,
+/// Q̃ = JᵀQJ + Σ_p l_p ∇²λ_p (the sum only with `exact`) and l̃ = Jᵀl with J = ∂λ/∂ξ block
+/// diagonal.
+void TransformStateTerms(const GameDims& d, const MatrixCRef& Q, const VectorCRef& l, bool exact,
                          TransformedCostData& w, MatrixRef Q_out, VectorRef l_out) {
   for (int j = 0; j < d.num_players(); ++j) {
     const int o = d.state_offset(j), n = d.state_dim(j);
@@ -86,6 +88,7 @@ void TransformStateTerms(const GameDims& d, const MatrixCRef& Q, const VectorCRe
     const FlatMapDerivatives& maps = w.players[i].maps;
     Q_out.middleRows(o, n).noalias() = maps.dx_dxi.transpose() * w.QJ.middleRows(o, n);
     l_out.segment(o, n).noalias() = maps.dx_dxi.transpose() * l.segment(o, n);
+    if (!exact) continue;
     for (int p = 0; p < n; ++p) Q_out.block(o, o, n, n) += l(o + p) * maps.d2x_dxi2[p];
   }
 }
@@ -104,9 +107,10 @@ void TransformedCost::QuadraticizeStage(double t, const VectorCRef& xi, const Ve
     w.x.segment(o, n) = maps.x;
     w.u.segment(c, k) = maps.u;
   }
+  const bool exact = curvature_ == TransformCurvature::kExact;
   const StageQuadratic& q = w.quadratic;
   cost_->QuadraticizeStage(t, w.x, w.u, w.quadratic, *w.inner);
-  TransformStateTerms(d, q.Q, q.l, w, out.Q, out.l);
+  TransformStateTerms(d, q.Q, q.l, exact, w, out.Q, out.l);
 
   for (int j = 0; j < d.num_players(); ++j) {
     if (!cost_->ReadsInput(j)) continue;
@@ -132,7 +136,7 @@ void TransformedCost::QuadraticizeStage(double t, const VectorCRef& xi, const Ve
     s.RG.noalias() = q.R[j] * G;
     out.Q.block(o, o, n, n).noalias() += G.transpose() * s.RG;
     out.H[j].middleCols(o, n).noalias() += M_inv.transpose() * s.RG;
-    for (int m = 0; m < d.input_dim(j); ++m) {
+    for (int m = 0; exact && m < d.input_dim(j); ++m) {
       out.Q.block(o, o, n, n) += q.r[j](m) * maps.d2u_dxi2[m];
       out.H[j].middleCols(o, n) += q.r[j](m) * maps.d2u_dzdxi[m];
     }
@@ -155,7 +159,7 @@ void TransformedCost::QuadraticizeTerminal(double t, const VectorCRef& xi, Matri
   }
   StageQuadratic& q = w.quadratic;
   cost_->QuadraticizeTerminal(t, w.x, q.Q, q.l, *w.inner);
-  TransformStateTerms(d, q.Q, q.l, w, Q, l);
+  TransformStateTerms(d, q.Q, q.l, curvature_ == TransformCurvature::kExact, w, Q, l);
 }
 
 }  // namespace flinq

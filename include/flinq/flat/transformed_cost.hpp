@@ -15,11 +15,23 @@ namespace flinq {
 /// H_ij. With `drop_control_state_terms` the state dependence of u is ignored, as the paper
 /// suggests: then R̃ = M⁻ᵀRM⁻¹, r̃ = M⁻ᵀr, and no control term reaches Q̃, l̃ or H̃. Values
 /// are unchanged either way.
+/// How the transformed cost's Hessian treats the curvature of the maps (docs/transform.md).
+enum class TransformCurvature {
+  /// The exact Hessian of ℓ̃, including (∇ℓ)·∇²λ and (∇_u ℓ)·∇²u: indefinite wherever the
+  /// cost's gradient is not zero, and growing like 1/v⁴ as the speed v → 0.
+  kExact,
+  /// Gauss–Newton: Jᵀ ∇²ℓ J with J the Jacobian of (ξ, z) ↦ (x, u); the terms in the maps'
+  /// second derivatives are dropped, the gradient stays exact. Positive semidefinite wherever
+  /// ∇²ℓ is, so a convex x-space cost stays convex in ξ.
+  kGaussNewton,
+};
+
 class TransformedCost final : public PlayerCostModel {
  public:
   /// Throws InvalidArgument on null arguments or dims that differ from the flat system's.
   TransformedCost(std::shared_ptr<const PlayerCostModel> cost,
-                  std::shared_ptr<const FlatJointDynamics> flat, bool drop_control_state_terms);
+                  std::shared_ptr<const FlatJointDynamics> flat, bool drop_control_state_terms,
+                  TransformCurvature curvature = TransformCurvature::kGaussNewton);
 
   const GameDims& dims() const override { return flat_->dims(); }
   bool ReadsInput(int j) const override { return cost_->ReadsInput(j); }
@@ -37,6 +49,7 @@ class TransformedCost final : public PlayerCostModel {
   std::shared_ptr<const PlayerCostModel> cost_;
   std::shared_ptr<const FlatJointDynamics> flat_;
   bool drop_control_state_terms_;
+  TransformCurvature curvature_;
 };
 
 }  // namespace flinq
