@@ -18,6 +18,7 @@ constexpr int kStateDim = 6, kInputDim = 2;
 constexpr int kNumJetVars = 6;
 constexpr int kNumFlatVars = kNumJetVars - kInputDim;
 using CarJet = Jet<kNumJetVars>;
+using CarDual = flat_model_internal::Dual<kNumJetVars>;
 constexpr std::array<const char*, kStateDim> kFlatNames = {"p_x", "p_y", "v_x",
                                                            "v_y", "a_x", "a_y"};
 // flat_map_scatter.hpp reads (v_x, v_y) at these indices.
@@ -131,21 +132,40 @@ bool FlatCar6D::IsSingular(const VectorCRef& xi, std::string* reason) const {
   return flat_model_internal::SpeedIsSingular(xi, kFlatNames, min_speed_, reason);
 }
 
+namespace {
+
+// λ's tail (θ, φ, v, a) and u = (ω, j) at (ξ, z) in the differentiation type D (Jet or Dual).
+template <typename D>
+void EvaluateMaps(const VectorCRef& xi, const VectorCRef& z, double length,
+                  std::array<D, kNumFlatVars>& x_tail, std::array<D, kInputDim>& u) {
+  const D vx = D::Variable(xi(FlatCar6D::kVx), 0);
+  const D vy = D::Variable(xi(FlatCar6D::kVy), 1);
+  const D ax = D::Variable(xi(FlatCar6D::kAx), 2);
+  const D ay = D::Variable(xi(FlatCar6D::kAy), 3);
+  const D z1 = D::Variable(z(0), 4);
+  const D z2 = D::Variable(z(1), 5);
+  Lambda(vx, vy, ax, ay, length, x_tail[0], x_tail[1], x_tail[2], x_tail[3]);
+  ControlLaw(x_tail[0], x_tail[1], x_tail[2], x_tail[3], z1, z2, length, u[0], u[1]);
+}
+
+}  // namespace
+
 void FlatCar6D::MapDerivatives(const VectorCRef& xi, const VectorCRef& z,
                                FlatMapDerivatives& out) const {
   flat_model_internal::CheckMapDerivativesArguments("FlatCar6D", xi, z, out, kStateDim, kInputDim);
-  const double length = inter_axle_length();
-  const CarJet vx = CarJet::Variable(xi(kVx), 0);
-  const CarJet vy = CarJet::Variable(xi(kVy), 1);
-  const CarJet ax = CarJet::Variable(xi(kAx), 2);
-  const CarJet ay = CarJet::Variable(xi(kAy), 3);
-  const CarJet z1 = CarJet::Variable(z(0), 4);
-  const CarJet z2 = CarJet::Variable(z(1), 5);
-  std::array<CarJet, kNumFlatVars> x_tail;  // (θ, φ, v, a)
-  std::array<CarJet, kInputDim> u;          // (ω, j)
-  Lambda(vx, vy, ax, ay, length, x_tail[0], x_tail[1], x_tail[2], x_tail[3]);
-  ControlLaw(x_tail[0], x_tail[1], x_tail[2], x_tail[3], z1, z2, length, u[0], u[1]);
+  std::array<CarJet, kNumFlatVars> x_tail;
+  std::array<CarJet, kInputDim> u;
+  EvaluateMaps(xi, z, inter_axle_length(), x_tail, u);
   flat_model_internal::ScatterJets<kNumFlatVars, kInputDim>(xi, x_tail, u, out);
+}
+
+void FlatCar6D::MapJacobians(const VectorCRef& xi, const VectorCRef& z,
+                             FlatMapDerivatives& out) const {
+  flat_model_internal::CheckMapDerivativesArguments("FlatCar6D", xi, z, out, kStateDim, kInputDim);
+  std::array<CarDual, kNumFlatVars> x_tail;
+  std::array<CarDual, kInputDim> u;
+  EvaluateMaps(xi, z, inter_axle_length(), x_tail, u);
+  flat_model_internal::ScatterDuals<kNumFlatVars, kInputDim>(xi, x_tail, u, out);
 }
 
 }  // namespace flinq

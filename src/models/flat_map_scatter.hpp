@@ -14,6 +14,7 @@
 #include "flinq/core/jet.hpp"
 #include "flinq/core/types.hpp"
 #include "flinq/models/flat_model.hpp"
+#include "flat_dual.hpp"
 
 namespace flinq::flat_model_internal {
 
@@ -84,6 +85,26 @@ void ScatterJets(const VectorCRef& xi, const std::array<Jet<F + K>, F>& x_tail,
     out.d2u_dxi2[q].bottomRightCorner<F, F>() = u[q].h.template topLeftCorner<F, F>();
     out.d2u_dzdxi[q].setZero();
     out.d2u_dzdxi[q].rightCols<F>() = u[q].h.template bottomLeftCorner<K, F>();
+  }
+}
+
+/// ScatterJets for first-order duals: writes x, u, ∂λ/∂ξ, ∂u/∂ξ and ∂u/∂z only.
+template <int F, int K>
+void ScatterDuals(const VectorCRef& xi, const std::array<Dual<F + K>, F>& x_tail,
+                  const std::array<Dual<F + K>, K>& u, FlatMapDerivatives& out) {
+  out.x.head<2>() = xi.head<2>();
+  out.dx_dxi.setZero();
+  out.dx_dxi(0, 0) = 1.0;
+  out.dx_dxi(1, 1) = 1.0;
+  for (int p = 0; p < F; ++p) {
+    out.x(p + 2) = x_tail[p].v;
+    out.dx_dxi.block<1, F>(p + 2, 2) = x_tail[p].g.template head<F>().transpose();
+  }
+  out.du_dxi.setZero();
+  for (int q = 0; q < K; ++q) {
+    out.u(q) = u[q].v;
+    out.du_dxi.block<1, F>(q, 2) = u[q].g.template head<F>().transpose();
+    out.du_dz.row(q) = u[q].g.template tail<K>().transpose();
   }
 }
 

@@ -17,6 +17,7 @@ constexpr int kStateDim = 4, kInputDim = 2;
 constexpr int kNumJetVars = 4;
 constexpr int kNumFlatVars = kNumJetVars - kInputDim;
 using UnicycleJet = Jet<kNumJetVars>;
+using UnicycleDual = flat_model_internal::Dual<kNumJetVars>;
 constexpr std::array<const char*, kStateDim> kFlatNames = {"p_x", "p_y", "v_x", "v_y"};
 // flat_map_scatter.hpp reads (v_x, v_y) at these indices.
 static_assert(FlatUnicycle4D::kVx == flat_model_internal::kVx &&
@@ -88,19 +89,40 @@ bool FlatUnicycle4D::IsSingular(const VectorCRef& xi, std::string* reason) const
   return flat_model_internal::SpeedIsSingular(xi, kFlatNames, min_speed_, reason);
 }
 
+namespace {
+
+// λ's tail (θ, v) and u = (ω, a) at (ξ, z) in the differentiation type D (Jet or Dual).
+template <typename D>
+void EvaluateMaps(const VectorCRef& xi, const VectorCRef& z, std::array<D, kNumFlatVars>& x_tail,
+                  std::array<D, kInputDim>& u) {
+  const D vx = D::Variable(xi(FlatUnicycle4D::kVx), 0);
+  const D vy = D::Variable(xi(FlatUnicycle4D::kVy), 1);
+  const D z1 = D::Variable(z(0), 2);
+  const D z2 = D::Variable(z(1), 3);
+  Lambda(vx, vy, x_tail[0], x_tail[1]);
+  ControlLaw(x_tail[0], x_tail[1], z1, z2, u[0], u[1]);
+}
+
+}  // namespace
+
 void FlatUnicycle4D::MapDerivatives(const VectorCRef& xi, const VectorCRef& z,
                                     FlatMapDerivatives& out) const {
   flat_model_internal::CheckMapDerivativesArguments("FlatUnicycle4D", xi, z, out, kStateDim,
                                                     kInputDim);
-  const UnicycleJet vx = UnicycleJet::Variable(xi(kVx), 0);
-  const UnicycleJet vy = UnicycleJet::Variable(xi(kVy), 1);
-  const UnicycleJet z1 = UnicycleJet::Variable(z(0), 2);
-  const UnicycleJet z2 = UnicycleJet::Variable(z(1), 3);
   std::array<UnicycleJet, kNumFlatVars> x_tail;  // (θ, v)
   std::array<UnicycleJet, kInputDim> u;          // (ω, a)
-  Lambda(vx, vy, x_tail[0], x_tail[1]);
-  ControlLaw(x_tail[0], x_tail[1], z1, z2, u[0], u[1]);
+  EvaluateMaps(xi, z, x_tail, u);
   flat_model_internal::ScatterJets<kNumFlatVars, kInputDim>(xi, x_tail, u, out);
+}
+
+void FlatUnicycle4D::MapJacobians(const VectorCRef& xi, const VectorCRef& z,
+                                  FlatMapDerivatives& out) const {
+  flat_model_internal::CheckMapDerivativesArguments("FlatUnicycle4D", xi, z, out, kStateDim,
+                                                    kInputDim);
+  std::array<UnicycleDual, kNumFlatVars> x_tail;
+  std::array<UnicycleDual, kInputDim> u;
+  EvaluateMaps(xi, z, x_tail, u);
+  flat_model_internal::ScatterDuals<kNumFlatVars, kInputDim>(xi, x_tail, u, out);
 }
 
 }  // namespace flinq

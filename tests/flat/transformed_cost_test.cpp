@@ -1,10 +1,13 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Costs on (x, u) transformed into (ξ, z): exact gradients and Hessians by finite differences,
-// including coupled terms whose derivatives reach another player's ξ, and the drop option.
+// including coupled terms whose derivatives reach another player's ξ; the Gauss–Newton Hessian
+// against Jᵀ ∇²ℓ J with J by finite differences; and the drop option.
 #include "flinq/flat/transformed_cost.hpp"
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <random>
 
 #include "flinq/core/check.hpp"
@@ -93,9 +96,23 @@ Vector AnalyticGradient(const TransformedCost& cost, const Vector& xi, const Vec
   return g;
 }
 
-TEST(TransformedCost, GradientAndHessianMatchFiniteDifferences) {
+/// The stage quadratic as one symmetric matrix over (ξ, z) (or (x, u)): [Q Hᵀ; H R].
+Matrix Assemble(const GameDims& d, const StageQuadratic& q) {
+  Matrix K = Matrix::Zero(d.nx() + d.nu(), d.nx() + d.nu());
+  K.topLeftCorner(d.nx(), d.nx()) = q.Q;
+  for (int j = 0; j < d.num_players(); ++j) {
+    const int row = d.nx() + d.input_offset(j), k = d.input_dim(j);
+    K.block(row, 0, k, d.nx()) = q.H[j];
+    K.block(0, row, d.nx(), k) = q.H[j].transpose();
+    K.block(row, row, k, k) = q.R[j];
+  }
+  return K;
+}
+
+TEST(TransformedCost, ExactGradientAndHessianMatchFiniteDifferences) {
   const Fixture f = MakeFixture();
-  const TransformedCost cost(f.cost, f.flat, /*drop_control_state_terms=*/false);
+  const TransformedCost cost(f.cost, f.flat, /*drop_control_state_terms=*/false,
+                             TransformCurvature::kExact);
   auto data = cost.CreateData();
   const GameDims& d = cost.dims();
   std::mt19937 rng(17);
@@ -129,9 +146,82 @@ TEST(TransformedCost, GradientAndHessianMatchFiniteDifferences) {
   }
 }
 
+TEST(TransformedCost, GaussNewtonHessianIsTheMapsJacobianAroundTheXSpaceHessian) {
+  const Fixture f = MakeFixture();
+  const TransformedCost cost(f.cost, f.flat, false, TransformCurvature::kGaussNewton);
+  const TransformedCost exact(f.cost, f.flat, false, TransformCurvature::kExact);
+  auto data = cost.CreateData(), exact_data = exact.CreateData(), inner = f.cost->CreateData();
+  const GameDims& d = cost.dims();
+  const int nw = d.nx() + d.nu();
+  std::mt19937 rng(19);
+  double largest_exact_gap = 0.0;
+  for (int sample = 0; sample < 20; ++sample) {
+    const Vector xi = RandomFlatState(rng, *f.flat);
+    const Vector z = UniformVector(rng, d.nu(), -2.0, 2.0);
+    Vector w(nw);
+    w << xi, z;
+    // The gradient stays exact.
+    auto value = [&](const Vector& v) {
+      return cost.StageCost(0.3, v.head(d.nx()), v.tail(d.nu()), *data);
+    };
+    EXPECT_LT(RelativeError(AnalyticGradient(cost, xi, z, *data), NumericalGradient(value, w)),
+              1e-6)
+        << "sample " << sample;
+
+    // J = ∂(x, u)/∂(ξ, z) by finite differences, ∇²ℓ from the x-space cost at (x, u).
+    auto map = [&](const Vector& v) {
+      Vector xu(nw);
+      f.flat->FromFlatState(v.head(d.nx()), xu.head(d.nx()));
+      f.flat->LinearizingControls(v.head(d.nx()), v.tail(d.nu()), xu.tail(d.nu()));
+      return xu;
+    };
+    const Matrix J = NumericalJacobian(map, w);
+    const Vector xu = map(w);
+    StageQuadratic qx(d), q(d), qe(d);
+    f.cost->QuadraticizeStage(0.3, xu.head(d.nx()), xu.tail(d.nu()), qx, *inner);
+    const Matrix expected = J.transpose() * Assemble(d, qx) * J;
+    cost.QuadraticizeStage(0.3, xi, z, q, *data);
+    EXPECT_LT(RelativeError(Assemble(d, q), expected), 1e-5) << "sample " << sample;
+    exact.QuadraticizeStage(0.3, xi, z, qe, *exact_data);
+    largest_exact_gap =
+        std::max(largest_exact_gap, RelativeError(Assemble(d, qe), Assemble(d, q)));
+  }
+  // The dropped second-order map terms are not negligible (else this test could not fail).
+  EXPECT_GT(largest_exact_gap, 1e-2);
+}
+
+TEST(TransformedCost, GaussNewtonKeepsAConvexCostConvex) {
+  // Speed below nominal and a turning car: (∇ℓ)·∇²λ and r·∇²u make the exact Hessian
+  // indefinite, the Gauss–Newton one is positive semidefinite as ∇²ℓ is.
+  auto flat = std::make_shared<FlatJointDynamics>(
+      std::vector<std::shared_ptr<const FlatModel>>{std::make_shared<FlatCar6D>(4.0)}, 0.1);
+  const GameDims& d = flat->dims();
+  auto x_cost = std::make_shared<PlayerCost>(d);
+  x_cost->AddStateTerm(
+      std::make_shared<QuadraticCost>("speed", 10.0, std::vector<int>{4}, std::vector<double>{8}));
+  x_cost->AddControlTerm(0, std::make_shared<QuadraticCost>("omega", 50.0, std::vector<int>{0}));
+  x_cost->AddControlTerm(0, std::make_shared<QuadraticCost>("jerk", 50.0, std::vector<int>{1}));
+  const TransformedCost gauss_newton(x_cost, flat, false, TransformCurvature::kGaussNewton);
+  const TransformedCost exact(x_cost, flat, false, TransformCurvature::kExact);
+  auto dg = gauss_newton.CreateData(), de = exact.CreateData();
+  Vector x(6), u(2), xi(6), z(2);
+  x << 0.0, 0.0, 0.7, 0.2, 3.0, -0.5;  // 3 m/s, steering, braking
+  u << 0.3, 1.0;
+  flat->player(0).ToFlatState(x, xi);
+  flat->player(0).FlatInput(x, u, z);
+  StageQuadratic qg(d), qe(d);
+  gauss_newton.QuadraticizeStage(0.0, xi, z, qg, *dg);
+  exact.QuadraticizeStage(0.0, xi, z, qe, *de);
+  const auto smallest = [&](const StageQuadratic& q) {
+    return Eigen::SelfAdjointEigenSolver<Matrix>(Assemble(d, q)).eigenvalues().minCoeff();
+  };
+  EXPECT_LT(smallest(qe), -1.0);
+  EXPECT_GT(smallest(qg), -1e-9 * Assemble(d, qg).norm());
+}
+
 TEST(TransformedCost, TerminalDerivativesMatchFiniteDifferences) {
   const Fixture f = MakeFixture();
-  const TransformedCost cost(f.cost, f.flat, false);
+  const TransformedCost cost(f.cost, f.flat, false, TransformCurvature::kExact);
   auto data = cost.CreateData();
   const GameDims& d = cost.dims();
   std::mt19937 rng(23);
@@ -149,6 +239,24 @@ TEST(TransformedCost, TerminalDerivativesMatchFiniteDifferences) {
     auto value = [&](const Vector& v) { return cost.TerminalCost(1.0, v, *data); };
     EXPECT_LT(RelativeError(l, NumericalGradient(value, xi)), 1e-6);
     EXPECT_LT(RelativeError(Q, NumericalJacobian(gradient, xi)), 1e-5);
+    // Gauss–Newton: the same gradient, Jᵀ Q_x J with J = ∂λ/∂ξ by finite differences.
+    const TransformedCost gauss_newton(f.cost, f.flat, false, TransformCurvature::kGaussNewton);
+    auto gn_data = gauss_newton.CreateData();
+    Matrix Q_gn(d.nx(), d.nx());
+    Vector l_gn(d.nx());
+    gauss_newton.QuadraticizeTerminal(1.0, xi, Q_gn, l_gn, *gn_data);
+    EXPECT_LT(RelativeError(l_gn, l), 1e-12);
+    auto lambda = [&](const Vector& v) {
+      Vector x(d.nx());
+      f.flat->FromFlatState(v, x);
+      return x;
+    };
+    const Matrix J = NumericalJacobian(lambda, xi);
+    Matrix Q_x(d.nx(), d.nx());
+    Vector l_x(d.nx());
+    auto inner = f.cost->CreateData();
+    f.cost->QuadraticizeTerminal(1.0, lambda(xi), Q_x, l_x, *inner);
+    EXPECT_LT(RelativeError(Q_gn, J.transpose() * Q_x * J), 1e-5);
   }
 }
 

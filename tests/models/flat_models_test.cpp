@@ -396,10 +396,39 @@ TEST_P(FlatModelTest, MapDerivativesOverwriteEveryEntry) {
   }
 }
 
+TEST_P(FlatModelTest, MapJacobiansAreTheFirstOrderPartOfMapDerivatives) {
+  std::mt19937 rng(111);
+  for (double heading : Headings(rng, kNumPoints)) {
+    const Vector xi = ToFlat(GetParam().sample_state(rng, heading, 0.5));
+    const Vector z = UniformVector(rng, k_, -5.0, 5.0);
+    const FlatMapDerivatives full = Derivatives(xi, z);
+    FlatMapDerivatives first = model_->CreateMapDerivatives();
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    first.dx_dxi.setConstant(nan);
+    first.du_dxi.setConstant(nan);
+    for (Matrix& h : first.d2u_dxi2) h.setConstant(nan);
+    model_->MapJacobians(xi, z, first);
+    // The same templates in another derivative type: equal up to rounding.
+    EXPECT_LT(RelativeError(first.x, full.x), 1e-14);
+    EXPECT_LT(RelativeError(first.u, full.u), 1e-14);
+    EXPECT_LT(RelativeError(first.dx_dxi, full.dx_dxi), 1e-13);
+    EXPECT_LT(RelativeError(first.du_dxi, full.du_dxi), 1e-13);
+    EXPECT_LT(RelativeError(first.du_dz, full.du_dz), 1e-13);
+    // The structure TransformedCost relies on: λ is the identity on the positions, and
+    // neither λ's other entries nor u depend on them.
+    EXPECT_TRUE(first.dx_dxi.topRows(2).isIdentity(0.0));
+    EXPECT_TRUE(first.dx_dxi.bottomLeftCorner(n_ - 2, 2).isZero(0.0));
+    EXPECT_TRUE(first.du_dxi.leftCols(2).isZero(0.0));
+    // Second-order members are not written.
+    for (const Matrix& h : first.d2u_dxi2) EXPECT_TRUE(h.array().isNaN().all());
+  }
+}
+
 TEST_P(FlatModelTest, MapDerivativesRejectWrongBuffers) {
   FlatMapDerivatives d = model_->CreateMapDerivatives();
   d.d2u_dxi2.pop_back();
   EXPECT_THROW(model_->MapDerivatives(Vector::Ones(n_), Vector::Zero(k_), d), InvalidArgument);
+  EXPECT_THROW(model_->MapJacobians(Vector::Ones(n_), Vector::Zero(k_), d), InvalidArgument);
 }
 
 TEST_P(FlatModelTest, SingularAtLowSpeedAndNonFiniteStates) {
@@ -454,6 +483,7 @@ TEST_P(FlatModelTest, MethodsDoNotAllocate) {
   model.FlatInput(x, u, z_back);
   const bool singular = model.IsSingular(xi) || model.IsSingular(xi, &reason);
   model.MapDerivatives(xi, z, d);
+  model.MapJacobians(xi, z, d);
   const std::size_t after = testing::AllocationCount();
   EXPECT_EQ(after, before);
   EXPECT_FALSE(singular);

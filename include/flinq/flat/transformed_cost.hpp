@@ -46,6 +46,9 @@ class TransformedCost final : public PlayerCostModel {
                             CostData& data) const override;
 
  private:
+  /// Player j's map derivatives (first or second order, by curvature_) into `data`.
+  void MapPlayer(int j, const VectorCRef& xi, const VectorCRef& z, CostData& data) const;
+
   std::shared_ptr<const PlayerCostModel> cost_;
   std::shared_ptr<const FlatJointDynamics> flat_;
   bool drop_control_state_terms_;

@@ -30,6 +30,8 @@ class FlatCar6D final : public FlatModel {
   bool IsSingular(const VectorCRef& xi, std::string* reason = nullptr) const override;
   void MapDerivatives(const VectorCRef& xi, const VectorCRef& z,
                       FlatMapDerivatives& out) const override;
+  void MapJacobians(const VectorCRef& xi, const VectorCRef& z,
+                    FlatMapDerivatives& out) const override;
 
  private:
   Car6D model_;

@@ -12,7 +12,10 @@
 namespace flinq {
 
 /// First and second derivatives of the maps x = λ(ξ) and u = u(λ(ξ), z) of one player,
-/// evaluated at (ξ, z). Sized once by FlatModel::CreateMapDerivatives().
+/// evaluated at (ξ, z). Sized once by FlatModel::CreateMapDerivatives(). λ is the identity on
+/// the positions (x and ξ both start with p_x, p_y) and neither λ's other entries nor u depend
+/// on them, so dx_dxi = diag(I₂, T) and du_dxi's first two columns are 0 (TransformedCost
+/// relies on it).
 struct FlatMapDerivatives {
   Vector x;                       ///< λ(ξ), n
   Vector u;                       ///< u(λ(ξ), z), k
@@ -65,6 +68,10 @@ class FlatModel {
   /// Values and derivatives of λ and u(λ(ξ), z) at a nonsingular ξ.
   virtual void MapDerivatives(const VectorCRef& xi, const VectorCRef& z,
                               FlatMapDerivatives& out) const = 0;
+  /// The first-order part of MapDerivatives (x, u, dx_dxi, du_dxi, du_dz), several times
+  /// cheaper; the second-order members of `out` are left as they were.
+  virtual void MapJacobians(const VectorCRef& xi, const VectorCRef& z,
+                            FlatMapDerivatives& out) const = 0;
 };
 
 }  // namespace flinq

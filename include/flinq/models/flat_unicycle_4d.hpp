@@ -27,6 +27,8 @@ class FlatUnicycle4D final : public FlatModel {
   bool IsSingular(const VectorCRef& xi, std::string* reason = nullptr) const override;
   void MapDerivatives(const VectorCRef& xi, const VectorCRef& z,
                       FlatMapDerivatives& out) const override;
+  void MapJacobians(const VectorCRef& xi, const VectorCRef& z,
+                    FlatMapDerivatives& out) const override;
 
  private:
   Unicycle4D model_;
