@@ -40,6 +40,10 @@ flinq_add_test(flat_test
   flat/transformed_cost_test.cpp
   flat/flat_game_test.cpp
 )
+flinq_add_test(flat_games_test flat/untuned_games_test.cpp)
+target_link_libraries(flat_games_test PRIVATE nlohmann_json::nlohmann_json)
+target_compile_definitions(flat_games_test
+                           PRIVATE FLINQ_UNTUNED_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios/untuned")
 flinq_add_test(scenarios_test
   scenarios/loader_test.cpp
   scenarios/circle_crossing_test.cpp

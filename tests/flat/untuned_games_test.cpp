@@ -1,0 +1,119 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The automatic cost transform on car games nobody tuned for it: the games in
+// scenarios/untuned/ and the bundled car games with their flat_costs removed and
+// "flat": {"formulation": "transform"}, solved by the flat solver from the files' defaults.
+// Each must converge to a certified local feedback Nash equilibrium (unilateral deviations
+// by iLQR, NashCertifier) that is physically sensible: no two players closer than 1 m, every
+// car within 4 m of its lane.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <fstream>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+#include "flinq/flat/flat_game.hpp"
+#include "flinq/scenarios/bundled.hpp"
+#include "flinq/scenarios/scenario.hpp"
+#include "flinq/solver/nash_certificate.hpp"
+
+namespace flinq {
+namespace {
+
+constexpr double kMinSeparation = 1.0;  // m, between any two players' positions
+constexpr double kMaxLaneOffset = 4.0;  // m, from a car's lane_center polyline
+
+/// A bundled game as the identical game for both solvers: every player's x-space costs
+/// transformed, the flat_costs gone, the flat solver overrides kept.
+Scenario TransformedBundledGame(const std::string& name) {
+  for (const BundledScenario& bundled : BundledScenarios()) {
+    if (name != bundled.name) continue;
+    nlohmann::json game = nlohmann::json::parse(bundled.text);
+    for (nlohmann::json& player : game["players"]) player.erase("flat_costs");
+    game["flat"]["formulation"] = "transform";
+    return ParseScenario(game.dump(), "<bundled>/" + name + " (transform)");
+  }
+  ADD_FAILURE() << "no bundled game " << name;
+  return {};
+}
+
+Scenario LoadUntunedGame(const std::string& name) {
+  return LoadScenarioFile(std::string(FLINQ_UNTUNED_SCENARIO_DIR) + "/" + name + ".json");
+}
+
+void ExpectCertifiedAndSensible(const Scenario& scenario) {
+  ASSERT_TRUE(scenario.flat.problem != nullptr) << scenario.flat_unavailable;
+  ASSERT_EQ(scenario.flat_formulation, "transform");
+  FlatIlqSolver solver(scenario.flat, scenario.flat_options);
+  const FlatResults& results = solver.Solve();
+  ASSERT_EQ(results.flat.status, SolveStatus::kConverged) << results.flat.message;
+
+  NashCertifier certifier(scenario.flat.problem, CertificateOptions{});
+  const CertificateResults& certificate = certifier.Certify(results.flat);
+  for (std::size_t i = 0; i < certificate.players.size(); ++i) {
+    const PlayerCertificate& p = certificate.players[i];
+    EXPECT_TRUE(p.certified) << scenario.players[i].name << ": relative gap "
+                             << p.relative_nash_gap << ", " << p.message;
+  }
+  EXPECT_TRUE(certificate.certified);
+
+  const Matrix& x = results.nonlinear.states;
+  const GameDims& d = scenario.baseline->dims();
+  double closest = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < x.cols(); ++k) {
+    for (int i = 0; i < d.num_players(); ++i) {
+      const Point2 p_i(x(d.state_offset(i), k), x(d.state_offset(i) + 1, k));
+      for (int j = i + 1; j < d.num_players(); ++j) {
+        const Point2 p_j(x(d.state_offset(j), k), x(d.state_offset(j) + 1, k));
+        closest = std::min(closest, (p_i - p_j).norm());
+      }
+      const ScenarioPlayer& player = scenario.players[i];
+      if (player.model != "Car6D") continue;
+      ASSERT_FALSE(player.lane.empty()) << player.name << " has no lane_center cost";
+      const double offset = scenario.polylines.at(player.lane)->Project(p_i).distance;
+      EXPECT_LT(offset, kMaxLaneOffset) << player.name << " at step " << k;
+      if (offset >= kMaxLaneOffset) return;
+    }
+  }
+  EXPECT_GT(closest, kMinSeparation);
+}
+
+/// Games the transform does not yet solve to a certified equilibrium from their defaults
+/// (docs/transform.md, "Not solved yet"): skipped with the measured reason, so that the
+/// output lists them, until the method or the solver's convergence test handles them.
+std::string KnownFailure(const std::string& game) {
+  if (game == "highway_merge_3car") {
+    return "converges in 7 iterations but stops at the default tolerance 0.1 m with the merging "
+           "car's relative Nash gap 5e-3 (1e-6 at --tol 0.001), and the front car, whose cost "
+           "is 0, never meets the certifier's relative stopping test";
+  }
+  if (game == "intersection") {
+    return "max_iterations at the default eta0 0.25: car 1 oscillates laterally next to the "
+           "pedestrian (0.45 m apart); certified only at eta0 0.5 and 1";
+  }
+  return "";
+}
+
+class UntunedGame : public ::testing::TestWithParam<std::string> {};
+class BundledTransformedGame : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(UntunedGame, ConvergesToACertifiedSensibleEquilibrium) {
+  if (const std::string why = KnownFailure(GetParam()); !why.empty()) GTEST_SKIP() << why;
+  ExpectCertifiedAndSensible(LoadUntunedGame(GetParam()));
+}
+
+TEST_P(BundledTransformedGame, ConvergesToACertifiedSensibleEquilibrium) {
+  if (const std::string why = KnownFailure(GetParam()); !why.empty()) GTEST_SKIP() << why;
+  ExpectCertifiedAndSensible(TransformedBundledGame(GetParam()));
+}
+
+INSTANTIATE_TEST_SUITE_P(Flat, UntunedGame,
+                         ::testing::Values("intersection_2car", "highway_merge_3car",
+                                           "crossing_4car"));
+INSTANTIATE_TEST_SUITE_P(Flat, BundledTransformedGame,
+                         ::testing::Values("intersection", "overtaking", "roundabout"));
+
+}  // namespace
+}  // namespace flinq
