@@ -134,38 +134,34 @@ bool FlatCar6D::IsSingular(const VectorCRef& xi, std::string* reason) const {
 
 namespace {
 
-// λ's tail (θ, φ, v, a) and u = (ω, j) at (ξ, z) in the differentiation type D (Jet or Dual).
+// λ's tail (θ, φ, v, a) and u = (ω, j) at (ξ, z), differentiated with D (Jet or Dual), into
+// `out` (all of it for Jet, the first-order members for Dual).
 template <typename D>
-void EvaluateMaps(const VectorCRef& xi, const VectorCRef& z, double length,
-                  std::array<D, kNumFlatVars>& x_tail, std::array<D, kInputDim>& u) {
+void FillMaps(const VectorCRef& xi, const VectorCRef& z, double length, FlatMapDerivatives& out) {
+  flat_model_internal::CheckMapDerivativesArguments("FlatCar6D", xi, z, out, kStateDim, kInputDim);
   const D vx = D::Variable(xi(FlatCar6D::kVx), 0);
   const D vy = D::Variable(xi(FlatCar6D::kVy), 1);
   const D ax = D::Variable(xi(FlatCar6D::kAx), 2);
   const D ay = D::Variable(xi(FlatCar6D::kAy), 3);
   const D z1 = D::Variable(z(0), 4);
   const D z2 = D::Variable(z(1), 5);
+  std::array<D, kNumFlatVars> x_tail;
+  std::array<D, kInputDim> u;
   Lambda(vx, vy, ax, ay, length, x_tail[0], x_tail[1], x_tail[2], x_tail[3]);
   ControlLaw(x_tail[0], x_tail[1], x_tail[2], x_tail[3], z1, z2, length, u[0], u[1]);
+  flat_model_internal::Scatter<kNumFlatVars, kInputDim>(xi, x_tail, u, out);
 }
 
 }  // namespace
 
 void FlatCar6D::MapDerivatives(const VectorCRef& xi, const VectorCRef& z,
                                FlatMapDerivatives& out) const {
-  flat_model_internal::CheckMapDerivativesArguments("FlatCar6D", xi, z, out, kStateDim, kInputDim);
-  std::array<CarJet, kNumFlatVars> x_tail;
-  std::array<CarJet, kInputDim> u;
-  EvaluateMaps(xi, z, inter_axle_length(), x_tail, u);
-  flat_model_internal::ScatterJets<kNumFlatVars, kInputDim>(xi, x_tail, u, out);
+  FillMaps<CarJet>(xi, z, inter_axle_length(), out);
 }
 
 void FlatCar6D::MapJacobians(const VectorCRef& xi, const VectorCRef& z,
                              FlatMapDerivatives& out) const {
-  flat_model_internal::CheckMapDerivativesArguments("FlatCar6D", xi, z, out, kStateDim, kInputDim);
-  std::array<CarDual, kNumFlatVars> x_tail;
-  std::array<CarDual, kInputDim> u;
-  EvaluateMaps(xi, z, inter_axle_length(), x_tail, u);
-  flat_model_internal::ScatterDuals<kNumFlatVars, kInputDim>(xi, x_tail, u, out);
+  FillMaps<CarDual>(xi, z, inter_axle_length(), out);
 }
 
 }  // namespace flinq

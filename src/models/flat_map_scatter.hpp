@@ -62,7 +62,7 @@ bool SpeedIsSingular(const VectorCRef& xi, const std::array<const char*, N>& nam
 /// whose last K variables are z. The positions ξ_0, ξ_1 enter only x_0, x_1, linearly, so the
 /// jets leave them out and their rows and columns are written here.
 template <int F, int K>
-void ScatterJets(const VectorCRef& xi, const std::array<Jet<F + K>, F>& x_tail,
+void Scatter(const VectorCRef& xi, const std::array<Jet<F + K>, F>& x_tail,
                  const std::array<Jet<F + K>, K>& u, FlatMapDerivatives& out) {
   out.x.head<2>() = xi.head<2>();
   out.dx_dxi.setZero();
@@ -88,9 +88,9 @@ void ScatterJets(const VectorCRef& xi, const std::array<Jet<F + K>, F>& x_tail,
   }
 }
 
-/// ScatterJets for first-order duals: writes x, u, ∂λ/∂ξ, ∂u/∂ξ and ∂u/∂z only.
+/// Scatter for first-order duals: writes x, u, ∂λ/∂ξ, ∂u/∂ξ and ∂u/∂z only.
 template <int F, int K>
-void ScatterDuals(const VectorCRef& xi, const std::array<Dual<F + K>, F>& x_tail,
+void Scatter(const VectorCRef& xi, const std::array<Dual<F + K>, F>& x_tail,
                   const std::array<Dual<F + K>, K>& u, FlatMapDerivatives& out) {
   out.x.head<2>() = xi.head<2>();
   out.dx_dxi.setZero();

@@ -91,38 +91,33 @@ bool FlatUnicycle4D::IsSingular(const VectorCRef& xi, std::string* reason) const
 
 namespace {
 
-// λ's tail (θ, v) and u = (ω, a) at (ξ, z) in the differentiation type D (Jet or Dual).
+// λ's tail (θ, v) and u = (ω, a) at (ξ, z), differentiated with D (Jet or Dual), into `out`
+// (all of it for Jet, the first-order members for Dual).
 template <typename D>
-void EvaluateMaps(const VectorCRef& xi, const VectorCRef& z, std::array<D, kNumFlatVars>& x_tail,
-                  std::array<D, kInputDim>& u) {
+void FillMaps(const VectorCRef& xi, const VectorCRef& z, FlatMapDerivatives& out) {
+  flat_model_internal::CheckMapDerivativesArguments("FlatUnicycle4D", xi, z, out, kStateDim,
+                                                    kInputDim);
   const D vx = D::Variable(xi(FlatUnicycle4D::kVx), 0);
   const D vy = D::Variable(xi(FlatUnicycle4D::kVy), 1);
   const D z1 = D::Variable(z(0), 2);
   const D z2 = D::Variable(z(1), 3);
+  std::array<D, kNumFlatVars> x_tail;
+  std::array<D, kInputDim> u;
   Lambda(vx, vy, x_tail[0], x_tail[1]);
   ControlLaw(x_tail[0], x_tail[1], z1, z2, u[0], u[1]);
+  flat_model_internal::Scatter<kNumFlatVars, kInputDim>(xi, x_tail, u, out);
 }
 
 }  // namespace
 
 void FlatUnicycle4D::MapDerivatives(const VectorCRef& xi, const VectorCRef& z,
                                     FlatMapDerivatives& out) const {
-  flat_model_internal::CheckMapDerivativesArguments("FlatUnicycle4D", xi, z, out, kStateDim,
-                                                    kInputDim);
-  std::array<UnicycleJet, kNumFlatVars> x_tail;  // (θ, v)
-  std::array<UnicycleJet, kInputDim> u;          // (ω, a)
-  EvaluateMaps(xi, z, x_tail, u);
-  flat_model_internal::ScatterJets<kNumFlatVars, kInputDim>(xi, x_tail, u, out);
+  FillMaps<UnicycleJet>(xi, z, out);
 }
 
 void FlatUnicycle4D::MapJacobians(const VectorCRef& xi, const VectorCRef& z,
                                   FlatMapDerivatives& out) const {
-  flat_model_internal::CheckMapDerivativesArguments("FlatUnicycle4D", xi, z, out, kStateDim,
-                                                    kInputDim);
-  std::array<UnicycleDual, kNumFlatVars> x_tail;
-  std::array<UnicycleDual, kInputDim> u;
-  EvaluateMaps(xi, z, x_tail, u);
-  flat_model_internal::ScatterDuals<kNumFlatVars, kInputDim>(xi, x_tail, u, out);
+  FillMaps<UnicycleDual>(xi, z, out);
 }
 
 }  // namespace flinq
