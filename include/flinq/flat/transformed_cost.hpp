@@ -9,12 +9,6 @@
 
 namespace flinq {
 
-/// ℓ̃(t, ξ, z) = ℓ(t, λ(ξ), u(λ(ξ), z)) (paper eq. transformed_cost), with exact gradient and
-/// Hessian by the chain rule (eq. dldxi): through ∂λ/∂ξ and ∇²λ, and through u's dependence
-/// on ξ (∂u/∂ξ, ∇²_ξξ u, ∂²u/∂z∂ξ) and on z (∂u/∂z = M⁻¹). The latter make a ξ–z cross term
-/// H_ij. With `drop_control_state_terms` the state dependence of u is ignored, as the paper
-/// suggests: then R̃ = M⁻ᵀRM⁻¹, r̃ = M⁻ᵀr, and no control term reaches Q̃, l̃ or H̃. Values
-/// are unchanged either way.
 /// How the transformed cost's Hessian treats the curvature of the maps (docs/transform.md).
 enum class TransformCurvature {
   /// The exact Hessian of ℓ̃, including (∇ℓ)·∇²λ and (∇_u ℓ)·∇²u: indefinite wherever the
@@ -26,6 +20,13 @@ enum class TransformCurvature {
   kGaussNewton,
 };
 
+/// ℓ̃(t, ξ, z) = ℓ(t, λ(ξ), u(λ(ξ), z)) (paper eq. transformed_cost), with the exact gradient
+/// by the chain rule (eq. dldxi) through ∂λ/∂ξ, ∂u/∂ξ and ∂u/∂z = M⁻¹, and a Hessian chosen by
+/// TransformCurvature: Gauss–Newton (default) or exact, the latter adding ∇²λ, ∇²_ξξ u and
+/// ∂²u/∂z∂ξ (docs/transform.md). Either way u's ξ-dependence makes a ξ–z cross term H_ij. With
+/// `drop_control_state_terms` the state dependence of u is ignored, as the paper suggests: then
+/// R̃ = M⁻ᵀRM⁻¹, r̃ = M⁻ᵀr, and no control term reaches Q̃, l̃ or H̃. Values are unchanged
+/// either way.
 class TransformedCost final : public PlayerCostModel {
  public:
   /// Throws InvalidArgument on null arguments or dims that differ from the flat system's.
