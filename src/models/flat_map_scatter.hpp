@@ -57,30 +57,41 @@ bool SpeedIsSingular(const VectorCRef& xi, const std::array<const char*, N>& nam
   return true;
 }
 
-/// Writes λ and u, with their derivatives, into `out` for a model with n = F + 2 states and K
-/// inputs: x_tail[p] is λ_{p+2} and u[q] is u_q, as jets whose variable j < F is ξ_{j+2} and
-/// whose last K variables are z. The positions ξ_0, ξ_1 enter only x_0, x_1, linearly, so the
-/// jets leave them out and their rows and columns are written here.
-template <int F, int K>
-void Scatter(const VectorCRef& xi, const std::array<Jet<F + K>, F>& x_tail,
-                 const std::array<Jet<F + K>, K>& u, FlatMapDerivatives& out) {
+/// Writes λ, u and their first derivatives into `out` for a model with n = F + 2 states and
+/// K inputs: x_tail[p] is λ_{p+2} and u[q] is u_q, as jets or duals D whose variable j < F is
+/// ξ_{j+2} and whose last K variables are z. The positions ξ_0, ξ_1 enter only x_0, x_1,
+/// linearly, so the derivatives leave them out and their rows and columns are written here.
+template <int F, int K, typename D>
+void ScatterFirstOrder(const VectorCRef& xi, const std::array<D, F>& x_tail,
+                       const std::array<D, K>& u, FlatMapDerivatives& out) {
   out.x.head<2>() = xi.head<2>();
   out.dx_dxi.setZero();
   out.dx_dxi(0, 0) = 1.0;
   out.dx_dxi(1, 1) = 1.0;
-  out.d2x_dxi2[0].setZero();
-  out.d2x_dxi2[1].setZero();
   for (int p = 0; p < F; ++p) {
     out.x(p + 2) = x_tail[p].v;
     out.dx_dxi.block<1, F>(p + 2, 2) = x_tail[p].g.template head<F>().transpose();
-    out.d2x_dxi2[p + 2].setZero();
-    out.d2x_dxi2[p + 2].bottomRightCorner<F, F>() = x_tail[p].h.template topLeftCorner<F, F>();
   }
   out.du_dxi.setZero();
   for (int q = 0; q < K; ++q) {
     out.u(q) = u[q].v;
     out.du_dxi.block<1, F>(q, 2) = u[q].g.template head<F>().transpose();
     out.du_dz.row(q) = u[q].g.template tail<K>().transpose();
+  }
+}
+
+/// ScatterFirstOrder, then the second derivatives carried by the jets.
+template <int F, int K>
+void Scatter(const VectorCRef& xi, const std::array<Jet<F + K>, F>& x_tail,
+             const std::array<Jet<F + K>, K>& u, FlatMapDerivatives& out) {
+  ScatterFirstOrder<F, K>(xi, x_tail, u, out);
+  out.d2x_dxi2[0].setZero();
+  out.d2x_dxi2[1].setZero();
+  for (int p = 0; p < F; ++p) {
+    out.d2x_dxi2[p + 2].setZero();
+    out.d2x_dxi2[p + 2].bottomRightCorner<F, F>() = x_tail[p].h.template topLeftCorner<F, F>();
+  }
+  for (int q = 0; q < K; ++q) {
     out.d2u_dxi2[q].setZero();
     out.d2u_dxi2[q].bottomRightCorner<F, F>() = u[q].h.template topLeftCorner<F, F>();
     out.d2u_dzdxi[q].setZero();
@@ -88,24 +99,11 @@ void Scatter(const VectorCRef& xi, const std::array<Jet<F + K>, F>& x_tail,
   }
 }
 
-/// Scatter for first-order duals: writes x, u, ∂λ/∂ξ, ∂u/∂ξ and ∂u/∂z only.
+/// The duals carry first derivatives only: x, u, ∂λ/∂ξ, ∂u/∂ξ and ∂u/∂z.
 template <int F, int K>
 void Scatter(const VectorCRef& xi, const std::array<Dual<F + K>, F>& x_tail,
-                  const std::array<Dual<F + K>, K>& u, FlatMapDerivatives& out) {
-  out.x.head<2>() = xi.head<2>();
-  out.dx_dxi.setZero();
-  out.dx_dxi(0, 0) = 1.0;
-  out.dx_dxi(1, 1) = 1.0;
-  for (int p = 0; p < F; ++p) {
-    out.x(p + 2) = x_tail[p].v;
-    out.dx_dxi.block<1, F>(p + 2, 2) = x_tail[p].g.template head<F>().transpose();
-  }
-  out.du_dxi.setZero();
-  for (int q = 0; q < K; ++q) {
-    out.u(q) = u[q].v;
-    out.du_dxi.block<1, F>(q, 2) = u[q].g.template head<F>().transpose();
-    out.du_dz.row(q) = u[q].g.template tail<K>().transpose();
-  }
+             const std::array<Dual<F + K>, K>& u, FlatMapDerivatives& out) {
+  ScatterFirstOrder<F, K>(xi, x_tail, u, out);
 }
 
 }  // namespace flinq::flat_model_internal
