@@ -309,8 +309,13 @@ IlqSolver::Outcome IlqSolver::Test(int p) const {
   if (window > 0 && p >= window &&
       !(workspace_.best_measure(p) <= options_.stall_decrease * workspace_.best_measure(p - window))) {
     std::ostringstream why;
-    why << "the stationarity measure fell by less than a factor " << options_.stall_decrease
-        << " in " << window << " iterations (best " << workspace_.best_measure(p) << ")";
+    if (workspace_.best_measure(p) <= options_.stationarity_tolerance) {
+      why << "stationary to the tolerance, but no step of the last " << window
+          << " iterations changed the trajectory by less than convergence_tolerance";
+    } else {
+      why << "the stationarity measure fell by less than a factor " << options_.stall_decrease
+          << " in " << window << " iterations (best " << workspace_.best_measure(p) << ")";
+    }
     return Outcome::Stop(SolveStatus::kStalled, why.str());
   }
   return {};
@@ -369,6 +374,7 @@ void IlqSolver::Run() {
                               "the initial trajectory's cost is not finite");
     }
   }
+  if (outcome.done) results_.failed_iteration = 0;
   double step_start = options_.initial_step;
   for (int p = 0; !outcome.done; ++p) {
     if (SecondsSince(start) > options_.max_time_s) {
@@ -378,7 +384,8 @@ void IlqSolver::Run() {
     NoMallocScope no_malloc;
     BuildLqGame(ws.current, times);
     EvaluateStationarity(p);
-    if (std::isfinite(options_.max_time_s) && results_.log[p].stationarity < best_measure) {
+    if (std::isfinite(options_.max_time_s) && p > 0 &&
+        results_.log[p].stationarity < best_measure) {
       best_measure = results_.log[p].stationarity;
       best_iteration = p;
       ws.best = ws.current;

@@ -21,7 +21,7 @@ StationarityEvaluator::StationarityEvaluator(const GameDims& dims)
 }
 
 void StationarityEvaluator::Evaluate(const LqGame& game, const std::vector<Matrix>& feedback,
-                                     const Vector& costs, VectorRef gradient_norms,
+                                     const VectorCRef& costs, VectorRef gradient_norms,
                                      VectorRef measures) {
   const int n = dims_.num_players();
   for (int i = 0; i < n; ++i) {

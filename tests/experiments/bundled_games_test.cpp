@@ -62,9 +62,15 @@ TEST_P(BundledGame, ConvergesToASensibleEquilibrium) {
       path += std::hypot(x(o, k) - x(o, k - 1), x(o + 1, k) - x(o + 1, k - 1));
     }
     EXPECT_GT(path, 1.0 * scenario.baseline->horizon * scenario.baseline->dt()) << who;
-    // Headings are unwrapped states (index 2 of both models): their spread is the turning.
-    const auto heading = x.row(o + 2);
-    const double turned = heading.maxCoeff() - heading.minCoeff();
+    // Heading is state 2 of both models; the flat solver's map back wraps it to (−π, π], so
+    // it is unwrapped step by step before its spread is taken as the turning.
+    double heading = x(o + 2, 0), lowest = heading, highest = heading;
+    for (int k = 1; k < x.cols(); ++k) {
+      heading += std::remainder(x(o + 2, k) - x(o + 2, k - 1), 2 * kPi);
+      lowest = std::min(lowest, heading);
+      highest = std::max(highest, heading);
+    }
+    const double turned = highest - lowest;
     // Players with a lane stay near it: its boundaries (2.5 m) are soft (weight 100), so
     // allow 1.5 m beyond them while merging, cornering or making room.
     const std::string& lane = scenario.players[i].lane;

@@ -94,7 +94,8 @@ double DeviatedCost(const GameProblem& problem, const IlqResults& equilibrium, i
 TEST(IlqSolver, TwoUnicyclesConvergeToALocalNashEquilibrium) {
   const auto problem = TwoUnicyclesSwapping();
   IlqOptions options;
-  options.convergence_tolerance = 1e-7;
+  options.convergence_tolerance = 1e-4;
+  options.stationarity_tolerance = 1e-8;
   options.initial_step = 0.5;
   IlqSolver solver(problem, options);
   const IlqResults& results = solver.Solve();
@@ -242,7 +243,7 @@ TEST(IlqSolver, ReportsNumericalFailureWhenEveryTrialRolloutIsNotFinite) {
   EXPECT_TRUE(results.trajectory.states.allFinite()) << "the last finite iterate is returned";
 }
 
-TEST(IlqSolver, TimeLimitReturnsTheIterateClosestToAFixedPoint) {
+TEST(IlqSolver, TimeLimitReturnsTheIterateClosestToStationarity) {
   IlqOptions options;
   options.convergence_tolerance = 1e-12;  // never converges: only the budget ends the solve
   options.max_time_s = 0.05;
@@ -256,9 +257,9 @@ TEST(IlqSolver, TimeLimitReturnsTheIterateClosestToAFixedPoint) {
   const IlqResults& results = solver.Solve();
   ASSERT_EQ(results.status, SolveStatus::kTimeLimit) << results.message;
   ASSERT_GE(results.iterations, 2);
-  int closest = 1;
+  int closest = 1;  // the evaluated iterate after a step with the smallest max_i σ_i
   for (int p = 1; p <= results.iterations; ++p) {
-    if (results.log[p].trajectory_change < results.log[closest].trajectory_change) closest = p;
+    if (results.log[p].stationarity < results.log[closest].stationarity) closest = p;
   }
   EXPECT_EQ(results.returned_iteration, closest);
   EXPECT_EQ(results.trajectory.states, iterates[closest].states);
@@ -279,7 +280,6 @@ TEST(IlqSolver, PhaseTimesAddUpToAtMostTheSolveTime) {
 TEST(IlqSolver, WarmStartFromASolutionConvergesAtOnce) {
   const auto problem = TwoUnicyclesSwapping();
   IlqOptions options;
-  options.convergence_tolerance = 1e-6;
   options.initial_step = 0.5;
   IlqSolver solver(problem, options);
   const IlqResults first = solver.Solve();

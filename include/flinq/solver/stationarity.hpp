@@ -27,7 +27,7 @@ class StationarityEvaluator {
 
   /// `feedback` holds the strategy that produced the iterate the game was built at; `costs`
   /// its J_i. Writes ‖g_i‖₂ and σ_i per player.
-  void Evaluate(const LqGame& game, const std::vector<Matrix>& feedback, const Vector& costs,
+  void Evaluate(const LqGame& game, const std::vector<Matrix>& feedback, const VectorCRef& costs,
                 VectorRef gradient_norms, VectorRef measures);
 
  private:
