@@ -102,6 +102,11 @@ flinq_add_library(scenarios
   src/scenarios/two_unicycles.cpp
   src/scenarios/circle_crossing.cpp
   src/scenarios/scenario_loader.cpp
+  src/scenarios/json_reader.cpp
+  src/scenarios/model_registry.cpp
+  src/scenarios/term_registry.cpp
+  src/scenarios/solver_options.cpp
+  src/scenarios/relative_quadratic_cost.cpp
   src/scenarios/bundled.cpp
   ${PROJECT_BINARY_DIR}/generated/bundled_scenarios.cpp
 )

@@ -471,7 +471,8 @@ const Malformed kMalformed[] = {
     {{"/players/1/name", "\"car1\""},
      "players[1].name: duplicate player name \"car1\" (also players[0])"},
     {{"/players/1/model", "\"Bicycle\""},
-     "players[1].model: unknown model \"Bicycle\" (known: Car6D, Unicycle4D)"},
+     "players[1].model: unknown model \"Bicycle\" (known: Car6D, Unicycle4D, PointMass, "
+     "DoubleIntegrator, Linear)"},
     {{"/players/2/model", nullptr}, "players[2].model: missing (required)"},
     {{"/players/2/inter_axle_length", "4"},
      "players[2].inter_axle_length: only valid for a Car6D (this player is a Unicycle4D)"},

@@ -1,0 +1,113 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The one registry of what a scenario file may name: the player models and the cost-term
+// kinds, each with its keys, its reader and its factory. The loader, the key checks, the
+// messages and DescribeScenarioFormat() (which tests compare with scenarios/schema.json) all
+// read these tables, so a new model or kind is added here and nowhere else in C++.
+#pragma once
+
+#include <functional>
+#include <map>
+#include <memory>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "flinq/costs/cost_term.hpp"
+#include "flinq/costs/geometric_terms.hpp"
+#include "flinq/models/control_affine_dynamics.hpp"
+#include "flinq/models/flat_model.hpp"
+#include "json_reader.hpp"
+
+namespace flinq::scenario_detail {
+
+// ---- models
+
+/// A player's model as its file entry defines it.
+struct ModelSpec {
+  std::shared_ptr<const ControlAffineDynamics> dynamics;
+  std::shared_ptr<const FlatModel> flat;  ///< null: the model has no feedback-linearized form
+  Names states, inputs, flat_states, flat_inputs;
+  bool has_position{false};  ///< states 0 and 1 are the planar position (px, py)
+  double min_speed{0.0};     ///< m/s below which `flat` is singular
+};
+
+struct ModelKind {
+  const char* name;
+  Names keys;  ///< player keys of this model besides kPlayerKeys (e.g. inter_axle_length)
+  /// Reads those keys of the player object at `path` (recording problems in the reader) and
+  /// builds the model; nullopt when a key is invalid. `dt` is nullopt when the file's is
+  /// invalid (already reported).
+  std::optional<ModelSpec> (*read)(Reader& r, const Json& player, const std::string& path,
+                                   std::optional<double> dt);
+};
+
+/// Keys every player has, whatever its model.
+extern const Names kPlayerKeys;
+const std::vector<ModelKind>& ModelKinds();
+const ModelKind* FindModelKind(const std::string& name);
+
+// ---- cost terms
+
+using TermFactory =
+    std::function<std::shared_ptr<const CostTerm>(const std::string& name, double weight)>;
+
+struct ParsedTerm {
+  std::shared_ptr<const CostTerm> term;
+  bool on_input;
+  std::string path;
+};
+
+struct PlayerSpec {
+  std::string path;
+  std::string name;
+  std::string model_name;          // as the file names it, e.g. "Car6D"
+  std::optional<ModelSpec> model;  // nullopt when unknown or invalid: its names are unknown too
+  Vector x0;
+  int offset{0};  // of its state in the joint state (the same in x and ξ)
+  std::vector<ParsedTerm> costs, flat_costs;
+  std::string lane;  // polyline of its first lane_center term, if any
+};
+
+/// What a term's reader needs to know about its player, its list and the rest of the file.
+struct TermContext {
+  const PlayerSpec* player;
+  int index;  ///< of the player in the file's list
+  bool flat;  ///< a flat_costs list: names are ξ and z
+  const std::vector<PlayerSpec>* players;
+  const std::map<std::string, int>* player_index;  ///< by name
+  const std::map<std::string, std::shared_ptr<const Polyline2>>* polylines;  ///< valid ones
+  const std::set<std::string>* declared_polylines;                           ///< valid or not
+
+  const ModelSpec& model() const { return *player->model; }
+  const Names& states() const { return flat ? model().flat_states : model().states; }
+  const Names& inputs() const { return flat ? model().flat_inputs : model().inputs; }
+  const std::string& model_name() const { return player->model_name; }
+  std::string state_word() const { return flat ? "flat state" : "state"; }
+  std::string input_word() const { return flat ? "flat input" : "input"; }
+  PositionDims position() const { return {player->offset, player->offset + 1}; }
+};
+
+struct TermKind {
+  const char* kind;
+  Names keys;                 ///< besides kTermKeys
+  bool reads_position;        ///< needs a player whose states start with (px, py)
+  /// Reads the kind's own keys; returns the factory of the term, or an empty one when a key
+  /// is invalid (reported). Sets *on_input for a term on the player's input.
+  TermFactory (*read)(Reader& r, const Json& term, const std::string& path,
+                      const TermContext& context, bool* on_input);
+};
+
+/// Keys every term has, whatever its kind.
+extern const Names kTermKeys;
+const std::vector<TermKind>& TermKinds();
+const TermKind* FindTermKind(const std::string& kind);
+
+template <typename Kind>
+Names NamesOf(const std::vector<Kind>& kinds, const char* Kind::*name) {
+  Names names;
+  for (const Kind& kind : kinds) names.push_back(kind.*name);
+  return names;
+}
+
+}  // namespace flinq::scenario_detail

@@ -1,0 +1,120 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The `solver` and `flat.solver` sections of scenario files: each option checked on its own
+// by IlqOptions::Validate, so that every bad option is reported with its path.
+#include "solver_options.hpp"
+
+#include <algorithm>
+#include <functional>
+#include <string>
+
+namespace flinq::scenario_detail {
+namespace {
+
+// Solver options read as numbers, each with where it goes in IlqOptions.
+struct NumberOption {
+  const char* key;
+  void (*set)(IlqOptions&, double);
+};
+const NumberOption kNumberOptions[] = {
+    {"eta0", [](IlqOptions& o, double v) { o.initial_step = v; }},
+    {"epsilon", [](IlqOptions& o, double v) { o.trust_region = v; }},
+    {"tolerance", [](IlqOptions& o, double v) { o.convergence_tolerance = v; }},
+    {"step_decay", [](IlqOptions& o, double v) { o.step_decay = v; }},
+    {"control_regularization", [](IlqOptions& o, double v) { o.control_regularization = v; }},
+    {"max_time_s", [](IlqOptions& o, double v) { o.max_time_s = v; }},
+};
+struct IntegerOption {
+  const char* key;
+  void (*set)(IlqOptions&, int);
+};
+const IntegerOption kIntegerOptions[] = {
+    {"max_iterations", [](IlqOptions& o, int v) { o.max_iterations = v; }},
+    {"max_backtracks", [](IlqOptions& o, int v) { o.max_backtracks = v; }},
+};
+
+// Applies one option to the defaults, so that IlqOptions::Validate names just that option
+// and every bad option is reported, not only the first.
+bool ValidOption(Reader& r, const std::string& path, int nx,
+                 const std::function<void(IlqOptions&)>& apply) {
+  IlqOptions probe;
+  apply(probe);
+  return ValidateSolverOptions(r, probe, path, nx);
+}
+
+}  // namespace
+
+const Names kSolverKeys = {"eta0", "epsilon", "trust_region_dims", "trust_region_in_x",
+                           "tolerance", "max_iterations", "max_backtracks", "step_decay",
+                           "control_regularization", "max_time_s"};
+
+bool ValidateSolverOptions(Reader& r, const IlqOptions& options, const std::string& path,
+                           int nx) {
+  try {
+    options.Validate(std::max(nx, 1));
+    return true;
+  } catch (const InvalidArgument& e) {
+    r.Fail(path, e.what());
+    return false;
+  }
+}
+
+IlqOptions ReadSolverOptions(Reader& r, const Json* section, const std::string& path,
+                             IlqOptions options, bool flat,
+                             const std::vector<PlayerSpec>& players) {
+  int nx = 0;
+  for (const PlayerSpec& player : players) {
+    if (player.model) nx += static_cast<int>(player.model->states.size());
+  }
+  if (section == nullptr || !r.Object(*section, path)) return options;
+  r.CheckKeys(*section, path, kSolverKeys);
+  for (const NumberOption& option : kNumberOptions) {
+    const Json* value = r.Field(*section, path, option.key, false);
+    if (value == nullptr) continue;
+    const std::string key_path = Join(path, option.key);
+    if (const auto number = r.Number(*value, key_path)) {
+      if (ValidOption(r, key_path, nx, [&](IlqOptions& o) { option.set(o, *number); })) {
+        option.set(options, *number);
+      }
+    }
+  }
+  for (const IntegerOption& option : kIntegerOptions) {
+    const Json* value = r.Field(*section, path, option.key, false);
+    if (value == nullptr) continue;
+    const std::string key_path = Join(path, option.key);
+    if (const auto number = r.Integer(*value, key_path)) {
+      if (ValidOption(r, key_path, nx, [&](IlqOptions& o) { option.set(o, *number); })) {
+        option.set(options, *number);
+      }
+    }
+  }
+  if (const Json* value = r.Field(*section, path, "trust_region_dims", false)) {
+    const auto dims = r.Choice(*value, Join(path, "trust_region_dims"), {"all", "positions"});
+    if (dims) options.trust_region_dims.clear();
+    if (dims == "positions") {
+      for (const PlayerSpec& player : players) {
+        if (!player.model) continue;
+        if (!player.model->has_position) {
+          r.Fail(Join(path, "trust_region_dims"),
+                 "\"positions\" needs every player's px, py, but " + Quote(player.name) + " (" +
+                     player.path + ") is " + WithArticle(player.model_name) +
+                     ", which has none (use \"all\")");
+          break;
+        }
+        options.trust_region_dims.push_back(player.offset);
+        options.trust_region_dims.push_back(player.offset + 1);
+      }
+    }
+  }
+  if (section->contains("trust_region_in_x")) {
+    if (flat) {
+      options.trust_region_in_nonlinear_state =
+          r.OptionalBool(*section, path, "trust_region_in_x", false);
+    } else {
+      r.Fail(Join(path, "trust_region_in_x"),
+              "only valid under flat.solver (it concerns the flat solver only)");
+    }
+  }
+  return options;
+}
+
+}  // namespace flinq::scenario_detail
