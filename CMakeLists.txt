@@ -107,6 +107,7 @@ flinq_add_library(scenarios
   src/scenarios/term_registry.cpp
   src/scenarios/solver_options.cpp
   src/scenarios/relative_quadratic_cost.cpp
+  src/scenarios/game_assembly.cpp
   src/scenarios/bundled.cpp
   ${PROJECT_BINARY_DIR}/generated/bundled_scenarios.cpp
 )

@@ -3,6 +3,8 @@
 set -euo pipefail
 packages=(cmake g++ make libeigen3-dev libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev
           nlohmann-json3-dev chromium
+          # the scenario-schema test: a JSON Schema (draft 2020-12) validator
+          python3-jsonschema
           # the sanitizer build and the fuzzers: clang, its ASan/UBSan/libFuzzer runtimes,
           # and llvm-symbolizer for readable reports
           clang-14 libclang-rt-14-dev llvm-14)

@@ -43,8 +43,13 @@ flinq_add_test(flat_test
 flinq_add_test(scenarios_test
   scenarios/loader_test.cpp
   scenarios/circle_crossing_test.cpp
+  scenarios/lq_scenario_test.cpp
+  scenarios/loader_limits_test.cpp
 )
 target_link_libraries(scenarios_test PRIVATE nlohmann_json::nlohmann_json)
+target_compile_definitions(scenarios_test PRIVATE FLINQ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_test(NAME scenario_schema COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/validate_schema.py
+                                      ${PROJECT_SOURCE_DIR})
 flinq_add_test(experiments_test
   experiments/solve_test.cpp
   experiments/bundled_games_test.cpp

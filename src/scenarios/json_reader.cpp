@@ -152,7 +152,7 @@ std::optional<Matrix> Reader::MatrixValue(const Json& value, const std::string& 
                                      : std::string(value.type_name())));
     return std::nullopt;
   }
-  const std::size_t width = cols >= 0 ? std::size_t(cols)
+  const std::size_t width = cols >= 0             ? std::size_t(cols)
                             : value[0].is_array() ? value[0].size()
                                                   : 0;
   Matrix matrix = Matrix::Zero(static_cast<int>(value.size()), static_cast<int>(width));

@@ -25,15 +25,15 @@ using Names = std::vector<std::string>;
 
 // ---- message formatting
 
-std::string Join(const std::string& path, const std::string& key);   // "a.b"
-std::string At(const std::string& path, std::size_t index);          // "a[3]"
+std::string Join(const std::string& path, const std::string& key);  // "a.b"
+std::string At(const std::string& path, std::size_t index);         // "a[3]"
 std::string Quote(const std::string& text);  // in quotes, shortened so a huge value cannot flood
 std::string List(const Names& names);        // "a, b"
 std::string QuotedList(const Names& names);  // "\"a\", \"b\""
 std::string Entries(std::size_t count);      // "1 entry", "3 entries"
 std::string WithArticle(const std::string& word);  // "a state", "an input"
-std::string FormatNumber(double value);             // as few digits as the value needs
-std::string Describe(const Json& value);  // scalars as written, containers by their type
+std::string FormatNumber(double value);            // as few digits as the value needs
+std::string Describe(const Json& value);           // scalars as written, containers by their type
 // " (did you mean "x"? known: a, b)" or " (known: a, b)".
 std::string KnownList(const std::string& word, const Names& known);
 
@@ -144,8 +144,7 @@ class Reader {
 
   // An array of `rows` arrays of equal length (`cols` of them unless cols < 0); rows < 0
   // accepts any number of rows.
-  std::optional<Matrix> MatrixValue(const Json& value, const std::string& path, int rows,
-                                    int cols);
+  std::optional<Matrix> MatrixValue(const Json& value, const std::string& path, int rows, int cols);
 
   // Keyed access in the object `object` at `path`.
 

@@ -20,8 +20,8 @@ constexpr double kDefaultInterAxleLength = 4.0;  // m, Car6D's
 std::optional<ModelSpec> ReadCar6D(Reader& r, const Json& player, const std::string& path,
                                    std::optional<double> /*dt*/) {
   const std::size_t problems_before = r.num_problems();
-  const double length = r.OptionalNumber(player, path, "inter_axle_length",
-                                         kDefaultInterAxleLength, Bound::kPositive);
+  const double length = r.OptionalNumber(player, path, "inter_axle_length", kDefaultInterAxleLength,
+                                         Bound::kPositive);
   const double min_speed =
       r.OptionalNumber(player, path, "min_speed", kDefaultMinSpeed, Bound::kPositive);
   if (r.num_problems() != problems_before) return std::nullopt;
@@ -69,8 +69,8 @@ ModelSpec LinearSpec(LinearDynamics dynamics, Names states, Names inputs, bool h
 std::optional<ModelSpec> ReadLinear(Reader& r, const Json& player, const std::string& path,
                                     std::optional<double> dt) {
   const Json* a_json = r.Field(player, path, "A", true);
-  const std::optional<Matrix> A = a_json ? r.MatrixValue(*a_json, Join(path, "A"), -1, -1)
-                                         : std::nullopt;
+  const std::optional<Matrix> A =
+      a_json ? r.MatrixValue(*a_json, Join(path, "A"), -1, -1) : std::nullopt;
   if (A && A->rows() != A->cols()) {
     r.Fail(Join(path, "A"), "must be square (n x n for n states), got " +
                                 std::to_string(A->rows()) + " x " + std::to_string(A->cols()));
@@ -108,8 +108,7 @@ std::optional<ModelSpec> ReadPointMass(Reader& /*r*/, const Json& /*player*/,
   Matrix A = Matrix::Zero(4, 4), B = Matrix::Zero(4, 2);
   A(0, 2) = A(1, 3) = 1.0;
   B(2, 0) = B(3, 1) = 1.0;
-  return LinearSpec(LinearDynamics::Continuous(A, B), {"px", "py", "vx", "vy"}, {"ax", "ay"},
-                    true);
+  return LinearSpec(LinearDynamics::Continuous(A, B), {"px", "py", "vx", "vy"}, {"ax", "ay"}, true);
 }
 
 }  // namespace

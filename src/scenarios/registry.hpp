@@ -75,7 +75,7 @@ struct TermContext {
   int index;  ///< of the player in the file's list
   bool flat;  ///< a flat_costs list: names are ξ and z
   const std::vector<PlayerSpec>* players;
-  const std::map<std::string, int>* player_index;  ///< by name
+  const std::map<std::string, int>* player_index;                            ///< by name
   const std::map<std::string, std::shared_ptr<const Polyline2>>* polylines;  ///< valid ones
   const std::set<std::string>* declared_polylines;                           ///< valid or not
 
@@ -90,8 +90,8 @@ struct TermContext {
 
 struct TermKind {
   const char* kind;
-  Names keys;                 ///< besides kTermKeys
-  bool reads_position;        ///< needs a player whose states start with (px, py)
+  Names keys;           ///< besides kTermKeys
+  bool reads_position;  ///< needs a player whose states start with (px, py)
   /// Reads the kind's own keys; returns the factory of the term, or an empty one when a key
   /// is invalid (reported). Sets *on_input for a term on the player's input.
   TermFactory (*read)(Reader& r, const Json& term, const std::string& path,

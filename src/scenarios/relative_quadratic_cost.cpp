@@ -8,23 +8,23 @@
 
 namespace flinq {
 
-RelativeQuadraticCost::RelativeQuadraticCost(std::string name, double weight,
-                                             std::vector<int> dims, std::vector<int> other_dims,
+RelativeQuadraticCost::RelativeQuadraticCost(std::string name, double weight, std::vector<int> dims,
+                                             std::vector<int> other_dims,
                                              std::vector<double> nominal)
     : CostTerm(std::move(name), weight),
       dims_(std::move(dims)),
       other_dims_(std::move(other_dims)),
       nominal_(std::move(nominal)) {
-  FLINQ_THROW_UNLESS(!dims_.empty() && dims_.size() == other_dims_.size() &&
-                         dims_.size() == nominal_.size(),
-                     this->name() << ": dims, other dims and nominal must have the same, "
-                                     "non-zero length");
+  FLINQ_THROW_UNLESS(
+      !dims_.empty() && dims_.size() == other_dims_.size() && dims_.size() == nominal_.size(),
+      this->name() << ": dims, other dims and nominal must have the same, "
+                      "non-zero length");
   for (std::size_t d = 0; d < dims_.size(); ++d) {
     CheckDim("dims", dims_[d]);
     CheckDim("other dims", other_dims_[d]);
     CheckFinite("nominal", nominal_[d]);
-    FLINQ_THROW_UNLESS(dims_[d] != other_dims_[d],
-                       this->name() << ": a dim cannot be compared with itself");
+    FLINQ_THROW_UNLESS(dims_[d] != other_dims_[d], this->name()
+                                                       << ": a dim cannot be compared with itself");
   }
 }
 

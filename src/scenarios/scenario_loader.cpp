@@ -23,6 +23,7 @@
 #include "flinq/models/joint_dynamics.hpp"
 #include "flinq/scenarios/scenario.hpp"
 #include "flinq/scenarios/scenario_format.hpp"
+#include "game_assembly.hpp"
 #include "json_reader.hpp"
 #include "registry.hpp"
 #include "solver_options.hpp"
@@ -43,21 +44,6 @@ constexpr int kMaxHorizon = 10000;
 constexpr long long kMaxIntegrationSteps = 1000000;
 // As ProximityCost's: closer than this, the direction between two players is undefined.
 constexpr double kMinStartDistance = 1e-9;
-
-// Every digit that tells the number apart from its neighbours, so that a value just below a
-// threshold does not print as the threshold.
-std::string ExactNumber(double value) {
-  std::ostringstream out;
-  out << std::setprecision(std::numeric_limits<double>::max_digits10) << value;
-  std::string text = out.str();
-  // Shortest form that still reads back as the same double.
-  for (int digits = 1; digits < std::numeric_limits<double>::max_digits10; ++digits) {
-    std::ostringstream shorter;
-    shorter << std::setprecision(digits) << value;
-    if (std::stod(shorter.str()) == value) return shorter.str();
-  }
-  return text;
-}
 
 const Names kTopKeys = {"name",     "description", "dt",      "horizon", "integrator",
                         "substeps", "polylines",   "players", "solver",  "flat"};
@@ -112,7 +98,10 @@ class ScenarioBuilder {
     scenario.flat_formulation = formulation_.value_or("transform");
     if (r_.failed()) r_.Throw();
 
-    Assemble(scenario);
+    AssembleGames(r_,
+                  ReadGame{*dt_, integrator_, substeps_, *horizon_, formulation_ == "direct",
+                           drop_control_state_terms_, nx_, &players_},
+                  scenario);
     if (r_.failed()) r_.Throw();
     return scenario;
   }
@@ -371,111 +360,6 @@ class ScenarioBuilder {
     }
   }
 
-  // ---- assembly of a valid file
-
-  std::shared_ptr<const PlayerCost> MakePlayerCost(const GameDims& dims, int player,
-                                                   const std::vector<ParsedTerm>& terms) {
-    auto cost = std::make_shared<PlayerCost>(dims);
-    for (const ParsedTerm& term : terms) {
-      try {
-        if (term.on_input) {
-          cost->AddControlTerm(player, term.term);
-        } else {
-          cost->AddStateTerm(term.term);
-        }
-      } catch (const InvalidArgument& e) {
-        r_.Fail(term.path, e.what());
-      }
-    }
-    return cost;
-  }
-
-  void Assemble(Scenario& scenario) {
-    std::vector<std::shared_ptr<const ControlAffineDynamics>> models;
-    std::vector<std::shared_ptr<const FlatModel>> flat_models;
-    Vector x0(nx_);
-    for (const PlayerSpec& player : players_) {
-      const ModelSpec& model = *player.model;
-      models.push_back(model.dynamics);
-      if (model.flat != nullptr) flat_models.push_back(model.flat);
-      x0.segment(player.offset, player.x0.size()) = player.x0;
-      scenario.players.push_back(ScenarioPlayer{player.name, player.model_name, model.states,
-                                                model.inputs, model.flat_states,
-                                                model.flat_inputs, player.lane});
-    }
-    auto dynamics = std::make_shared<JointDynamics>(std::move(models),
-                                                    Discretization{*dt_, integrator_, substeps_});
-    // The flat system has the same dims, so one GameDims serves both cost sets.
-    const GameDims& dims = dynamics->dims();
-    const bool direct = formulation_ == "direct";
-    std::vector<std::shared_ptr<const PlayerCostModel>> costs, flat_costs;
-    for (std::size_t i = 0; i < players_.size(); ++i) {
-      const int index = static_cast<int>(i);
-      costs.push_back(MakePlayerCost(dims, index, players_[i].costs));
-      if (direct) flat_costs.push_back(MakePlayerCost(dims, index, players_[i].flat_costs));
-    }
-    if (r_.failed()) return;
-
-    auto baseline = std::make_shared<GameProblem>();
-    baseline->dynamics = dynamics;
-    baseline->costs = costs;
-    baseline->initial_state = x0;
-    baseline->horizon = *horizon_;
-    baseline->Validate();
-    scenario.baseline = baseline;
-
-    for (const PlayerSpec& player : players_) {
-      if (player.model->flat != nullptr) continue;
-      scenario.flat_unavailable = "player " + Quote(player.name) + " (" + player.path + ") is " +
-                                  WithArticle(player.model_name) +
-                                  ", which has no feedback-linearized form; solve the game "
-                                  "with the baseline solver";
-      return;
-    }
-    auto flat = std::make_shared<FlatJointDynamics>(flat_models, *dt_);
-    scenario.flat_unavailable = SingularityReason(*flat, x0);
-    if (!scenario.flat_unavailable.empty()) return;
-    if (!direct) {
-      // Built here rather than by MakeTransformedFlatGame, which would drop each player's
-      // min_speed for the default.
-      for (const auto& cost : costs) {
-        flat_costs.push_back(
-            std::make_shared<TransformedCost>(cost, flat, drop_control_state_terms_));
-      }
-    }
-    try {
-      scenario.flat = MakeFlatGame(flat, std::move(flat_costs), x0, *horizon_);
-    } catch (const InvalidArgument& e) {
-      scenario.flat = FlatGame{};
-      scenario.flat_unavailable = e.what();
-    }
-  }
-
-  // Why ξ(x0) is singular, naming the player and what to change; empty when it is not.
-  std::string SingularityReason(const FlatJointDynamics& flat, const Vector& x0) const {
-    const GameDims& dims = flat.dims();
-    for (int i = 0; i < flat.num_players(); ++i) {
-      const FlatModel& model = flat.player(i);
-      Vector xi(dims.state_dim(i));
-      model.ToFlatState(x0.segment(dims.state_offset(i), dims.state_dim(i)), xi);
-      std::string why;
-      if (!model.IsSingular(xi, &why)) continue;
-      const PlayerSpec& player = players_[i];
-      const std::string who = "player " + Quote(player.name) + " (" + player.path + ")";
-      const double speed = std::hypot(xi(2), xi(3));
-      if (std::isfinite(speed)) {
-        // The model's own message rounds, e.g. "speed 0.5 m/s is below the threshold 0.5 m/s".
-        return who + ": the initial speed v = " + ExactNumber(speed) +
-               " m/s is below min_speed = " + ExactNumber(player.model->min_speed) +
-               " m/s, where the feedback linearization of " + model.name() +
-               " is singular; give a larger initial v or a smaller " + player.path +
-               ".min_speed";
-      }
-      return who + ": the initial state is singular for " + model.name() + ": " + why;
-    }
-    return "";
-  }
-
   // Two players who start at the same point leave a proximity cost between them without a
   // direction (ProximityCost's gradient is 0 there), so the solvers could not separate them.
   void CheckColocatedStarts() {
@@ -499,8 +383,8 @@ class ScenarioBuilder {
   }
 
   TermContext Context(int index, bool flat) const {
-    return TermContext{&players_[index], index,         flat, &players_, &player_index_,
-                       polylines_,       &declared_polylines_};
+    return TermContext{&players_[index],    index, flat, &players_, &player_index_, polylines_,
+                       &declared_polylines_};
   }
 
   // Keys of every model are known keys (so that a typo gets a suggestion); a key of another
@@ -537,8 +421,8 @@ class ScenarioBuilder {
         for (const std::string& owner : owners) {
           models += (models.empty() ? "" : " or ") + WithArticle(owner);
         }
-        r_.Fail(Join(path, key), "only valid for " + models +
-                                     " (this player is " + WithArticle(kind.name) + ")");
+        r_.Fail(Join(path, key),
+                "only valid for " + models + " (this player is " + WithArticle(kind.name) + ")");
         ok = false;
       }
     }

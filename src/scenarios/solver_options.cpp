@@ -43,12 +43,18 @@ bool ValidOption(Reader& r, const std::string& path, int nx,
 
 }  // namespace
 
-const Names kSolverKeys = {"eta0", "epsilon", "trust_region_dims", "trust_region_in_x",
-                           "tolerance", "max_iterations", "max_backtracks", "step_decay",
-                           "control_regularization", "max_time_s"};
+const Names kSolverKeys = {"eta0",
+                           "epsilon",
+                           "trust_region_dims",
+                           "trust_region_in_x",
+                           "tolerance",
+                           "max_iterations",
+                           "max_backtracks",
+                           "step_decay",
+                           "control_regularization",
+                           "max_time_s"};
 
-bool ValidateSolverOptions(Reader& r, const IlqOptions& options, const std::string& path,
-                           int nx) {
+bool ValidateSolverOptions(Reader& r, const IlqOptions& options, const std::string& path, int nx) {
   try {
     options.Validate(std::max(nx, 1));
     return true;
@@ -111,7 +117,7 @@ IlqOptions ReadSolverOptions(Reader& r, const Json* section, const std::string& 
           r.OptionalBool(*section, path, "trust_region_in_x", false);
     } else {
       r.Fail(Join(path, "trust_region_in_x"),
-              "only valid under flat.solver (it concerns the flat solver only)");
+             "only valid under flat.solver (it concerns the flat solver only)");
     }
   }
   return options;

@@ -41,12 +41,12 @@ std::optional<int> ReadDim(Reader& r, const Json& value, const std::string& path
   const std::string word = on_input ? context.input_word() : context.state_word();
   if (std::find(other.begin(), other.end(), *name) != other.end()) {
     const std::string other_word = on_input ? context.state_word() : context.input_word();
-    r.Fail(path, Quote(*name) + " is " + WithArticle(other_word) + " of " +
-                      context.model_name() + ", but this term reads " + word + "s" +
-                      (on_input ? " (remove \"on\": \"input\")" : ""));
+    r.Fail(path, Quote(*name) + " is " + WithArticle(other_word) + " of " + context.model_name() +
+                     ", but this term reads " + word + "s" +
+                     (on_input ? " (remove \"on\": \"input\")" : ""));
   } else {
     r.Fail(path, "unknown " + word + " " + Quote(*name) + " of " + context.model_name() +
-                      KnownList(*name, names));
+                     KnownList(*name, names));
   }
   return std::nullopt;
 }
@@ -85,8 +85,8 @@ std::optional<std::vector<int>> ReadDims(Reader& r, const Json& json, const std:
 
 // A number for every dim, or a list with one per dim; `count` < 0 when the dims are
 // invalid (the entries are still checked).
-std::optional<std::vector<double>> ReadNominal(Reader& r, const Json& json,
-                                               const std::string& path, int count) {
+std::optional<std::vector<double>> ReadNominal(Reader& r, const Json& json, const std::string& path,
+                                               int count) {
   const std::string nominal_path = Join(path, "nominal");
   const Json* value = r.Field(json, path, "nominal", false);
   const std::size_t n = count < 0 ? 0 : static_cast<std::size_t>(count);
@@ -94,7 +94,7 @@ std::optional<std::vector<double>> ReadNominal(Reader& r, const Json& json,
   if (!value->is_array()) {
     if (!value->is_number()) {
       r.Fail(nominal_path, "must be a number or an array of numbers (one per dim), got " +
-                                std::string(value->type_name()));
+                               std::string(value->type_name()));
       return std::nullopt;
     }
     const auto number = r.Number(*value, nominal_path);
@@ -103,7 +103,7 @@ std::optional<std::vector<double>> ReadNominal(Reader& r, const Json& json,
   }
   if (count >= 0 && value->size() != n) {
     r.Fail(nominal_path,
-            "must have " + Entries(n) + " (one per dim), got " + std::to_string(value->size()));
+           "must have " + Entries(n) + " (one per dim), got " + std::to_string(value->size()));
     return std::nullopt;
   }
   std::vector<double> nominal;
@@ -179,12 +179,14 @@ TermFactory ReadQuadratic(Reader& r, const Json& json, const std::string& path,
     };
   }
   if (*on_input) {
-    r.Fail(Join(path, "other"), "only valid on states (a relative quadratic compares two "
-                                "players' states; remove \"on\": \"input\")");
+    r.Fail(Join(path, "other"),
+           "only valid on states (a relative quadratic compares two "
+           "players' states; remove \"on\": \"input\")");
     return {};
   }
-  const PlayerSpec* other = ReadOtherPlayer(
-      r, json, path, context, "a quadratic relative to oneself: \"other\" must name another player");
+  const PlayerSpec* other =
+      ReadOtherPlayer(r, json, path, context,
+                      "a quadratic relative to oneself: \"other\" must name another player");
   if (!dims || !nominal || other == nullptr) return {};
   const Names& own_names = StateNames(*context.player, context);
   const Names& other_names = StateNames(*other, context);
@@ -214,10 +216,10 @@ TermFactory ReadSemiquadratic(Reader& r, const Json& json, const std::string& pa
   const auto threshold = r.RequireNumber(json, path, "threshold");
   const auto side = ReadSide(r, json, path);
   if (!dim || !threshold || !side) return {};
-  return [dim = *dim, threshold = *threshold, side = *side](const std::string& name,
-                                                            double weight) {
-    return std::make_shared<SemiquadraticCost>(name, weight, dim, threshold, side);
-  };
+  return
+      [dim = *dim, threshold = *threshold, side = *side](const std::string& name, double weight) {
+        return std::make_shared<SemiquadraticCost>(name, weight, dim, threshold, side);
+      };
 }
 
 TermFactory ReadQuadraticNorm(Reader& r, const Json& json, const std::string& path,
@@ -238,8 +240,7 @@ TermFactory ReadSemiquadraticNorm(Reader& r, const Json& json, const std::string
   if (!dims || !threshold || !side) return {};
   return [dims = *dims, threshold = *threshold, side = *side](const std::string& name,
                                                               double weight) {
-    return std::make_shared<SemiquadraticNormCost>(name, weight, dims[0], dims[1], threshold,
-                                                   side);
+    return std::make_shared<SemiquadraticNormCost>(name, weight, dims[0], dims[1], threshold, side);
   };
 }
 
@@ -271,10 +272,10 @@ TermFactory ReadLaneBoundary(Reader& r, const Json& json, const std::string& pat
   const auto offset = r.RequireNumber(json, path, "offset");
   const auto side = ReadSide(r, json, path);
   if (!lane || !offset || !side) return {};
-  return [own, lane = *lane, offset = *offset, side = *side](const std::string& name,
-                                                             double weight) {
-    return std::make_shared<LaneBoundaryCost>(name, weight, lane, own, offset, side);
-  };
+  return
+      [own, lane = *lane, offset = *offset, side = *side](const std::string& name, double weight) {
+        return std::make_shared<LaneBoundaryCost>(name, weight, lane, own, offset, side);
+      };
 }
 
 TermFactory ReadRouteProgress(Reader& r, const Json& json, const std::string& path,
@@ -331,7 +332,9 @@ const std::vector<TermKind>& TermKinds() {
       {"goal", {"position"}, true, ReadGoal},
       {"lane_center", {"polyline"}, true, ReadLaneCenter},
       {"lane_boundary", {"polyline", "offset", "side"}, true, ReadLaneBoundary},
-      {"route_progress", {"polyline", "speed", "initial_arc_length", "initial_time"}, true,
+      {"route_progress",
+       {"polyline", "speed", "initial_arc_length", "initial_time"},
+       true,
        ReadRouteProgress},
       {"proximity", {"other", "threshold"}, true, ReadProximity},
   };

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The scenario loader: a valid file builds both games as written, every malformed file is
 // rejected with each problem's JSON path and reason, and nothing but ScenarioError escapes.
+// Over 600 lines because the table of malformed files (94 cases) reads best in one place.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -788,7 +789,7 @@ TEST(ScenarioLoader, LoadsTheBundledScenarios) {
   if (!std::filesystem::is_directory(folder)) GTEST_SKIP() << "no folder " << folder;
   int loaded = 0;
   for (const auto& entry : std::filesystem::directory_iterator(folder)) {
-    if (entry.path().extension() != ".json") continue;
+    if (entry.path().extension() != ".json" || entry.path().filename() == "schema.json") continue;
     try {
       const Scenario s = LoadScenarioFile(entry.path().string());
       EXPECT_NE(s.baseline, nullptr);
