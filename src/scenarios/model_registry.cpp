@@ -127,11 +127,4 @@ const std::vector<ModelKind>& ModelKinds() {
   return *kinds;
 }
 
-const ModelKind* FindModelKind(const std::string& name) {
-  for (const ModelKind& kind : ModelKinds()) {
-    if (kind.name == name) return &kind;
-  }
-  return nullptr;
-}
-
 }  // namespace flinq::scenario_detail

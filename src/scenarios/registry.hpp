@@ -45,7 +45,6 @@ struct ModelKind {
 /// Keys every player has, whatever its model.
 extern const Names kPlayerKeys;
 const std::vector<ModelKind>& ModelKinds();
-const ModelKind* FindModelKind(const std::string& name);
 
 // ---- cost terms
 
@@ -101,7 +100,16 @@ struct TermKind {
 /// Keys every term has, whatever its kind.
 extern const Names kTermKeys;
 const std::vector<TermKind>& TermKinds();
-const TermKind* FindTermKind(const std::string& kind);
+
+/// The entry of `kinds` whose `name` member is `name`, or null.
+template <typename Kind>
+const Kind* FindByName(const std::vector<Kind>& kinds, const char* Kind::*member,
+                       const std::string& name) {
+  for (const Kind& kind : kinds) {
+    if (kind.*member == name) return &kind;
+  }
+  return nullptr;
+}
 
 template <typename Kind>
 Names NamesOf(const std::vector<Kind>& kinds, const char* Kind::*name) {

@@ -230,7 +230,7 @@ class ScenarioBuilder {
     const auto model =
         r_.RequireChoice(json, path, "model", NamesOf(ModelKinds(), &ModelKind::name), "model");
     if (!model) return spec;
-    const ModelKind& kind = *FindModelKind(*model);
+    const ModelKind& kind = *FindByName(ModelKinds(), &ModelKind::name, *model);
     spec.model_name = kind.name;
     if (!CheckModelKeys(json, path, kind)) return spec;
     spec.model = kind.read(r_, json, path, dt_);
@@ -313,7 +313,7 @@ class ScenarioBuilder {
     const auto kind =
         r_.RequireChoice(json, path, "kind", NamesOf(TermKinds(), &TermKind::kind), "kind");
     if (!kind) return std::nullopt;
-    const TermKind& entry = *FindTermKind(*kind);
+    const TermKind& entry = *FindByName(TermKinds(), &TermKind::kind, *kind);
     Names keys = kTermKeys;
     keys.insert(keys.end(), entry.keys.begin(), entry.keys.end());
     r_.CheckKeys(json, path, keys);

@@ -5,17 +5,19 @@
 
 #include <algorithm>
 #include <functional>
+#include <optional>
 #include <string>
 
 namespace flinq::scenario_detail {
 namespace {
 
-// Solver options read as numbers, each with where it goes in IlqOptions.
-struct NumberOption {
+// A solver option read as a number of type T, with where it goes in IlqOptions.
+template <typename T>
+struct Option {
   const char* key;
-  void (*set)(IlqOptions&, double);
+  void (*set)(IlqOptions&, T);
 };
-const NumberOption kNumberOptions[] = {
+const Option<double> kNumberOptions[] = {
     {"eta0", [](IlqOptions& o, double v) { o.initial_step = v; }},
     {"epsilon", [](IlqOptions& o, double v) { o.trust_region = v; }},
     {"tolerance", [](IlqOptions& o, double v) { o.convergence_tolerance = v; }},
@@ -23,11 +25,7 @@ const NumberOption kNumberOptions[] = {
     {"control_regularization", [](IlqOptions& o, double v) { o.control_regularization = v; }},
     {"max_time_s", [](IlqOptions& o, double v) { o.max_time_s = v; }},
 };
-struct IntegerOption {
-  const char* key;
-  void (*set)(IlqOptions&, int);
-};
-const IntegerOption kIntegerOptions[] = {
+const Option<int> kIntegerOptions[] = {
     {"max_iterations", [](IlqOptions& o, int v) { o.max_iterations = v; }},
     {"max_backtracks", [](IlqOptions& o, int v) { o.max_backtracks = v; }},
 };
@@ -39,6 +37,22 @@ bool ValidOption(Reader& r, const std::string& path, int nx,
   IlqOptions probe;
   apply(probe);
   return ValidateSolverOptions(r, probe, path, nx);
+}
+
+// Sets each option of `list` present in `section`, read by `read` and valid on its own.
+template <typename T, std::size_t N, typename ReadValue>
+void ReadOptionList(Reader& r, const Json& section, const std::string& path, int nx,
+                    const Option<T> (&list)[N], ReadValue read, IlqOptions& options) {
+  for (const Option<T>& option : list) {
+    const Json* value = r.Field(section, path, option.key, false);
+    if (value == nullptr) continue;
+    const std::string key_path = Join(path, option.key);
+    if (const std::optional<T> number = read(*value, key_path)) {
+      if (ValidOption(r, key_path, nx, [&](IlqOptions& o) { option.set(o, *number); })) {
+        option.set(options, *number);
+      }
+    }
+  }
 }
 
 }  // namespace
@@ -73,26 +87,12 @@ IlqOptions ReadSolverOptions(Reader& r, const Json* section, const std::string& 
   }
   if (section == nullptr || !r.Object(*section, path)) return options;
   r.CheckKeys(*section, path, kSolverKeys);
-  for (const NumberOption& option : kNumberOptions) {
-    const Json* value = r.Field(*section, path, option.key, false);
-    if (value == nullptr) continue;
-    const std::string key_path = Join(path, option.key);
-    if (const auto number = r.Number(*value, key_path)) {
-      if (ValidOption(r, key_path, nx, [&](IlqOptions& o) { option.set(o, *number); })) {
-        option.set(options, *number);
-      }
-    }
-  }
-  for (const IntegerOption& option : kIntegerOptions) {
-    const Json* value = r.Field(*section, path, option.key, false);
-    if (value == nullptr) continue;
-    const std::string key_path = Join(path, option.key);
-    if (const auto number = r.Integer(*value, key_path)) {
-      if (ValidOption(r, key_path, nx, [&](IlqOptions& o) { option.set(o, *number); })) {
-        option.set(options, *number);
-      }
-    }
-  }
+  ReadOptionList(
+      r, *section, path, nx, kNumberOptions,
+      [&](const Json& v, const std::string& at) { return r.Number(v, at); }, options);
+  ReadOptionList(
+      r, *section, path, nx, kIntegerOptions,
+      [&](const Json& v, const std::string& at) { return r.Integer(v, at); }, options);
   if (const Json* value = r.Field(*section, path, "trust_region_dims", false)) {
     const auto dims = r.Choice(*value, Join(path, "trust_region_dims"), {"all", "positions"});
     if (dims) options.trust_region_dims.clear();

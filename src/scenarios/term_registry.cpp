@@ -341,11 +341,4 @@ const std::vector<TermKind>& TermKinds() {
   return *kinds;
 }
 
-const TermKind* FindTermKind(const std::string& kind) {
-  for (const TermKind& entry : TermKinds()) {
-    if (entry.kind == kind) return &entry;
-  }
-  return nullptr;
-}
-
 }  // namespace flinq::scenario_detail
