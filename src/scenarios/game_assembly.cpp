@@ -118,7 +118,7 @@ void AssembleGames(Reader& r, const ReadGame& game, Scenario& scenario) {
     scenario.flat_unavailable = "player " + Quote(player.name) + " (" + player.path + ") is " +
                                 WithArticle(player.model_name) +
                                 ", which has no feedback-linearized form; solve the game "
-                                "with the baseline solver";
+                                "with the baseline solver (flinq solve --solver baseline)";
     return;
   }
   auto flat = std::make_shared<FlatJointDynamics>(flat_models, game.dt);

@@ -39,8 +39,9 @@ constexpr double kMinSegmentLength = 1e-9;           // as Polyline2's
 // The solvers keep matrices for every step (tens of kB each for the bundled games), and
 // count steps in int: longer games would exhaust memory or overflow.
 constexpr int kMaxHorizon = 10000;
-// A rollout integrates K · substeps steps before a solver first looks at its clock; 10⁶ take
-// about a second for the bundled games (K · substeps ≤ 1000 in all of them).
+// A rollout integrates K · substeps steps before a solver first looks at its clock. At the
+// bound, two unicycles (horizon 1000, substeps 1000, --max-time 0.001) took 18 s to reach
+// time_limit on a loaded 2-core machine; without it 10⁹ steps would hang.
 constexpr long long kMaxIntegrationSteps = 1000000;
 // As ProximityCost's: closer than this, the direction between two players is undefined.
 constexpr double kMinStartDistance = 1e-9;
