@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The scenario loader: a valid file builds both games as written, every malformed file is
 // rejected with each problem's JSON path and reason, and nothing but ScenarioError escapes.
+// Over 600 lines because the table of malformed files (94 cases) reads best in one place.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -471,7 +472,8 @@ const Malformed kMalformed[] = {
     {{"/players/1/name", "\"car1\""},
      "players[1].name: duplicate player name \"car1\" (also players[0])"},
     {{"/players/1/model", "\"Bicycle\""},
-     "players[1].model: unknown model \"Bicycle\" (known: Car6D, Unicycle4D)"},
+     "players[1].model: unknown model \"Bicycle\" (known: Car6D, Unicycle4D, PointMass, "
+     "DoubleIntegrator, Linear)"},
     {{"/players/2/model", nullptr}, "players[2].model: missing (required)"},
     {{"/players/2/inter_axle_length", "4"},
      "players[2].inter_axle_length: only valid for a Car6D (this player is a Unicycle4D)"},
@@ -787,7 +789,7 @@ TEST(ScenarioLoader, LoadsTheBundledScenarios) {
   if (!std::filesystem::is_directory(folder)) GTEST_SKIP() << "no folder " << folder;
   int loaded = 0;
   for (const auto& entry : std::filesystem::directory_iterator(folder)) {
-    if (entry.path().extension() != ".json") continue;
+    if (entry.path().extension() != ".json" || entry.path().filename() == "schema.json") continue;
     try {
       const Scenario s = LoadScenarioFile(entry.path().string());
       EXPECT_NE(s.baseline, nullptr);
