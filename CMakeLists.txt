@@ -159,3 +159,9 @@ endif()
 if(FLINQ_BUILD_FUZZERS)
   add_subdirectory(fuzz)
 endif()
+# The Python module (python/, docs/python.md). AUTO builds it when a Python 3 with NumPy and
+# pybind11 are found, ON requires them.
+set(FLINQ_BUILD_PYTHON AUTO CACHE STRING "Build the Python module: AUTO, ON or OFF")
+if(FLINQ_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()

@@ -1,0 +1,394 @@
+"""flinq: Nash equilibria of N-player general-sum differential games (docs/python.md).
+
+A game is a scenario (docs/scenarios.md): a bundled one, a file, or a dict in the file's
+format, which `player` and the cost-term functions below help to write. Every game goes
+through the C++ loader, so a game built here is checked, and reported on, as a file is.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass
+from typing import Any, Mapping, Optional, Sequence, Union
+
+import json
+
+import numpy as np
+
+from . import _flinq
+from ._flinq import ScenarioError
+
+__all__ = [
+    "Certificate", "Game", "IterationLog", "PlayerCertificate", "PlayerInfo", "PlayerResult",
+    "Result", "ScenarioError", "bundled", "bundled_names", "certify", "load", "solve",
+    "player", "quadratic", "semiquadratic", "quadratic_norm", "semiquadratic_norm", "goal",
+    "lane_center", "lane_boundary", "route_progress", "proximity",
+    "CAR_6D", "UNICYCLE_4D",
+]
+
+CAR_6D = "Car6D"
+UNICYCLE_4D = "Unicycle4D"
+
+#: Keyword options of `solve`: the scenario file's solver keys that `flinq solve` overrides.
+SOLVE_OPTIONS = ("eta0", "epsilon", "tolerance", "max_iterations", "max_time_s")
+#: Keyword options of `certify` (docs/certificate.md).
+CERTIFY_OPTIONS = ("max_iterations", "tolerance", "relative_gap_threshold")
+
+
+def _plain(value: Any) -> Any:
+    """`value` as JSON-ready Python: NumPy arrays and scalars become lists and numbers, and a
+    non-finite number becomes null, which the loader reports with its JSON path."""
+    if isinstance(value, Mapping):
+        return {str(k): _plain(v) for k, v in value.items()}
+    if isinstance(value, np.ndarray):
+        return _plain(value.tolist())
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    if isinstance(value, np.generic):
+        return _plain(value.item())
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+def _frozen(array: np.ndarray) -> np.ndarray:
+    array.flags.writeable = False
+    return array
+
+
+def _check_options(function: str, options: Mapping[str, Any], known: Sequence[str]) -> None:
+    for key in options:
+        if key not in known:
+            raise TypeError(f"{function}() got an unknown option {key!r}; "
+                            f"its options are {', '.join(known)}")
+
+
+@dataclass(frozen=True)
+class PlayerInfo:
+    """One player of a game: names and where its state and inputs sit in the joint x and u."""
+    name: str
+    model: str
+    state_names: tuple[str, ...]
+    input_names: tuple[str, ...]
+    flat_state_names: tuple[str, ...]
+    flat_input_names: tuple[str, ...]
+    states: slice  #: its rows of x: x[states]
+    inputs: slice  #: its rows of u: u[inputs]
+
+
+class Game:
+    """A game ready for both solvers. `Game(spec)` or `Game(**keys)` takes a dict in the
+    scenario file's format; `load` and `bundled` read files and the bundled games."""
+
+    def __init__(self, spec: Optional[Mapping[str, Any]] = None, /, *,
+                 source: str = "<dict>", **keys: Any) -> None:
+        merged = {**(spec or {}), **keys}
+        self._set(_flinq.parse(json.dumps(_plain(merged)), source))
+
+    @classmethod
+    def _wrap(cls, native: _flinq.NativeGame) -> Game:
+        game = cls.__new__(cls)
+        game._set(native)
+        return game
+
+    def _set(self, native: _flinq.NativeGame) -> None:
+        info = native.info()
+        self._native = native
+        self._text: str = info["text"]
+        self.name: str = info["name"]
+        self.description: str = info["description"]
+        self.source: str = info["source"]  #: file path, "<bundled>/name" or "<dict>"
+        self.dt: float = info["dt"]
+        self.horizon: int = info["horizon"]  #: K
+        self.initial_state: np.ndarray = _frozen(info["initial_state"])  #: x0, shape (n,)
+        #: Why the flat solver cannot solve this game, or None when it can.
+        self.flat_unavailable: Optional[str] = info["flat_unavailable"]
+        self.players: tuple[PlayerInfo, ...] = tuple(
+            PlayerInfo(p["name"], p["model"], tuple(p["state_names"]), tuple(p["input_names"]),
+                       tuple(p["flat_state_names"]), tuple(p["flat_input_names"]),
+                       slice(p["state_offset"], p["state_offset"] + p["state_dim"]),
+                       slice(p["input_offset"], p["input_offset"] + p["input_dim"]))
+            for p in info["players"])
+
+    @property
+    def state_dim(self) -> int:
+        """n, the size of the joint state."""
+        return self.initial_state.shape[0]
+
+    @property
+    def input_dim(self) -> int:
+        """m, the size of the joint input."""
+        return self.players[-1].inputs.stop
+
+    def to_dict(self) -> dict[str, Any]:
+        """The scenario as a dict in the file's format."""
+        return json.loads(self._text)
+
+    def __repr__(self) -> str:
+        names = ", ".join(p.name for p in self.players)
+        return f"<flinq.Game {self.name!r} ({names}), K={self.horizon}, dt={self.dt}>"
+
+
+def bundled_names() -> list[str]:
+    """The games compiled into flinq (`flinq list`)."""
+    return _flinq.bundled_names()
+
+
+def bundled(name: str) -> Game:
+    """A bundled game by name, e.g. "intersection"."""
+    return Game._wrap(_flinq.load_bundled(name))
+
+
+def load(game: Union[str, os.PathLike, Mapping[str, Any]]) -> Game:
+    """A scenario file by path (or a bundled game by name, as `flinq solve` resolves it), or
+    a dict in the file's format."""
+    if isinstance(game, Mapping):
+        return Game(game)
+    return Game._wrap(_flinq.load(os.fspath(game)))
+
+
+def _as_game(game: Union[Game, str, os.PathLike, Mapping[str, Any]]) -> Game:
+    return game if isinstance(game, Game) else load(game)
+
+
+@dataclass(frozen=True, eq=False, repr=False)
+class IterationLog:
+    """One entry per iteration p (entry 0 is the initial rollout), as arrays of length P."""
+    iteration: np.ndarray
+    costs: np.ndarray  #: (P, N): every player's cost after iteration p
+    step: np.ndarray  #: accepted step size η (0 for the initial rollout)
+    backtracks: np.ndarray
+    change: np.ndarray  #: max_k ‖x_k − x̂_k‖∞ of the accepted step
+    time_s: np.ndarray  #: wall time since the solve started
+
+    def __repr__(self) -> str:
+        return f"<flinq.IterationLog of {len(self.iteration)} entries>"
+
+
+@dataclass(frozen=True, eq=False, repr=False)
+class PlayerResult:
+    """One player's share of a result: views of the joint arrays."""
+    name: str
+    model: str
+    state_names: tuple[str, ...]
+    input_names: tuple[str, ...]
+    states: np.ndarray  #: (K+1, n_i)
+    controls: np.ndarray  #: (K, m_i)
+    solver_states: np.ndarray
+    solver_controls: np.ndarray
+    feedback_gains: np.ndarray  #: (K, m_i, n): P_i,k, in the solver's coordinates
+    alpha: np.ndarray  #: (K, m_i)
+    solver_cost: float
+    cost: Optional[float]
+
+    def __repr__(self) -> str:
+        return f"<flinq.PlayerResult {self.name!r} ({self.model}), cost {self.solver_cost:.6g}>"
+
+
+@dataclass(frozen=True, eq=False)
+class Result:
+    """What `solve` returns. Arrays are read-only; rows are steps k."""
+    game: Game
+    solver: str  #: "flat" or "baseline"
+    status: str  #: "converged", "max_iterations", "time_limit", …
+    message: str
+    iterations: int
+    returned_iteration: int
+    failed_iteration: Optional[int]
+    solve_time_s: float
+    phase_times_s: dict[str, float]
+    options: dict[str, Any]  #: the solver options used
+    initial_state: np.ndarray  #: x0, (n,)
+    states: np.ndarray  #: x_k, (K+1, n), for both solvers
+    controls: np.ndarray  #: u_k, (K, m), for both solvers
+    solver_states: np.ndarray  #: the solver's own states: ξ for "flat", x for "baseline"
+    solver_controls: np.ndarray  #: the solver's own inputs: z for "flat", u for "baseline"
+    #: P_k, (K, m, n): the strategies u_k = û_k − P_k (x_k − x̂_k) − α_k in the solver's
+    #: coordinates (ξ, z for "flat").
+    feedback_gains: np.ndarray
+    alpha: np.ndarray  #: α_k, (K, m): zero, the strategies being about the returned trajectory
+    solver_costs: np.ndarray  #: J_i of the game the solver solved, (N,)
+    #: J_i of the original (x, u) game, (N,); None for "flat" (not yet in the C++ result).
+    costs: Optional[np.ndarray]
+    minimum_distance: float  #: closest approach of any two players, m
+    log: IterationLog
+    players: tuple[PlayerResult, ...]
+    _native: Any
+
+    @property
+    def converged(self) -> bool:
+        return self.status == "converged"
+
+    def player(self, name: str) -> PlayerResult:
+        """A player's result by name."""
+        for p in self.players:
+            if p.name == name:
+                return p
+        raise KeyError(f"no player {name!r} (players: {', '.join(p.name for p in self.players)})")
+
+    @classmethod
+    def _build(cls, game: Game, native: Any, fields: dict[str, Any]) -> Result:
+        arrays = {key: _frozen(fields[key]) for key in (
+            "initial_state", "states", "controls", "solver_states", "solver_controls",
+            "feedback_gains", "solver_costs")}
+        alpha = _frozen(np.zeros_like(arrays["controls"]))
+        costs = arrays["solver_costs"] if fields["solver"] == "baseline" else None
+        players = tuple(
+            PlayerResult(info.name, info.model, info.state_names, info.input_names,
+                         arrays["states"][:, info.states], arrays["controls"][:, info.inputs],
+                         arrays["solver_states"][:, info.states],
+                         arrays["solver_controls"][:, info.inputs],
+                         arrays["feedback_gains"][:, info.inputs, :], alpha[:, info.inputs],
+                         float(arrays["solver_costs"][i]),
+                         None if costs is None else float(costs[i]))
+            for i, info in enumerate(game.players))
+        log = IterationLog(**{key: _frozen(value) for key, value in fields["log"].items()})
+        scalars = {key: fields[key] for key in (
+            "solver", "status", "message", "iterations", "returned_iteration",
+            "failed_iteration", "solve_time_s", "phase_times_s", "options", "minimum_distance")}
+        return cls(game=game, alpha=alpha, costs=costs, log=log, players=players,
+                   _native=native, **arrays, **scalars)
+
+    def __repr__(self) -> str:
+        return (f"<flinq.Result {self.game.name!r} {self.solver}: {self.status} after "
+                f"{self.iterations} iterations, {1e3 * self.solve_time_s:.1f} ms>")
+
+
+def solve(game: Union[Game, str, os.PathLike, Mapping[str, Any]], solver: str = "flat",
+          x0: Optional[Sequence[float]] = None, warm_start: Optional[Result] = None,
+          **options: Any) -> Result:
+    """Solves a game (a Game, a bundled name, a path or a dict) with the "flat" or the
+    "baseline" solver, from x0 (default: the game's) and zero inputs, or warm-started from an
+    earlier result of the same solver. `options` override the game's: eta0, epsilon,
+    tolerance, max_iterations, max_time_s. Releases the GIL while it solves."""
+    _check_options("solve", options, SOLVE_OPTIONS)
+    game = _as_game(game)
+    if x0 is not None:
+        x0 = np.asarray(x0, dtype=float)
+        if x0.ndim != 1:
+            raise ValueError(f"x0 must be a vector of {game.state_dim} numbers, "
+                             f"got an array of shape {x0.shape}")
+    if warm_start is not None and not isinstance(warm_start, Result):
+        raise TypeError(f"warm_start must be a flinq.Result, got {type(warm_start).__name__}")
+    native, fields = _flinq.solve(game._native, solver, x0,
+                                  None if warm_start is None else warm_start._native, **options)
+    return Result._build(game, native, fields)
+
+
+@dataclass(frozen=True)
+class PlayerCertificate:
+    """Player i's best unilateral deviation with the others' strategies held fixed."""
+    name: str
+    cost: float
+    best_response_cost: float
+    nash_gap: float
+    relative_nash_gap: float
+    residual: float  #: ‖∇_{u_i} J_i‖₂ at the solution
+    iterations: int
+    status: str
+    message: str
+    certified: bool
+
+
+@dataclass(frozen=True)
+class Certificate:
+    """The feedback-Nash certificate of a result (docs/certificate.md)."""
+    certified: bool
+    max_relative_gap: float
+    relative_gap_threshold: float
+    time_s: float
+    players: tuple[PlayerCertificate, ...]
+
+
+def certify(result: Result, **options: Any) -> Certificate:
+    """Certifies a result, as `flinq solve --certify`, for the game its solver solved.
+    `options`: max_iterations, tolerance, relative_gap_threshold. Releases the GIL."""
+    _check_options("certify", options, CERTIFY_OPTIONS)
+    if not isinstance(result, Result):
+        raise TypeError(f"certify() needs a flinq.Result, got {type(result).__name__}")
+    fields = _flinq.certify(result._native, **options)
+    players = tuple(PlayerCertificate(**p) for p in fields.pop("players"))
+    return Certificate(players=players, **fields)
+
+
+# Building a game: each function returns a part of the scenario dict (docs/scenarios.md), so
+# that Game(name=..., dt=..., horizon=..., players=[player(...), ...]) is a scenario file.
+
+def player(name: str, model: str, initial_state: Mapping[str, float],
+           costs: Sequence[Mapping[str, Any]], **keys: Any) -> dict[str, Any]:
+    """A player: its model ("Unicycle4D", "Car6D"), initial state by state name, cost terms,
+    and any other player key of the file format (inter_axle_length, min_speed, flat_costs)."""
+    return {"name": name, "model": model, "initial_state": dict(initial_state),
+            "costs": list(costs), **keys}
+
+
+def _term(kind: str, weight: float, name: Optional[str], start_time: Optional[float],
+          **keys: Any) -> dict[str, Any]:
+    term = {"kind": kind, "weight": weight, "name": name, "start_time": start_time, **keys}
+    return {key: value for key, value in term.items() if value is not None}
+
+
+def quadratic(weight: float, dims: Sequence[str], nominal: Union[float, Sequence[float], None] = None,
+              on: Optional[str] = None, *, name: Optional[str] = None,
+              start_time: Optional[float] = None) -> dict[str, Any]:
+    """½w Σ (v_d − n_d)² over state (or, with on="input", input) dims."""
+    return _term("quadratic", weight, name, start_time, dims=list(dims), nominal=nominal, on=on)
+
+
+def semiquadratic(weight: float, dim: str, threshold: float, side: str, on: Optional[str] = None,
+                  *, name: Optional[str] = None,
+                  start_time: Optional[float] = None) -> dict[str, Any]:
+    """½w (v_d − τ)² beyond τ on `side` ("above" or "below")."""
+    return _term("semiquadratic", weight, name, start_time, dim=dim, threshold=threshold,
+                 side=side, on=on)
+
+
+def quadratic_norm(weight: float, dims: Sequence[str], nominal: Optional[float] = None, *,
+                   name: Optional[str] = None,
+                   start_time: Optional[float] = None) -> dict[str, Any]:
+    """½w (‖(v_a, v_b)‖ − n)² over two state dims."""
+    return _term("quadratic_norm", weight, name, start_time, dims=list(dims), nominal=nominal)
+
+
+def semiquadratic_norm(weight: float, dims: Sequence[str], threshold: float, side: str, *,
+                       name: Optional[str] = None,
+                       start_time: Optional[float] = None) -> dict[str, Any]:
+    """½w (‖(v_a, v_b)‖ − τ)² beyond τ on `side`."""
+    return _term("semiquadratic_norm", weight, name, start_time, dims=list(dims),
+                 threshold=threshold, side=side)
+
+
+def goal(weight: float, position: Sequence[float], *, name: Optional[str] = None,
+         start_time: Optional[float] = None) -> dict[str, Any]:
+    """½w ‖p − g‖²; usually with start_time, as a final-time goal."""
+    return _term("goal", weight, name, start_time, position=list(position))
+
+
+def lane_center(weight: float, polyline: str, *, name: Optional[str] = None,
+                start_time: Optional[float] = None) -> dict[str, Any]:
+    """½w d² to the polyline named `polyline`."""
+    return _term("lane_center", weight, name, start_time, polyline=polyline)
+
+
+def lane_boundary(weight: float, polyline: str, offset: float, side: str, *,
+                  name: Optional[str] = None,
+                  start_time: Optional[float] = None) -> dict[str, Any]:
+    """½w (s − offset)² beyond the signed offset from the polyline (right of travel positive)."""
+    return _term("lane_boundary", weight, name, start_time, polyline=polyline, offset=offset,
+                 side=side)
+
+
+def route_progress(weight: float, polyline: str, speed: float,
+                   initial_arc_length: Optional[float] = None,
+                   initial_time: Optional[float] = None, *, name: Optional[str] = None,
+                   start_time: Optional[float] = None) -> dict[str, Any]:
+    """½w ‖p − γ(s0 + v̄(t − t0))‖²: keep up with a point moving along the route."""
+    return _term("route_progress", weight, name, start_time, polyline=polyline, speed=speed,
+                 initial_arc_length=initial_arc_length, initial_time=initial_time)
+
+
+def proximity(weight: float, other: str, threshold: float, *, name: Optional[str] = None,
+              start_time: Optional[float] = None) -> dict[str, Any]:
+    """½w (d0 − ‖p − p_other‖)² while closer than d0 = `threshold` to player `other`."""
+    return _term("proximity", weight, name, start_time, other=other, threshold=threshold)

@@ -1,0 +1,37 @@
+# Type stubs of the extension flinq._flinq (python/src/module.cpp). Use the package flinq,
+# whose functions wrap these; tests/test_api.py checks that the names here are the module's.
+from typing import Any, Optional
+
+import numpy as np
+import numpy.typing as npt
+
+class ScenarioError(ValueError): ...
+
+class NativeGame:
+    def info(self) -> dict[str, Any]: ...
+
+class NativeSolution: ...
+
+def bundled_names() -> list[str]: ...
+def load_bundled(name: str) -> NativeGame: ...
+def load(name_or_path: str) -> NativeGame: ...
+def parse(text: str, source: str) -> NativeGame: ...
+def solve(
+    game: NativeGame,
+    solver: str,
+    x0: Optional[npt.NDArray[np.float64]] = None,
+    warm_start: Optional[NativeSolution] = None,
+    *,
+    eta0: Optional[float] = None,
+    epsilon: Optional[float] = None,
+    tolerance: Optional[float] = None,
+    max_iterations: Optional[int] = None,
+    max_time_s: Optional[float] = None,
+) -> tuple[NativeSolution, dict[str, Any]]: ...
+def certify(
+    solution: NativeSolution,
+    *,
+    max_iterations: Optional[int] = None,
+    tolerance: Optional[float] = None,
+    relative_gap_threshold: Optional[float] = None,
+) -> dict[str, Any]: ...
