@@ -17,6 +17,7 @@ import flinq  # noqa: E402
 
 SOLVERS = {"flat": "-", "baseline": "--"}  # line style per solver
 COLORS = ("tab:blue", "tab:orange", "tab:green", "tab:red")
+MARK_EVERY_S = 1.0
 
 
 def main() -> None:
@@ -28,13 +29,12 @@ def main() -> None:
     game = flinq.load(args.game)
     results = {solver: flinq.solve(game, solver=solver) for solver in SOLVERS}
 
-    fig, (road, speeds) = plt.subplots(1, 2, figsize=(12, 5.5),
-                                       gridspec_kw={"width_ratios": [1, 1.3]})
-    for name, points in game.to_dict().get("polylines", {}).items():
+    fig, (road, speeds) = plt.subplots(1, 2, figsize=(11, 5.5),
+                                       gridspec_kw={"width_ratios": [1, 1.6]})
+    for points in game.to_dict().get("polylines", {}).values():
         points = np.asarray(points)
-        road.plot(points[:, 0], points[:, 1], color="0.8", lw=6, solid_capstyle="round",
+        road.plot(points[:, 0], points[:, 1], color="0.85", lw=8, solid_capstyle="butt",
                   zorder=0)
-        road.annotate(name, points[-1], color="0.5", fontsize=8, ha="center")
     time = game.dt * np.arange(game.horizon + 1)
     for solver, style in SOLVERS.items():
         r = results[solver]
@@ -42,14 +42,21 @@ def main() -> None:
             px, py = (player.states[:, player.state_names.index(s)] for s in ("px", "py"))
             label = f"{player.name}, {solver}"
             road.plot(px, py, style, color=color, label=label)
-            road.plot(px[0], py[0], "o", color=color, ms=5)
+            every = slice(0, None, round(MARK_EVERY_S / game.dt))
+            road.plot(px[every], py[every], "o" if solver == "flat" else "s", ms=3.5,
+                      color=color, mfc=color if solver == "flat" else "white")
             # Speed: v for both models (the state both have in common).
             speeds.plot(time, player.states[:, player.state_names.index("v")], style,
                         color=color, label=label)
-    road.set(xlabel="x (m)", ylabel="y (m)", aspect="equal",
-             title="paths (dots: start; solid: flat, dashed: baseline)")
-    road.legend(fontsize=7, loc="best")
+    # The lanes run far beyond the players: frame the paths.
+    positions = np.concatenate([r.states[:, p.states][:, :2] for r in results.values()
+                                for p in game.players])
+    low, high = positions.min(axis=0) - 5.0, positions.max(axis=0) + 5.0
+    road.set(xlabel="x (m)", ylabel="y (m)", xlim=(low[0], high[0]), ylim=(low[1], high[1]),
+             aspect="equal",
+             title=f"paths on the lanes (grey),\na mark every {MARK_EVERY_S:g} s")
     speeds.set(xlabel="time (s)", ylabel="speed v (m/s)", title="speeds")
+    speeds.legend(fontsize=8, loc="upper left")
     speeds.grid(alpha=0.3)
     summary = "; ".join(f"{s}: {r.status}, {r.iterations} iterations, "
                         f"{1e3 * r.solve_time_s:.0f} ms" for s, r in results.items())
