@@ -7,12 +7,11 @@ through the C++ loader, so a game built here is checked, and reported on, as a f
 
 from __future__ import annotations
 
+import json
 import math
 import os
 from dataclasses import dataclass
 from typing import Any, Mapping, Optional, Sequence, Union
-
-import json
 
 import numpy as np
 
@@ -93,23 +92,51 @@ class Game:
         return game
 
     def _set(self, native: _flinq.NativeGame) -> None:
-        info = native.info()
         self._native = native
-        self._text: str = info["text"]
-        self.name: str = info["name"]
-        self.description: str = info["description"]
-        self.source: str = info["source"]  #: file path, "<bundled>/name" or "<dict>"
-        self.dt: float = info["dt"]
-        self.horizon: int = info["horizon"]  #: K
-        self.initial_state: np.ndarray = _frozen(info["initial_state"])  #: x0, shape (n,)
-        #: Why the flat solver cannot solve this game, or None when it can.
-        self.flat_unavailable: Optional[str] = info["flat_unavailable"]
-        self.players: tuple[PlayerInfo, ...] = tuple(
+        self._info = native.info()
+        _frozen(self._info["initial_state"])
+        self._players = tuple(
             PlayerInfo(p["name"], p["model"], tuple(p["state_names"]), tuple(p["input_names"]),
                        tuple(p["flat_state_names"]), tuple(p["flat_input_names"]),
                        slice(p["state_offset"], p["state_offset"] + p["state_dim"]),
                        slice(p["input_offset"], p["input_offset"] + p["input_dim"]))
-            for p in info["players"])
+            for p in self._info["players"])
+
+    @property
+    def name(self) -> str:
+        return self._info["name"]
+
+    @property
+    def description(self) -> str:
+        return self._info["description"]
+
+    @property
+    def source(self) -> str:
+        """The file's path, "<bundled>/NAME", or the `source` given with a dict."""
+        return self._info["source"]
+
+    @property
+    def dt(self) -> float:
+        return self._info["dt"]
+
+    @property
+    def horizon(self) -> int:
+        """K, the number of steps."""
+        return self._info["horizon"]
+
+    @property
+    def initial_state(self) -> np.ndarray:
+        """x0, shape (n,), read-only."""
+        return self._info["initial_state"]
+
+    @property
+    def flat_unavailable(self) -> Optional[str]:
+        """Why the flat solver cannot solve this game, or None when it can."""
+        return self._info["flat_unavailable"]
+
+    @property
+    def players(self) -> tuple[PlayerInfo, ...]:
+        return self._players
 
     @property
     def state_dim(self) -> int:
@@ -123,7 +150,7 @@ class Game:
 
     def to_dict(self) -> dict[str, Any]:
         """The scenario as a dict in the file's format."""
-        return json.loads(self._text)
+        return json.loads(self._info["text"])
 
     def __repr__(self) -> str:
         names = ", ".join(p.name for p in self.players)
