@@ -9,27 +9,29 @@ import flinq
 
 
 def test_a_solve_lets_other_threads_run():
-    """This thread finishes some Python work while another thread's solve runs. Were the GIL
-    held, this thread could run only after the solve had returned to Python."""
+    """This thread keeps ticking while another thread solves. Were the GIL held, it would
+    pause for the whole solve."""
     spec = flinq.bundled("two_unicycles").to_dict()
-    spec["horizon"] = 2000  # a long solve: seconds, not milliseconds
+    spec["horizon"] = 2000  # a solve of a second or so
     game = flinq.Game(spec)
-    started = threading.Event()
-    solve_returned = []
+    window = []
 
     def solve():
-        started.set()
+        window.append(time.perf_counter())
         flinq.solve(game, solver="baseline", max_iterations=20)
-        solve_returned.append(time.perf_counter())
+        window.append(time.perf_counter())
 
     worker = threading.Thread(target=solve)
+    ticks = []
     worker.start()
-    started.wait()
-    total = sum(i * i for i in range(10_000))
-    work_done = time.perf_counter()
+    while worker.is_alive():
+        ticks.append(time.perf_counter())
+        time.sleep(1e-3)
     worker.join()
-    assert total > 0
-    assert work_done < solve_returned[0]
+    start, end = window
+    inside = [start, *(t for t in ticks if start < t < end), end]
+    longest_pause = max(np.diff(inside))
+    assert longest_pause < 0.5 * (end - start), f"paused {longest_pause:.3f} s of {end - start:.3f} s"
 
 
 def test_two_threads_solve_at_once_and_get_the_sequential_results():
