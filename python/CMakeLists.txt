@@ -70,7 +70,8 @@ add_dependencies(_flinq flinq_python_package)
 
 # Where this interpreter looks for packages; relative to the prefix when it lies under it,
 # so that `cmake --install build --prefix DIR` moves it along.
-execute_process(COMMAND ${Python3_EXECUTABLE} -c "import sysconfig; print(sysconfig.get_path('platlib'))"
+execute_process(COMMAND ${Python3_EXECUTABLE} -c
+                        "import sysconfig; print(sysconfig.get_path('platlib'))"
                 OUTPUT_VARIABLE site_dir OUTPUT_STRIP_TRAILING_WHITESPACE)
 cmake_path(IS_PREFIX CMAKE_INSTALL_PREFIX "${site_dir}" NORMALIZE site_under_prefix)
 if(site_under_prefix)
@@ -86,7 +87,7 @@ if(FLINQ_BUILD_TESTS)
   add_test(NAME python
            COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
                    ${CMAKE_CURRENT_SOURCE_DIR}/tests)
-  set_tests_properties(python PROPERTIES
-    ENVIRONMENT "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR};FLINQ_CLI=$<TARGET_FILE:flinq>;FLINQ_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
-    TIMEOUT 600)
+  set_property(TEST python PROPERTY ENVIRONMENT PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR}
+               FLINQ_CLI=$<TARGET_FILE:flinq> FLINQ_SOURCE_DIR=${PROJECT_SOURCE_DIR})
+  set_tests_properties(python PROPERTIES TIMEOUT 600)
 endif()

@@ -356,9 +356,9 @@ def _term(kind: str, weight: float, name: Optional[str], start_time: Optional[fl
     return {key: value for key, value in term.items() if value is not None}
 
 
-def quadratic(weight: float, dims: Sequence[str], nominal: Union[float, Sequence[float], None] = None,
-              on: Optional[str] = None, *, name: Optional[str] = None,
-              start_time: Optional[float] = None) -> dict[str, Any]:
+def quadratic(weight: float, dims: Sequence[str],
+              nominal: Union[float, Sequence[float], None] = None, on: Optional[str] = None,
+              *, name: Optional[str] = None, start_time: Optional[float] = None) -> dict[str, Any]:
     """½w Σ (v_d − n_d)² over state (or, with on="input", input) dims."""
     return _term("quadratic", weight, name, start_time, dims=list(dims), nominal=nominal, on=on)
 
@@ -401,7 +401,7 @@ def lane_center(weight: float, polyline: str, *, name: Optional[str] = None,
 def lane_boundary(weight: float, polyline: str, offset: float, side: str, *,
                   name: Optional[str] = None,
                   start_time: Optional[float] = None) -> dict[str, Any]:
-    """½w (s − offset)² beyond the signed offset from the polyline (right of travel positive)."""
+    """½w (s − offset)² beyond the signed offset (right of travel positive) from a polyline."""
     return _term("lane_boundary", weight, name, start_time, polyline=polyline, offset=offset,
                  side=side)
 

@@ -36,7 +36,8 @@ py::array_t<double> ByStep(const Matrix& matrix) {
 /// Gains P_k as a (K, rows, cols) array.
 py::array_t<double> ByStep(const std::vector<Matrix>& gains, const GameDims& dims) {
   py::array_t<double> out({static_cast<py::ssize_t>(gains.size()),
-                           static_cast<py::ssize_t>(dims.nu()), static_cast<py::ssize_t>(dims.nx())});
+                           static_cast<py::ssize_t>(dims.nu()),
+                           static_cast<py::ssize_t>(dims.nx())});
   auto view = out.mutable_unchecked<3>();
   for (std::size_t k = 0; k < gains.size(); ++k) {
     for (int r = 0; r < dims.nu(); ++r) {
@@ -52,14 +53,12 @@ py::dict GameInfo(const NativeGame& native) {
   py::list players;
   for (int i = 0; i < dims.num_players(); ++i) {
     const ScenarioPlayer& p = scenario.players[i];
-    players.append(py::dict("name"_a = p.name, "model"_a = p.model,
-                            "state_names"_a = p.state_names, "input_names"_a = p.input_names,
-                            "flat_state_names"_a = p.flat_state_names,
-                            "flat_input_names"_a = p.flat_input_names,
-                            "state_offset"_a = dims.state_offset(i),
-                            "state_dim"_a = dims.state_dim(i),
-                            "input_offset"_a = dims.input_offset(i),
-                            "input_dim"_a = dims.input_dim(i)));
+    players.append(
+        py::dict("name"_a = p.name, "model"_a = p.model, "state_names"_a = p.state_names,
+                 "input_names"_a = p.input_names, "flat_state_names"_a = p.flat_state_names,
+                 "flat_input_names"_a = p.flat_input_names, "state_offset"_a = dims.state_offset(i),
+                 "state_dim"_a = dims.state_dim(i), "input_offset"_a = dims.input_offset(i),
+                 "input_dim"_a = dims.input_dim(i)));
   }
   return py::dict("name"_a = scenario.name, "description"_a = scenario.description,
                   "source"_a = scenario.source, "text"_a = native.game->text,
@@ -92,8 +91,7 @@ py::dict SolutionFields(const Solution& solution) {
       "failed_iteration"_a = r.failed_iteration >= 0 ? py::cast(r.failed_iteration) : py::none(),
       "solve_time_s"_a = r.solve_time_s,
       "phase_times_s"_a = py::dict("linearize"_a = t.linearize_s,
-                                   "quadraticize"_a = t.quadraticize_s,
-                                   "lq_solve"_a = t.lq_solve_s,
+                                   "quadraticize"_a = t.quadraticize_s, "lq_solve"_a = t.lq_solve_s,
                                    "line_search"_a = t.line_search_s, "costs"_a = t.costs_s),
       "options"_a = py::dict("eta0"_a = o.initial_step, "epsilon"_a = o.trust_region,
                              "tolerance"_a = o.convergence_tolerance,
@@ -113,12 +111,12 @@ py::dict CertificateFields(const Solution& solution, const CertificateResults& c
   py::list players;
   for (std::size_t i = 0; i < certificate.players.size(); ++i) {
     const PlayerCertificate& p = certificate.players[i];
-    players.append(py::dict(
-        "name"_a = solution.scenario->players[i].name, "cost"_a = p.cost,
-        "best_response_cost"_a = p.best_response_cost, "nash_gap"_a = p.nash_gap,
-        "relative_nash_gap"_a = p.relative_nash_gap, "residual"_a = p.residual,
-        "iterations"_a = p.iterations, "status"_a = ToString(p.status), "message"_a = p.message,
-        "certified"_a = p.certified));
+    players.append(py::dict("name"_a = solution.scenario->players[i].name, "cost"_a = p.cost,
+                            "best_response_cost"_a = p.best_response_cost,
+                            "nash_gap"_a = p.nash_gap, "relative_nash_gap"_a = p.relative_nash_gap,
+                            "residual"_a = p.residual, "iterations"_a = p.iterations,
+                            "status"_a = ToString(p.status), "message"_a = p.message,
+                            "certified"_a = p.certified));
   }
   return py::dict("certified"_a = certificate.certified,
                   "max_relative_gap"_a = certificate.max_relative_gap,
@@ -149,15 +147,18 @@ PYBIND11_MODULE(_flinq, m) {
   py::class_<NativeSolution>(m, "NativeSolution");
 
   m.def("bundled_names", &BundledNames);
-  m.def("load_bundled", [](const std::string& name) { return NativeGame{LoadBundled(name)}; },
-        "name"_a);
-  m.def("load", [](const std::string& name_or_path) { return NativeGame{LoadGame(name_or_path)}; },
-        "name_or_path"_a);
-  m.def("parse",
-        [](const std::string& text, const std::string& source) {
-          return NativeGame{ParseGame(text, source)};
-        },
-        "text"_a, "source"_a);
+  m.def(
+      "load_bundled", [](const std::string& name) { return NativeGame{LoadBundled(name)}; },
+      "name"_a);
+  m.def(
+      "load", [](const std::string& name_or_path) { return NativeGame{LoadGame(name_or_path)}; },
+      "name_or_path"_a);
+  m.def(
+      "parse",
+      [](const std::string& text, const std::string& source) {
+        return NativeGame{ParseGame(text, source)};
+      },
+      "text"_a, "source"_a);
   m.def(
       "solve",
       [](const NativeGame& game, const std::string& solver, const std::optional<Vector>& x0,
@@ -173,8 +174,8 @@ PYBIND11_MODULE(_flinq, m) {
         std::shared_ptr<const Solution> solution;
         {
           py::gil_scoped_release release;
-          solution = Solve(game.game, solver, x0,
-                           warm_start ? warm_start->solution.get() : nullptr, overrides);
+          solution = Solve(game.game, solver, x0, warm_start ? warm_start->solution.get() : nullptr,
+                           overrides);
         }
         return py::make_tuple(NativeSolution{solution}, SolutionFields(*solution));
       },

@@ -30,8 +30,7 @@ GameHandle ParseGame(const std::string& text, const std::string& source) {
 }
 
 std::shared_ptr<const Solution> Solve(const GameHandle& game, const std::string& solver,
-                                      const std::optional<Vector>& x0,
-                                      const Solution* warm_start,
+                                      const std::optional<Vector>& x0, const Solution* warm_start,
                                       const OptionOverrides& overrides) {
   const SolverKind kind = ParseSolverKind(solver);
   // The nominal game is shared, not copied, when x0 is the game's own.
@@ -39,8 +38,8 @@ std::shared_ptr<const Solution> Solve(const GameHandle& game, const std::string&
       x0 ? std::make_shared<const Scenario>(WithInitialState(*game, *x0))
          : std::shared_ptr<const Scenario>(game, &game->nominal);
   const IlqOptions options = ResolveOptions(*scenario, kind, overrides);
-  SolveOutcome outcome = SolveScenario(*scenario, kind, options,
-                                       warm_start ? &warm_start->outcome : nullptr);
+  SolveOutcome outcome =
+      SolveScenario(*scenario, kind, options, warm_start ? &warm_start->outcome : nullptr);
   return std::make_shared<const Solution>(Solution{std::move(scenario), std::move(outcome)});
 }
 

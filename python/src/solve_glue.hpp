@@ -35,8 +35,7 @@ struct Solution {
 /// "baseline", from zero inputs or warm-started from an earlier solution by the same solver.
 /// Throws InvalidArgument (ScenarioError for an x0 the game rejects) naming what is wrong.
 std::shared_ptr<const Solution> Solve(const GameHandle& game, const std::string& solver,
-                                      const std::optional<Vector>& x0,
-                                      const Solution* warm_start,
+                                      const std::optional<Vector>& x0, const Solution* warm_start,
                                       const OptionOverrides& overrides);
 
 /// The feedback-Nash certificate of a solution (docs/certificate.md).

@@ -75,7 +75,8 @@ def test_states_start_at_x0_and_roll_out_for_the_baseline():
 def test_gains_are_the_sensitivity_of_the_equilibrium(solver):
     """Re-solving from x0 + δ moves u_0 (z_0) by about −P_0 δ in the solver's coordinates.
     Only about: the LQ game the gains solve freezes the other players' strategies at their
-    linearization (measured: 5–18 % off for a few δ; the players' gain rows swapped: ≥ 46 %)."""
+    linearization (measured: 5–18 % off for a few δ; with the players' gain rows swapped,
+    ≥ 46 %)."""
     game = flinq.bundled("two_unicycles")
     tight = dict(tolerance=1e-9, max_iterations=2000)
     nominal = flinq.solve(game, solver=solver, **tight)

@@ -71,7 +71,7 @@ def test_initial_states_are_checked():
     game = flinq.bundled("two_unicycles")
     with pytest.raises(ValueError, match="initial state: expected 8 entries, got 3"):
         flinq.solve(game, x0=[1.0, 2.0, 3.0])
-    with pytest.raises(ValueError, match=r"x0 must be a vector of 8 numbers, got an array of shape \(2, 4\)"):
+    with pytest.raises(ValueError, match=r"x0 must be a vector of 8 numbers, got .* \(2, 4\)"):
         flinq.solve(game, x0=np.zeros((2, 4)))
     singular = game.initial_state.copy()
     singular[3] = 0.0  # the left unicycle stands still: the flat model is singular there

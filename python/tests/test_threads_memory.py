@@ -31,7 +31,7 @@ def test_a_solve_lets_other_threads_run():
     start, end = window
     inside = [start, *(t for t in ticks if start < t < end), end]
     longest_pause = max(np.diff(inside))
-    assert longest_pause < 0.5 * (end - start), f"paused {longest_pause:.3f} s of {end - start:.3f} s"
+    assert longest_pause < 0.5 * (end - start), f"paused {longest_pause:.3f} of {end - start:.3f} s"
 
 
 def test_two_threads_solve_at_once_and_get_the_sequential_results():
