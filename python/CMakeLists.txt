@@ -51,9 +51,15 @@ if(NOT Python3_FOUND OR NOT pybind11_FOUND)
 endif()
 message(STATUS "Python module: on, for ${Python3_EXECUTABLE} (${Python3_VERSION})")
 
-# The extension is a shared library: the static layers it links must be position independent.
-set_target_properties(flinq_core flinq_models flinq_costs flinq_lq flinq_solver flinq_flat
-                      flinq_scenarios flinq_experiments PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# The extension is a shared library: the static layers it links must be position independent
+# (every library of the top directory, so that a new layer needs no line here).
+get_property(layers DIRECTORY ${PROJECT_SOURCE_DIR} PROPERTY BUILDSYSTEM_TARGETS)
+foreach(layer IN LISTS layers)
+  get_target_property(type ${layer} TYPE)
+  if(type STREQUAL "STATIC_LIBRARY")
+    set_target_properties(${layer} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  endif()
+endforeach()
 
 set(package_dir ${CMAKE_CURRENT_BINARY_DIR}/flinq)
 # NO_EXTRAS: no LTO or stripping; the solver, in the static libraries, is compiled as for the CLI.
