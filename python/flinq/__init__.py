@@ -30,7 +30,8 @@ CAR_6D = "Car6D"
 UNICYCLE_4D = "Unicycle4D"
 
 #: Keyword options of `solve`: the scenario file's solver keys that `flinq solve` overrides.
-SOLVE_OPTIONS = ("eta0", "epsilon", "tolerance", "max_iterations", "max_time_s")
+SOLVE_OPTIONS = ("eta0", "epsilon", "tolerance", "stationarity_tolerance", "max_iterations",
+                 "max_time_s", "paper_protocol")
 #: Keyword options of `certify` (docs/certificate.md).
 CERTIFY_OPTIONS = ("max_iterations", "tolerance", "relative_gap_threshold")
 
@@ -184,6 +185,7 @@ class IterationLog:
     """One entry per iteration p (entry 0 is the initial rollout), as arrays of length P."""
     iteration: np.ndarray
     costs: np.ndarray  #: (P, N): every player's cost after iteration p
+    stationarity: np.ndarray  #: (P, N): every player's σ_i at iterate p (NaN: not evaluated)
     step: np.ndarray  #: accepted step size η (0 for the initial rollout)
     backtracks: np.ndarray
     change: np.ndarray  #: max_k ‖x_k − x̂_k‖∞ of the accepted step
@@ -207,7 +209,7 @@ class PlayerResult:
     feedback_gains: np.ndarray  #: (K, m_i, n): P_i,k, in the solver's coordinates
     alpha: np.ndarray  #: (K, m_i)
     solver_cost: float
-    cost: Optional[float]
+    cost: float  #: J_i of the original (x, u) game
 
     def __repr__(self) -> str:
         return f"<flinq.PlayerResult {self.name!r} ({self.model}), cost {self.solver_cost:.6g}>"
@@ -218,7 +220,8 @@ class Result:
     """What `solve` returns. Arrays are read-only; rows are steps k."""
     game: Game
     solver: str  #: "flat" or "baseline"
-    status: str  #: "converged", "max_iterations", "time_limit", …
+    #: "converged", "max_iterations", "stalled", "saddle_point", "time_limit", …
+    status: str
     message: str
     iterations: int
     returned_iteration: int
@@ -236,8 +239,10 @@ class Result:
     feedback_gains: np.ndarray
     alpha: np.ndarray  #: α_k, (K, m): zero, the strategies being about the returned trajectory
     solver_costs: np.ndarray  #: J_i of the game the solver solved, (N,)
-    #: J_i of the original (x, u) game, (N,); None for "flat" (not yet in the C++ result).
-    costs: Optional[np.ndarray]
+    costs: np.ndarray  #: J_i of the original (x, u) game, (N,), for both solvers
+    #: σ_i at the returned iterate, (N,): docs/algorithm.md, "When a solve is converged"
+    stationarity: np.ndarray
+    gradient_norms: np.ndarray  #: ‖∇_{u_i} J_i‖₂ with the others' strategies held, (N,)
     minimum_distance: float  #: closest approach of any two players, m
     log: IterationLog
     players: tuple[PlayerResult, ...]
@@ -258,24 +263,23 @@ class Result:
     def _build(cls, game: Game, native: Any, fields: dict[str, Any]) -> Result:
         arrays = {key: _frozen(fields[key]) for key in (
             "initial_state", "states", "controls", "solver_states", "solver_controls",
-            "feedback_gains", "solver_costs")}
+            "feedback_gains", "solver_costs", "costs", "stationarity", "gradient_norms")}
         alpha = _frozen(np.zeros_like(arrays["controls"]))
-        costs = arrays["solver_costs"] if fields["solver"] == "baseline" else None
+        costs = arrays["costs"]
         players = tuple(
             PlayerResult(info.name, info.model, info.state_names, info.input_names,
                          arrays["states"][:, info.states], arrays["controls"][:, info.inputs],
                          arrays["solver_states"][:, info.states],
                          arrays["solver_controls"][:, info.inputs],
                          arrays["feedback_gains"][:, info.inputs, :], alpha[:, info.inputs],
-                         float(arrays["solver_costs"][i]),
-                         None if costs is None else float(costs[i]))
+                         float(arrays["solver_costs"][i]), float(costs[i]))
             for i, info in enumerate(game.players))
         log = IterationLog(**{key: _frozen(value) for key, value in fields["log"].items()})
         scalars = {key: fields[key] for key in (
             "solver", "status", "message", "iterations", "returned_iteration",
             "failed_iteration", "solve_time_s", "phase_times_s", "options", "minimum_distance")}
-        return cls(game=game, alpha=alpha, costs=costs, log=log, players=players,
-                   _native=native, **arrays, **scalars)
+        return cls(game=game, alpha=alpha, log=log, players=players, _native=native,
+                   **arrays, **scalars)
 
     def __repr__(self) -> str:
         return (f"<flinq.Result {self.game.name!r} {self.solver}: {self.status} after "
@@ -288,7 +292,8 @@ def solve(game: Union[Game, str, os.PathLike, Mapping[str, Any]], solver: str = 
     """Solves a game (a Game, a bundled name, a path or a dict) with the "flat" or the
     "baseline" solver, from x0 (default: the game's) and zero inputs, or warm-started from an
     earlier result of the same solver. `options` override the game's: eta0, epsilon,
-    tolerance, max_iterations, max_time_s. Releases the GIL while it solves."""
+    tolerance, stationarity_tolerance, max_iterations, max_time_s, and paper_protocol=True
+    for the paper's convergence test. Releases the GIL while it solves."""
     _check_options("solve", options, SOLVE_OPTIONS)
     game = _as_game(game)
     if x0 is not None:

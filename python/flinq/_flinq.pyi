@@ -25,8 +25,10 @@ def solve(
     eta0: Optional[float] = None,
     epsilon: Optional[float] = None,
     tolerance: Optional[float] = None,
+    stationarity_tolerance: Optional[float] = None,
     max_iterations: Optional[int] = None,
     max_time_s: Optional[float] = None,
+    paper_protocol: bool = False,
 ) -> tuple[NativeSolution, dict[str, Any]]: ...
 def certify(
     solution: NativeSolution,

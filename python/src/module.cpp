@@ -95,6 +95,8 @@ py::dict SolutionFields(const Solution& solution) {
                                    "line_search"_a = t.line_search_s, "costs"_a = t.costs_s),
       "options"_a = py::dict("eta0"_a = o.initial_step, "epsilon"_a = o.trust_region,
                              "tolerance"_a = o.convergence_tolerance,
+                             "convergence_test"_a = ToString(o.convergence_test),
+                             "stationarity_tolerance"_a = o.stationarity_tolerance,
                              "max_iterations"_a = o.max_iterations, "max_time_s"_a = o.max_time_s),
       "initial_state"_a = solution.scenario->baseline->initial_state,
       "states"_a = ByStep(outcome.nonlinear.states),
@@ -102,8 +104,11 @@ py::dict SolutionFields(const Solution& solution) {
       "solver_states"_a = ByStep(r.trajectory.states),
       "solver_controls"_a = ByStep(r.trajectory.controls),
       "feedback_gains"_a = ByStep(r.feedback, dims), "solver_costs"_a = r.player_costs,
+      "costs"_a = outcome.game_costs, "stationarity"_a = r.stationarity,
+      "gradient_norms"_a = r.gradient_norms,
       "minimum_distance"_a = outcome.minimum_distance,
-      "log"_a = py::dict("iteration"_a = iteration, "costs"_a = ByStep(r.cost_log), "step"_a = step,
+      "log"_a = py::dict("iteration"_a = iteration, "costs"_a = ByStep(r.cost_log),
+                         "stationarity"_a = ByStep(r.stationarity_log), "step"_a = step,
                          "backtracks"_a = backtracks, "change"_a = change, "time_s"_a = time_s));
 }
 
@@ -164,11 +169,14 @@ PYBIND11_MODULE(_flinq, m) {
       [](const NativeGame& game, const std::string& solver, const std::optional<Vector>& x0,
          const NativeSolution* warm_start, std::optional<double> eta0,
          std::optional<double> epsilon, std::optional<double> tolerance,
-         std::optional<int> max_iterations, std::optional<double> max_time_s) {
+         std::optional<double> stationarity_tolerance, std::optional<int> max_iterations,
+         std::optional<double> max_time_s, bool paper_protocol) {
         OptionOverrides overrides;
         overrides.eta0 = eta0;
         overrides.epsilon = epsilon;
         overrides.tolerance = tolerance;
+        overrides.stationarity_tolerance = stationarity_tolerance;
+        overrides.paper_protocol = paper_protocol;
         overrides.max_iterations = max_iterations;
         overrides.max_time_s = max_time_s;
         std::shared_ptr<const Solution> solution;
@@ -181,7 +189,8 @@ PYBIND11_MODULE(_flinq, m) {
       },
       "game"_a, "solver"_a, "x0"_a = py::none(), "warm_start"_a = py::none(), py::kw_only(),
       "eta0"_a = py::none(), "epsilon"_a = py::none(), "tolerance"_a = py::none(),
-      "max_iterations"_a = py::none(), "max_time_s"_a = py::none());
+      "stationarity_tolerance"_a = py::none(), "max_iterations"_a = py::none(),
+      "max_time_s"_a = py::none(), "paper_protocol"_a = false);
   m.def(
       "certify",
       [](const NativeSolution& native, std::optional<int> max_iterations,

@@ -56,10 +56,12 @@ def test_player_slices_are_the_joint_arrays(intersection):
 
 def test_costs_of_the_original_game(intersection):
     r = intersection
+    assert np.all(np.isfinite(r.costs))
     if r.solver == "baseline":
         np.testing.assert_array_equal(r.costs, r.solver_costs)
-    else:
-        assert r.costs is None  # not in the C++ result yet
+    else:  # the flat game's own cost is another function of the same trajectory
+        assert not np.array_equal(r.costs, r.solver_costs)
+    assert r.converged and np.all(r.stationarity <= r.options["stationarity_tolerance"])
 
 
 def test_states_start_at_x0_and_roll_out_for_the_baseline():

@@ -34,15 +34,25 @@ def test_bundled_game_matches_cli(name, solver, cli_result):
         assert list(mine.input_names) == theirs["input_names"]
         np.testing.assert_array_equal(mine.states, rows(theirs["states"]))
         np.testing.assert_array_equal(mine.controls, rows(theirs["controls"]))
-        assert mine.solver_cost == theirs["cost"]
+        assert mine.cost == theirs["cost"]  # J_i of the original game, for both solvers
+        assert mine.solver_cost == theirs.get("flat_game_cost", theirs["cost"])
+        assert mine_stationarity(result, mine) == theirs["stationarity"]
         if solver == "flat":
             np.testing.assert_array_equal(mine.solver_states, rows(theirs["flat_states"]))
             np.testing.assert_array_equal(mine.solver_controls, rows(theirs["flat_controls"]))
     log_costs = rows([entry["costs"] for entry in expected["log"]])
+    np.testing.assert_array_equal(result.log.stationarity,
+                                  rows([entry["stationarity"] for entry in expected["log"]]))
     np.testing.assert_array_equal(result.log.costs, log_costs)
     np.testing.assert_array_equal(result.log.iteration, [e["iteration"] for e in expected["log"]])
     np.testing.assert_array_equal(result.log.step, [e["step"] for e in expected["log"]])
     np.testing.assert_array_equal(result.log.backtracks, [e["backtracks"] for e in expected["log"]])
+
+
+def mine_stationarity(result, player):
+    """The player's σ_i at the returned iterate as the result file writes it (NaN: null)."""
+    value = float(result.stationarity[result.players.index(player)])
+    return None if np.isnan(value) else value
 
 
 def test_certificate_matches_cli(cli_result):

@@ -21,6 +21,9 @@ const Option<double> kNumberOptions[] = {
     {"eta0", [](IlqOptions& o, double v) { o.initial_step = v; }},
     {"epsilon", [](IlqOptions& o, double v) { o.trust_region = v; }},
     {"tolerance", [](IlqOptions& o, double v) { o.convergence_tolerance = v; }},
+    {"stationarity_tolerance", [](IlqOptions& o, double v) { o.stationarity_tolerance = v; }},
+    {"step_growth", [](IlqOptions& o, double v) { o.step_growth = v; }},
+    {"stall_decrease", [](IlqOptions& o, double v) { o.stall_decrease = v; }},
     {"step_decay", [](IlqOptions& o, double v) { o.step_decay = v; }},
     {"control_regularization", [](IlqOptions& o, double v) { o.control_regularization = v; }},
     {"max_time_s", [](IlqOptions& o, double v) { o.max_time_s = v; }},
@@ -28,6 +31,7 @@ const Option<double> kNumberOptions[] = {
 const Option<int> kIntegerOptions[] = {
     {"max_iterations", [](IlqOptions& o, int v) { o.max_iterations = v; }},
     {"max_backtracks", [](IlqOptions& o, int v) { o.max_backtracks = v; }},
+    {"stall_window", [](IlqOptions& o, int v) { o.stall_window = v; }},
 };
 
 // Applies one option to the defaults, so that IlqOptions::Validate names just that option
@@ -62,6 +66,11 @@ const Names kSolverKeys = {"eta0",
                            "trust_region_dims",
                            "trust_region_in_x",
                            "tolerance",
+                           "convergence_test",
+                           "stationarity_tolerance",
+                           "step_growth",
+                           "stall_window",
+                           "stall_decrease",
                            "max_iterations",
                            "max_backtracks",
                            "step_decay",
@@ -109,6 +118,14 @@ IlqOptions ReadSolverOptions(Reader& r, const Json* section, const std::string& 
         options.trust_region_dims.push_back(player.offset);
         options.trust_region_dims.push_back(player.offset + 1);
       }
+    }
+  }
+  if (const Json* value = r.Field(*section, path, "convergence_test", false)) {
+    const auto test = r.Choice(*value, Join(path, "convergence_test"),
+                               {"stationarity", "trajectory_change"});
+    if (test) {
+      options.convergence_test = *test == "stationarity" ? ConvergenceTest::kStationarity
+                                                         : ConvergenceTest::kTrajectoryChange;
     }
   }
   if (section->contains("trust_region_in_x")) {
