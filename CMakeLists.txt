@@ -127,6 +127,17 @@ target_link_libraries(flinq_experiments PRIVATE Threads::Threads)
 target_link_libraries(flinq_experiments PUBLIC flinq::scenarios PRIVATE nlohmann_json::nlohmann_json)
 target_link_libraries(flinq_experiments PRIVATE flinq::io)
 
+# Receding-horizon game planning and its closed-loop simulation (docs/mpc.md).
+flinq_add_library(mpc
+  src/mpc/receding_horizon.cpp
+  src/mpc/closed_loop.cpp
+  src/mpc/mpc_json.cpp
+)
+target_link_libraries(flinq_mpc PUBLIC flinq::experiments PRIVATE flinq::io Threads::Threads
+                      nlohmann_json::nlohmann_json)
+install(TARGETS flinq_mpc EXPORT flinqTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+
 # The report's page (style, scripts) and the paper's numbers are files under assets/report/,
 # compiled in like the bundled games: C++ writes only the data.
 set(FLINQ_REPORT_ASSET_FILES report.css common.js road.js plots.js sweep.js solve.js main.js
@@ -164,8 +175,10 @@ add_executable(flinq
   apps/flinq/reproduce_command.cpp
   apps/flinq/sweep_command.cpp
   apps/flinq/report_command.cpp
+  apps/flinq/mpc_command.cpp
 )
 target_link_libraries(flinq PRIVATE flinq::experiments flinq::report CLI11::CLI11)
+target_link_libraries(flinq PRIVATE flinq::mpc)
 flinq_set_warnings(flinq)
 target_compile_definitions(flinq PRIVATE FLINQ_VERSION="${PROJECT_VERSION}")
 

@@ -19,5 +19,7 @@ void AddSweepCommand(CLI::App& app);
 void AddReportCommand(CLI::App& app);
 /// `flinq reproduce`: the paper's games with both solvers, results and RESULTS.md.
 void AddReproduceCommand(CLI::App& app);
+/// `flinq mpc GAME|FILE`: closed-loop receding-horizon planning (docs/mpc.md).
+void AddMpcCommand(CLI::App& app);
 
 }  // namespace flinq::cli

@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   flinq::cli::AddSweepCommand(app);
   flinq::cli::AddReportCommand(app);
   flinq::cli::AddReproduceCommand(app);
+  flinq::cli::AddMpcCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::RuntimeError& e) {

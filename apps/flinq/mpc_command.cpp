@@ -1,0 +1,142 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// `flinq mpc GAME|FILE`: closed-loop receding-horizon game planning (docs/mpc.md).
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include "commands.hpp"
+#include "flinq/mpc/closed_loop.hpp"
+
+namespace flinq::cli {
+namespace {
+
+struct MpcArgs {
+  std::string game;
+  std::string solver{"flat"};
+  std::string horizon{"receding"};
+  bool horizon_time{false};
+  double budget_ms{INFINITY};
+  double first_budget_ms{INFINITY};
+  mpc::ClosedLoopOptions loop;
+  OptionOverrides overrides;
+  std::string output;
+};
+
+void PrintSummary(std::FILE* out, const Scenario& scenario, const mpc::PlannerOptions& planner,
+                  const mpc::ClosedLoopOptions& loop, const mpc::MpcStudy& study) {
+  const mpc::MpcSummary s = mpc::Summarize(study);
+  std::fprintf(out, "%s (%s, %s horizon): %zu run(s), %d replans every %d steps\n",
+               scenario.name.c_str(), ToString(planner.solver), ToString(planner.horizon_mode),
+               study.runs.size(), s.replans, loop.replan_every);
+  std::fprintf(out, "  replan latency (ms): p50 %.2f  p90 %.2f  p99 %.2f  max %.2f\n",
+               1e3 * s.latency_p50_s, 1e3 * s.latency_p90_s, 1e3 * s.latency_p99_s,
+               1e3 * s.latency_max_s);
+  std::fprintf(out, "  deadline misses %d, fallbacks %d, aborted runs %d\n", s.deadline_misses,
+               s.fallbacks, s.aborted_runs);
+  std::fprintf(out, "  minimum distance between players: %.2f m\n", s.minimum_distance);
+  std::fprintf(out, "  largest distance from the first plan's open-loop path: %.3f m\n",
+               s.max_open_loop_deviation);
+  for (std::size_t i = 0; i < scenario.players.size(); ++i) {
+    std::fprintf(out, "  %-12s realized cost %12.3f%s\n", scenario.players[i].name.c_str(),
+                 s.mean_realized_costs(static_cast<int>(i)), study.runs.size() > 1 ? " (mean)" : "");
+  }
+  for (const mpc::ClosedLoopRun& run : study.runs) {
+    if (run.aborted) std::fprintf(out, "  run %d aborted: %s\n", run.index, run.abort_reason.c_str());
+  }
+}
+
+int RunMpc(const MpcArgs& args) {
+  const ScenarioSource game = LoadScenarioSource(args.game);
+  mpc::PlannerOptions planner;
+  planner.solver = ParseSolverKind(args.solver);
+  planner.horizon_mode = mpc::ParseHorizonMode(args.horizon);
+  planner.time_reference =
+      args.horizon_time ? mpc::TimeReference::kHorizon : mpc::TimeReference::kAbsolute;
+  planner.budget_s = 1e-3 * args.budget_ms;
+  planner.first_budget_s = 1e-3 * args.first_budget_ms;
+  planner.Validate();
+  const IlqOptions options = ResolveOptions(game.nominal, planner.solver, args.overrides);
+  args.loop.Validate(game.nominal.baseline->horizon);
+
+  const bool to_stdout = args.output == "-";
+  std::ofstream file;
+  if (!args.output.empty() && !to_stdout) {
+    file.open(args.output);
+    if (!file) {
+      std::cerr << "error: cannot write the result file " << args.output << ": "
+                << std::strerror(errno) << "\n";
+      return kExitInvalidInput;
+    }
+  }
+  std::FILE* summary = to_stdout ? stderr : stdout;
+  const mpc::MpcStudy study = mpc::RunMpcStudy(game, planner, options, args.loop);
+  PrintSummary(summary, game.nominal, planner, args.loop, study);
+  const std::string json = mpc::MpcJson(game.nominal, planner, args.loop, study);
+  if (to_stdout) {
+    std::cout << json << std::flush;
+  } else if (file.is_open()) {
+    file << json;
+    file.close();
+    if (!file) {
+      std::cerr << "error: writing the result file " << args.output << " failed\n";
+      return kExitInvalidInput;
+    }
+    std::fprintf(summary, "  wrote %s\n", args.output.c_str());
+  }
+  return mpc::Summarize(study).aborted_runs == 0 ? kExitOk : kExitNotConverged;
+}
+
+}  // namespace
+
+void AddMpcCommand(CLI::App& app) {
+  auto args = std::make_shared<MpcArgs>();
+  CLI::App* mpc = app.add_subcommand(
+      "mpc",
+      "Closed-loop receding-horizon game planning on the true nonlinear dynamics: replan the\n"
+      "equilibrium from the measured state, warm-started, under a wall-clock budget; between\n"
+      "replans every player applies its own feedback strategy (docs/mpc.md). Exit code 0,\n"
+      "1 when a run aborted (its first plan failed or the state diverged), 2 for invalid input.");
+  mpc->add_option("game", args->game, "a bundled game (see `flinq list`) or a scenario file")
+      ->required();
+  mpc->add_option("--solver", args->solver, "baseline or flat")
+      ->check(CLI::IsMember({"baseline", "flat"}))
+      ->capture_default_str();
+  mpc->add_option("--horizon", args->horizon,
+                  "receding: every plan has the game's K steps; shrinking: every plan ends at\n"
+                  "the game's final time")
+      ->check(CLI::IsMember({"receding", "shrinking"}))
+      ->capture_default_str();
+  mpc->add_flag("--horizon-time", args->horizon_time,
+                "time-varying terms (goal start_time, route t0) move with the horizon instead of\n"
+                "staying at absolute times (receding horizon only)");
+  mpc->add_option("--duration", args->loop.duration_s,
+                  "simulated time in seconds (default: the game's horizon K·dt)");
+  mpc->add_option("--replan-every", args->loop.replan_every, "steps between replans")
+      ->capture_default_str();
+  mpc->add_option("--budget-ms", args->budget_ms,
+                  "wall-clock budget of each replan after the first, ms (default: none)");
+  mpc->add_option("--first-budget-ms", args->first_budget_ms,
+                  "wall-clock budget of the first, cold plan, ms (default: none)");
+  mpc->add_option("--perturb", args->loop.perturb_sigma,
+                  "initial-state spread sigma in the Monte Carlo study's units (1 m, 0.05 rad,\n"
+                  "0.5 m/s)")
+      ->capture_default_str();
+  mpc->add_option("--disturbance", args->loop.disturbance_sigma,
+                  "process noise per step, sigma_w in the same units")
+      ->capture_default_str();
+  mpc->add_option("--seed", args->loop.seed, "seed of the initial states and the noise")
+      ->capture_default_str();
+  mpc->add_option("--runs", args->loop.runs, "Monte Carlo runs")->capture_default_str();
+  mpc->add_option("--jobs", args->loop.jobs, "worker threads; 0 means one per core")
+      ->capture_default_str();
+  mpc->add_option("-o,--output", args->output,
+                  "write the runs as JSON (docs/mpc.md) to this file; - for stdout");
+  mpc->callback([args] { throw CLI::RuntimeError(RunMpc(*args)); });
+}
+
+}  // namespace flinq::cli

@@ -1,0 +1,129 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Receding-horizon game planning: the equilibrium of the next horizon, replanned from measured
+// states, warm-started from the previous plan, under a wall-clock budget (docs/mpc.md).
+#pragma once
+
+#include <limits>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "flinq/experiments/solve.hpp"
+#include "flinq/scenarios/scenario.hpp"
+#include "flinq/solver/ilq_solver.hpp"
+
+namespace flinq::mpc {
+
+enum class HorizonMode {
+  /// Every plan covers K steps from the plan's time; the warm start is extended at the end.
+  kReceding,
+  /// Every plan ends at the scenario's final time t0 + K·dt: K − s steps after s elapsed.
+  kShrinking,
+};
+
+/// How the cost terms that read time (a goal's start_time, a route's t0) see a receding plan.
+enum class TimeReference {
+  kAbsolute,  ///< at the absolute time of each step: the goal stays where the clock puts it
+  kHorizon,   ///< at the time since the plan's start: the goal moves with the horizon
+};
+
+enum class PlanStatus {
+  kConverged,     ///< the solver converged within the budget
+  kBestIterate,   ///< the budget ran out: the iterate closest to stationarity (time_limit)
+  kNotConverged,  ///< the solver stopped otherwise (max_iterations, stalled, saddle_point,
+                  ///< line_search_failed) with a finite iterate, which is used
+  kFallback,      ///< the solve failed: the previous plan, shifted and extended, is used
+  kFailed,        ///< the first solve failed: there is no plan to fall back to
+};
+
+/// Snake-case name used in JSON, e.g. "best_iterate".
+const char* ToString(PlanStatus status);
+const char* ToString(HorizonMode mode);
+const char* ToString(TimeReference reference);
+/// "receding" / "shrinking"; throws InvalidArgument otherwise.
+HorizonMode ParseHorizonMode(const std::string& name);
+
+struct PlannerOptions {
+  SolverKind solver{SolverKind::kFlat};
+  HorizonMode horizon_mode{HorizonMode::kReceding};
+  TimeReference time_reference{TimeReference::kAbsolute};
+  /// Wall-clock budget of each replan after the first (s); the solver's max_time_s.
+  double budget_s{std::numeric_limits<double>::infinity()};
+  /// Budget of the first, cold plan (s); it is usually computed before the loop starts.
+  double first_budget_s{std::numeric_limits<double>::infinity()};
+
+  /// Throws InvalidArgument naming the option.
+  void Validate() const;
+};
+
+/// One plan: the equilibrium of the horizon starting at step `start_step`. Strategies are
+/// in the solver's coordinates: u_k = û_k − P_k (x_k − x̂_k) for the baseline,
+/// z_k = ẑ_k − P_k (ξ(x_k) − ξ̂_k), u_k = u(x_k, z_k) for the flat solver.
+struct Plan {
+  int start_step{0};     ///< s: steps since the planner's first plan
+  double start_time{0};  ///< absolute time of step 0 of the plan
+  PlanStatus status{PlanStatus::kFailed};
+  SolveStatus solve_status{SolveStatus::kMaxIterations};
+  int iterations{0};
+  double latency_s{0.0};  ///< wall time of Plan(), shift and mapping included
+  bool deadline_met{true};
+  Vector stationarity;     ///< σ_i of the solve's returned iterate (NaN if not evaluated)
+  Trajectory nominal;      ///< (x, u) or (ξ, z), the plan's horizon steps
+  std::vector<Matrix> feedback;  ///< P_k, one per step
+  Matrix states;           ///< the nominal trajectory in x (λ(ξ̂_k) for the flat solver)
+};
+
+/// Plans for one scenario. Receding plans reuse one solver and preallocated buffers: after the
+/// first replan, Plan() allocates nothing beyond the solver's own result copies (its message
+/// and logs). Shrinking plans build a game of K − s steps per replan (they allocate).
+/// Not thread-safe; one planner per thread.
+class RecedingHorizonPlanner {
+ public:
+  /// Throws InvalidArgument for invalid options or an unavailable flat game.
+  RecedingHorizonPlanner(const Scenario& scenario, PlannerOptions options,
+                         const IlqOptions& solver_options);
+  ~RecedingHorizonPlanner();
+
+  /// The plan for the horizon from absolute time t (on the scenario's grid, not before the
+  /// previous plan) and the measured state. The first call is a cold solve; later calls are
+  /// warm-started from the previous plan shifted by the elapsed steps.
+  const Plan& Replan(double t, const VectorCRef& x_measured);
+  /// Every player's input at absolute time t (within the current plan) and state x, from the
+  /// current plan's feedback strategies. Does not allocate.
+  void Control(double t, const VectorCRef& x, VectorRef u);
+
+  const Plan& plan() const { return plan_; }
+  /// The warm start of the last replan, in the solver's coordinates (tests compare with it).
+  const Trajectory& warm_start() const { return warm_.nominal; }
+  const std::vector<Matrix>& warm_feedback() const { return warm_.feedback; }
+  /// The receding game the warm solver solves (costs on the planner's clock).
+  std::shared_ptr<const GameProblem> receding_problem() const { return receding_problem_; }
+  const IlqOptions& warm_options() const { return warm_options_; }
+  /// The solver's state ξ = ξ(x) (flat) or x itself.
+  void ToSolverState(const VectorCRef& x, VectorRef state) const;
+
+ private:
+  int StepOf(double t) const;
+  /// Writes the previous plan shifted by `elapsed` steps into warm_, extended to `horizon`.
+  void ShiftPlan(int elapsed, int horizon);
+  /// Copies a solve's result into plan_, or falls back to warm_ (null: no solve, the
+  /// measured state is singular).
+  void Accept(const IlqResults* results, bool first);
+  void MapStates(Plan& plan);
+
+  const Scenario& scenario_;
+  PlannerOptions options_;
+  IlqOptions warm_options_, first_options_;
+  std::shared_ptr<const GameProblem> game_;  ///< the solver's game (baseline or flat)
+  /// Absolute time of step 0 of the receding game, read by its costs (docs/mpc.md).
+  std::shared_ptr<double> window_start_;
+  std::shared_ptr<const GameProblem> receding_problem_;
+  std::unique_ptr<IlqSolver> first_solver_, warm_solver_;
+  std::unique_ptr<DiscreteDynamicsData> dynamics_data_;
+  bool started_{false};
+  double initial_time_{0.0};
+  Plan plan_, warm_;
+  Vector state_, scratch_, dz_;
+};
+
+}  // namespace flinq::mpc

@@ -1,0 +1,207 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "flinq/mpc/closed_loop.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <random>
+#include <thread>
+
+#include "flinq/core/check.hpp"
+#include "flinq/io/csv.hpp"
+
+namespace flinq::mpc {
+namespace {
+
+double Scale(const std::string& state) {
+  if (state == "theta") return PerturbationScale::kHeadingRad;
+  if (state == "v") return PerturbationScale::kSpeedMps;
+  return PerturbationScale::kPositionM;
+}
+
+/// Per joint state entry, the sd of one unit of σ (0 for states that are not perturbed).
+Vector NoiseScales(const Scenario& scenario) {
+  const GameDims& d = scenario.baseline->dims();
+  Vector scales = Vector::Zero(d.nx());
+  for (int i = 0; i < d.num_players(); ++i) {
+    const std::vector<std::string>& names = scenario.players[i].state_names;
+    for (const char* state : csv::kPerturbedStates) {
+      const auto it = std::find(names.begin(), names.end(), state);
+      if (it != names.end()) scales(d.state_offset(i) + (it - names.begin())) = Scale(state);
+    }
+  }
+  return scales;
+}
+
+double MaxPositionDeviation(const Scenario& scenario, const Matrix& a, const Matrix& b) {
+  const GameDims& d = scenario.baseline->dims();
+  const Eigen::Index steps = std::min(a.cols(), b.cols());
+  double worst = 0.0;
+  for (int i = 0; i < d.num_players(); ++i) {
+    const int o = d.state_offset(i);
+    for (Eigen::Index k = 0; k < steps; ++k) {
+      worst = std::max(worst, std::hypot(a(o, k) - b(o, k), a(o + 1, k) - b(o + 1, k)));
+    }
+  }
+  return worst;
+}
+
+ReplanRecord RecordOf(const Plan& plan) {
+  ReplanRecord r;
+  r.step = plan.start_step;
+  r.time_s = plan.start_time;
+  r.latency_s = plan.latency_s;
+  r.iterations = plan.iterations;
+  r.status = plan.status;
+  r.solve_status = plan.solve_status;
+  r.stationarity = plan.stationarity.size() ? plan.stationarity.maxCoeff() : 0.0;
+  if (plan.stationarity.hasNaN()) r.stationarity = std::numeric_limits<double>::quiet_NaN();
+  r.deadline_met = plan.deadline_met;
+  return r;
+}
+
+}  // namespace
+
+void ClosedLoopOptions::Validate(int horizon) const {
+  FLINQ_THROW_UNLESS(std::isfinite(duration_s), "--duration must be finite");
+  FLINQ_THROW_UNLESS(replan_every >= 1 && replan_every < horizon,
+                     "--replan-every must be in 1 … " << horizon - 1 << " (the horizon K = "
+                                                      << horizon << "), got " << replan_every);
+  FLINQ_THROW_UNLESS(std::isfinite(perturb_sigma) && perturb_sigma >= 0.0,
+                     "--perturb must be a finite number >= 0, got " << perturb_sigma);
+  FLINQ_THROW_UNLESS(std::isfinite(disturbance_sigma) && disturbance_sigma >= 0.0,
+                     "--disturbance must be a finite number >= 0, got " << disturbance_sigma);
+  FLINQ_THROW_UNLESS(runs >= 1, "--runs must be >= 1, got " << runs);
+  FLINQ_THROW_UNLESS(jobs >= 0, "--jobs must be >= 0, got " << jobs);
+}
+
+ClosedLoopRun RunClosedLoop(const Scenario& scenario, const PlannerOptions& planner_options,
+                            const IlqOptions& solver_options, const ClosedLoopOptions& loop,
+                            const Vector& x0, int index) {
+  const GameProblem& game = *scenario.baseline;
+  loop.Validate(game.horizon);
+  const double dt = game.dt();
+  const int steps = loop.duration_s < 0.0 ? game.horizon
+                                          : static_cast<int>(std::floor(loop.duration_s / dt + 1e-9));
+  FLINQ_THROW_UNLESS(steps >= 1, "--duration must cover at least one step of " << dt << " s");
+  FLINQ_THROW_UNLESS(planner_options.horizon_mode == HorizonMode::kReceding || steps <= game.horizon,
+                     "--duration of a shrinking horizon must not exceed K·dt = "
+                         << game.horizon * dt << " s");
+  RecedingHorizonPlanner planner(scenario, planner_options, solver_options);
+  const GameDims& d = game.dims();
+
+  ClosedLoopRun run;
+  run.index = index;
+  run.initial_state = x0;
+  run.realized = Trajectory(d.nx(), d.nu(), steps);
+  run.realized.states.col(0) = x0;
+  run.replans.reserve(steps / loop.replan_every + 1);
+  const Vector scales = NoiseScales(scenario);
+  std::seed_seq seeds{loop.seed, static_cast<unsigned>(index), 0x6d7063u};  // per run
+  std::mt19937_64 rng(seeds);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  const auto data = game.dynamics->CreateData();
+
+  int realized_steps = steps;
+  for (int k = 0; k < steps; ++k) {
+    const double t = game.time(k);
+    const auto x = run.realized.states.col(k);
+    if (k % loop.replan_every == 0) {
+      const Plan& plan = planner.Replan(t, x);
+      run.replans.push_back(RecordOf(plan));
+      if (k == 0) run.open_loop_states = plan.states;
+      if (plan.status == PlanStatus::kFailed) {
+        run.aborted = true;
+        run.abort_reason = std::string("the first plan failed: ") + ToString(plan.solve_status);
+        realized_steps = k;
+        break;
+      }
+    }
+    auto u = run.realized.controls.col(k);
+    planner.Control(t, x, u);
+    game.dynamics->Step(x, u, run.realized.states.col(k + 1), *data);
+    if (loop.disturbance_sigma > 0.0) {
+      for (int s = 0; s < d.nx(); ++s) {
+        run.realized.states(s, k + 1) += loop.disturbance_sigma * scales(s) * normal(rng);
+      }
+    }
+    if (!run.realized.states.col(k + 1).allFinite()) {
+      run.aborted = true;
+      run.abort_reason = "the state is not finite at step " + std::to_string(k + 1);
+      realized_steps = k;
+      break;
+    }
+  }
+  if (realized_steps < steps) {  // keep the finite prefix
+    run.realized.states.conservativeResize(Eigen::NoChange, realized_steps + 1);
+    run.realized.controls.conservativeResize(Eigen::NoChange, realized_steps);
+  }
+
+  GameProblem realized_game = game;
+  realized_game.horizon = std::max(realized_steps, 1);
+  run.realized_costs = realized_steps >= 1 ? TrajectoryCosts(realized_game, run.realized)
+                                           : Vector::Constant(d.num_players(), std::nan(""));
+  run.minimum_distance = MinimumDistance(scenario, run.realized.states);
+  run.open_loop_deviation =
+      MaxPositionDeviation(scenario, run.realized.states, run.open_loop_states);
+  return run;
+}
+
+MpcStudy RunMpcStudy(const ScenarioSource& game, const PlannerOptions& planner,
+                     const IlqOptions& solver_options, const ClosedLoopOptions& loop) {
+  loop.Validate(game.nominal.baseline->horizon);
+  const std::vector<Vector> starts =
+      SampleInitialStates(game, loop.perturb_sigma, loop.runs, loop.seed);
+  MpcStudy study;
+  study.runs.resize(loop.runs);
+  const int jobs = std::max(
+      1, std::min(loop.runs, loop.jobs > 0 ? loop.jobs
+                                           : static_cast<int>(std::thread::hardware_concurrency())));
+  std::atomic<int> next{0};
+  std::vector<std::exception_ptr> errors(jobs);
+  const auto work = [&](int worker) {
+    try {
+      for (int r = next++; r < loop.runs; r = next++) {
+        study.runs[r] = RunClosedLoop(game.nominal, planner, solver_options, loop, starts[r], r);
+      }
+    } catch (...) {
+      errors[worker] = std::current_exception();
+      next = loop.runs;
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int w = 1; w < jobs; ++w) threads.emplace_back(work, w);
+  work(0);
+  for (std::thread& thread : threads) thread.join();
+  for (const std::exception_ptr& error : errors) {
+    if (error) std::rethrow_exception(error);
+  }
+  return study;
+}
+
+MpcSummary Summarize(const MpcStudy& study) {
+  MpcSummary s;
+  std::vector<double> latencies;
+  for (const ClosedLoopRun& run : study.runs) {
+    s.aborted_runs += run.aborted;
+    s.minimum_distance = std::min(s.minimum_distance, run.minimum_distance);
+    s.max_open_loop_deviation = std::max(s.max_open_loop_deviation, run.open_loop_deviation);
+    if (s.mean_realized_costs.size() == 0) s.mean_realized_costs = Vector::Zero(run.realized_costs.size());
+    s.mean_realized_costs += run.realized_costs / static_cast<double>(study.runs.size());
+    for (std::size_t r = 1; r < run.replans.size(); ++r) {
+      const ReplanRecord& record = run.replans[r];
+      latencies.push_back(record.latency_s);
+      ++s.replans;
+      s.deadline_misses += !record.deadline_met;
+      s.fallbacks += record.status == PlanStatus::kFallback;
+    }
+  }
+  s.latency_p50_s = Percentile(latencies, 0.5);
+  s.latency_p90_s = Percentile(latencies, 0.9);
+  s.latency_p99_s = Percentile(latencies, 0.99);
+  s.latency_max_s = latencies.empty() ? std::nan("")
+                                      : *std::max_element(latencies.begin(), latencies.end());
+  return s;
+}
+
+}  // namespace flinq::mpc

@@ -1,0 +1,104 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The result file of `flinq mpc -o`; its fields are documented in docs/mpc.md.
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "flinq/mpc/closed_loop.hpp"
+
+namespace flinq::mpc {
+namespace {
+
+using Json = nlohmann::ordered_json;
+
+Json NumberOrNull(double value) { return std::isfinite(value) ? Json(value) : Json(); }
+Json Milliseconds(double seconds) { return NumberOrNull(1e3 * seconds); }
+
+Json PerPlayer(const Scenario& scenario, const Vector& values) {
+  Json out = Json::object();
+  for (std::size_t i = 0; i < scenario.players.size(); ++i) {
+    out[scenario.players[i].name] = NumberOrNull(values(static_cast<int>(i)));
+  }
+  return out;
+}
+
+Json Columns(const Matrix& m) {
+  Json out = Json::array();
+  for (Eigen::Index k = 0; k < m.cols(); ++k) {
+    Json column = Json::array();
+    for (Eigen::Index r = 0; r < m.rows(); ++r) column.push_back(NumberOrNull(m(r, k)));
+    out.push_back(std::move(column));
+  }
+  return out;
+}
+
+Json RunJson(const Scenario& scenario, const ClosedLoopRun& run) {
+  Json replans = Json::array();
+  for (const ReplanRecord& r : run.replans) {
+    replans.push_back({{"step", r.step},
+                       {"t", r.time_s},
+                       {"latency_ms", Milliseconds(r.latency_s)},
+                       {"iterations", r.iterations},
+                       {"status", ToString(r.status)},
+                       {"solve_status", ToString(r.solve_status)},
+                       {"stationarity", NumberOrNull(r.stationarity)},
+                       {"deadline_met", r.deadline_met}});
+  }
+  return {{"index", run.index},
+          {"initial_state", Columns(run.initial_state).at(0)},
+          {"aborted", run.aborted},
+          {"abort_reason", run.abort_reason},
+          {"minimum_distance_m", NumberOrNull(run.minimum_distance)},
+          {"open_loop_deviation_m", NumberOrNull(run.open_loop_deviation)},
+          {"realized_costs", PerPlayer(scenario, run.realized_costs)},
+          {"replans", std::move(replans)},
+          {"states", Columns(run.realized.states)},
+          {"controls", Columns(run.realized.controls)}};
+}
+
+}  // namespace
+
+std::string MpcJson(const Scenario& scenario, const PlannerOptions& planner,
+                    const ClosedLoopOptions& loop, const MpcStudy& study) {
+  const MpcSummary s = Summarize(study);
+  const GameProblem& game = *scenario.baseline;
+  Json players = Json::array();
+  for (const ScenarioPlayer& p : scenario.players) {
+    players.push_back({{"name", p.name}, {"states", p.state_names}, {"inputs", p.input_names}});
+  }
+  Json runs = Json::array();
+  for (const ClosedLoopRun& run : study.runs) runs.push_back(RunJson(scenario, run));
+  Json root = {
+      {"format", "flinq-mpc-1"},
+      {"scenario", scenario.name},
+      {"solver", ToString(planner.solver)},
+      {"horizon_mode", ToString(planner.horizon_mode)},
+      {"time_reference", ToString(planner.time_reference)},
+      {"dt", game.dt()},
+      {"horizon", game.horizon},
+      {"budget_ms", Milliseconds(planner.budget_s)},
+      {"first_budget_ms", Milliseconds(planner.first_budget_s)},
+      {"duration_s", loop.duration_s < 0.0 ? game.horizon * game.dt() : loop.duration_s},
+      {"replan_every", loop.replan_every},
+      {"perturb", loop.perturb_sigma},
+      {"disturbance", loop.disturbance_sigma},
+      {"seed", loop.seed},
+      {"players", std::move(players)},
+      {"summary",
+       {{"runs", study.runs.size()},
+        {"aborted_runs", s.aborted_runs},
+        {"replans", s.replans},
+        {"deadline_misses", s.deadline_misses},
+        {"fallbacks", s.fallbacks},
+        {"latency_ms",
+         {{"p50", Milliseconds(s.latency_p50_s)},
+          {"p90", Milliseconds(s.latency_p90_s)},
+          {"p99", Milliseconds(s.latency_p99_s)},
+          {"max", Milliseconds(s.latency_max_s)}}},
+        {"minimum_distance_m", NumberOrNull(s.minimum_distance)},
+        {"max_open_loop_deviation_m", NumberOrNull(s.max_open_loop_deviation)},
+        {"mean_realized_costs", PerPlayer(scenario, s.mean_realized_costs)}}},
+      {"runs", std::move(runs)}};
+  return root.dump(1) + "\n";
+}
+
+}  // namespace flinq::mpc

@@ -1,0 +1,305 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "flinq/mpc/receding_horizon.hpp"
+
+#include <chrono>
+#include <cmath>
+
+#include "flinq/core/check.hpp"
+
+namespace flinq::mpc {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+/// A cost evaluated at window_start + t: the receding game runs on its own grid t = k·dt,
+/// and the planner moves the window by setting *window_start before each solve.
+class WindowedCost final : public PlayerCostModel {
+ public:
+  WindowedCost(std::shared_ptr<const PlayerCostModel> inner,
+               std::shared_ptr<const double> window_start)
+      : inner_(std::move(inner)), window_start_(std::move(window_start)) {}
+
+  const GameDims& dims() const override { return inner_->dims(); }
+  bool ReadsInput(int j) const override { return inner_->ReadsInput(j); }
+  std::unique_ptr<CostData> CreateData() const override { return inner_->CreateData(); }
+  double StageCost(double t, const VectorCRef& x, const VectorCRef& u,
+                   CostData& data) const override {
+    return inner_->StageCost(*window_start_ + t, x, u, data);
+  }
+  double TerminalCost(double t, const VectorCRef& x, CostData& data) const override {
+    return inner_->TerminalCost(*window_start_ + t, x, data);
+  }
+  void QuadraticizeStage(double t, const VectorCRef& x, const VectorCRef& u, StageQuadratic& out,
+                         CostData& data) const override {
+    inner_->QuadraticizeStage(*window_start_ + t, x, u, out, data);
+  }
+  void QuadraticizeTerminal(double t, const VectorCRef& x, MatrixRef Q, VectorRef l,
+                            CostData& data) const override {
+    inner_->QuadraticizeTerminal(*window_start_ + t, x, Q, l, data);
+  }
+
+ private:
+  std::shared_ptr<const PlayerCostModel> inner_;
+  std::shared_ptr<const double> window_start_;
+};
+
+bool AllFinite(const IlqResults& r) {
+  if (!r.trajectory.states.allFinite() || !r.trajectory.controls.allFinite()) return false;
+  for (const Matrix& P : r.feedback) {
+    if (!P.allFinite()) return false;
+  }
+  return true;
+}
+
+PlanStatus StatusOf(SolveStatus status) {
+  switch (status) {
+    case SolveStatus::kConverged:
+      return PlanStatus::kConverged;
+    case SolveStatus::kTimeLimit:
+      return PlanStatus::kBestIterate;
+    case SolveStatus::kNumericalFailure:
+    case SolveStatus::kSingular:
+      return PlanStatus::kFallback;
+    case SolveStatus::kMaxIterations:
+    case SolveStatus::kLineSearchFailed:
+    case SolveStatus::kStalled:
+    case SolveStatus::kSaddlePoint:
+      break;
+  }
+  return PlanStatus::kNotConverged;
+}
+
+}  // namespace
+
+const char* ToString(PlanStatus status) {
+  switch (status) {
+    case PlanStatus::kConverged:
+      return "converged";
+    case PlanStatus::kBestIterate:
+      return "best_iterate";
+    case PlanStatus::kNotConverged:
+      return "not_converged";
+    case PlanStatus::kFallback:
+      return "fallback";
+    case PlanStatus::kFailed:
+      break;
+  }
+  return "failed";
+}
+
+const char* ToString(HorizonMode mode) {
+  return mode == HorizonMode::kReceding ? "receding" : "shrinking";
+}
+
+const char* ToString(TimeReference reference) {
+  return reference == TimeReference::kAbsolute ? "absolute" : "horizon";
+}
+
+HorizonMode ParseHorizonMode(const std::string& name) {
+  if (name == "receding") return HorizonMode::kReceding;
+  FLINQ_THROW_UNLESS(name == "shrinking",
+                     "horizon must be \"receding\" or \"shrinking\", got \"" << name << "\"");
+  return HorizonMode::kShrinking;
+}
+
+void PlannerOptions::Validate() const {
+  FLINQ_THROW_UNLESS(budget_s > 0.0, "budget_s must be positive, got " << budget_s);
+  FLINQ_THROW_UNLESS(first_budget_s > 0.0,
+                     "first_budget_s must be positive, got " << first_budget_s);
+}
+
+RecedingHorizonPlanner::RecedingHorizonPlanner(const Scenario& scenario, PlannerOptions options,
+                                               const IlqOptions& solver_options)
+    : scenario_(scenario),
+      options_(options),
+      warm_options_(solver_options),
+      first_options_(solver_options),
+      window_start_(std::make_shared<double>(0.0)) {
+  options_.Validate();
+  if (options_.solver == SolverKind::kFlat) {
+    FLINQ_THROW_UNLESS(scenario.flat.problem != nullptr,
+                       "the flat game is unavailable: " << scenario.flat_unavailable);
+    game_ = scenario.flat.problem;
+  } else {
+    game_ = scenario.baseline;
+  }
+  warm_options_.max_time_s = options_.budget_s;
+  first_options_.max_time_s = options_.first_budget_s;
+  warm_options_.Validate(game_->dims().nx());
+
+  auto receding = std::make_shared<GameProblem>(*game_);
+  receding->initial_time = 0.0;
+  for (auto& cost : receding->costs) cost = std::make_shared<WindowedCost>(cost, window_start_);
+  receding_problem_ = receding;
+  if (options_.horizon_mode == HorizonMode::kReceding) {
+    first_solver_ = std::make_unique<IlqSolver>(receding_problem_, first_options_);
+    warm_solver_ = std::make_unique<IlqSolver>(receding_problem_, warm_options_);
+  }
+  dynamics_data_ = game_->dynamics->CreateData();
+  const GameDims& d = game_->dims();
+  const int K = game_->horizon;
+  plan_.nominal = warm_.nominal = Trajectory(d.nx(), d.nu(), K);
+  plan_.feedback = warm_.feedback = std::vector<Matrix>(K, Matrix::Zero(d.nu(), d.nx()));
+  plan_.states = warm_.states = Matrix::Zero(scenario.baseline->dims().nx(), K + 1);
+  plan_.stationarity = warm_.stationarity = Vector::Zero(d.num_players());
+  state_ = Vector::Zero(d.nx());
+  scratch_ = Vector::Zero(d.nx());
+  dz_ = Vector::Zero(d.nu());
+}
+
+RecedingHorizonPlanner::~RecedingHorizonPlanner() = default;
+
+void RecedingHorizonPlanner::ToSolverState(const VectorCRef& x, VectorRef state) const {
+  if (options_.solver == SolverKind::kFlat) {
+    scenario_.flat.flat->ToFlatState(x, state);
+  } else {
+    state = x;
+  }
+}
+
+int RecedingHorizonPlanner::StepOf(double t) const {
+  const double steps = (t - initial_time_) / game_->dt();
+  const double rounded = std::round(steps);
+  FLINQ_THROW_UNLESS(std::isfinite(t) && std::abs(steps - rounded) < 1e-6,
+                     "t = " << t << " is not on the plan grid t0 + k·dt (t0 = " << initial_time_
+                            << ", dt = " << game_->dt() << ")");
+  return static_cast<int>(rounded);
+}
+
+const Plan& RecedingHorizonPlanner::Replan(double t, const VectorCRef& x_measured) {
+  const Clock::time_point start = Clock::now();
+  FLINQ_THROW_UNLESS(x_measured.size() == scenario_.baseline->dims().nx() &&
+                         x_measured.allFinite(),
+                     "x_measured must be a finite state of size " << scenario_.baseline->dims().nx());
+  const bool first = !started_;
+  if (first) {
+    initial_time_ = t;
+    started_ = true;
+  }
+  const int K = game_->horizon;
+  const int step = StepOf(t);
+  const int elapsed = step - plan_.start_step;
+  FLINQ_THROW_UNLESS(first || (elapsed >= 0 && elapsed < plan_.nominal.horizon()),
+                     "t = " << t << " is outside the previous plan, which starts at "
+                            << plan_.start_time << " and has " << plan_.nominal.horizon()
+                            << " steps");
+  const bool shrinking = options_.horizon_mode == HorizonMode::kShrinking;
+  const int horizon = shrinking ? K - step : K;
+  FLINQ_THROW_UNLESS(horizon >= 1, "t = " << t << " is at or after the final time of a "
+                                             "shrinking horizon");
+  if (!first) ShiftPlan(elapsed, horizon);
+
+  ToSolverState(x_measured, state_);
+  const bool admissible = state_.allFinite() && game_->dynamics->IsAdmissible(state_);
+  const IlqResults* results = nullptr;
+  std::unique_ptr<IlqSolver> shrinking_solver;
+  if (admissible) {
+    IlqSolver* solver = first ? first_solver_.get() : warm_solver_.get();
+    if (shrinking) {
+      auto problem = std::make_shared<GameProblem>(*game_);
+      problem->horizon = horizon;
+      problem->initial_time = t;
+      shrinking_solver =
+          std::make_unique<IlqSolver>(std::move(problem), first ? first_options_ : warm_options_);
+      solver = shrinking_solver.get();
+    } else {
+      *window_start_ =
+          options_.time_reference == TimeReference::kAbsolute ? t : game_->initial_time;
+    }
+    results = first ? &solver->Solve(state_) : &solver->Solve(state_, warm_.nominal, warm_.feedback);
+  }
+  Accept(results, first);
+  plan_.start_step = step;
+  plan_.start_time = t;
+  plan_.latency_s = std::chrono::duration<double>(Clock::now() - start).count();
+  plan_.deadline_met = plan_.latency_s <= (first ? options_.first_budget_s : options_.budget_s);
+  return plan_;
+}
+
+void RecedingHorizonPlanner::ShiftPlan(int elapsed, int horizon) {
+  const int previous = plan_.nominal.horizon();
+  const GameDims& d = game_->dims();
+  if (warm_.nominal.horizon() != horizon) {  // only a shrinking horizon changes length
+    warm_.nominal = Trajectory(d.nx(), d.nu(), horizon);
+    warm_.feedback.assign(horizon, Matrix::Zero(d.nu(), d.nx()));
+    warm_.states.resize(plan_.states.rows(), horizon + 1);
+  }
+  Trajectory& w = warm_.nominal;
+  const Trajectory& p = plan_.nominal;
+  w.states.col(0) = p.states.col(elapsed);
+  for (int k = 0; k < horizon; ++k) {
+    const int source = k + elapsed;
+    // The extension holds the last input and gain and rolls the game's dynamics forward.
+    const int held = std::min(source, previous - 1);
+    w.controls.col(k) = p.controls.col(held);
+    warm_.feedback[k] = plan_.feedback[held];
+    if (source + 1 <= previous) {
+      w.states.col(k + 1) = p.states.col(source + 1);
+    } else {
+      game_->dynamics->Step(w.states.col(k), w.controls.col(k), w.states.col(k + 1),
+                            *dynamics_data_);
+    }
+  }
+  warm_.status = PlanStatus::kFallback;
+  warm_.solve_status = plan_.solve_status;
+  warm_.iterations = 0;
+  warm_.stationarity.setConstant(std::numeric_limits<double>::quiet_NaN());
+  MapStates(warm_);
+}
+
+void RecedingHorizonPlanner::Accept(const IlqResults* results, bool first) {
+  const bool failed = results == nullptr || !AllFinite(*results) ||
+                      StatusOf(results->status) == PlanStatus::kFallback;
+  if (failed && !first) {
+    const int start_step = plan_.start_step;
+    plan_.nominal = warm_.nominal;
+    plan_.feedback = warm_.feedback;
+    plan_.states = warm_.states;
+    plan_.start_step = start_step;
+    plan_.status = PlanStatus::kFallback;
+    plan_.solve_status = results ? results->status : SolveStatus::kSingular;
+    plan_.iterations = results ? results->iterations : 0;
+    plan_.stationarity.setConstant(std::numeric_limits<double>::quiet_NaN());
+    return;
+  }
+  if (results == nullptr) {  // the first measured state is singular for the flat model
+    plan_.status = PlanStatus::kFailed;
+    plan_.solve_status = SolveStatus::kSingular;
+    plan_.iterations = 0;
+    plan_.stationarity.setConstant(std::numeric_limits<double>::quiet_NaN());
+    return;
+  }
+  plan_.nominal = results->trajectory;
+  plan_.feedback = results->feedback;
+  if (plan_.states.cols() != plan_.nominal.states.cols()) {
+    plan_.states.resize(plan_.states.rows(), plan_.nominal.states.cols());
+  }
+  plan_.status = failed ? PlanStatus::kFailed : StatusOf(results->status);
+  plan_.solve_status = results->status;
+  plan_.iterations = results->iterations;
+  plan_.stationarity = results->stationarity;
+  MapStates(plan_);
+}
+
+void RecedingHorizonPlanner::MapStates(Plan& plan) {
+  for (int k = 0; k < plan.nominal.states.cols(); ++k) {
+    game_->dynamics->ToNonlinearState(plan.nominal.states.col(k), plan.states.col(k));
+  }
+}
+
+void RecedingHorizonPlanner::Control(double t, const VectorCRef& x, VectorRef u) {
+  const int k = StepOf(t) - plan_.start_step;
+  FLINQ_THROW_UNLESS(started_ && k >= 0 && k < plan_.nominal.horizon(),
+                     "t = " << t << " is outside the current plan");
+  ToSolverState(x, state_);
+  scratch_ = state_ - plan_.nominal.states.col(k);
+  dz_ = plan_.nominal.controls.col(k);
+  dz_.noalias() -= plan_.feedback[k] * scratch_;
+  if (options_.solver == SolverKind::kFlat) {
+    scenario_.flat.flat->LinearizingControls(state_, dz_, u);
+  } else {
+    u = dz_;
+  }
+}
+
+}  // namespace flinq::mpc
