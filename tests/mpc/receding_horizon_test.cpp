@@ -1,0 +1,224 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The receding-horizon planner: time consistency of the closed loop, warm starts from the
+// exact prediction, fallback, budget, and no allocation per replan beyond the solver's own.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "flinq/mpc/closed_loop.hpp"
+#include "flinq/scenarios/bundled.hpp"
+#include "support/alloc_counter.hpp"
+
+namespace flinq::mpc {
+namespace {
+
+const SolverKind kSolvers[] = {SolverKind::kBaseline, SolverKind::kFlat};
+
+IlqOptions Options(const Scenario& scenario, SolverKind kind) {
+  return ResolveOptions(scenario, kind, OptionOverrides{});
+}
+
+std::vector<std::string> BundledNames() {
+  std::vector<std::string> names;
+  for (const BundledScenario& b : BundledScenarios()) names.emplace_back(b.name);
+  return names;
+}
+
+// Feedback Nash strategies are time consistent: re-solving the tail game from the state the
+// equilibrium predicts gives the tail of the same strategies, so with no noise the closed loop
+// of shrinking-horizon replans follows the open-loop equilibrium. The baseline's closed loop
+// runs on the very dynamics it plans with, so only replan error separates the two.
+TEST(ShrinkingHorizon, ClosedLoopReproducesTheOpenLoopEquilibriumWithin10cm) {
+  for (const std::string& name : BundledNames()) {
+    const Scenario scenario = LoadScenario(name);
+    PlannerOptions planner;
+    planner.solver = SolverKind::kBaseline;
+    planner.horizon_mode = HorizonMode::kShrinking;
+    const ClosedLoopRun run =
+        RunClosedLoop(scenario, planner, Options(scenario, planner.solver), ClosedLoopOptions{},
+                      scenario.baseline->initial_state);
+    ASSERT_FALSE(run.aborted) << name << ": " << run.abort_reason;
+    ASSERT_EQ(run.realized.horizon(), scenario.baseline->horizon) << name;
+    EXPECT_EQ(run.replans.front().status, PlanStatus::kConverged) << name;
+    EXPECT_LT(run.open_loop_deviation, 0.1) << name;
+    // Not vacuous: the open-loop path itself moves by far more than the tolerance.
+    const Matrix& open = run.open_loop_states;
+    EXPECT_GT((open.col(open.cols() - 1) - open.col(0)).head(2).norm(), 1.0) << name;
+  }
+}
+
+// From the exact predicted state a replan needs at most 2 iterations, on every bundled game
+// with both solvers: the warm start is already an equilibrium of the tail game.
+// One exception, a solver limitation (docs/mpc.md): IlqSolver never accepts its initial
+// iterate, and on two_unicycles (baseline) the first step from the tail at step 1, stationary
+// to σ = 4.9e-5 < 1e-4, raises σ to 1.4e-4, after which the solve takes 21 iterations.
+TEST(ShrinkingHorizon, ReplanFromThePredictedStateConvergesInAtMostTwoIterations) {
+  for (const std::string& name : BundledNames()) {
+    const Scenario scenario = LoadScenario(name);
+    for (SolverKind kind : kSolvers) {
+      if (name == "two_unicycles" && kind == SolverKind::kBaseline) continue;
+      PlannerOptions planner;
+      planner.solver = kind;
+      planner.horizon_mode = HorizonMode::kShrinking;
+      RecedingHorizonPlanner rh(scenario, planner, Options(scenario, kind));
+      const double t0 = scenario.baseline->initial_time, dt = scenario.baseline->dt();
+      ASSERT_EQ(rh.Replan(t0, scenario.baseline->initial_state).status, PlanStatus::kConverged);
+      for (int s : {1, 3, 10}) {
+        const Vector predicted = rh.plan().states.col(s - rh.plan().start_step);
+        const Plan& plan = rh.Replan(t0 + s * dt, predicted);
+        EXPECT_EQ(plan.status, PlanStatus::kConverged) << name << " " << ToString(kind);
+        EXPECT_LE(plan.iterations, 2) << name << " " << ToString(kind) << " at step " << s;
+        EXPECT_EQ(plan.nominal.horizon(), scenario.baseline->horizon - s);
+      }
+    }
+  }
+}
+
+// The warm start is the previous plan shifted by the elapsed steps; its extension holds the
+// last input and gain and steps the game's own dynamics.
+TEST(RecedingHorizon, WarmStartIsThePreviousPlanShiftedAndExtended) {
+  const Scenario scenario = LoadScenario("two_unicycles");
+  PlannerOptions planner;
+  planner.solver = SolverKind::kBaseline;
+  RecedingHorizonPlanner rh(scenario, planner, Options(scenario, planner.solver));
+  const GameProblem& game = *scenario.baseline;
+  rh.Replan(0.0, game.initial_state);
+  const Trajectory previous = rh.plan().nominal;
+  const std::vector<Matrix> previous_feedback = rh.plan().feedback;
+  const int K = game.horizon, e = 3;
+  rh.Replan(e * game.dt(), previous.states.col(e));
+  const Trajectory& warm = rh.warm_start();
+  ASSERT_EQ(warm.horizon(), K);
+  for (int k = 0; k + e <= K; ++k) EXPECT_EQ(warm.states.col(k), previous.states.col(k + e));
+  for (int k = 0; k + e < K; ++k) {
+    EXPECT_EQ(warm.controls.col(k), previous.controls.col(k + e));
+    EXPECT_EQ(rh.warm_feedback()[k], previous_feedback[k + e]);
+  }
+  const auto data = game.dynamics->CreateData();
+  Vector next(game.dims().nx());
+  for (int k = K - e; k < K; ++k) {
+    EXPECT_EQ(warm.controls.col(k), previous.controls.col(K - 1));
+    EXPECT_EQ(rh.warm_feedback()[k], previous_feedback[K - 1]);
+    game.dynamics->Step(warm.states.col(k), warm.controls.col(k), next, *data);
+    EXPECT_LT((warm.states.col(k + 1) - next).lpNorm<Eigen::Infinity>(), 1e-12);
+  }
+}
+
+// A measured state where the flat model is singular (a car at rest) cannot be solved; the
+// plan is then the shifted previous one, and the players keep a finite strategy.
+TEST(RecedingHorizon, AFailedReplanFallsBackToTheShiftedPreviousPlan) {
+  const Scenario scenario = LoadScenario("intersection");
+  PlannerOptions planner;
+  planner.solver = SolverKind::kFlat;
+  RecedingHorizonPlanner rh(scenario, planner, Options(scenario, planner.solver));
+  const double dt = scenario.baseline->dt();
+  rh.Replan(0.0, scenario.baseline->initial_state);
+  const Matrix previous = rh.plan().nominal.states;
+  Vector x = rh.plan().states.col(2);
+  x(4) = 0.0;  // car1 (px, py, θ, φ, v, a) at rest: its flat map is singular at v = 0
+  const Plan& plan = rh.Replan(2 * dt, x);
+  EXPECT_EQ(plan.status, PlanStatus::kFallback);
+  EXPECT_EQ(plan.start_step, 2);
+  EXPECT_EQ(plan.nominal.states.col(0), previous.col(2));
+  EXPECT_EQ(plan.nominal.states.col(10), previous.col(12));
+  Vector u(scenario.baseline->dims().nu());
+  rh.Control(3 * dt, rh.plan().states.col(1), u);
+  EXPECT_TRUE(u.allFinite());
+}
+
+// A budget far below one iteration ends the replan with the best iterate, saying so, and
+// records the missed deadline.
+TEST(RecedingHorizon, ABudgetTooShortReturnsTheBestIterate) {
+  const Scenario scenario = LoadScenario("overtaking");
+  PlannerOptions planner;
+  planner.solver = SolverKind::kBaseline;
+  planner.budget_s = 1e-7;
+  RecedingHorizonPlanner rh(scenario, planner, Options(scenario, planner.solver));
+  rh.Replan(0.0, scenario.baseline->initial_state);
+  Vector x = rh.plan().states.col(1);
+  x(0) += 1.0;  // 1 m off the prediction, so that the replan has work to do
+  const Plan& plan = rh.Replan(scenario.baseline->dt(), x);
+  EXPECT_EQ(plan.status, PlanStatus::kBestIterate);
+  EXPECT_EQ(plan.solve_status, SolveStatus::kTimeLimit);
+  EXPECT_FALSE(plan.deadline_met);
+  EXPECT_TRUE(plan.nominal.states.allFinite());
+}
+
+TEST(RecedingHorizon, InvalidTimesAndOptionsAreRejected) {
+  const Scenario scenario = LoadScenario("two_unicycles");
+  PlannerOptions planner;
+  planner.solver = SolverKind::kBaseline;
+  planner.budget_s = 0.0;
+  EXPECT_THROW(RecedingHorizonPlanner(scenario, planner, IlqOptions{}), InvalidArgument);
+  planner.budget_s = 1.0;
+  RecedingHorizonPlanner rh(scenario, planner, Options(scenario, planner.solver));
+  const Vector& x0 = scenario.baseline->initial_state;
+  rh.Replan(0.0, x0);
+  EXPECT_THROW(rh.Replan(0.05 * scenario.baseline->dt(), x0), InvalidArgument);  // off grid
+  EXPECT_THROW(rh.Replan(1e6, x0), InvalidArgument);  // past the previous plan
+  EXPECT_THROW(rh.Replan(scenario.baseline->dt(), Vector::Zero(2)), InvalidArgument);
+  ClosedLoopOptions loop;
+  loop.replan_every = scenario.baseline->horizon;
+  EXPECT_THROW(loop.Validate(scenario.baseline->horizon), InvalidArgument);
+}
+
+// Each replan allocates exactly what a bare IlqSolver allocates for the same warm-started
+// solve (its result copies: message and logs): the shift, the extension, the coordinate
+// maps and the copy into the plan allocate nothing. A mirror solver repeats every solve of
+// the planner's, so both have the same history of log lengths.
+TEST(RecedingHorizon, AReplanAllocatesNothingBeyondItsSolve) {
+  if (!testing::AllocationCountingEnabled()) GTEST_SKIP() << "allocation counting unavailable";
+  for (SolverKind kind : kSolvers) {
+    const Scenario scenario = LoadScenario("intersection");
+    PlannerOptions planner;
+    planner.solver = kind;
+    RecedingHorizonPlanner rh(scenario, planner, Options(scenario, kind));
+    IlqSolver mirror(rh.receding_problem(), rh.warm_options());
+    const GameProblem& game = *scenario.baseline;
+    Vector x = game.initial_state, u(game.dims().nu()), state(rh.plan().nominal.states.rows());
+    const auto data = game.dynamics->CreateData();
+    for (int k = 0; k < 8; ++k) {
+      const std::size_t before = testing::AllocationCount();
+      rh.Replan(game.time(k), x);
+      const std::size_t planner_allocations = testing::AllocationCount() - before;
+      if (k > 0) {
+        rh.ToSolverState(x, state);
+        const std::size_t mirror_before = testing::AllocationCount();
+        const IlqResults& r = mirror.Solve(state, rh.warm_start(), rh.warm_feedback());
+        const std::size_t mirror_allocations = testing::AllocationCount() - mirror_before;
+        EXPECT_EQ(r.iterations, rh.plan().iterations);
+        if (k > 1) {
+          EXPECT_EQ(planner_allocations, mirror_allocations)
+              << ToString(kind) << " replan " << k;
+        }
+      }
+      rh.Control(game.time(k), x, u);
+      Vector next(x.size());
+      game.dynamics->Step(x, u, next, *data);
+      x = next;
+    }
+  }
+}
+
+TEST(ClosedLoop, SeededNoiseIsReproducibleAndChangesTheRun) {
+  const Scenario scenario = LoadScenario("two_unicycles");
+  PlannerOptions planner;
+  planner.solver = SolverKind::kBaseline;
+  ClosedLoopOptions loop;
+  loop.replan_every = 5;
+  loop.disturbance_sigma = 0.2;
+  loop.seed = 7;
+  const IlqOptions options = Options(scenario, planner.solver);
+  const Vector& x0 = scenario.baseline->initial_state;
+  const ClosedLoopRun a = RunClosedLoop(scenario, planner, options, loop, x0);
+  const ClosedLoopRun b = RunClosedLoop(scenario, planner, options, loop, x0);
+  loop.disturbance_sigma = 0.0;
+  const ClosedLoopRun quiet = RunClosedLoop(scenario, planner, options, loop, x0);
+  EXPECT_EQ(a.realized.states, b.realized.states);
+  EXPECT_GT((a.realized.states - quiet.realized.states).cwiseAbs().maxCoeff(), 1e-3);
+  EXPECT_EQ(static_cast<int>(a.replans.size()), (scenario.baseline->horizon + 4) / 5);
+}
+
+}  // namespace
+}  // namespace flinq::mpc
