@@ -4,6 +4,8 @@ add_executable(flinq_bench
   bench_lq_solver.cpp
   bench_solve.cpp
   bench_scaling.cpp
+  bench_mpc.cpp
 )
 target_link_libraries(flinq_bench PRIVATE flinq::experiments benchmark::benchmark_main)
+target_link_libraries(flinq_bench PRIVATE flinq::mpc)
 flinq_set_warnings(flinq_bench)

@@ -105,6 +105,38 @@ TEST(RecedingHorizon, WarmStartIsThePreviousPlanShiftedAndExtended) {
   }
 }
 
+// Time-varying terms (intersection's goals count from t = 9.5 s) see absolute time by
+// default, and the time since the plan's start with TimeReference::kHorizon.
+TEST(RecedingHorizon, TimeVaryingTermsFollowTheChosenTimeReference) {
+  const Scenario scenario = LoadScenario("intersection");
+  const GameProblem& game = *scenario.baseline;
+  for (TimeReference reference : {TimeReference::kAbsolute, TimeReference::kHorizon}) {
+    PlannerOptions planner;
+    planner.solver = SolverKind::kBaseline;
+    planner.time_reference = reference;
+    RecedingHorizonPlanner rh(scenario, planner, Options(scenario, planner.solver));
+    rh.Replan(0.0, game.initial_state);
+    const int s = 30;  // the plan then starts at 3 s; its step 66 is 9.6 s absolute
+    rh.Replan(s * game.dt(), rh.plan().states.col(s));
+    const GameProblem& receding = *rh.receding_problem();
+    const Vector x = rh.plan().states.col(66);
+    const Vector u = rh.plan().nominal.controls.col(66);
+    const double plan_time = receding.time(66);
+    const double absolute = reference == TimeReference::kAbsolute ? plan_time + s * game.dt()
+                                                                  : plan_time;
+    for (int i = 0; i < game.dims().num_players(); ++i) {
+      const auto a = receding.costs[i]->CreateData();
+      const auto b = game.costs[i]->CreateData();
+      EXPECT_EQ(receding.costs[i]->StageCost(plan_time, x, u, *a),
+                game.costs[i]->StageCost(absolute, x, u, *b));
+    }
+    // The goal term makes the distinction real: 9.6 s and 6.6 s cost differently.
+    const auto b = game.costs[0]->CreateData();
+    EXPECT_NE(game.costs[0]->StageCost(plan_time + s * game.dt(), x, u, *b),
+              game.costs[0]->StageCost(plan_time, x, u, *b));
+  }
+}
+
 // A measured state where the flat model is singular (a car at rest) cannot be solved; the
 // plan is then the shifted previous one, and the players keep a finite strategy.
 TEST(RecedingHorizon, AFailedReplanFallsBackToTheShiftedPreviousPlan) {
