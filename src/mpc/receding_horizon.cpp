@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "flinq/mpc/receding_horizon.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -10,6 +11,10 @@ namespace flinq::mpc {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+
+/// The solver's budget when the margin takes the whole replan budget: it then returns the
+/// rollout of the shifted plan from the measured state.
+constexpr double kMinimumSolveBudgetS = 1e-9;
 
 /// A cost evaluated at window_start + t: the receding game runs on its own grid t = k·dt,
 /// and the planner moves the window by setting *window_start before each solve.
@@ -133,7 +138,6 @@ RecedingHorizonPlanner::RecedingHorizonPlanner(const Scenario& scenario, Planner
   receding_problem_ = receding;
   if (options_.horizon_mode == HorizonMode::kReceding) {
     first_solver_ = std::make_unique<IlqSolver>(receding_problem_, first_options_);
-    warm_solver_ = std::make_unique<IlqSolver>(receding_problem_, warm_options_);
   }
   dynamics_data_ = game_->dynamics->CreateData();
   const GameDims& d = game_->dims();
@@ -194,6 +198,9 @@ const Plan& RecedingHorizonPlanner::Replan(double t, const VectorCRef& x_measure
   const IlqResults* results = nullptr;
   std::unique_ptr<IlqSolver> shrinking_solver;
   if (admissible) {
+    if (!first && !shrinking && warm_solver_ == nullptr) {
+      warm_solver_ = std::make_unique<IlqSolver>(receding_problem_, warm_options_);
+    }
     IlqSolver* solver = first ? first_solver_.get() : warm_solver_.get();
     if (shrinking) {
       auto problem = std::make_shared<GameProblem>(*game_);
@@ -208,12 +215,24 @@ const Plan& RecedingHorizonPlanner::Replan(double t, const VectorCRef& x_measure
     }
     results = first ? &solver->Solve(state_) : &solver->Solve(state_, warm_.nominal, warm_.feedback);
   }
+  if (first && results != nullptr) ReserveBudgetMargin(*results);
   Accept(results, first);
   plan_.start_step = step;
   plan_.start_time = t;
   plan_.latency_s = std::chrono::duration<double>(Clock::now() - start).count();
   plan_.deadline_met = plan_.latency_s <= (first ? options_.first_budget_s : options_.budget_s);
   return plan_;
+}
+
+void RecedingHorizonPlanner::ReserveBudgetMargin(const IlqResults& cold) {
+  // The solver checks its clock between iterations, so a solve may overrun max_time_s by one
+  // iteration; the replans' solver stops one cold iteration (the longest) early.
+  double longest = 0.0;
+  for (std::size_t p = 1; p < cold.log.size(); ++p) {
+    longest = std::max(longest, cold.log[p].time_s - cold.log[p - 1].time_s);
+  }
+  budget_margin_s_ = longest;
+  warm_options_.max_time_s = std::max(options_.budget_s - longest, kMinimumSolveBudgetS);
 }
 
 void RecedingHorizonPlanner::ShiftPlan(int elapsed, int horizon) {

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <memory>
 #include <vector>
 
 #include "flinq/mpc/closed_loop.hpp"
@@ -206,7 +207,7 @@ TEST(RecedingHorizon, AReplanAllocatesNothingBeyondItsSolve) {
     PlannerOptions planner;
     planner.solver = kind;
     RecedingHorizonPlanner rh(scenario, planner, Options(scenario, kind));
-    IlqSolver mirror(rh.receding_problem(), rh.warm_options());
+    std::unique_ptr<IlqSolver> mirror;
     const GameProblem& game = *scenario.baseline;
     Vector x = game.initial_state, u(game.dims().nu()), state(rh.plan().nominal.states.rows());
     const auto data = game.dynamics->CreateData();
@@ -214,10 +215,11 @@ TEST(RecedingHorizon, AReplanAllocatesNothingBeyondItsSolve) {
       const std::size_t before = testing::AllocationCount();
       rh.Replan(game.time(k), x);
       const std::size_t planner_allocations = testing::AllocationCount() - before;
+      if (k == 0) mirror = std::make_unique<IlqSolver>(rh.receding_problem(), rh.warm_options());
       if (k > 0) {
         rh.ToSolverState(x, state);
         const std::size_t mirror_before = testing::AllocationCount();
-        const IlqResults& r = mirror.Solve(state, rh.warm_start(), rh.warm_feedback());
+        const IlqResults& r = mirror->Solve(state, rh.warm_start(), rh.warm_feedback());
         const std::size_t mirror_allocations = testing::AllocationCount() - mirror_before;
         EXPECT_EQ(r.iterations, rh.plan().iterations);
         if (k > 1) {

@@ -98,7 +98,10 @@ class RecedingHorizonPlanner {
   const std::vector<Matrix>& warm_feedback() const { return warm_.feedback; }
   /// The receding game the warm solver solves (costs on the planner's clock).
   std::shared_ptr<const GameProblem> receding_problem() const { return receding_problem_; }
+  /// The replans' solver options: max_time_s is budget_s less budget_margin_s().
   const IlqOptions& warm_options() const { return warm_options_; }
+  /// The longest iteration of the first solve (s), kept free in every replan's budget.
+  double budget_margin_s() const { return budget_margin_s_; }
   /// The solver's state ξ = ξ(x) (flat) or x itself.
   void ToSolverState(const VectorCRef& x, VectorRef state) const;
 
@@ -110,6 +113,7 @@ class RecedingHorizonPlanner {
   /// measured state is singular).
   void Accept(const IlqResults* results, bool first);
   void MapStates(Plan& plan);
+  void ReserveBudgetMargin(const IlqResults& cold);
 
   const Scenario& scenario_;
   PlannerOptions options_;
@@ -122,6 +126,7 @@ class RecedingHorizonPlanner {
   std::unique_ptr<DiscreteDynamicsData> dynamics_data_;
   bool started_{false};
   double initial_time_{0.0};
+  double budget_margin_s_{0.0};
   Plan plan_, warm_;
   Vector state_, scratch_, dz_;
 };
