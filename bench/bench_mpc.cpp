@@ -68,14 +68,14 @@ void WarmReplan(benchmark::State& state, const char* game, SolverKind kind) {
   state.counters["converged"] = static_cast<double>(converged) / replans;
 }
 
-#define FLINQ_MPC_BENCHMARKS(game)                                                      \
-  BENCHMARK_CAPTURE(ColdSolve, game##_baseline, #game, SolverKind::kBaseline)           \
-      ->Unit(benchmark::kMillisecond);                                                  \
-  BENCHMARK_CAPTURE(WarmReplan, game##_baseline, #game, SolverKind::kBaseline)          \
-      ->Unit(benchmark::kMillisecond);                                                  \
-  BENCHMARK_CAPTURE(ColdSolve, game##_flat, #game, SolverKind::kFlat)                   \
-      ->Unit(benchmark::kMillisecond);                                                  \
-  BENCHMARK_CAPTURE(WarmReplan, game##_flat, #game, SolverKind::kFlat)                  \
+#define FLINQ_MPC_BENCHMARKS(game)                                             \
+  BENCHMARK_CAPTURE(ColdSolve, game##_baseline, #game, SolverKind::kBaseline)  \
+      ->Unit(benchmark::kMillisecond);                                         \
+  BENCHMARK_CAPTURE(WarmReplan, game##_baseline, #game, SolverKind::kBaseline) \
+      ->Unit(benchmark::kMillisecond);                                         \
+  BENCHMARK_CAPTURE(ColdSolve, game##_flat, #game, SolverKind::kFlat)          \
+      ->Unit(benchmark::kMillisecond);                                         \
+  BENCHMARK_CAPTURE(WarmReplan, game##_flat, #game, SolverKind::kFlat)         \
       ->Unit(benchmark::kMillisecond)
 
 FLINQ_MPC_BENCHMARKS(intersection);

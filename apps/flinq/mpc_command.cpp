@@ -43,10 +43,12 @@ void PrintSummary(std::FILE* out, const Scenario& scenario, const mpc::PlannerOp
                s.max_open_loop_deviation);
   for (std::size_t i = 0; i < scenario.players.size(); ++i) {
     std::fprintf(out, "  %-12s realized cost %12.3f%s\n", scenario.players[i].name.c_str(),
-                 s.mean_realized_costs(static_cast<int>(i)), study.runs.size() > 1 ? " (mean)" : "");
+                 s.mean_realized_costs(static_cast<int>(i)),
+                 study.runs.size() > 1 ? " (mean)" : "");
   }
   for (const mpc::ClosedLoopRun& run : study.runs) {
-    if (run.aborted) std::fprintf(out, "  run %d aborted: %s\n", run.index, run.abort_reason.c_str());
+    if (run.aborted)
+      std::fprintf(out, "  run %d aborted: %s\n", run.index, run.abort_reason.c_str());
   }
 }
 

@@ -81,12 +81,13 @@ ClosedLoopRun RunClosedLoop(const Scenario& scenario, const PlannerOptions& plan
   const GameProblem& game = *scenario.baseline;
   loop.Validate(game.horizon);
   const double dt = game.dt();
-  const int steps = loop.duration_s < 0.0 ? game.horizon
-                                          : static_cast<int>(std::floor(loop.duration_s / dt + 1e-9));
+  const int steps = loop.duration_s < 0.0
+                        ? game.horizon
+                        : static_cast<int>(std::floor(loop.duration_s / dt + 1e-9));
   FLINQ_THROW_UNLESS(steps >= 1, "--duration must cover at least one step of " << dt << " s");
-  FLINQ_THROW_UNLESS(planner_options.horizon_mode == HorizonMode::kReceding || steps <= game.horizon,
-                     "--duration of a shrinking horizon must not exceed K·dt = "
-                         << game.horizon * dt << " s");
+  FLINQ_THROW_UNLESS(
+      planner_options.horizon_mode == HorizonMode::kReceding || steps <= game.horizon,
+      "--duration of a shrinking horizon must not exceed K·dt = " << game.horizon * dt << " s");
   RecedingHorizonPlanner planner(scenario, planner_options, solver_options);
   const GameDims& d = game.dims();
 
@@ -154,9 +155,10 @@ MpcStudy RunMpcStudy(const ScenarioSource& game, const PlannerOptions& planner,
       SampleInitialStates(game, loop.perturb_sigma, loop.runs, loop.seed);
   MpcStudy study;
   study.runs.resize(loop.runs);
-  const int jobs = std::max(
-      1, std::min(loop.runs, loop.jobs > 0 ? loop.jobs
-                                           : static_cast<int>(std::thread::hardware_concurrency())));
+  const int jobs =
+      std::max(1, std::min(loop.runs, loop.jobs > 0
+                                          ? loop.jobs
+                                          : static_cast<int>(std::thread::hardware_concurrency())));
   std::atomic<int> next{0};
   std::vector<std::exception_ptr> errors(jobs);
   const auto work = [&](int worker) {
@@ -186,7 +188,8 @@ MpcSummary Summarize(const MpcStudy& study) {
     s.aborted_runs += run.aborted;
     s.minimum_distance = std::min(s.minimum_distance, run.minimum_distance);
     s.max_open_loop_deviation = std::max(s.max_open_loop_deviation, run.open_loop_deviation);
-    if (s.mean_realized_costs.size() == 0) s.mean_realized_costs = Vector::Zero(run.realized_costs.size());
+    if (s.mean_realized_costs.size() == 0)
+      s.mean_realized_costs = Vector::Zero(run.realized_costs.size());
     s.mean_realized_costs += run.realized_costs / static_cast<double>(study.runs.size());
     for (std::size_t r = 1; r < run.replans.size(); ++r) {
       const ReplanRecord& record = run.replans[r];
@@ -199,8 +202,8 @@ MpcSummary Summarize(const MpcStudy& study) {
   s.latency_p50_s = Percentile(latencies, 0.5);
   s.latency_p90_s = Percentile(latencies, 0.9);
   s.latency_p99_s = Percentile(latencies, 0.99);
-  s.latency_max_s = latencies.empty() ? std::nan("")
-                                      : *std::max_element(latencies.begin(), latencies.end());
+  s.latency_max_s =
+      latencies.empty() ? std::nan("") : *std::max_element(latencies.begin(), latencies.end());
   return s;
 }
 

@@ -172,9 +172,9 @@ int RecedingHorizonPlanner::StepOf(double t) const {
 
 const Plan& RecedingHorizonPlanner::Replan(double t, const VectorCRef& x_measured) {
   const Clock::time_point start = Clock::now();
-  FLINQ_THROW_UNLESS(x_measured.size() == scenario_.baseline->dims().nx() &&
-                         x_measured.allFinite(),
-                     "x_measured must be a finite state of size " << scenario_.baseline->dims().nx());
+  FLINQ_THROW_UNLESS(
+      x_measured.size() == scenario_.baseline->dims().nx() && x_measured.allFinite(),
+      "x_measured must be a finite state of size " << scenario_.baseline->dims().nx());
   const bool first = !started_;
   if (first) {
     initial_time_ = t;
@@ -189,7 +189,8 @@ const Plan& RecedingHorizonPlanner::Replan(double t, const VectorCRef& x_measure
                             << " steps");
   const bool shrinking = options_.horizon_mode == HorizonMode::kShrinking;
   const int horizon = shrinking ? K - step : K;
-  FLINQ_THROW_UNLESS(horizon >= 1, "t = " << t << " is at or after the final time of a "
+  FLINQ_THROW_UNLESS(horizon >= 1, "t = " << t
+                                          << " is at or after the final time of a "
                                              "shrinking horizon");
   if (!first) ShiftPlan(elapsed, horizon);
 
@@ -213,7 +214,8 @@ const Plan& RecedingHorizonPlanner::Replan(double t, const VectorCRef& x_measure
       *window_start_ =
           options_.time_reference == TimeReference::kAbsolute ? t : game_->initial_time;
     }
-    results = first ? &solver->Solve(state_) : &solver->Solve(state_, warm_.nominal, warm_.feedback);
+    results =
+        first ? &solver->Solve(state_) : &solver->Solve(state_, warm_.nominal, warm_.feedback);
   }
   if (first && results != nullptr) ReserveBudgetMargin(*results);
   Accept(results, first);

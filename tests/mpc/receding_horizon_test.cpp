@@ -36,9 +36,8 @@ TEST(ShrinkingHorizon, ClosedLoopReproducesTheOpenLoopEquilibriumWithin10cm) {
     PlannerOptions planner;
     planner.solver = SolverKind::kBaseline;
     planner.horizon_mode = HorizonMode::kShrinking;
-    const ClosedLoopRun run =
-        RunClosedLoop(scenario, planner, Options(scenario, planner.solver), ClosedLoopOptions{},
-                      scenario.baseline->initial_state);
+    const ClosedLoopRun run = RunClosedLoop(scenario, planner, Options(scenario, planner.solver),
+                                            ClosedLoopOptions{}, scenario.baseline->initial_state);
     ASSERT_FALSE(run.aborted) << name << ": " << run.abort_reason;
     ASSERT_EQ(run.realized.horizon(), scenario.baseline->horizon) << name;
     EXPECT_EQ(run.replans.front().status, PlanStatus::kConverged) << name;
@@ -123,8 +122,8 @@ TEST(RecedingHorizon, TimeVaryingTermsFollowTheChosenTimeReference) {
     const Vector x = rh.plan().states.col(66);
     const Vector u = rh.plan().nominal.controls.col(66);
     const double plan_time = receding.time(66);
-    const double absolute = reference == TimeReference::kAbsolute ? plan_time + s * game.dt()
-                                                                  : plan_time;
+    const double absolute =
+        reference == TimeReference::kAbsolute ? plan_time + s * game.dt() : plan_time;
     for (int i = 0; i < game.dims().num_players(); ++i) {
       const auto a = receding.costs[i]->CreateData();
       const auto b = game.costs[i]->CreateData();
@@ -223,8 +222,7 @@ TEST(RecedingHorizon, AReplanAllocatesNothingBeyondItsSolve) {
         const std::size_t mirror_allocations = testing::AllocationCount() - mirror_before;
         EXPECT_EQ(r.iterations, rh.plan().iterations);
         if (k > 1) {
-          EXPECT_EQ(planner_allocations, mirror_allocations)
-              << ToString(kind) << " replan " << k;
+          EXPECT_EQ(planner_allocations, mirror_allocations) << ToString(kind) << " replan " << k;
         }
       }
       rh.Control(game.time(k), x, u);

@@ -41,7 +41,7 @@ struct ReplanRecord {
 struct ClosedLoopRun {
   int index{0};
   Vector initial_state;
-  Trajectory realized;  ///< x_0 … x_M and the inputs applied, on the true dynamics
+  Trajectory realized;      ///< x_0 … x_M and the inputs applied, on the true dynamics
   Matrix open_loop_states;  ///< the first plan's nominal x: what the loop would do without replans
   std::vector<ReplanRecord> replans;  ///< replans[0] is the first, cold plan
   /// Σ_{k<M} ℓ_i(t_k, x_k, u_k) + ℓ_i^K(t_M, x_M) of the (x, u) game at absolute times.

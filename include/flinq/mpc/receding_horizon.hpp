@@ -65,12 +65,12 @@ struct Plan {
   PlanStatus status{PlanStatus::kFailed};
   SolveStatus solve_status{SolveStatus::kMaxIterations};
   int iterations{0};
-  double latency_s{0.0};  ///< wall time of Plan(), shift and mapping included
+  double latency_s{0.0};  ///< wall time of Replan(), shift and mapping included
   bool deadline_met{true};
-  Vector stationarity;     ///< σ_i of the solve's returned iterate (NaN if not evaluated)
-  Trajectory nominal;      ///< (x, u) or (ξ, z), the plan's horizon steps
+  Vector stationarity;           ///< σ_i of the solve's returned iterate (NaN if not evaluated)
+  Trajectory nominal;            ///< (x, u) or (ξ, z), the plan's horizon steps
   std::vector<Matrix> feedback;  ///< P_k, one per step
-  Matrix states;           ///< the nominal trajectory in x (λ(ξ̂_k) for the flat solver)
+  Matrix states;                 ///< the nominal trajectory in x (λ(ξ̂_k) for the flat solver)
 };
 
 /// Plans for one scenario. Receding plans reuse one solver and preallocated buffers: after the
