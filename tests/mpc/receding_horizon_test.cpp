@@ -196,7 +196,7 @@ TEST(RecedingHorizon, InvalidTimesAndOptionsAreRejected) {
 }
 
 // Each replan allocates exactly what a bare IlqSolver allocates for the same warm-started
-// solve (its result copies: message and logs): the shift, the extension, the coordinate
+// solve (its messages and log copies, 5–11 here): the shift, the extension, the coordinate
 // maps and the copy into the plan allocate nothing. A mirror solver repeats every solve of
 // the planner's, so both have the same history of log lengths.
 TEST(RecedingHorizon, AReplanAllocatesNothingBeyondItsSolve) {

@@ -74,8 +74,8 @@ struct Plan {
 };
 
 /// Plans for one scenario. Receding plans reuse one solver and preallocated buffers: after the
-/// first replan, Plan() allocates nothing beyond the solver's own result copies (its message
-/// and logs). Shrinking plans build a game of K − s steps per replan (they allocate).
+/// first replan, Replan() allocates nothing beyond what IlqSolver::Solve does (its messages
+/// and log copies). Shrinking plans build a game of K − s steps per replan (they allocate).
 /// Not thread-safe; one planner per thread.
 class RecedingHorizonPlanner {
  public:
