@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
-"""Certifies every bundled game with both solvers, at its default tolerance and at 0.01,
-and prints the markdown table of docs/certificate.md (with --residuals) and docs/RESULTS.md,
-under a line naming the commit it was measured at.
+"""Certifies every bundled game with both solvers, under flinq's default stationarity test
+and under the paper's protocol (--paper-protocol), and prints the markdown table of
+docs/certificate.md (with --residuals) and docs/RESULTS.md, under a line naming the commit it
+was measured at.
 
 Usage: python3 scripts/certificate_table.py [--residuals] ./build/flinq
 """
@@ -16,12 +17,12 @@ GAMES = ["two_unicycles", "intersection", "overtaking", "roundabout"]
 CERTIFY_TIME_S = 600
 
 
-def certify(flinq, game, solver, tolerance):
+def certify(flinq, game, solver, paper_protocol):
     with tempfile.NamedTemporaryFile(suffix=".json") as out:
         command = [flinq, "solve", game, "--solver", solver, "--certify",
                    "--certify-time", str(CERTIFY_TIME_S), "-o", out.name]
-        if tolerance is not None:
-            command += ["--tol", str(tolerance)]
+        if paper_protocol:
+            command.append("--paper-protocol")
         subprocess.run(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, check=False)
         return json.load(open(out.name))
 
@@ -50,19 +51,21 @@ def main():
     print(f"Measured at commit {measured_at()} by "
           f"`python3 scripts/certificate_table.py{' --residuals' if args.residuals else ''} "
           f"./build/flinq`.\n")
-    print("| game | solver | tolerance | status | iterations | relative Nash gap per player |"
+    print("| game | solver | protocol | status | iterations | solve time | "
+          "relative Nash gap per player |"
           f"{residual_header} certified |")
-    print("|---|---|---|---|---|---|" + ("---|" if args.residuals else "") + "---|")
+    print("|---|---|---|---|---|---|---|" + ("---|" if args.residuals else "") + "---|")
     verdict = {"certified": "yes", "not_certified": "**no**", "inconclusive": "inconclusive"}
     for game in GAMES:
         for solver in ["baseline", "flat"]:
-            for tolerance in [None, 0.01]:
-                result = certify(args.flinq, game, solver, tolerance)
+            for paper_protocol in [False, True]:
+                result = certify(args.flinq, game, solver, paper_protocol)
                 certificate = result["certificate"]
                 players = certificate["players"]
-                label = f"{result['options']['tolerance']:g}" + (" (default)" if tolerance is None else "")
+                label = "paper" if paper_protocol else "stationarity (default)"
                 residuals = f" {number_list(players, 'residual')} |" if args.residuals else ""
                 print(f"| {game} | {solver} | {label} | {result['status']} | {result['iterations']} "
+                      f"| {1e3 * result['solve_time_s']:.1f} ms "
                       f"| {number_list(players, 'relative_nash_gap')} |{residuals} "
                       f"{verdict[certificate['status']]} |")
 

@@ -294,10 +294,12 @@ IlqSolver::Step IlqSolver::LineSearch(int p, double initial_step) {
 
 IlqSolver::Outcome IlqSolver::Test(int p) const {
   const IterationRecord& last = results_.log[p];
-  const bool small_step = last.trajectory_change < options_.convergence_tolerance;
+  // Iterate 0 took no step: under the stationarity test a warm start that is already
+  // stationary needs none.
+  const bool small_step = p == 0 || last.trajectory_change < options_.convergence_tolerance;
   if (options_.convergence_test == ConvergenceTest::kTrajectoryChange) {
     // A backtracked step is bounded by the trust region, not by the game.
-    if (small_step && last.backtracks == 0) {
+    if (p > 0 && small_step && last.backtracks == 0) {
       return Outcome::Stop(SolveStatus::kConverged,
                            "the trajectory changed by less than the tolerance");
     }
@@ -391,7 +393,7 @@ void IlqSolver::Run() {
       ws.best = ws.current;
       for (int k = 0; k < problem_->horizon; ++k) ws.best_feedback[k] = ws.strategy.P[k];
     }
-    if (p > 0 && (outcome = Test(p)).done) {
+    if ((outcome = Test(p)).done) {
       if (outcome.status == SolveStatus::kConverged) outcome = SecondOrderTest(std::move(outcome));
       break;
     }

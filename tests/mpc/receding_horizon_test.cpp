@@ -49,15 +49,12 @@ TEST(ShrinkingHorizon, ClosedLoopReproducesTheOpenLoopEquilibriumWithin10cm) {
 }
 
 // From the exact predicted state a replan needs at most 2 iterations, on every bundled game
-// with both solvers: the warm start is already an equilibrium of the tail game.
-// One exception, a solver limitation (docs/mpc.md): IlqSolver never accepts its initial
-// iterate, and on two_unicycles (baseline) the first step from the tail at step 1, stationary
-// to σ = 4.9e-5 < 1e-4, raises σ to 1.4e-4, after which the solve takes 21 iterations.
+// with both solvers: the warm start is already an equilibrium of the tail game (the solver
+// accepts a stationary warm start without a step).
 TEST(ShrinkingHorizon, ReplanFromThePredictedStateConvergesInAtMostTwoIterations) {
   for (const std::string& name : BundledNames()) {
     const Scenario scenario = LoadScenario(name);
     for (SolverKind kind : kSolvers) {
-      if (name == "two_unicycles" && kind == SolverKind::kBaseline) continue;
       PlannerOptions planner;
       planner.solver = kind;
       planner.horizon_mode = HorizonMode::kShrinking;

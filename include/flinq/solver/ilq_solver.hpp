@@ -94,7 +94,7 @@ class IlqSolver {
   Outcome SolveLqGame(int p);
   /// Backtracks from `initial_step` until a trial is finite, admissible and in the trust region.
   Step LineSearch(int p, double initial_step);
-  /// The convergence and stall tests of iterate p ≥ 1 against the step that produced it.
+  /// The convergence and stall tests of iterate p against the step that produced it.
   Outcome Test(int p) const;
   /// Under kStationarity, a converged outcome is kept only if every player's own input
   /// Hessian is positive definite in the LQ game at the iterate (else kSaddlePoint).
