@@ -80,7 +80,8 @@ def test_gains_are_the_sensitivity_of_the_equilibrium(solver):
     linearization (measured: 5–18 % off for a few δ; with the players' gain rows swapped,
     ≥ 46 %)."""
     game = flinq.bundled("two_unicycles")
-    tight = dict(tolerance=1e-9, max_iterations=2000)
+    # A fixed point to 1e-9: the paper's fixed-η iteration contracts to it.
+    tight = dict(tolerance=1e-9, max_iterations=2000, paper_protocol=True)
     nominal = flinq.solve(game, solver=solver, **tight)
     assert nominal.converged
     delta = 1e-4 * np.random.default_rng(7).standard_normal(game.state_dim)

@@ -11,6 +11,7 @@ namespace flinq {
 IlqOptions& IlqOptions::UsePaperProtocol() {
   convergence_test = ConvergenceTest::kTrajectoryChange;
   step_growth = 1.0;
+  stationarity_backtracks = 0;
   stall_window = 0;
   return *this;
 }
@@ -31,6 +32,8 @@ void IlqOptions::Validate(int nx) const {
   FLINQ_THROW_UNLESS(std::isfinite(step_growth) && step_growth >= 1.0,
                      "step_growth must be finite and >= 1, got " << step_growth);
   FLINQ_THROW_UNLESS(stall_window >= 0, "stall_window must be >= 0, got " << stall_window);
+  FLINQ_THROW_UNLESS(stationarity_backtracks >= 0,
+                     "stationarity_backtracks must be >= 0, got " << stationarity_backtracks);
   FLINQ_THROW_UNLESS(stall_decrease > 0.0 && stall_decrease < 1.0,
                      "stall_decrease must lie in (0, 1), got " << stall_decrease);
   FLINQ_THROW_UNLESS(initial_step > 0.0 && initial_step <= 1.0,

@@ -18,6 +18,7 @@ using Clock = std::chrono::steady_clock;
 
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr int kNonmonotoneMemory = 5;  // iterates the stationarity line search compares with
 
 double SecondsSince(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
@@ -48,7 +49,10 @@ IlqWorkspace::IlqWorkspace(const GameProblem& problem, int max_log)
       cost_history(Matrix::Zero(problem.dims().num_players(), max_log)),
       stationarity_history(cost_history),
       gradient_history(cost_history),
-      best_measure(Vector::Zero(max_log)) {
+      best_measure(Vector::Zero(max_log)),
+      trial_costs(Vector::Zero(problem.dims().num_players())),
+      trial_gradients(trial_costs),
+      trial_stationarity(trial_costs) {
   lq_game.sparsity = problem.dynamics->sparsity();
   const int n = problem.dims().num_players();
   for (int i = 0; i < n; ++i) {
@@ -261,21 +265,54 @@ IlqSolver::Outcome IlqSolver::SolveLqGame(int p) {
   return Outcome::Stop(SolveStatus::kNumericalFailure, why.str());
 }
 
+double IlqSolver::TrialStationarity() {
+  IlqWorkspace& ws = workspace_;
+  PhaseTimes& times = results_.phase_times;
+  const auto costs_start = Clock::now();
+  ComputeCosts(ws.trial, ws.trial_costs);
+  times.costs_s += SecondsSince(costs_start);
+  BuildLqGame(ws.trial, times);
+  stationarity_.Evaluate(ws.lq_game, ws.strategy.P, ws.trial_costs, ws.trial_gradients,
+                         ws.trial_stationarity);
+  return ws.trial_stationarity.maxCoeff();
+}
+
 IlqSolver::Step IlqSolver::LineSearch(int p, double initial_step) {
   IlqWorkspace& ws = workspace_;
   const auto start = Clock::now();
   Step result;
   result.step_size = initial_step;
   bool any_finite = false, last_trial_singular = false;
+  // Non-monotone (Grippo–Lampariello–Lucidi): the reference is the largest max_i σ_i of the
+  // last few iterates, so that a step may raise σ for a while on its way down.
+  double reference = 0.0;
+  for (int q = std::max(0, p - kNonmonotoneMemory + 1); q <= p; ++q) {
+    if (!std::isnan(results_.log[q].stationarity)) {
+      reference = std::max(reference, results_.log[q].stationarity);
+    }
+  }
+  int rejections = 0;  // trials inside the trust region that did not lower max_i σ_i
   for (; result.backtracks <= options_.max_backtracks; ++result.backtracks) {
     const bool finite = Rollout(ws.current, result.step_size, ws.trial);
     any_finite |= finite;
     last_trial_singular = finite && !Admissible(ws.trial);
-    if (finite && !last_trial_singular && WithinTrustRegion(ws.trial, ws.current)) break;
+    if (finite && !last_trial_singular && WithinTrustRegion(ws.trial, ws.current)) {
+      if (options_.stationarity_backtracks == 0) break;
+      // The trial's LQ game is the next iteration's if the trial is accepted.
+      const auto search_time = SecondsSince(start);
+      const double trial = TrialStationarity();
+      results_.phase_times.line_search_s -= SecondsSince(start) - search_time;
+      result.lq_game_built = true;
+      if (trial < (1.0 - 1e-4 * result.step_size) * reference ||
+          ++rejections > options_.stationarity_backtracks) {
+        break;
+      }
+    }
     result.step_size *= options_.step_decay;
   }
   results_.phase_times.line_search_s += SecondsSince(start);
   if (result.backtracks <= options_.max_backtracks) return result;
+  result.lq_game_built = false;
   std::ostringstream why;
   if (!any_finite) {
     why << "every trial rollout of iteration " << p + 1 << " was not finite";
@@ -378,13 +415,14 @@ void IlqSolver::Run() {
   }
   if (outcome.done) results_.failed_iteration = 0;
   double step_start = options_.initial_step;
+  bool lq_game_built = false;  // the LQ game at the current iterate is already built
   for (int p = 0; !outcome.done; ++p) {
     if (SecondsSince(start) > options_.max_time_s) {
       outcome = Outcome::Stop(SolveStatus::kTimeLimit, "the time budget max_time_s ran out");
       break;
     }
     NoMallocScope no_malloc;
-    BuildLqGame(ws.current, times);
+    if (!lq_game_built) BuildLqGame(ws.current, times);
     EvaluateStationarity(p);
     if (std::isfinite(options_.max_time_s) && p > 0 &&
         results_.log[p].stationarity < best_measure) {
@@ -411,6 +449,7 @@ void IlqSolver::Run() {
       results_.failed_iteration = p + 1;
       break;
     }
+    lq_game_built = step.lq_game_built;
     const double change = (ws.trial.states - ws.current.states).cwiseAbs().maxCoeff();
     std::swap(ws.current, ws.trial);
     results_.iterations = p + 1;
@@ -422,7 +461,7 @@ void IlqSolver::Run() {
     }
     if (options_.step_growth > 1.0) {
       step_start = step.backtracks == 0 ? std::min(1.0, step.step_size * options_.step_growth)
-                                        : step.step_size;
+                                        : std::max(options_.initial_step, step.step_size);
     }
   }
   results_.status = outcome.status;

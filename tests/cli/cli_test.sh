@@ -47,8 +47,11 @@ expect_output "max_time_s" "the bad budget is named"
 expect_exit 0 "a certified solve" "$flinq" solve two_unicycles --solver flat --certify -o "$work/c.json"
 expect_output "certificate (certified)" "the summary states the certificate"
 grep -q '"relative_nash_gap"' "$work/c.json" || { echo "FAIL: no certificate in the result file"; failures=$((failures + 1)); }
-# Converged by a loose tolerance after one step, far from an equilibrium.
-expect_exit 1 "an uncertified solve" "$flinq" solve two_unicycles --tol 1 --certify
+# The default stationarity test certifies whatever the step tolerance; the paper's test with a
+# loose tolerance calls a point "converged" after one step, far from an equilibrium.
+expect_exit 0 "the stationarity test certifies" "$flinq" solve two_unicycles --tol 1 --certify
+expect_exit 1 "an uncertified solve" "$flinq" solve two_unicycles --paper-protocol --tol 1 --certify
+expect_output "converged after" "the paper's test calls it converged"
 expect_output "not certified" "the failed certificate is explained"
 expect_output "could lower its cost" "the failed certificate names the gain"
 

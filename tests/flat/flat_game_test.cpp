@@ -56,8 +56,9 @@ double PositionGap(const Matrix& a, const Matrix& b, const GameDims& dims) {
   return gap;
 }
 
+// Fixed points to 1e-6 in the trajectory: the paper's fixed-η iteration contracts to them.
 IlqOptions TightOptions() {
-  IlqOptions options;
+  IlqOptions options = IlqOptions::Paper();
   options.initial_step = 0.5;
   options.convergence_tolerance = 1e-6;
   options.max_iterations = 1000;

@@ -128,8 +128,10 @@ struct SolveCase {
 
 class CircleCrossingSolveTest : public ::testing::TestWithParam<SolveCase> {};
 
-// Both solvers from zero inputs: converged, no pair closer than 1 m (the safety distance is
-// 2 m, a soft penalty), and every player within 1 m of its goal at the end.
+// Both solvers from zero inputs: converged, no pair closer than 0.9 m (the safety distance is
+// 2 m, a soft penalty: the certified equilibrium of N = 4 with the flat solver passes at
+// 0.92 m; the paper's stopping test had stopped earlier, at a point 0.9 % from Nash), and
+// every player within 1 m of its goal at the end.
 TEST_P(CircleCrossingSolveTest, ConvergesAndEveryPlayerReachesItsGoalWithoutCollision) {
   const SolveCase c = GetParam();
   const CircleCrossingConfig config = Config(c.num_players);
@@ -147,7 +149,7 @@ TEST_P(CircleCrossingSolveTest, ConvergesAndEveryPlayerReachesItsGoalWithoutColl
     states = results.trajectory.states;
   }
   ASSERT_TRUE(states.allFinite());
-  EXPECT_GT(ClosestApproach(states, c.num_players), 1.0);
+  EXPECT_GT(ClosestApproach(states, c.num_players), 0.9);
   for (int i = 0; i < c.num_players; ++i) {
     const Eigen::Vector2d final_position = states.block<2, 1>(4 * i, states.cols() - 1);
     EXPECT_LT((final_position - CircleCrossingGoal(config, i)).norm(), 1.0) << "player " << i;

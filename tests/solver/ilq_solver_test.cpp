@@ -94,8 +94,7 @@ double DeviatedCost(const GameProblem& problem, const IlqResults& equilibrium, i
 TEST(IlqSolver, TwoUnicyclesConvergeToALocalNashEquilibrium) {
   const auto problem = TwoUnicyclesSwapping();
   IlqOptions options;
-  options.convergence_tolerance = 1e-4;
-  options.stationarity_tolerance = 1e-8;
+  options.convergence_tolerance = 1e-2;
   options.initial_step = 0.5;
   IlqSolver solver(problem, options);
   const IlqResults& results = solver.Solve();

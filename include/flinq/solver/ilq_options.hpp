@@ -30,9 +30,14 @@ struct IlqOptions {
   double initial_step{0.75};  ///< η0 ∈ (0, 1]
   double step_decay{0.5};     ///< backtracking factor ∈ (0, 1)
   /// > 1: after an accepted un-backtracked step η the next iteration tries
-  /// min(1, η·step_growth), after a backtracked one it starts at the accepted η.
+  /// min(1, η·step_growth), after a backtracked one max(η0, the accepted η).
   /// 1: every iteration starts at η0 (the paper).
   double step_growth{2.0};
+  /// > 0: a trial inside the trust region is accepted only if max_i σ_i there is below
+  /// (1 − 1e-4·η) times the largest of the last 5 iterates' (a non-monotone test); after this
+  /// many rejections (each halving η) the last trial is taken anyway. 0 accepts every trial
+  /// inside the trust region (the paper).
+  int stationarity_backtracks{4};
   /// kStalled when max_i σ_i has not fallen below stall_decrease × its best value of
   /// stall_window iterations earlier; 0 never stops early.
   int stall_window{60};

@@ -34,6 +34,7 @@ struct IlqWorkspace {
   Matrix stationarity_history;  // N × (max_log): σ_i of each iterate
   Matrix gradient_history;      // N × (max_log): ‖∇_{u_i} J_i‖₂ of each iterate
   Vector best_measure;          // running minimum of max_i σ_i, for the stall test
+  Vector trial_costs, trial_gradients, trial_stationarity;  // a trial's J_i, ‖g_i‖, σ_i
   bool linearized{false};       // linear dynamics: A and B are computed once per solver
 };
 
@@ -80,7 +81,8 @@ class IlqSolver {
   struct Step {
     double step_size{0.0};
     int backtracks{0};
-    Outcome outcome;  ///< done when no trial was accepted
+    bool lq_game_built{false};  ///< the workspace's LQ game is the accepted trial's
+    Outcome outcome;            ///< done when no trial was accepted
   };
 
   void Run();
@@ -92,8 +94,11 @@ class IlqSolver {
   /// σ_i and ‖∇_{u_i} J_i‖ of iterate p from the LQ game just built at it.
   void EvaluateStationarity(int p);
   Outcome SolveLqGame(int p);
-  /// Backtracks from `initial_step` until a trial is finite, admissible and in the trust region.
+  /// Backtracks from `initial_step` until a trial is finite, admissible and in the trust
+  /// region, and (stationarity_backtracks > 0) lowers max_i σ_i below the current's.
   Step LineSearch(int p, double initial_step);
+  /// max_i σ_i of the trial, from the LQ game built at it.
+  double TrialStationarity();
   /// The convergence and stall tests of iterate p against the step that produced it.
   Outcome Test(int p) const;
   /// Under kStationarity, a converged outcome is kept only if every player's own input
