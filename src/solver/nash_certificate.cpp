@@ -26,6 +26,13 @@ double CostScale(double cost) {
   return std::max(std::abs(cost), std::numeric_limits<double>::min());
 }
 
+/// The scale of the best response's stopping test: |J|, but at least machine epsilon, so that a
+/// player whose cost is exactly 0 (nothing to gain) stops once the predicted decrease is
+/// rounding-level (below tolerance·ε) instead of never.
+double StoppingScale(double cost) {
+  return std::max(std::abs(cost), std::numeric_limits<double>::epsilon());
+}
+
 }  // namespace
 
 void CertificateOptions::Validate() const {
@@ -382,7 +389,7 @@ PlayerCertificate NashCertifier::BestResponse(int player) {
     return fail(BestResponseStatus::kNumericalFailure, "the gradient of J_i is not finite");
   }
 
-  const double scale = CostScale(cost);
+  const double scale = StoppingScale(cost);
   auto lower = [&](double damping) {
     const double next = damping / opt.damping_growth;
     return next < opt.min_damping ? 0.0 : next;

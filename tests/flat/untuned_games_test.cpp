@@ -80,32 +80,14 @@ void ExpectCertifiedAndSensible(const Scenario& scenario) {
   EXPECT_GT(closest, kMinSeparation);
 }
 
-/// Games the transform does not yet solve to a certified equilibrium from their defaults
-/// (docs/transform.md, "Not solved yet"): skipped with the measured reason, so that the
-/// output lists them, until the method or the solver's convergence test handles them.
-std::string KnownFailure(const std::string& game) {
-  if (game == "highway_merge_3car") {
-    return "converges in 7 iterations but stops at the default tolerance 0.1 m with the merging "
-           "car's relative Nash gap 5e-3 (1e-6 at --tol 0.001), and the front car, whose cost "
-           "is 0, never meets the certifier's relative stopping test";
-  }
-  if (game == "intersection") {
-    return "max_iterations at the default eta0 0.25: car 1 oscillates laterally next to the "
-           "pedestrian (0.45 m apart); certified only at eta0 0.5 and 1";
-  }
-  return "";
-}
-
 class UntunedGame : public ::testing::TestWithParam<std::string> {};
 class BundledTransformedGame : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(UntunedGame, ConvergesToACertifiedSensibleEquilibrium) {
-  if (const std::string why = KnownFailure(GetParam()); !why.empty()) GTEST_SKIP() << why;
   ExpectCertifiedAndSensible(LoadUntunedGame(GetParam()));
 }
 
 TEST_P(BundledTransformedGame, ConvergesToACertifiedSensibleEquilibrium) {
-  if (const std::string why = KnownFailure(GetParam()); !why.empty()) GTEST_SKIP() << why;
   ExpectCertifiedAndSensible(TransformedBundledGame(GetParam()));
 }
 
