@@ -179,6 +179,7 @@ target_link_libraries(flinq_report PUBLIC flinq::core PRIVATE flinq::io nlohmann
 add_executable(flinq
   apps/flinq/main.cpp
   apps/flinq/solve_command.cpp
+  apps/flinq/result_output.cpp
   apps/flinq/reproduce_command.cpp
   apps/flinq/sweep_command.cpp
   apps/flinq/report_command.cpp

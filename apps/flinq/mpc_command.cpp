@@ -1,15 +1,13 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // `flinq mpc GAME|FILE`: closed-loop receding-horizon game planning (docs/mpc.md).
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
-#include <fstream>
 #include <iostream>
 #include <memory>
 #include <string>
 
 #include "commands.hpp"
+#include "result_output.hpp"
 #include "flinq/mpc/closed_loop.hpp"
 
 namespace flinq::cli {
@@ -65,31 +63,13 @@ int RunMpc(const MpcArgs& args) {
   const IlqOptions options = ResolveOptions(game.nominal, planner.solver, args.overrides);
   args.loop.Validate(game.nominal.baseline->horizon);
 
-  const bool to_stdout = args.output == "-";
-  std::ofstream file;
-  if (!args.output.empty() && !to_stdout) {
-    file.open(args.output);
-    if (!file) {
-      std::cerr << "error: cannot write the result file " << args.output << ": "
-                << std::strerror(errno) << "\n";
-      return kExitInvalidInput;
-    }
-  }
-  std::FILE* summary = to_stdout ? stderr : stdout;
+  ResultOutput output;
+  if (!output.Open(args.output)) return kExitInvalidInput;
+  std::FILE* summary = output.summary();
   const mpc::MpcStudy study = mpc::RunMpcStudy(game, planner, options, args.loop);
   PrintSummary(summary, game.nominal, planner, args.loop, study);
   const std::string json = mpc::MpcJson(game.nominal, planner, args.loop, study);
-  if (to_stdout) {
-    std::cout << json << std::flush;
-  } else if (file.is_open()) {
-    file << json;
-    file.close();
-    if (!file) {
-      std::cerr << "error: writing the result file " << args.output << " failed\n";
-      return kExitInvalidInput;
-    }
-    std::fprintf(summary, "  wrote %s\n", args.output.c_str());
-  }
+  if (!output.Write(json)) return kExitInvalidInput;
   return mpc::Summarize(study).aborted_runs == 0 ? kExitOk : kExitNotConverged;
 }
 

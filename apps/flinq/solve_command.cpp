@@ -1,15 +1,13 @@
 // SPDX-License-Identifier: BSD-3-Clause
-#include <cerrno>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
-#include <cstring>
-#include <fstream>
 #include <iostream>
 #include <memory>
 #include <string>
 
 #include "commands.hpp"
+#include "result_output.hpp"
 #include "flinq/experiments/solve.hpp"
 #include "flinq/scenarios/bundled.hpp"
 
@@ -123,19 +121,9 @@ int RunSolve(const SolveArgs& args) {
   const IlqOptions options = ResolveOptions(scenario, kind, args.overrides);
   CertificateOptions certificate_options;
   certificate_options.max_time_s = args.certify_time_s;
-  // The result file is opened before the solve, so that a path that cannot be written
-  // fails at once, not after a long solve. "-" is stdout; the summary then goes to stderr.
-  const bool to_stdout = args.output == "-";
-  std::ofstream file;
-  if (!args.output.empty() && !to_stdout) {
-    file.open(args.output);
-    if (!file) {
-      std::cerr << "error: cannot write the result file " << args.output << ": "
-                << std::strerror(errno) << "\n";
-      return kExitInvalidInput;
-    }
-  }
-  std::FILE* summary = to_stdout ? stderr : stdout;
+  ResultOutput output;
+  if (!output.Open(args.output)) return kExitInvalidInput;
+  std::FILE* summary = output.summary();
 
   SolveOutcome outcome = SolveScenario(scenario, kind, options);
   PrintSummary(summary, scenario, outcome);
@@ -159,17 +147,7 @@ int RunSolve(const SolveArgs& args) {
       exit_code = kExitNotConverged;
     }
   }
-  if (to_stdout) {
-    std::cout << ResultJson(scenario, outcome) << std::flush;
-  } else if (file.is_open()) {
-    file << ResultJson(scenario, outcome);
-    file.close();
-    if (!file) {
-      std::cerr << "error: writing the result file " << args.output << " failed\n";
-      return kExitInvalidInput;
-    }
-    std::fprintf(summary, "  wrote %s\n", args.output.c_str());
-  }
+  if (!output.Write(ResultJson(scenario, outcome))) return kExitInvalidInput;
   return exit_code;
 }
 
