@@ -1,5 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Every cost term against central finite differences, at random points and next to its kinks.
+// Over 600 lines on purpose: one file holds every term kind, so that a new kind is checked the
+// same way as its neighbours.
 #include <gtest/gtest.h>
 
 #include <cmath>
