@@ -78,7 +78,7 @@ std::string RenderHtmlReport(const std::vector<std::string>& inputs,
   std::vector<std::pair<std::string, std::string>> nav;  // id, name
   for (const Game& game : games) {
     data["games"].push_back(game.data);
-    nav.emplace_back(game.id, game.name);
+    nav.emplace_back(game.id, game.title);
   }
   for (const SolveGroup& group : solves) {
     data["solves"].push_back(group.data);

@@ -85,7 +85,7 @@ std::string MonteCarloSection(const Game& game);
 
 std::string GameSection(const Game& game, int index) {
   std::string html = "<section class=\"game\" id=\"" + game.id + "\" data-index=\"" +
-                     std::to_string(index) + "\">\n<h2>" + Escape(game.name) + "</h2>\n";
+                     std::to_string(index) + "\">\n<h2>" + Escape(game.title) + "</h2>\n";
   if (!game.description.empty()) {
     html += "<p class=\"description\">" + Escape(game.description) + "</p>\n";
   }

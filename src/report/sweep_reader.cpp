@@ -140,6 +140,11 @@ void ReadSummary(const fs::path& dir, Game& game, std::vector<std::string>& solv
   if (Has(summary, "samples")) game.samples = Integer(summary.at("samples"), file + ": samples");
   game.seed = Seed(summary, file);
   if (Has(summary, "metric")) game.metric = String(summary.at("metric"), file + ": metric");
+  game.title = game.name;
+  if (Has(summary, "protocol")) {
+    const std::string protocol = String(summary.at("protocol"), file + ": protocol");
+    game.title += protocol == "paper" ? ", the paper's protocol" : ", " + protocol + " test";
+  }
   game.interrupted = Interrupted(summary, file);
   game.shard = Shard(summary, file);
   for (const char* key : {"eta0_range", "epsilon_range"}) {
@@ -406,6 +411,7 @@ Game ReadGame(const std::string& directory, std::set<std::string>& used_ids) {
   if (!game.has_pairs) {
     ReadScene(dir, game);  // first: the Monte Carlo columns depend on the players
     ReadMonteCarlo(dir, game, used_ids);
+    game.title = game.name;
     FindPaper(game);
     game.data["name"] = game.name;
     game.data["id"] = game.id;

@@ -58,6 +58,9 @@ struct Game {
   bool has_pairs{false};  ///< the directory holds an (η0, ε) sweep (summary.json)
   std::optional<MonteCarloInfo> monte_carlo;  ///< and/or Monte Carlo runs (monte_carlo.json)
   std::string directory, name, id, description, metric;
+  /// The section's heading: the game's name, and the runs' convergence protocol when the
+  /// sweep states one (summary.json "protocol").
+  std::string title;
   double q_star{1.0}, dt{0.1};
   int horizon{1}, samples{0};
   std::optional<unsigned long long> seed;
