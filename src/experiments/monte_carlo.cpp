@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -87,7 +88,8 @@ Json SolverSummary(const std::vector<RowSummary>& rows, const std::string& solve
 std::string CsvRow(const Scenario& scenario, const MonteCarloRow& row) {
   const GameDims& dims = scenario.baseline->dims();
   std::ostringstream line;
-  line.precision(10);
+  // Every digit, so that a row's start re-runs exactly.
+  line.precision(std::numeric_limits<double>::max_digits10);
   line << scenario.name << ',' << ToString(row.solver) << ',' << row.index;
   for (int i = 0; i < dims.num_players(); ++i) {
     for (const char* state : kPerturbedStates) {

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <exception>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -76,7 +77,9 @@ Json ReferenceSummary(const SolveOutcome& reference) {
 /// One line of sweep.csv, its fields in the order of csv::SweepColumns().
 std::string CsvRow(const std::string& game, const SweepRow& row) {
   std::ostringstream line;
-  line.precision(10);
+  // Every digit: a row's (eta0, epsilon) re-run with flinq solve must be the same run; the
+  // iteration is sensitive to the last bits on some games (docs/RESULTS.md).
+  line.precision(std::numeric_limits<double>::max_digits10);
   line << game << ',' << ToString(row.solver) << ',' << row.index << ',' << row.eta0 << ','
        << row.epsilon << ',' << ToString(row.status) << ',' << row.iterations << ','
        << row.solve_time_s << ',';
