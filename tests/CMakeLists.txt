@@ -37,6 +37,7 @@ flinq_add_test(solver_test
   solver/options_test.cpp
   solver/nash_certificate_test.cpp
   solver/stationarity_test.cpp
+  solver/damping_test.cpp
 )
 flinq_add_test(flat_test
   flat/transformed_cost_test.cpp

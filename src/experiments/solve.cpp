@@ -279,6 +279,7 @@ std::string ResultJson(const Scenario& scenario, const SolveOutcome& outcome) {
                    {"stationarity", stationarity},
                    {"step", record.step_size},
                    {"backtracks", record.backtracks},
+                   {"damping", record.damping},
                    {"change", Number(record.trajectory_change)},
                    {"time_s", record.time_s}});
   }

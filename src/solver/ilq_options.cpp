@@ -13,6 +13,7 @@ IlqOptions& IlqOptions::UsePaperProtocol() {
   step_growth = 1.0;
   stationarity_backtracks = 0;
   stall_window = 0;
+  adaptive_damping = false;
   return *this;
 }
 

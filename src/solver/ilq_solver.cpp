@@ -19,6 +19,11 @@ using Clock = std::chrono::steady_clock;
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr int kNonmonotoneMemory = 5;  // iterates the stationarity line search compares with
+// Adaptive damping of a singular LQ step: d = 0.1, 1, 10, … up to 1e6 until the LQ game
+// solves, then tenfold less per iteration, 0 again below 0.1.
+constexpr double kMinDamping = 0.1;
+constexpr double kMaxDamping = 1e6;
+constexpr double kDampingFactor = 10.0;
 
 double SecondsSince(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
@@ -52,7 +57,8 @@ IlqWorkspace::IlqWorkspace(const GameProblem& problem, int max_log)
       best_measure(Vector::Zero(max_log)),
       trial_costs(Vector::Zero(problem.dims().num_players())),
       trial_gradients(trial_costs),
-      trial_stationarity(trial_costs) {
+      trial_stationarity(trial_costs),
+      own_input_diagonal(Matrix::Zero(problem.dims().nu(), problem.horizon)) {
   lq_game.sparsity = problem.dynamics->sparsity();
   const int n = problem.dims().num_players();
   for (int i = 0; i < n; ++i) {
@@ -90,18 +96,20 @@ const IlqResults& IlqSolver::Solve(const Trajectory& initial, const std::vector<
 }
 
 const IlqResults& IlqSolver::Solve(const VectorCRef& x0) {
+  const auto start = Clock::now();  // the budget max_time_s covers the initial rollout
   SetInitialState(x0);
   workspace_.current.controls.setZero();
   for (Matrix& P : workspace_.strategy.P) P.setZero();
   workspace_.strategy.alpha.setZero();
   Rollout(workspace_.current, 0.0, workspace_.trial);
   std::swap(workspace_.current, workspace_.trial);
-  Run();
+  Run(start);
   return results_;
 }
 
 const IlqResults& IlqSolver::Solve(const VectorCRef& x0, const Trajectory& initial,
                                    const std::vector<Matrix>& feedback) {
+  const auto start = Clock::now();  // the budget max_time_s covers the initial rollout
   SetInitialState(x0);
   const GameDims& d = problem_->dims();
   const int K = problem_->horizon;
@@ -122,7 +130,7 @@ const IlqResults& IlqSolver::Solve(const VectorCRef& x0, const Trajectory& initi
   }
   workspace_.strategy.alpha.setZero();
   Rollout(initial, 0.0, workspace_.current);
-  Run();
+  Run(start);
   return results_;
 }
 
@@ -182,9 +190,6 @@ void IlqSolver::BuildLqGame(const Trajectory& trajectory, PhaseTimes& times) {
       problem_->costs[i]->QuadraticizeStage(problem_->time(k), trajectory.states.col(k),
                                             trajectory.controls.col(k), q,
                                             *workspace_.cost_data[i]);
-      if (options_.control_regularization > 0.0) {
-        q.R[i].diagonal().array() += options_.control_regularization;
-      }
     }
   }
   for (int i = 0; i < n; ++i) {
@@ -253,9 +258,50 @@ void IlqSolver::EvaluateStationarity(int p) {
   ws.best_measure(p) = std::isnan(measure) ? previous : std::min(previous, measure);
 }
 
+void IlqSolver::RelaxDamping() {
+  IlqWorkspace& ws = workspace_;
+  ws.damping /= kDampingFactor;
+  if (ws.damping < kMinDamping) ws.damping = 0.0;
+}
+
+LqSolveStatus IlqSolver::SolveDamped(double damping) {
+  IlqWorkspace& ws = workspace_;
+  LqGame& game = ws.lq_game;
+  const double floor = options_.control_regularization;
+  const bool damped = floor > 0.0 || damping > 0.0;
+  const GameDims& d = problem_->dims();
+  if (damped) {
+    for (int k = 0; k < problem_->horizon; ++k) {
+      for (int i = 0; i < d.num_players(); ++i) {
+        auto diagonal = game.stages[k].costs[i].R[i].diagonal();
+        auto saved = ws.own_input_diagonal.col(k).segment(d.input_offset(i), d.input_dim(i));
+        saved = diagonal;
+        diagonal.array() += floor + damping * saved.array().abs();
+      }
+    }
+  }
+  const LqSolveStatus status = lq_solver_.Solve(game, ws.strategy);
+  if (damped) {  // the game stays the undamped one that the stationarity tests read
+    for (int k = 0; k < problem_->horizon; ++k) {
+      for (int i = 0; i < d.num_players(); ++i) {
+        game.stages[k].costs[i].R[i].diagonal() =
+            ws.own_input_diagonal.col(k).segment(d.input_offset(i), d.input_dim(i));
+      }
+    }
+  }
+  return status;
+}
+
 IlqSolver::Outcome IlqSolver::SolveLqGame(int p) {
+  IlqWorkspace& ws = workspace_;
   const auto start = Clock::now();
-  const LqSolveStatus status = lq_solver_.Solve(workspace_.lq_game, workspace_.strategy);
+  LqSolveStatus status = SolveDamped(ws.damping);
+  while (status != LqSolveStatus::kSuccess && options_.adaptive_damping &&
+         ws.damping < kMaxDamping) {
+    ws.damping = std::min(kMaxDamping, std::max(kMinDamping, ws.damping * kDampingFactor));
+    status = SolveDamped(ws.damping);
+  }
+  results_.log[p].damping = ws.damping;
   results_.phase_times.lq_solve_s += SecondsSince(start);
   if (status == LqSolveStatus::kSuccess) return {};
   std::ostringstream why;
@@ -381,14 +427,14 @@ IlqSolver::Outcome IlqSolver::SecondOrderTest(Outcome converged) {
   return Outcome::Stop(SolveStatus::kSaddlePoint, why.str());
 }
 
-void IlqSolver::Run() {
-  const auto start = Clock::now();
+void IlqSolver::Run(Clock::time_point start) {
   IlqWorkspace& ws = workspace_;
   PhaseTimes& times = results_.phase_times;
   times = PhaseTimes{};
   results_.log.clear();
   results_.failed_iteration = -1;
   results_.iterations = 0;
+  ws.damping = 0.0;
   int best_iteration = 0;
   double best_measure = kInfinity;
 
@@ -399,7 +445,7 @@ void IlqSolver::Run() {
     ws.stationarity_history.col(p).setConstant(kNaN);
     ws.gradient_history.col(p).setConstant(kNaN);
     results_.log.push_back(
-        {p, step.step_size, step.backtracks, change, SecondsSince(start), kNaN});
+        {p, step.step_size, step.backtracks, change, SecondsSince(start), kNaN, 0.0});
     if (callback_) callback_(results_.log.back(), ws.current);
   };
 
@@ -424,6 +470,7 @@ void IlqSolver::Run() {
     NoMallocScope no_malloc;
     if (!lq_game_built) BuildLqGame(ws.current, times);
     EvaluateStationarity(p);
+    RelaxDamping();
     if (std::isfinite(options_.max_time_s) && p > 0 &&
         results_.log[p].stationarity < best_measure) {
       best_measure = results_.log[p].stationarity;

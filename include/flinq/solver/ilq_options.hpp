@@ -50,8 +50,13 @@ struct IlqOptions {
   /// (differs only for flat games; headings are compared modulo 2π). The reference code
   /// measured it this way; the paper, and the default, measure it in ξ.
   bool trust_region_in_nonlinear_state{false};
-  /// Added to each R_ii (Levenberg–Marquardt damping of the LQ step); 0 is the plain method.
+  /// Added to the diagonal of each R_ii in the LQ step (a fixed Levenberg–Marquardt damping);
+  /// the stationarity and second-order tests see the undamped game.
   double control_regularization{0.0};
+  /// A singular or non-finite LQ step is retried with R_ii's diagonal raised by d·|diag R_ii|,
+  /// d = 0.1, 1, 10, … up to 1e6 (Levenberg–Marquardt); d then falls tenfold per iteration.
+  /// The damped step has the same fixed points. Off: such a step ends the solve.
+  bool adaptive_damping{true};
   /// Wall-clock budget; when exceeded the solve stops with kTimeLimit.
   double max_time_s{std::numeric_limits<double>::infinity()};
 

@@ -33,6 +33,8 @@ struct IterationRecord {
   /// max_i σ_i at this iterate (StationarityEvaluator); NaN if the solve ended before it
   /// was evaluated (a failure right after the step).
   double stationarity{0.0};
+  /// The relative damping d of the LQ step taken from this iterate (IlqOptions::adaptive_damping).
+  double damping{0.0};
 };
 
 /// Wall time of each phase of a solve, summed over its iterations (seconds).

@@ -2,6 +2,7 @@
 // Iterative LQ games: the baseline of Fridovich-Keil et al. (ICRA 2020, arXiv 1909.04694).
 #pragma once
 
+#include <chrono>
 #include <functional>
 #include <memory>
 #include <string>
@@ -36,6 +37,8 @@ struct IlqWorkspace {
   Vector best_measure;          // running minimum of max_i σ_i, for the stall test
   Vector trial_costs, trial_gradients, trial_stationarity;  // a trial's J_i, ‖g_i‖, σ_i
   bool linearized{false};       // linear dynamics: A and B are computed once per solver
+  Matrix own_input_diagonal;    // nu × K: diag R_ii of the LQ game, restored after a damped solve
+  double damping{0.0};          // the current relative damping d
 };
 
 /// Solves a GameProblem by iterating: build the LQ game at the current iterate (linearize the
@@ -85,7 +88,9 @@ class IlqSolver {
     Outcome outcome;            ///< done when no trial was accepted
   };
 
-  void Run();
+  using Clock = std::chrono::steady_clock;
+  /// The iteration, timed from `start`, when the solve began (before its initial rollout).
+  void Run(Clock::time_point start);
   void SetInitialState(const VectorCRef& x0);
   /// Rolls out u = û − P(x − x̂) − η α about `reference` into `out`; false if not finite.
   bool Rollout(const Trajectory& reference, double step, Trajectory& out);
@@ -93,7 +98,12 @@ class IlqSolver {
   void BuildLqGame(const Trajectory& trajectory, PhaseTimes& times);
   /// σ_i and ‖∇_{u_i} J_i‖ of iterate p from the LQ game just built at it.
   void EvaluateStationarity(int p);
+  /// Lowers the damping tenfold, to 0 below its smallest value.
+  void RelaxDamping();
+  /// Solves the LQ game built at iterate p, damped; under adaptive_damping a singular or
+  /// non-finite solve is retried with more damping.
   Outcome SolveLqGame(int p);
+  LqSolveStatus SolveDamped(double damping);
   /// Backtracks from `initial_step` until a trial is finite, admissible and in the trust
   /// region, and (stationarity_backtracks > 0) lowers max_i σ_i below the current's.
   Step LineSearch(int p, double initial_step);

@@ -1,0 +1,97 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Damping of the LQ step: a singular LQ game is retried with damping instead of ending the
+// solve, and neither the fixed nor the adaptive damping reaches the stationarity measure.
+#include <gtest/gtest.h>
+
+#include <memory>
+#include <vector>
+
+#include "flinq/models/joint_dynamics.hpp"
+#include "flinq/models/linear_dynamics.hpp"
+#include "flinq/solver/ilq_solver.hpp"
+#include "support/games.hpp"
+
+namespace flinq {
+namespace {
+
+/// ℓ_i = ½u_i² per stage and ℓ_i^K = −¼(x_1 + x_2)²: each player's own problem is convex
+/// (input Hessian 1 − ½ > 0) but with one step of x⁺ = x + u the players' joint first-order
+/// system [[½, −½], [−½, ½]] is singular.
+class SharedTargetCost final : public PlayerCostModel {
+ public:
+  SharedTargetCost(GameDims dims, int player) : dims_(std::move(dims)), player_(player) {}
+  const GameDims& dims() const override { return dims_; }
+  bool ReadsInput(int j) const override { return j == player_; }
+  double StageCost(double, const VectorCRef&, const VectorCRef& u, CostData&) const override {
+    return 0.5 * u(player_) * u(player_);
+  }
+  double TerminalCost(double, const VectorCRef& x, CostData&) const override {
+    return -0.25 * (x(0) + x(1)) * (x(0) + x(1));
+  }
+  void QuadraticizeStage(double, const VectorCRef&, const VectorCRef& u, StageQuadratic& out,
+                         CostData&) const override {
+    out.SetZero();
+    out.R[player_](0, 0) = 1.0;
+    out.r[player_](0) = u(player_);
+  }
+  void QuadraticizeTerminal(double, const VectorCRef& x, MatrixRef Q, VectorRef l,
+                            CostData&) const override {
+    Q.setConstant(-0.5);
+    l.setConstant(-0.5 * (x(0) + x(1)));
+  }
+
+ private:
+  GameDims dims_;
+  int player_;
+};
+
+std::shared_ptr<GameProblem> SingularLqGame() {
+  auto integrator = std::make_shared<LinearDynamics>(
+      LinearDynamics::Continuous(Matrix::Zero(1, 1), Matrix::Ones(1, 1)));
+  auto problem = std::make_shared<GameProblem>();
+  problem->dynamics = std::make_shared<JointDynamics>(
+      std::vector<std::shared_ptr<const ControlAffineDynamics>>{integrator, integrator},
+      Discretization{1.0, Integrator::kEuler, 1});
+  for (int i = 0; i < 2; ++i) {
+    problem->costs.push_back(std::make_shared<SharedTargetCost>(problem->dynamics->dims(), i));
+  }
+  problem->initial_state = Vector::Zero(2);
+  problem->initial_state(0) = 1.0;  // not stationary at zero inputs: a step is needed
+  problem->horizon = 1;
+  return problem;
+}
+
+TEST(Damping, ASingularLqStepIsRetriedDampedInsteadOfEndingTheSolve) {
+  IlqOptions undamped;
+  undamped.adaptive_damping = false;
+  undamped.max_iterations = 5;
+  IlqSolver plain(SingularLqGame(), undamped);
+  const IlqResults& failed = plain.Solve();
+  EXPECT_EQ(failed.status, SolveStatus::kNumericalFailure);
+  EXPECT_EQ(failed.failed_iteration, 1);
+  EXPECT_NE(failed.message.find("singular"), std::string::npos) << failed.message;
+
+  IlqOptions damped = undamped;
+  damped.adaptive_damping = true;
+  IlqSolver solver(SingularLqGame(), damped);
+  const IlqResults& results = solver.Solve();
+  EXPECT_NE(results.status, SolveStatus::kNumericalFailure) << results.message;
+  EXPECT_GE(results.iterations, 1);
+  EXPECT_GT(results.log[0].damping, 0.0);
+  EXPECT_GT(results.log[1].trajectory_change, 0.0);  // the damped step was taken
+}
+
+TEST(Damping, RegularizationDoesNotWeakenTheStationarityMeasure) {
+  IlqOptions options;
+  options.max_iterations = 1;
+  IlqSolver plain(testing::TwoUnicyclesSwapping(), options);
+  const double measure = plain.Solve().log[0].stationarity;
+  options.control_regularization = 1e3;  // a large R_ii would shrink σ_i = ½gᵀR_ii⁻¹g/|J_i|
+  IlqSolver regularized(testing::TwoUnicyclesSwapping(), options);
+  const IlqResults& results = regularized.Solve();
+  EXPECT_EQ(results.log[0].stationarity, measure);
+  EXPECT_GT(measure, 0.0);
+}
+
+}  // namespace
+}  // namespace flinq
