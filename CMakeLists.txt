@@ -197,6 +197,9 @@ install(TARGETS flinq_core flinq_models flinq_costs flinq_lq flinq_solver flinq_
 install(TARGETS flinq RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/flinq DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(EXPORT flinqTargets NAMESPACE flinq:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/flinq)
+# The same targets for a project that uses the build tree: -Dflinq_DIR=<this build directory>
+# finds flinqConfig.cmake below, which includes this file beside it.
+export(EXPORT flinqTargets NAMESPACE flinq:: FILE ${PROJECT_BINARY_DIR}/flinqTargets.cmake)
 include(CMakePackageConfigHelpers)
 configure_package_config_file(cmake/flinqConfig.cmake.in
   ${PROJECT_BINARY_DIR}/flinqConfig.cmake INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/flinq)

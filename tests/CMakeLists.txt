@@ -77,3 +77,4 @@ add_test(NAME report_browser
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/report/report_browser_test.sh $<TARGET_FILE:flinq>)
 set_tests_properties(report_browser PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
 add_subdirectory(fuzz)
+add_subdirectory(packaging)
