@@ -1,0 +1,2 @@
+// A private header of the experiments layer.
+#pragma once
