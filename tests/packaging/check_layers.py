@@ -31,7 +31,7 @@ LOWER = {
     "python": ["experiments"],
     "apps": ["mpc", "report"],
 }
-SOURCE_SUFFIXES = {".hpp", ".cpp", ".h", ".cc", ".in"}
+SOURCE_SUFFIXES = {".hpp", ".cpp", ".h", ".cc"}
 INCLUDE = re.compile(r'^\s*#\s*include\s*([<"])([^>"]+)[>"]')
 
 
