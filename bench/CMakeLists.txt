@@ -9,3 +9,6 @@ add_executable(flinq_bench
 target_link_libraries(flinq_bench PRIVATE flinq::experiments benchmark::benchmark_main)
 target_link_libraries(flinq_bench PRIVATE flinq::mpc)
 flinq_set_warnings(flinq_bench)
+add_executable(flinq_bench_quadraticize bench_quadraticize.cpp)
+target_link_libraries(flinq_bench_quadraticize PRIVATE flinq::experiments benchmark::benchmark_main)
+flinq_set_warnings(flinq_bench_quadraticize)

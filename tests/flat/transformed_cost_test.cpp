@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Costs on (x, u) transformed into (ξ, z): exact gradients and Hessians by finite differences,
 // including coupled terms whose derivatives reach another player's ξ; the Gauss–Newton Hessian
-// against Jᵀ ∇²ℓ J with J by finite differences; and the drop option.
+// against Jᵀ ∇²ℓ J with J by finite differences; the block-sparse fast path against a dense
+// chain rule through the maps' analytic derivatives, to 1e-9; and the drop option.
 #include "flinq/flat/transformed_cost.hpp"
 
 #include <gtest/gtest.h>
@@ -9,6 +10,9 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <random>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "flinq/core/check.hpp"
 #include "flinq/costs/basic_terms.hpp"
@@ -25,6 +29,7 @@ namespace {
 using testing::NumericalGradient;
 using testing::NumericalJacobian;
 using testing::RelativeError;
+using testing::UniformMatrix;
 using testing::UniformVector;
 
 struct Fixture {
@@ -183,8 +188,7 @@ TEST(TransformedCost, GaussNewtonHessianIsTheMapsJacobianAroundTheXSpaceHessian)
     cost.QuadraticizeStage(0.3, xi, z, q, *data);
     EXPECT_LT(RelativeError(Assemble(d, q), expected), 1e-5) << "sample " << sample;
     exact.QuadraticizeStage(0.3, xi, z, qe, *exact_data);
-    largest_exact_gap =
-        std::max(largest_exact_gap, RelativeError(Assemble(d, qe), Assemble(d, q)));
+    largest_exact_gap = std::max(largest_exact_gap, RelativeError(Assemble(d, qe), Assemble(d, q)));
   }
   // The dropped second-order map terms are not negligible (else this test could not fail).
   EXPECT_GT(largest_exact_gap, 1e-2);
@@ -289,6 +293,156 @@ TEST(TransformedCost, DropOptionKeepsOnlyTheDecouplingMatrixOnControls) {
   states.QuadraticizeStage(0.0, xi, z, qs, *ds);
   EXPECT_LT(RelativeError(qd.Q, qs.Q), 1e-12);
   EXPECT_LT(RelativeError(qd.l, qs.l), 1e-12);
+}
+
+/// ½ wᵀKw + gᵀw in w = (x, u) with a dense symmetric K: every block of Q, H and R nonzero, so
+/// every player's maps reach the transformed derivatives (the fixture's are sparse).
+class DenseQuadraticCost final : public PlayerCostModel {
+ public:
+  DenseQuadraticCost(GameDims dims, std::mt19937& rng) : dims_(std::move(dims)) {
+    const int nw = dims_.nx() + dims_.nu();
+    const Matrix A = UniformMatrix(rng, nw, nw, -1.0, 1.0);
+    K_ = A + A.transpose();
+    g_ = UniformVector(rng, nw, -1.0, 1.0);
+  }
+  const GameDims& dims() const override { return dims_; }
+  bool ReadsInput(int) const override { return true; }
+  double StageCost(double, const VectorCRef& x, const VectorCRef& u, CostData&) const override {
+    Vector w(x.size() + u.size());
+    w << x, u;
+    return 0.5 * w.dot(K_ * w) + g_.dot(w);
+  }
+  double TerminalCost(double, const VectorCRef& x, CostData&) const override {
+    const int n = dims_.nx();
+    return 0.5 * x.dot(K_.topLeftCorner(n, n) * x) + g_.head(n).dot(x);
+  }
+  void QuadraticizeStage(double, const VectorCRef& x, const VectorCRef& u, StageQuadratic& out,
+                         CostData&) const override {
+    Vector w(x.size() + u.size());
+    w << x, u;
+    const Vector grad = K_ * w + g_;
+    const int n = dims_.nx();
+    out.Q = K_.topLeftCorner(n, n);
+    out.l = grad.head(n);
+    for (int j = 0; j < dims_.num_players(); ++j) {
+      const int row = n + dims_.input_offset(j), k = dims_.input_dim(j);
+      out.R[j] = K_.block(row, row, k, k);
+      out.r[j] = grad.segment(row, k);
+      out.H[j] = K_.block(row, 0, k, n);
+    }
+  }
+  void QuadraticizeTerminal(double, const VectorCRef& x, MatrixRef Q, VectorRef l,
+                            CostData&) const override {
+    const int n = dims_.nx();
+    Q = K_.topLeftCorner(n, n);
+    l = K_.topLeftCorner(n, n) * x + g_.head(n);
+  }
+
+ private:
+  GameDims dims_;
+  Matrix K_;
+  Vector g_;
+};
+
+/// The transformed gradient and Hessian over (ξ, z), by the chain rule in dense matrices:
+/// J = ∂(x, u)/∂(ξ, z) from every player's analytic map derivatives, then Jᵀ∇²ℓJ plus, for
+/// kExact, the maps' curvature weighted by ∇ℓ. `drop` ignores u's dependence on ξ. Terminal
+/// (no inputs) when z is empty.
+struct DenseTransform {
+  Vector gradient;
+  Matrix hessian;
+};
+DenseTransform DenseChainRule(const PlayerCostModel& x_cost, const FlatJointDynamics& flat,
+                              const Vector& xi, const Vector& z, bool drop, bool exact) {
+  const GameDims& d = flat.dims();
+  const bool terminal = z.size() == 0;
+  const int nx = d.nx(), nw = nx + (terminal ? 0 : d.nu());
+  const Vector zz = terminal ? Vector::Zero(d.nu()) : z;
+  Matrix J = Matrix::Zero(nw, nw);
+  Vector x(nx), u(d.nu());
+  std::vector<FlatMapDerivatives> maps;
+  for (int j = 0; j < d.num_players(); ++j) {
+    const int o = d.state_offset(j), n = d.state_dim(j), c = d.input_offset(j), k = d.input_dim(j);
+    maps.push_back(flat.player(j).CreateMapDerivatives());
+    flat.player(j).MapDerivatives(xi.segment(o, n), zz.segment(c, k), maps[j]);
+    x.segment(o, n) = maps[j].x;
+    u.segment(c, k) = maps[j].u;
+    J.block(o, o, n, n) = maps[j].dx_dxi;
+    if (terminal) continue;
+    if (!drop) J.block(nx + c, o, k, n) = maps[j].du_dxi;
+    J.block(nx + c, nx + c, k, k) = maps[j].du_dz;
+  }
+  StageQuadratic q(d);
+  auto data = x_cost.CreateData();
+  Vector g(nw);
+  if (terminal) {
+    x_cost.QuadraticizeTerminal(0.3, x, q.Q, q.l, *data);
+  } else {
+    x_cost.QuadraticizeStage(0.3, x, u, q, *data);
+  }
+  g.head(nx) = q.l;
+  for (int j = 0; !terminal && j < d.num_players(); ++j) {
+    g.segment(nx + d.input_offset(j), d.input_dim(j)) = q.r[j];
+  }
+  const Matrix K = terminal ? q.Q : Assemble(d, q);
+  DenseTransform out{J.transpose() * g, J.transpose() * K * J};
+  for (int j = 0; exact && j < d.num_players(); ++j) {
+    const int o = d.state_offset(j), n = d.state_dim(j), c = d.input_offset(j), k = d.input_dim(j);
+    for (int p = 0; p < n; ++p) out.hessian.block(o, o, n, n) += g(o + p) * maps[j].d2x_dxi2[p];
+    for (int r = 0; !terminal && !drop && r < k; ++r) {
+      const double weight = g(nx + c + r);
+      out.hessian.block(o, o, n, n) += weight * maps[j].d2u_dxi2[r];
+      out.hessian.block(nx + c, o, k, n) += weight * maps[j].d2u_dzdxi[r];
+      out.hessian.block(o, nx + c, n, k) += weight * maps[j].d2u_dzdxi[r].transpose();
+    }
+  }
+  return out;
+}
+
+/// Largest entry error relative to the largest entry of the reference.
+double ScaledError(const Matrix& a, const Matrix& reference) {
+  return (a - reference).cwiseAbs().maxCoeff() / reference.cwiseAbs().maxCoeff();
+}
+
+TEST(TransformedCost, FastPathMatchesTheDenseChainRule) {
+  const Fixture f = MakeFixture();
+  const GameDims& d = f.flat->dims();
+  std::mt19937 rng(31);
+  const std::vector<std::shared_ptr<const PlayerCostModel>> x_costs = {
+      f.cost, std::make_shared<DenseQuadraticCost>(d, rng)};
+  for (const auto& x_cost : x_costs) {
+    for (const bool drop : {false, true}) {
+      for (const auto curvature : {TransformCurvature::kGaussNewton, TransformCurvature::kExact}) {
+        const bool exact = curvature == TransformCurvature::kExact;
+        const TransformedCost cost(x_cost, f.flat, drop, curvature);
+        auto data = cost.CreateData();
+        for (int sample = 0; sample < 10; ++sample) {
+          const Vector xi = RandomFlatState(rng, *f.flat);
+          const Vector z = UniformVector(rng, d.nu(), -2.0, 2.0);
+          const DenseTransform stage = DenseChainRule(*x_cost, *f.flat, xi, z, drop, exact);
+          StageQuadratic q(d);
+          cost.QuadraticizeStage(0.3, xi, z, q, *data);
+          Vector gradient(d.nx() + d.nu());
+          gradient.head(d.nx()) = q.l;
+          for (int j = 0; j < d.num_players(); ++j) {
+            gradient.segment(d.nx() + d.input_offset(j), d.input_dim(j)) = q.r[j];
+          }
+          const std::string where = "drop " + std::to_string(drop) + " exact " +
+                                    std::to_string(exact) + " sample " + std::to_string(sample);
+          EXPECT_LT(ScaledError(gradient, stage.gradient), 1e-9) << where;
+          EXPECT_LT(ScaledError(Assemble(d, q), stage.hessian), 1e-9) << where;
+
+          const DenseTransform terminal =
+              DenseChainRule(*x_cost, *f.flat, xi, Vector(), drop, exact);
+          Matrix Q(d.nx(), d.nx());
+          Vector l(d.nx());
+          cost.QuadraticizeTerminal(0.3, xi, Q, l, *data);
+          EXPECT_LT(ScaledError(l, terminal.gradient), 1e-9) << where;
+          EXPECT_LT(ScaledError(Q, terminal.hessian), 1e-9) << where;
+        }
+      }
+    }
+  }
 }
 
 TEST(TransformedCost, RejectsMismatchedDims) {

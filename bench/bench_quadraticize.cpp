@@ -1,0 +1,142 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Quadraticizing every player's cost over the horizon, as IlqSolver::BuildLqGame does, for a
+// bundled game's direct flat costs and for its (x, u) costs wrapped in TransformedCost, both
+// along the direct flat solve's trajectory; and the ratio of the two, timed interleaved in one
+// run so that the machine's load cancels.
+#include <benchmark/benchmark.h>
+
+#include <ctime>
+#include <memory>
+#include <vector>
+
+#include "flinq/experiments/solve.hpp"
+#include "flinq/flat/transformed_cost.hpp"
+#include "flinq/lq/lq_game.hpp"
+#include "flinq/scenarios/bundled.hpp"
+
+namespace flinq {
+namespace {
+
+/// One formulation's costs with their scratch and outputs, along a fixed (ξ, z) trajectory.
+class Quadraticization {
+ public:
+  Quadraticization(const GameProblem& flat,
+                   std::vector<std::shared_ptr<const PlayerCostModel>> costs,
+                   const Trajectory& trajectory)
+      : flat_(flat), costs_(std::move(costs)), trajectory_(trajectory) {
+    const GameDims& d = flat.dims();
+    for (const auto& cost : costs_) data_.push_back(cost->CreateData());
+    stages_.assign(static_cast<std::size_t>(flat.horizon) * costs_.size(), StageQuadratic(d));
+    terminal_Q_ = Matrix::Zero(d.nx(), d.nx());
+    terminal_l_ = Vector::Zero(d.nx());
+  }
+
+  /// Every player's stage and terminal quadratic along the trajectory.
+  void Run() {
+    const int K = flat_.horizon, n = static_cast<int>(costs_.size());
+    for (int k = 0; k < K; ++k) {
+      for (int i = 0; i < n; ++i) {
+        costs_[i]->QuadraticizeStage(flat_.time(k), trajectory_.states.col(k),
+                                     trajectory_.controls.col(k), stages_[k * n + i], *data_[i]);
+      }
+    }
+    for (int i = 0; i < n; ++i) {
+      costs_[i]->QuadraticizeTerminal(flat_.time(K), trajectory_.states.col(K), terminal_Q_,
+                                      terminal_l_, *data_[i]);
+    }
+    benchmark::DoNotOptimize(stages_.back().Q.data());
+    benchmark::DoNotOptimize(terminal_Q_.data());
+  }
+
+ private:
+  const GameProblem& flat_;
+  std::vector<std::shared_ptr<const PlayerCostModel>> costs_;
+  const Trajectory& trajectory_;
+  std::vector<std::unique_ptr<CostData>> data_;
+  std::vector<StageQuadratic> stages_;
+  Matrix terminal_Q_;
+  Vector terminal_l_;
+};
+
+/// A bundled game (direct flat costs), its transformed costs and the direct flat solution.
+struct Game {
+  Scenario scenario;
+  Trajectory trajectory;
+  std::vector<std::shared_ptr<const PlayerCostModel>> transformed;
+
+  explicit Game(const char* name) : scenario(LoadScenario(name)) {
+    const IlqOptions options = ResolveOptions(scenario, SolverKind::kFlat, OptionOverrides{});
+    trajectory = SolveScenario(scenario, SolverKind::kFlat, options).results.trajectory;
+    for (const auto& cost : scenario.baseline->costs) {
+      transformed.push_back(std::make_shared<TransformedCost>(cost, scenario.flat.flat, false));
+    }
+  }
+  Quadraticization Direct() const {
+    return Quadraticization(*scenario.flat.problem, scenario.flat.problem->costs, trajectory);
+  }
+  Quadraticization Transformed() const {
+    return Quadraticization(*scenario.flat.problem, transformed, trajectory);
+  }
+};
+
+const Game& Cached(const char* name) {
+  // Built once per game and process: the solve is not part of what is timed.
+  static std::vector<std::unique_ptr<Game>> games;
+  for (const auto& game : games) {
+    if (game->scenario.name == name) return *game;
+  }
+  games.push_back(std::make_unique<Game>(name));
+  return *games.back();
+}
+
+void Quadraticize(benchmark::State& state, const char* name, bool transformed) {
+  const Game& game = Cached(name);
+  Quadraticization q = transformed ? game.Transformed() : game.Direct();
+  for (auto _ : state) q.Run();
+}
+
+double ThreadSeconds() {
+  timespec now{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &now);
+  return static_cast<double>(now.tv_sec) + 1e-9 * static_cast<double>(now.tv_nsec);
+}
+
+// CPU time of the thread, which other processes on the shared machine do not inflate.
+double SecondsOf(Quadraticization& q) {
+  const double start = ThreadSeconds();
+  q.Run();
+  return ThreadSeconds() - start;
+}
+
+// Counter "ratio": transformed time over direct time, both timed in every iteration.
+void Ratio(benchmark::State& state, const char* name) {
+  const Game& game = Cached(name);
+  Quadraticization direct = game.Direct(), transformed = game.Transformed();
+  double direct_s = 0.0, transformed_s = 0.0;
+  for (auto _ : state) {
+    direct_s += SecondsOf(direct);
+    transformed_s += SecondsOf(transformed);
+  }
+  state.counters["ratio"] = transformed_s / direct_s;
+  state.counters["direct_ms"] = 1e3 * direct_s / static_cast<double>(state.iterations());
+  state.counters["transform_ms"] = 1e3 * transformed_s / static_cast<double>(state.iterations());
+}
+
+BENCHMARK_CAPTURE(Quadraticize, intersection_direct, "intersection", false)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(Quadraticize, intersection_transform, "intersection", true)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(Quadraticize, overtaking_direct, "overtaking", false)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(Quadraticize, overtaking_transform, "overtaking", true)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(Quadraticize, roundabout_direct, "roundabout", false)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(Quadraticize, roundabout_transform, "roundabout", true)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(Ratio, intersection, "intersection")->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(Ratio, overtaking, "overtaking")->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(Ratio, roundabout, "roundabout")->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+}  // namespace flinq
