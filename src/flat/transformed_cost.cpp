@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "flinq/flat/transformed_cost.hpp"
 
+#include <algorithm>
 #include <utility>
 #include <vector>
 
@@ -9,28 +10,40 @@
 namespace flinq {
 namespace {
 
-/// Per-player scratch: map derivatives and products of the player's sizes (n_j, k_j).
-struct PlayerScratch {
-  FlatMapDerivatives maps;
-  Matrix JtQ;  // (∂λ/∂ξ)ᵀ Q's rows of the player, n × nx (of which the non-position rows)
-  Matrix RM;   // R_j M⁻¹, k × k
-  Matrix RG;   // R_j ∂u/∂ξ, k × n
-  Matrix HJ;   // H_j ∂λ/∂ξ, k × nx
-};
+// λ is the identity on a player's first two entries (the positions), and neither λ's other
+// entries nor u depend on them: ∂λ/∂ξ = diag(I₂, T) and ∂u/∂ξ = [0 G] (FlatMapDerivatives).
+// Only a player's m = n − 2 "tail" rows and columns change.
+constexpr int kNumPositions = 2;
 
 struct TransformedCostData final : CostData {
   std::unique_ptr<CostData> inner;
   Vector x, u, zero_z;
-  StageQuadratic quadratic;  // of the x-space cost
-  Matrix QJ;                 // Q ∂λ/∂ξ, nx × nx
-  std::vector<PlayerScratch> players;
+  std::vector<FlatMapDerivatives> maps;
   // mapped[j]: player j's map derivatives are current. A player whose inputs the cost does
-  // not read and whose x-space derivatives touch only its positions keeps ∂λ/∂ξ = I there
-  // (λ is the identity on positions), so its maps are not evaluated at all.
+  // not read and whose x-space derivatives touch only its positions keeps ∂λ/∂ξ = I there,
+  // so its maps are not evaluated at all.
   std::vector<char> mapped;
+  // Scratch, sized for the largest player (m tail entries, k inputs) and the joint state.
+  Matrix column_strip;  // nx × m: Q's block rows times T
+  Matrix row_strip;     // m × nx: Tᵀ times Q's block columns
+  Matrix HJ;            // k × nx: H ∂λ/∂ξ
+  Matrix RG;            // k × m: R G
+  Matrix RM;            // k × k: R M⁻¹
+  Vector l_tail;        // m: the x-space l of the tail, read by the exact curvature
+  Vector r;             // k: the x-space r, read after r̃ overwrites it
 };
 
 TransformedCostData& Cast(CostData& data) { return static_cast<TransformedCostData&>(data); }
+
+int TailDim(const GameDims& d, int j) { return d.state_dim(j) - kNumPositions; }
+int TailOffset(const GameDims& d, int j) { return d.state_offset(j) + kNumPositions; }
+
+/// Every entry zero, by one vectorized reduction (a NaN or ∞ counts as nonzero; entries below
+/// 1e-154 in magnitude as zero, their squares underflowing: an error far below rounding).
+template <typename Derived>
+bool IsZero(const Eigen::MatrixBase<Derived>& block) {
+  return block.squaredNorm() == 0.0;
+}
 
 }  // namespace
 
@@ -45,6 +58,7 @@ TransformedCost::TransformedCost(std::shared_ptr<const PlayerCostModel> cost,
   FLINQ_THROW_UNLESS(flat_ != nullptr, "transformed cost: the flat system is null");
   FLINQ_THROW_UNLESS(cost_->dims() == flat_->dims(),
                      "transformed cost: the x-space cost was built for other game dimensions");
+  for (int j = 0; j < dims().num_players(); ++j) reads_input_.push_back(cost_->ReadsInput(j));
 }
 
 std::unique_ptr<CostData> TransformedCost::CreateData() const {
@@ -54,14 +68,20 @@ std::unique_ptr<CostData> TransformedCost::CreateData() const {
   data->x = Vector::Zero(d.nx());
   data->u = Vector::Zero(d.nu());
   data->zero_z = Vector::Zero(d.nu());
-  data->quadratic = StageQuadratic(d);
-  data->QJ = Matrix::Zero(d.nx(), d.nx());
+  int m = 0, k = 0;
   for (int j = 0; j < d.num_players(); ++j) {
-    const int n = d.state_dim(j), k = d.input_dim(j);
-    data->players.push_back({flat_->player(j).CreateMapDerivatives(), Matrix::Zero(n, d.nx()),
-                             Matrix::Zero(k, k), Matrix::Zero(k, n), Matrix::Zero(k, d.nx())});
+    data->maps.push_back(flat_->player(j).CreateMapDerivatives());
+    m = std::max(m, TailDim(d, j));
+    k = std::max(k, d.input_dim(j));
   }
   data->mapped.assign(d.num_players(), 0);
+  data->column_strip = Matrix::Zero(d.nx(), m);
+  data->row_strip = Matrix::Zero(m, d.nx());
+  data->HJ = Matrix::Zero(k, d.nx());
+  data->RG = Matrix::Zero(k, m);
+  data->RM = Matrix::Zero(k, k);
+  data->l_tail = Vector::Zero(m);
+  data->r = Vector::Zero(k);
   return data;
 }
 
@@ -81,45 +101,127 @@ double TransformedCost::TerminalCost(double t, const VectorCRef& xi, CostData& d
 
 namespace {
 
-// λ is the identity on a player's first two entries (the positions).
-constexpr int kNumPositions = 2;
-
-/// True when the x-space derivatives reach player j's non-position entries.
-bool ReachesBeyondPositions(const GameDims& d, int j, const StageQuadratic& q, bool has_inputs) {
-  const int o = d.state_offset(j) + kNumPositions, m = d.state_dim(j) - kNumPositions;
-  if (!q.l.segment(o, m).isZero(0.0) || !q.Q.middleRows(o, m).isZero(0.0)) return true;
-  for (int i = 0; has_inputs && i < d.num_players(); ++i) {
-    if (!q.H[i].middleCols(o, m).isZero(0.0)) return true;
+/// True when the x-space derivatives reach player j's tail: its entries of l, its columns
+/// of Q (Q is a Hessian, symmetric, so also its rows) or of the H of an input in `read`
+/// (the others' H stay zero, StageQuadratic).
+bool ReachesBeyondPositions(const GameDims& d, int j, const MatrixCRef& Q, const VectorCRef& l,
+                            const std::vector<Matrix>* H, const std::vector<char>& read) {
+  const int o = TailOffset(d, j), m = TailDim(d, j);
+  if (!IsZero(l.segment(o, m)) || !IsZero(Q.middleCols(o, m))) return true;
+  for (int i = 0; H != nullptr && i < d.num_players(); ++i) {
+    if (read[i] && !IsZero((*H)[i].middleCols(o, m))) return true;
   }
   return false;
 }
 
-/// Q̃ = JᵀQJ + Σ_p l_p ∇²λ_p (the sum only with `exact`) and l̃ = Jᵀl, J = ∂λ/∂ξ block
-/// diagonal, with J's block taken as I for the players that are not `mapped`. Each block is
-/// diag(I, T) (FlatMapDerivatives), so only the non-position rows and columns change.
-void TransformStateTerms(const GameDims& d, const MatrixCRef& Q, const VectorCRef& l, bool exact,
-                         TransformedCostData& w, MatrixRef Q_out, VectorRef l_out) {
-  Q_out = Q;
-  l_out = l;
+/// In place, Q ← J_jᵀ Q J_j and l ← J_jᵀ l (plus Σ_p l_p ∇²λ_p with `exact`) for J_j =
+/// diag(I, T) on player j's block: only Q's tail columns and rows of j change. With M = m
+/// known at compile time (a car, a unicycle) one row or column of Q at a time, T in
+/// registers, skipping the zero ones (most: the other players' rows are zero but for the
+/// positions that proximity terms couple); otherwise as two dense strips.
+template <int M>
+void TransformPlayerState(const GameDims& d, int j, const FlatMapDerivatives& maps, bool exact,
+                          TransformedCostData& w, MatrixRef Q, VectorRef l) {
+  const int o = TailOffset(d, j), m = TailDim(d, j);
+  const auto T = maps.dx_dxi.bottomRightCorner<M, M>(m, m);
+  if constexpr (M != Eigen::Dynamic) {
+    const Eigen::Matrix<double, M, M> T_fixed = T;
+    for (int row = 0; row < d.nx(); ++row) {
+      const Eigen::Matrix<double, 1, M> q = Q.block<1, M>(row, o);
+      if (!(q.array() != 0.0).any()) continue;
+      Q.block<1, M>(row, o).noalias() = q * T_fixed;
+    }
+    for (int col = 0; col < d.nx(); ++col) {
+      const Eigen::Matrix<double, M, 1> q = Q.block<M, 1>(o, col);
+      if (!(q.array() != 0.0).any()) continue;
+      Q.block<M, 1>(o, col).noalias() = T_fixed.transpose() * q;
+    }
+  } else {
+    auto columns = w.column_strip.leftCols(m);
+    columns.noalias() = Q.middleCols(o, m).lazyProduct(T);
+    Q.middleCols(o, m) = columns;
+    auto rows = w.row_strip.topRows(m);
+    rows.noalias() = T.transpose().lazyProduct(Q.middleRows(o, m));
+    Q.middleRows(o, m) = rows;
+  }
+  auto l_tail = w.l_tail.head<M>(m);
+  l_tail = l.segment<M>(o, m);
+  l.segment<M>(o, m).noalias() = T.transpose().lazyProduct(l_tail);
+  const int o0 = d.state_offset(j), n = d.state_dim(j);
+  for (int p = 0; exact && p < m; ++p) {
+    Q.block(o0, o0, n, n) += l_tail(p) * maps.d2x_dxi2[kNumPositions + p];
+  }
+}
+
+/// TransformPlayerState for every mapped player, with the sizes of a car (m = 4) and of a
+/// unicycle (m = 2) fixed at compile time.
+void TransformStateTerms(const GameDims& d, bool exact, TransformedCostData& w, MatrixRef Q,
+                         VectorRef l) {
   for (int j = 0; j < d.num_players(); ++j) {
     if (!w.mapped[j]) continue;
-    const int o = d.state_offset(j) + kNumPositions, m = d.state_dim(j) - kNumPositions;
-    PlayerScratch& s = w.players[j];
-    const FlatMapDerivatives& maps = s.maps;
-    const auto T = maps.dx_dxi.bottomRightCorner(m, m);
-    auto QT = w.QJ.leftCols(m);
-    QT.noalias() = Q_out.middleCols(o, m).lazyProduct(T);
-    Q_out.middleCols(o, m) = QT;
-    auto TtQ = s.JtQ.topRows(m);
-    TtQ.noalias() = T.transpose().lazyProduct(Q_out.middleRows(o, m));
-    Q_out.middleRows(o, m) = TtQ;
-    l_out.segment(o, m).noalias() = T.transpose().lazyProduct(l.segment(o, m));
-    if (!exact) continue;
-    const int n = d.state_dim(j), o0 = d.state_offset(j);
-    for (int p = kNumPositions; p < n; ++p) {
-      Q_out.block(o0, o0, n, n) += l(o0 + p) * maps.d2x_dxi2[p];
+    switch (TailDim(d, j)) {
+      case 4:
+        TransformPlayerState<4>(d, j, w.maps[j], exact, w, Q, l);
+        break;
+      case 2:
+        TransformPlayerState<2>(d, j, w.maps[j], exact, w, Q, l);
+        break;
+      default:
+        TransformPlayerState<Eigen::Dynamic>(d, j, w.maps[j], exact, w, Q, l);
     }
   }
+}
+
+/// The terms of player j's input in place in `out`, which holds the x-space quadratic with
+/// its state terms already transformed. u_j is affine in z_j: R̃ = M⁻ᵀRM⁻¹, r̃ = M⁻ᵀr, and
+/// the x–u cross term maps to M⁻ᵀH J. Unless `drop`, u_j also depends on ξ_j's tail through
+/// G: first-order terms Gᵀr, GᵀRG, M⁻ᵀRG and the cross term's GᵀHJ; with `exact` also the
+/// second-order ones through ∇²u and ∂²u/∂z∂ξ. M, K: tail and input sizes, as above.
+template <int M, int K>
+void TransformInputTerms(const GameDims& d, int j, bool drop, bool exact, TransformedCostData& w,
+                         StageQuadratic& out) {
+  const int o = TailOffset(d, j), m = TailDim(d, j), k = d.input_dim(j);
+  const FlatMapDerivatives& maps = w.maps[j];
+  const auto M_inv = maps.du_dz.topLeftCorner<K, K>(k, k);
+  auto R = out.R[j].topLeftCorner<K, K>(k, k);
+  auto r = out.r[j].head<K>(k);
+  Matrix& H = out.H[j];
+  auto r_x = w.r.head<K>(k);
+  r_x = r;
+  // PlayerCost never couples x and u; skip the cross term's products where it is zero.
+  const bool coupled = !IsZero(H);
+  auto HJ = w.HJ.topRows<K>(k);
+  if (coupled) {
+    HJ = H;
+    for (int l = 0; l < d.num_players(); ++l) {
+      if (!w.mapped[l]) continue;
+      const int ol = TailOffset(d, l), ml = TailDim(d, l);
+      HJ.middleCols(ol, ml).noalias() =
+          H.middleCols(ol, ml).lazyProduct(w.maps[l].dx_dxi.bottomRightCorner(ml, ml));
+    }
+    H.noalias() = M_inv.transpose().lazyProduct(HJ);
+  }
+  if (!drop) {
+    const auto G = maps.du_dxi.block<K, M>(0, kNumPositions, k, m);
+    auto RG = w.RG.topLeftCorner<K, M>(k, m);
+    RG.noalias() = R.lazyProduct(G);
+    out.l.segment<M>(o, m).noalias() += G.transpose().lazyProduct(r_x);
+    out.Q.block<M, M>(o, o, m, m).noalias() += G.transpose().lazyProduct(RG);
+    H.middleCols<M>(o, m).noalias() += M_inv.transpose().lazyProduct(RG);
+    if (coupled) {
+      out.Q.middleRows<M>(o, m).noalias() += G.transpose().lazyProduct(HJ);
+      out.Q.middleCols<M>(o, m).noalias() += HJ.transpose().lazyProduct(G);
+    }
+    const int o0 = d.state_offset(j), n = d.state_dim(j);
+    for (int c = 0; exact && c < k; ++c) {
+      out.Q.block(o0, o0, n, n) += r_x(c) * maps.d2u_dxi2[c];
+      H.middleCols(o0, n) += r_x(c) * maps.d2u_dzdxi[c];
+    }
+  }
+  auto RM = w.RM.topLeftCorner<K, K>(k, k);
+  RM.noalias() = R.lazyProduct(M_inv);
+  R.noalias() = M_inv.transpose().lazyProduct(RM);
+  r.noalias() = M_inv.transpose().lazyProduct(r_x);
 }
 
 }  // namespace
@@ -130,7 +232,7 @@ void TransformedCost::MapPlayer(int j, const VectorCRef& xi, const VectorCRef& z
   const GameDims& d = dims();
   const int o = d.state_offset(j), n = d.state_dim(j);
   const int c = d.input_offset(j), k = d.input_dim(j);
-  FlatMapDerivatives& maps = w.players[j].maps;
+  FlatMapDerivatives& maps = w.maps[j];
   if (curvature_ == TransformCurvature::kExact) {
     flat_->player(j).MapDerivatives(xi.segment(o, n), z.segment(c, k), maps);
   } else {
@@ -149,56 +251,32 @@ void TransformedCost::QuadraticizeStage(double t, const VectorCRef& xi, const Ve
   // u_j is needed (and depends on all of ξ_j) only where the cost reads it.
   for (int j = 0; j < d.num_players(); ++j) {
     w.mapped[j] = 0;
-    if (cost_->ReadsInput(j)) {
+    if (reads_input_[j]) {
       MapPlayer(j, xi, z, data);
     } else {
       const int o = d.state_offset(j), n = d.state_dim(j);
       flat_->player(j).FromFlatState(xi.segment(o, n), w.x.segment(o, n));
     }
   }
-  const StageQuadratic& q = w.quadratic;
-  cost_->QuadraticizeStage(t, w.x, w.u, w.quadratic, *w.inner);
+  // The x-space quadratic is written into `out` and transformed there, block by block.
+  cost_->QuadraticizeStage(t, w.x, w.u, out, *w.inner);
   for (int j = 0; j < d.num_players(); ++j) {
-    if (!w.mapped[j] && ReachesBeyondPositions(d, j, q, true)) MapPlayer(j, xi, z, data);
+    if (!w.mapped[j] && ReachesBeyondPositions(d, j, out.Q, out.l, &out.H, reads_input_)) {
+      MapPlayer(j, xi, z, data);
+    }
   }
-  TransformStateTerms(d, q.Q, q.l, exact, w, out.Q, out.l);
-
+  TransformStateTerms(d, exact, w, out.Q, out.l);
   for (int j = 0; j < d.num_players(); ++j) {
-    if (!cost_->ReadsInput(j)) continue;
-    const int o = d.state_offset(j) + kNumPositions, m = d.state_dim(j) - kNumPositions;
-    PlayerScratch& s = w.players[j];
-    const FlatMapDerivatives& maps = s.maps;
-    const Matrix& M_inv = maps.du_dz;
-    // u_j is affine in z_j: R̃ = M⁻ᵀRM⁻¹, r̃ = M⁻ᵀr, and the x–u cross term maps to M⁻ᵀH J.
-    s.RM.noalias() = q.R[j].lazyProduct(M_inv);
-    out.R[j].noalias() = M_inv.transpose().lazyProduct(s.RM);
-    out.r[j].noalias() = M_inv.transpose().lazyProduct(q.r[j]);
-    s.HJ = q.H[j];
-    for (int l = 0; l < d.num_players(); ++l) {
-      if (!w.mapped[l]) continue;
-      const int ol = d.state_offset(l) + kNumPositions, ml = d.state_dim(l) - kNumPositions;
-      s.HJ.middleCols(ol, ml).noalias() =
-          q.H[j].middleCols(ol, ml).lazyProduct(w.players[l].maps.dx_dxi.bottomRightCorner(ml, ml));
+    if (!reads_input_[j]) continue;
+    const int m = TailDim(d, j), k = d.input_dim(j);
+    if (m == 4 && k == 2) {
+      TransformInputTerms<4, 2>(d, j, drop_control_state_terms_, exact, w, out);
+    } else if (m == 2 && k == 2) {
+      TransformInputTerms<2, 2>(d, j, drop_control_state_terms_, exact, w, out);
+    } else {
+      TransformInputTerms<Eigen::Dynamic, Eigen::Dynamic>(d, j, drop_control_state_terms_, exact, w,
+                                                          out);
     }
-    out.H[j].noalias() = M_inv.transpose().lazyProduct(s.HJ);
-    if (drop_control_state_terms_) continue;
-
-    // u_j also depends on ξ_j (not on its positions): first-order terms through ∂u/∂ξ,
-    // second-order ones (exact only) through ∇²u and the mixed ∂²u/∂z∂ξ.
-    const auto G = maps.du_dxi.rightCols(m);
-    out.l.segment(o, m).noalias() += G.transpose().lazyProduct(q.r[j]);
-    auto RG = s.RG.rightCols(m);
-    RG.noalias() = q.R[j].lazyProduct(G);
-    out.Q.block(o, o, m, m).noalias() += G.transpose().lazyProduct(RG);
-    out.H[j].middleCols(o, m).noalias() += M_inv.transpose().lazyProduct(RG);
-    const int o0 = d.state_offset(j), n = d.state_dim(j);
-    for (int c = 0; exact && c < d.input_dim(j); ++c) {
-      out.Q.block(o0, o0, n, n) += q.r[j](c) * maps.d2u_dxi2[c];
-      out.H[j].middleCols(o0, n) += q.r[j](c) * maps.d2u_dzdxi[c];
-    }
-    // The x–u cross term of the x-space cost, differentiated through u(ξ) and λ(ξ).
-    out.Q.middleRows(o, m).noalias() += G.transpose().lazyProduct(s.HJ);
-    out.Q.middleCols(o, m).noalias() += s.HJ.transpose().lazyProduct(G);
   }
 }
 
@@ -211,12 +289,11 @@ void TransformedCost::QuadraticizeTerminal(double t, const VectorCRef& xi, Matri
     const int o = d.state_offset(j), n = d.state_dim(j);
     flat_->player(j).FromFlatState(xi.segment(o, n), w.x.segment(o, n));
   }
-  StageQuadratic& q = w.quadratic;
-  cost_->QuadraticizeTerminal(t, w.x, q.Q, q.l, *w.inner);
+  cost_->QuadraticizeTerminal(t, w.x, Q, l, *w.inner);
   for (int j = 0; j < d.num_players(); ++j) {
-    if (ReachesBeyondPositions(d, j, q, false)) MapPlayer(j, xi, w.zero_z, data);
+    if (ReachesBeyondPositions(d, j, Q, l, nullptr, reads_input_)) MapPlayer(j, xi, w.zero_z, data);
   }
-  TransformStateTerms(d, q.Q, q.l, curvature_ == TransformCurvature::kExact, w, Q, l);
+  TransformStateTerms(d, curvature_ == TransformCurvature::kExact, w, Q, l);
 }
 
 }  // namespace flinq

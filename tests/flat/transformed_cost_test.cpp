@@ -20,6 +20,7 @@
 #include "flinq/costs/player_cost.hpp"
 #include "flinq/models/flat_car_6d.hpp"
 #include "flinq/models/flat_unicycle_4d.hpp"
+#include "support/alloc_counter.hpp"
 #include "support/finite_difference.hpp"
 #include "support/random.hpp"
 
@@ -441,6 +442,28 @@ TEST(TransformedCost, FastPathMatchesTheDenseChainRule) {
           EXPECT_LT(ScaledError(Q, terminal.hessian), 1e-9) << where;
         }
       }
+    }
+  }
+}
+
+TEST(TransformedCost, QuadraticizingAllocatesNothing) {
+  if (!testing::AllocationCountingEnabled()) GTEST_SKIP() << "allocation counting unavailable";
+  const Fixture f = MakeFixture();  // a car's and a unicycle's fixed-size kernels, one not mapped
+  const GameDims& d = f.flat->dims();
+  std::mt19937 rng(37);
+  const Vector xi = RandomFlatState(rng, *f.flat);
+  const Vector z = UniformVector(rng, d.nu(), -2.0, 2.0);
+  StageQuadratic q(d);
+  Matrix Q(d.nx(), d.nx());
+  Vector l(d.nx());
+  for (const bool drop : {false, true}) {
+    for (const auto curvature : {TransformCurvature::kGaussNewton, TransformCurvature::kExact}) {
+      const TransformedCost cost(f.cost, f.flat, drop, curvature);
+      auto data = cost.CreateData();
+      const std::size_t before = testing::AllocationCount();
+      cost.QuadraticizeStage(0.3, xi, z, q, *data);
+      cost.QuadraticizeTerminal(0.3, xi, Q, l, *data);
+      EXPECT_EQ(testing::AllocationCount(), before) << "drop " << drop;
     }
   }
 }

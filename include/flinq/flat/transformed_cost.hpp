@@ -3,6 +3,7 @@
 #pragma once
 
 #include <memory>
+#include <vector>
 
 #include "flinq/costs/player_cost_model.hpp"
 #include "flinq/models/flat_joint_dynamics.hpp"
@@ -35,7 +36,7 @@ class TransformedCost final : public PlayerCostModel {
                   TransformCurvature curvature = TransformCurvature::kGaussNewton);
 
   const GameDims& dims() const override { return flat_->dims(); }
-  bool ReadsInput(int j) const override { return cost_->ReadsInput(j); }
+  bool ReadsInput(int j) const override { return reads_input_[j]; }
   std::unique_ptr<CostData> CreateData() const override;
 
   double StageCost(double t, const VectorCRef& xi, const VectorCRef& z,
@@ -54,6 +55,7 @@ class TransformedCost final : public PlayerCostModel {
   std::shared_ptr<const FlatJointDynamics> flat_;
   bool drop_control_state_terms_;
   TransformCurvature curvature_;
+  std::vector<char> reads_input_;  // cost_->ReadsInput(j), asked once
 };
 
 }  // namespace flinq
