@@ -128,12 +128,12 @@ void TransformPlayerState(const GameDims& d, int j, const FlatMapDerivatives& ma
     const Eigen::Matrix<double, M, M> T_fixed = T;
     for (int row = 0; row < d.nx(); ++row) {
       const Eigen::Matrix<double, 1, M> q = Q.block<1, M>(row, o);
-      if (!(q.array() != 0.0).any()) continue;
+      if (IsZero(q)) continue;
       Q.block<1, M>(row, o).noalias() = q * T_fixed;
     }
     for (int col = 0; col < d.nx(); ++col) {
       const Eigen::Matrix<double, M, 1> q = Q.block<M, 1>(o, col);
-      if (!(q.array() != 0.0).any()) continue;
+      if (IsZero(q)) continue;
       Q.block<M, 1>(o, col).noalias() = T_fixed.transpose() * q;
     }
   } else {
