@@ -24,8 +24,8 @@ struct TransformedCostData final : CostData {
   // so its maps are not evaluated at all.
   std::vector<char> mapped;
   // Scratch, sized for the largest player (m tail entries, k inputs) and the joint state.
-  Matrix column_strip;  // nx × m: Q's block rows times T
-  Matrix row_strip;     // m × nx: Tᵀ times Q's block columns
+  Matrix column_strip;  // nx × m: Q's tail columns times T (runtime-sized players)
+  Matrix row_strip;     // m × nx: Tᵀ times Q's tail rows (runtime-sized players)
   Matrix HJ;            // k × nx: H ∂λ/∂ξ
   Matrix RG;            // k × m: R G
   Matrix RM;            // k × k: R M⁻¹

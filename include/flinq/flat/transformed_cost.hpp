@@ -27,7 +27,9 @@ enum class TransformCurvature {
 /// ∂²u/∂z∂ξ (docs/transform.md). Either way u's ξ-dependence makes a ξ–z cross term H_ij. With
 /// `drop_control_state_terms` the state dependence of u is ignored, as the paper suggests: then
 /// R̃ = M⁻ᵀRM⁻¹, r̃ = M⁻ᵀr, and no control term reaches Q̃, l̃ or H̃. Values are unchanged
-/// either way.
+/// either way. The x-space quadratic is transformed in place in the output, on the mapped
+/// players' non-position rows and columns only; its Q must be symmetric (a Hessian), as a
+/// player whose columns there are zero is taken to have zero rows too and is not mapped.
 class TransformedCost final : public PlayerCostModel {
  public:
   /// Throws InvalidArgument on null arguments or dims that differ from the flat system's.
