@@ -180,6 +180,7 @@ add_executable(flinq
   apps/flinq/main.cpp
   apps/flinq/solve_command.cpp
   apps/flinq/result_output.cpp
+  apps/flinq/shared_flags.cpp
   apps/flinq/reproduce_command.cpp
   apps/flinq/sweep_command.cpp
   apps/flinq/report_command.cpp

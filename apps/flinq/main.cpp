@@ -3,6 +3,8 @@
 #include <CLI/CLI.hpp>
 #include <exception>
 #include <iostream>
+#include <sstream>
+#include <string>
 
 #include "commands.hpp"
 #include "flinq/core/check.hpp"
@@ -13,6 +15,10 @@ int main(int argc, char** argv) {
       "games, with and without feedback linearization."};
   app.set_version_flag("--version", std::string("flinq ") + FLINQ_VERSION);
   app.require_subcommand(0, 1);
+  // Before the commands are added: each copies it. Every error starts with "error: ".
+  app.failure_message([](const CLI::App*, const CLI::Error& e) {
+    return std::string("error: ") + e.what() + "\n(flinq COMMAND --help lists the options)\n";
+  });
   flinq::cli::AddListCommand(app);
   flinq::cli::AddSolveCommand(app);
   flinq::cli::AddSweepCommand(app);
@@ -27,12 +33,17 @@ int main(int argc, char** argv) {
     const int code = app.exit(e);
     return code == 0 ? flinq::cli::kExitOk : flinq::cli::kExitInvalidInput;
   } catch (const flinq::InvalidArgument& e) {
-    std::cerr << "error: " << e.what() << "\n";
+    // One line per problem (a scenario file's are listed together), each an error.
+    std::istringstream problems(e.what());
+    for (std::string line; std::getline(problems, line);) std::cerr << "error: " << line << "\n";
     return flinq::cli::kExitInvalidInput;
   } catch (const std::exception& e) {
-    std::cerr << "internal error: " << e.what() << "\n";
+    std::cerr << "error: internal: " << e.what() << "\n";
     return 3;
   }
-  if (app.get_subcommands().empty()) std::cout << app.help();
-  return 0;
+  if (app.get_subcommands().empty()) {
+    std::cerr << app.help() << "error: no command given\n";
+    return flinq::cli::kExitInvalidInput;
+  }
+  return flinq::cli::kExitOk;
 }

@@ -8,6 +8,7 @@
 
 #include "commands.hpp"
 #include "result_output.hpp"
+#include "shared_flags.hpp"
 #include "flinq/mpc/closed_loop.hpp"
 
 namespace flinq::cli {
@@ -21,7 +22,7 @@ struct MpcArgs {
   double budget_ms{INFINITY};
   double first_budget_ms{INFINITY};
   mpc::ClosedLoopOptions loop;
-  OptionOverrides overrides;
+  ScenarioOverrides overrides;
   std::string output;
 };
 
@@ -51,16 +52,16 @@ void PrintSummary(std::FILE* out, const Scenario& scenario, const mpc::PlannerOp
 }
 
 int RunMpc(const MpcArgs& args) {
-  const ScenarioSource game = LoadScenarioSource(args.game);
   mpc::PlannerOptions planner;
-  planner.solver = ParseSolverKind(args.solver);
+  planner.solver = ParseSolver(args.solver);
+  const ScenarioSource game = LoadGame(args.game, args.overrides);
   planner.horizon_mode = mpc::ParseHorizonMode(args.horizon);
   planner.time_reference =
       args.horizon_time ? mpc::TimeReference::kHorizon : mpc::TimeReference::kAbsolute;
   planner.budget_s = 1e-3 * args.budget_ms;
   planner.first_budget_s = 1e-3 * args.first_budget_ms;
   planner.Validate();
-  const IlqOptions options = ResolveOptions(game.nominal, planner.solver, args.overrides);
+  const IlqOptions options = ResolveOptions(game.nominal, planner.solver, OptionOverrides{});
   args.loop.Validate(game.nominal.baseline->horizon);
 
   ResultOutput output;
@@ -85,9 +86,8 @@ void AddMpcCommand(CLI::App& app) {
       "1 when a run aborted (its first plan failed or the state diverged), 2 for invalid input.");
   mpc->add_option("game", args->game, "a bundled game (see `flinq list`) or a scenario file")
       ->required();
-  mpc->add_option("--solver", args->solver, "baseline or flat")
-      ->check(CLI::IsMember({"baseline", "flat"}))
-      ->capture_default_str();
+  AddSolverFlag(*mpc, args->solver, false);
+  AddScenarioFlags(*mpc, args->overrides);
   mpc->add_option("--horizon", args->horizon,
                   "receding: every plan has the game's K steps; shrinking: every plan ends at\n"
                   "the game's final time")
@@ -101,9 +101,11 @@ void AddMpcCommand(CLI::App& app) {
   mpc->add_option("--replan-every", args->loop.replan_every, "steps between replans")
       ->capture_default_str();
   mpc->add_option("--budget-ms", args->budget_ms,
-                  "wall-clock budget of each replan after the first, ms (default: none)");
+                  "wall-clock budget of each replan after the first, ms (default: none)")
+      ->check(PositiveNumber());
   mpc->add_option("--first-budget-ms", args->first_budget_ms,
-                  "wall-clock budget of the first, cold plan, ms (default: none)");
+                  "wall-clock budget of the first, cold plan, ms (default: none)")
+      ->check(PositiveNumber());
   mpc->add_option("--perturb", args->loop.perturb_sigma,
                   "initial-state spread sigma in the Monte Carlo study's units (1 m, 0.05 rad,\n"
                   "0.5 m/s)")

@@ -1,6 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include <cmath>
-#include <cstdint>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -8,6 +7,7 @@
 
 #include "commands.hpp"
 #include "result_output.hpp"
+#include "shared_flags.hpp"
 #include "flinq/experiments/solve.hpp"
 #include "flinq/scenarios/bundled.hpp"
 
@@ -21,7 +21,8 @@ constexpr int kExitCertificateInconclusive = 4;
 struct SolveArgs {
   std::string game;
   std::string solver{"flat"};
-  OptionOverrides overrides;
+  ScenarioOverrides overrides;
+  bool paper_protocol{false};
   std::string output;
   bool certify{false};
   double certify_time_s{10.0};
@@ -116,9 +117,11 @@ NashCertifier::ProgressCallback ProgressPrinter(const Scenario& scenario) {
 }
 
 int RunSolve(const SolveArgs& args) {
-  const Scenario scenario = LoadScenario(args.game);
-  const SolverKind kind = ParseSolverKind(args.solver);
-  const IlqOptions options = ResolveOptions(scenario, kind, args.overrides);
+  const SolverKind kind = ParseSolver(args.solver);
+  const Scenario scenario = LoadScenario(args.game, args.overrides);
+  OptionOverrides protocol;
+  protocol.paper_protocol = args.paper_protocol;
+  const IlqOptions options = ResolveOptions(scenario, kind, protocol);
   CertificateOptions certificate_options;
   certificate_options.max_time_s = args.certify_time_s;
   ResultOutput output;
@@ -173,36 +176,12 @@ void AddSolveCommand(CLI::App& app) {
       "1 when not, 2 for invalid input, 4 when converged but the certificate ran out of time.");
   solve->add_option("game", args->game, "a bundled game (see `flinq list`) or a scenario file")
       ->required();
-  solve
-      ->add_option("--solver", args->solver,
-                   "baseline: iterative LQ games on the nonlinear dynamics; flat: in "
-                   "feedback-linearized coordinates (the paper's Algorithm 1)")
-      ->check(CLI::IsMember({"baseline", "flat"}))
-      ->capture_default_str();
-  solve->add_option_function<double>(
-      "--eta0", [args](double v) { args->overrides.eta0 = v; },
-      "initial step size eta0 in (0, 1] (default: the game's)");
-  solve->add_option_function<double>(
-      "--epsilon", [args](double v) { args->overrides.epsilon = v; },
-      "trust region radius epsilon, L-infinity (default: the game's)");
-  solve->add_option_function<double>(
-      "--tol", [args](double v) { args->overrides.tolerance = v; },
-      "convergence tolerance on the L-infinity state change (default: the game's)");
-  solve->add_option_function<double>(
-      "--stationarity-tol", [args](double v) { args->overrides.stationarity_tolerance = v; },
-      "bound on every player's stationarity measure, a relative first-order gain of its\n"
-      "cost (docs/algorithm.md; default: the game's)");
-  solve->add_flag_function(
-      "--paper-protocol", [args](std::int64_t) { args->overrides.paper_protocol = true; },
-      "the paper's protocol: fixed eta0 and converged when the trajectory stops moving,\n"
-      "without the stationarity test, adaptive step and stall detection (docs/algorithm.md)");
-  solve->add_option_function<int>(
-      "--max-iters", [args](int v) { args->overrides.max_iterations = v; },
-      "maximum number of iterations (default: the game's)");
-  solve->add_option_function<double>(
-      "--max-time", [args](double v) { args->overrides.max_time_s = v; },
-      "wall-clock budget in seconds; when it runs out the solve ends with status time_limit\n"
-      "and returns the iterate closest to stationarity (default: none)");
+  AddSolverFlag(*solve, args->solver, false);
+  AddScenarioFlags(*solve, args->overrides);
+  solve->add_flag("--paper-protocol", args->paper_protocol,
+                  "the paper's protocol: fixed eta0 and converged when the trajectory stops\n"
+                  "moving, without the stationarity test, adaptive step and stall detection\n"
+                  "(docs/algorithm.md); over the flags above");
   solve->add_option("-o,--output", args->output,
                     "write the result as JSON (docs/results.md) to this file; - for stdout,\n"
                     "which sends the summary to stderr");
@@ -213,7 +192,7 @@ void AddSolveCommand(CLI::App& app) {
   solve
       ->add_option("--certify-time", args->certify_time_s,
                    "wall-clock budget of --certify in seconds (inf for none)")
-      ->check(CLI::PositiveNumber)
+      ->check(PositiveNumber())
       ->capture_default_str();
   solve->callback([args] { throw CLI::RuntimeError(RunSolve(*args)); });
 }

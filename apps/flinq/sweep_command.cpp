@@ -7,12 +7,12 @@
 #include <csignal>
 #include <cstdio>
 #include <memory>
-#include <sstream>
 #include <string>
 #include <tuple>
 #include <vector>
 
 #include "commands.hpp"
+#include "shared_flags.hpp"
 #include "flinq/experiments/monte_carlo.hpp"
 #include "flinq/experiments/sweep.hpp"
 #include "flinq/scenarios/bundled.hpp"
@@ -30,6 +30,7 @@ struct SweepArgs {
   unsigned seed{0};
   std::string eta0, epsilon;  // LO:HI, empty for the paper's range
   std::string solvers{"baseline,flat"};
+  ScenarioOverrides overrides;
   int jobs{0};
   double q_star{1.0};
   std::string metric{"time_aligned"};
@@ -43,11 +44,11 @@ struct SweepArgs {
 std::pair<double, double> ParseRange(const std::string& text, const char* option) {
   const auto colon = text.find(':');
   FLINQ_THROW_UNLESS(colon != std::string::npos,
-                     option << " must be LO:HI, got \"" << text << "\"");
+                     option << ": must be LO:HI, got \"" << text << "\"");
   try {
     return {std::stod(text.substr(0, colon)), std::stod(text.substr(colon + 1))};
   } catch (const std::exception&) {
-    FLINQ_THROW_UNLESS(false, option << " must be LO:HI with numbers, got \"" << text << "\"");
+    FLINQ_THROW_UNLESS(false, option << ": must be LO:HI with numbers, got \"" << text << "\"");
   }
   return {};
 }
@@ -76,20 +77,13 @@ class ProgressPrinter {
   std::chrono::steady_clock::time_point start_;
 };
 
-std::vector<SolverKind> ParseSolvers(const std::string& text) {
-  std::vector<SolverKind> solvers;
-  std::stringstream names(text);
-  for (std::string name; std::getline(names, name, ',');) solvers.push_back(ParseSolverKind(name));
-  return solvers;
-}
-
 std::pair<int, int> ParseShard(const std::string& text) {
   const auto slash = text.find('/');
-  FLINQ_THROW_UNLESS(slash != std::string::npos, "--shard must be I/N, got " << text);
+  FLINQ_THROW_UNLESS(slash != std::string::npos, "--shard: must be I/N, got \"" << text << "\"");
   try {
     return {std::stoi(text.substr(0, slash)), std::stoi(text.substr(slash + 1))};
   } catch (const std::exception&) {
-    FLINQ_THROW_UNLESS(false, "--shard must be I/N with integers, got " << text);
+    FLINQ_THROW_UNLESS(false, "--shard: must be I/N with integers, got \"" << text << "\"");
   }
   return {};
 }
@@ -104,12 +98,12 @@ std::string Seconds(double value) {
 
 int RunMonteCarloCommand(const SweepArgs& args) {
   const auto start = std::chrono::steady_clock::now();
-  const ScenarioSource game = LoadScenarioSource(args.game);
+  const ScenarioSource game = LoadGame(args.game, args.overrides);
   MonteCarloOptions options;
   options.sigma = args.perturb;
   options.samples = args.samples;
   options.seed = args.seed;
-  options.solvers = ParseSolvers(args.solvers);
+  options.solvers = ParseSolverList(args.solvers);
   options.jobs = args.jobs;
   std::tie(options.shard_index, options.shard_count) = ParseShard(args.shard);
   options.Validate();
@@ -155,14 +149,14 @@ int RunMonteCarloCommand(const SweepArgs& args) {
 
 int RunSweepCommand(const SweepArgs& args) {
   if (args.perturb_given) return RunMonteCarloCommand(args);
-  const Scenario scenario = LoadScenario(args.game);
+  const Scenario scenario = LoadScenario(args.game, args.overrides);
   SweepOptions options;
   SetPaperRanges(scenario.name, options);
   options.samples = args.samples;
   options.seed = args.seed;
   if (!args.eta0.empty()) options.eta0_range = ParseRange(args.eta0, "--eta0");
   if (!args.epsilon.empty()) options.epsilon_range = ParseRange(args.epsilon, "--epsilon");
-  options.solvers = ParseSolvers(args.solvers);
+  options.solvers = ParseSolverList(args.solvers);
   options.jobs = args.jobs;
   options.q_star = args.q_star;
   options.metric = ParseQualityMetric(args.metric.c_str());
@@ -209,7 +203,8 @@ void AddSweepCommand(CLI::App& app) {
       "equilibrium. Writes DIR/sweep.csv, summary.json and the trajectories for the report.\n"
       "With --perturb SIGMA instead: robustness over initial states, GAME solved from random\n"
       "initial states around its own at the default settings; writes DIR/monte_carlo.csv and\n"
-      "monte_carlo.json (docs/sweep_format.md).");
+      "monte_carlo.json (docs/sweep_format.md). The solver flags replace the game's settings\n"
+      "for every run; the references keep eta0 0.1, tolerance 0.01 and 5000 iterations.");
   sweep->add_option("game", args->game, "a bundled game or a scenario file")->required();
   sweep
       ->add_option("--samples", args->samples,
@@ -230,8 +225,8 @@ void AddSweepCommand(CLI::App& app) {
       sweep->add_option("--epsilon", args->epsilon,
                         "range LO:HI of epsilon (default: the paper's, 1:10 for the intersection "
                         "and 1:50 otherwise)");
-  sweep->add_option("--solvers", args->solvers, "comma-separated: baseline,flat")
-      ->capture_default_str();
+  AddSolverFlag(*sweep, args->solvers, true);
+  AddScenarioFlags(*sweep, args->overrides, {"eta0", "epsilon"});
   sweep->add_option("--jobs", args->jobs, "worker threads (0: one per core)")
       ->capture_default_str();
   CLI::Option* q_star = sweep->add_option("--q-star", args->q_star, "success threshold q* on q, m")

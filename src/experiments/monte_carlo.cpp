@@ -169,7 +169,7 @@ void MonteCarloOptions::Validate() const {
   FLINQ_THROW_UNLESS(std::isfinite(sigma) && sigma >= 0.0,
                      "--perturb must be a finite number >= 0, got " << sigma);
   FLINQ_THROW_UNLESS(samples >= 1, "--samples must be at least 1, got " << samples);
-  FLINQ_THROW_UNLESS(!solvers.empty(), "--solvers must name at least one solver");
+  FLINQ_THROW_UNLESS(!solvers.empty(), "--solver must name at least one solver");
   FLINQ_THROW_UNLESS(jobs >= 0, "--jobs must be >= 0, got " << jobs);
   FLINQ_THROW_UNLESS(shard_count >= 1 && shard_index >= 0 && shard_index < shard_count,
                      "--shard must be I/N with 0 <= I < N");

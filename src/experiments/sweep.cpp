@@ -111,7 +111,7 @@ void SweepOptions::Validate() const {
   FLINQ_THROW_UNLESS(epsilon_range.first > 0.0 && epsilon_range.first <= epsilon_range.second &&
                          std::isfinite(epsilon_range.second),
                      "--epsilon must be a range LO:HI with 0 < LO <= HI");
-  FLINQ_THROW_UNLESS(!solvers.empty(), "--solvers must name at least one solver");
+  FLINQ_THROW_UNLESS(!solvers.empty(), "--solver must name at least one solver");
   FLINQ_THROW_UNLESS(jobs >= 0, "--jobs must be >= 0, got " << jobs);
   FLINQ_THROW_UNLESS(std::isfinite(q_star) && q_star > 0.0, "--q-star must be positive");
   FLINQ_THROW_UNLESS(shard_count >= 1 && shard_index >= 0 && shard_index < shard_count,

@@ -5,10 +5,10 @@
 
 namespace flinq {
 
-Scenario LoadScenario(const std::string& name_or_path) {
+ScenarioText ReadScenarioText(const std::string& name_or_path) {
   for (const BundledScenario& bundled : BundledScenarios()) {
     if (name_or_path == bundled.name) {
-      return ParseScenario(bundled.text, std::string("<bundled>/") + bundled.name);
+      return {bundled.text, std::string("<bundled>/") + bundled.name};
     }
   }
   if (!std::ifstream(name_or_path).good()) {
@@ -19,7 +19,12 @@ Scenario LoadScenario(const std::string& name_or_path) {
     }
     throw ScenarioError(name_or_path + ": no such file, and not a bundled game (" + names + ")");
   }
-  return LoadScenarioFile(name_or_path);
+  return {ReadScenarioFile(name_or_path), name_or_path};
+}
+
+Scenario LoadScenario(const std::string& name_or_path, const ScenarioOverrides& overrides) {
+  const ScenarioText game = ReadScenarioText(name_or_path);
+  return ParseScenario(game.text, game.source, overrides);
 }
 
 }  // namespace flinq

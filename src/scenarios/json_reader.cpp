@@ -129,6 +129,13 @@ std::string JsonMessage(const std::exception& error) {
 // ---------------------------------------------------------------------------------------
 // Reader
 
+std::string Reader::NameOf(const std::string& path) const {
+  for (const auto& [renamed, name] : renames_) {
+    if (path == renamed) return name;
+  }
+  return path;
+}
+
 void Reader::Throw() const {
   std::string text;
   const std::size_t listed = std::min(problems_.size(), kMaxListedProblems);

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "flinq/core/types.hpp"
@@ -44,8 +45,14 @@ class Reader {
   explicit Reader(std::string source) : source_(std::move(source)) {}
 
   void Fail(const std::string& path, const std::string& reason) {
-    problems_.push_back((path.empty() ? "top level" : path) + ": " + reason);
+    problems_.push_back((path.empty() ? "top level" : NameOf(path)) + ": " + reason);
   }
+  /// Problems at `path` are reported under `name` (the flag that gave the value there).
+  void Rename(const std::string& path, const std::string& name) {
+    renames_.emplace_back(path, name);
+  }
+  /// What messages call the value at `path`: its Rename, else the path itself.
+  std::string NameOf(const std::string& path) const;
   std::size_t num_problems() const { return problems_.size(); }
   bool failed() const { return !problems_.empty(); }
 
@@ -219,6 +226,7 @@ class Reader {
  private:
   std::string source_;
   std::vector<std::string> problems_;
+  std::vector<std::pair<std::string, std::string>> renames_;  // path → name
 };
 
 /// No scenario nests deeper than a handful of levels; deeper input is rejected while it is

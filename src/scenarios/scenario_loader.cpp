@@ -16,6 +16,7 @@
 #include <set>
 #include <sstream>
 #include <utility>
+#include <variant>
 
 #include "flinq/costs/player_cost.hpp"
 #include "flinq/flat/transformed_cost.hpp"
@@ -189,8 +190,8 @@ class ScenarioBuilder {
     drop_control_state_terms_ = r_.OptionalBool(*flat, "flat", "drop_control_state_terms", false);
     if (flat->contains("drop_control_state_terms") && formulation_ == "direct") {
       r_.Fail("flat.drop_control_state_terms",
-              "only valid with flat.formulation \"transform\" (\"direct\" uses flat_costs as "
-              "written)");
+              "only valid with " + r_.NameOf("flat.formulation") +
+                  " \"transform\" (\"direct\" uses flat_costs as written)");
     }
     flat_solver_ = r_.Field(*flat, "flat", "solver", false);
   }
@@ -280,7 +281,8 @@ class ScenarioBuilder {
                 "(set it to \"direct\" to use flat_costs, or remove them)");
       }
     } else if (formulation_ == "direct") {
-      r_.Fail(flat_path, "missing; flat.formulation \"direct\" needs flat costs for every player");
+      r_.Fail(flat_path, "missing; " + r_.NameOf("flat.formulation") +
+                             " \"direct\" needs flat costs for every player");
     }
   }
 
@@ -449,18 +451,78 @@ class ScenarioBuilder {
   int nx_{0};
 };
 
-Scenario Parse(const std::string& text, const std::string& source) {
+// ---------------------------------------------------------------------------------------
+// Overrides (ScenarioOverride): values put into the file's JSON before it is read, so that
+// they are checked, and reported, as the file's own.
+
+/// The object at the dotted `path` ("" for the root), made where absent if `make`; nullptr
+/// where there is none, or the file has something else there (the builder reports that).
+Json* ObjectAt(Json& root, const std::string& path, bool make) {
+  Json* node = &root;
+  for (std::size_t start = 0; start < path.size();) {
+    const std::size_t dot = std::min(path.find('.', start), path.size());
+    const std::string key = path.substr(start, dot - start);
+    if (!make && !node->contains(key)) return nullptr;
+    Json& child = (*node)[key];
+    if (child.is_null()) child = Json::object();
+    if (!child.is_object()) return nullptr;
+    node = &child;
+    start = dot + 1;
+  }
+  return node;
+}
+
+const ScenarioOverride* FindOverride(const ScenarioOverrides& overrides, const std::string& path) {
+  const auto it = std::find_if(overrides.begin(), overrides.end(),
+                               [&](const ScenarioOverride& o) { return o.path == path; });
+  return it == overrides.end() ? nullptr : &*it;
+}
+
+void ApplyOverrides(Json& root, const ScenarioOverrides& overrides, Reader& reader) {
+  for (const ScenarioOverride& o : overrides) {
+    reader.Rename(o.path, o.name);
+    const std::size_t dot = o.path.rfind('.');
+    const std::string parent = dot == std::string::npos ? "" : o.path.substr(0, dot);
+    const std::string key = o.path.substr(parent.empty() ? 0 : dot + 1);
+    Json* object = ObjectAt(root, parent, true);
+    if (object == nullptr) continue;
+    (*object)[key] = std::visit([](const auto& value) { return Json(value); }, o.value);
+    // A `solver` value is for both solvers: the flat solver's own would replace it.
+    Json* flat_solver = parent == "solver" ? ObjectAt(root, "flat.solver", false) : nullptr;
+    if (flat_solver != nullptr) flat_solver->erase(key);
+  }
+  // What the chosen formulation would ignore goes: flat_costs under the transform, and the
+  // transform's drop_control_state_terms under "direct" (unless given too).
+  const ScenarioOverride* formulation = FindOverride(overrides, "flat.formulation");
+  const auto* chosen = formulation ? std::get_if<std::string>(&formulation->value) : nullptr;
+  if (chosen == nullptr) return;
+  Json* flat = ObjectAt(root, "flat", false);
+  if (*chosen == "direct" && flat != nullptr &&
+      FindOverride(overrides, "flat.drop_control_state_terms") == nullptr) {
+    flat->erase("drop_control_state_terms");
+  }
+  const auto players = root.find("players");
+  if (*chosen != "transform" || players == root.end() || !players->is_array()) return;
+  for (Json& player : *players) {
+    if (player.is_object()) player.erase("flat_costs");
+  }
+}
+
+Scenario Parse(const std::string& text, const std::string& source,
+               const ScenarioOverrides& overrides) {
   Reader reader(source);
-  const Json root = ParseJson(text, source, reader);
+  Json root = ParseJson(text, source, reader);
+  ApplyOverrides(root, overrides, reader);
   return ScenarioBuilder(reader, root, source).Build();
 }
 
 }  // namespace
 
-Scenario ParseScenario(const std::string& text, const std::string& source) {
+Scenario ParseScenario(const std::string& text, const std::string& source,
+                       const ScenarioOverrides& overrides) {
   // Whatever goes wrong inside, callers see one exception type with the source named.
   try {
-    return Parse(text, source);
+    return Parse(text, source, overrides);
   } catch (const ScenarioError&) {
     throw;
   } catch (const std::exception& e) {
@@ -468,7 +530,15 @@ Scenario ParseScenario(const std::string& text, const std::string& source) {
   }
 }
 
-Scenario LoadScenarioFile(const std::string& path) {
+std::string OverrideScenarioText(const std::string& text, const std::string& source,
+                                 const ScenarioOverrides& overrides) {
+  Reader reader(source);
+  Json root = ParseJson(text, source, reader);
+  ApplyOverrides(root, overrides, reader);
+  return root.dump();
+}
+
+std::string ReadScenarioFile(const std::string& path) {
   std::error_code error;
   if (std::filesystem::is_directory(path, error)) {
     throw ScenarioError(path + ": cannot read: it is a directory");
@@ -487,7 +557,11 @@ Scenario LoadScenarioFile(const std::string& path) {
     }
   }
   if (file.bad()) throw ScenarioError(path + ": cannot read: " + std::strerror(errno));
-  return ParseScenario(text, path);
+  return text;
+}
+
+Scenario LoadScenarioFile(const std::string& path, const ScenarioOverrides& overrides) {
+  return ParseScenario(ReadScenarioFile(path), path, overrides);
 }
 
 ScenarioFormat DescribeScenarioFormat() {

@@ -16,8 +16,16 @@ struct BundledScenario {
 
 const std::vector<BundledScenario>& BundledScenarios();
 
-/// A bundled game by name, or else a scenario file by path. Throws ScenarioError if neither
-/// exists (listing the bundled names) or the file is invalid.
-Scenario LoadScenario(const std::string& name_or_path);
+/// A scenario's JSON text and what messages call it: "<bundled>/NAME" or the file's path.
+struct ScenarioText {
+  std::string text, source;
+};
+
+/// The text of a bundled game by name, or else of a scenario file by path. Throws
+/// ScenarioError if neither exists (listing the bundled names) or the file cannot be read.
+ScenarioText ReadScenarioText(const std::string& name_or_path);
+
+/// ReadScenarioText parsed with `overrides` applied. Throws ScenarioError for an invalid game.
+Scenario LoadScenario(const std::string& name_or_path, const ScenarioOverrides& overrides = {});
 
 }  // namespace flinq

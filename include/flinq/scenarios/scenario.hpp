@@ -5,6 +5,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include "flinq/core/check.hpp"
@@ -48,10 +49,30 @@ struct Scenario {
   std::string flat_formulation;  ///< "transform" or "direct"
 };
 
-/// Parses and validates scenario JSON text; `source` names it in messages. Throws
-/// ScenarioError listing every problem.
-Scenario ParseScenario(const std::string& text, const std::string& source);
+/// A value given outside the file (a flinq flag) in place of the file's own, checked as the
+/// file's would be and named `name` in messages instead of its path.
+struct ScenarioOverride {
+  /// "solver.KEY" (for both solvers: it replaces KEY in `solver` and removes it from
+  /// `flat.solver`), "flat.solver.KEY", or "flat.KEY". "flat.formulation" "transform" removes
+  /// every player's `flat_costs` (the transform ignores them); "direct" removes
+  /// `flat.drop_control_state_terms` unless that is overridden too.
+  std::string path;
+  std::variant<double, bool, std::string> value;  ///< integers as doubles
+  std::string name;                               ///< e.g. "--tolerance"
+};
+using ScenarioOverrides = std::vector<ScenarioOverride>;
+
+/// Parses and validates scenario JSON text, with `overrides` applied; `source` names it in
+/// messages. Throws ScenarioError listing every problem.
+Scenario ParseScenario(const std::string& text, const std::string& source,
+                       const ScenarioOverrides& overrides = {});
+/// `text` with `overrides` applied, as JSON text (for callers that edit and re-parse it);
+/// throws ScenarioError if it is not JSON. Parse it with ParseScenario to validate it.
+std::string OverrideScenarioText(const std::string& text, const std::string& source,
+                                 const ScenarioOverrides& overrides);
+/// Reads a scenario file's text; a missing, unreadable or huge file is a ScenarioError.
+std::string ReadScenarioFile(const std::string& path);
 /// Reads a file and parses it; a missing or unreadable file is a ScenarioError too.
-Scenario LoadScenarioFile(const std::string& path);
+Scenario LoadScenarioFile(const std::string& path, const ScenarioOverrides& overrides = {});
 
 }  // namespace flinq
