@@ -17,7 +17,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(0, 1);
   // Before the commands are added: each copies it. Every error starts with "error: ".
   app.failure_message([](const CLI::App*, const CLI::Error& e) {
-    return std::string("error: ") + e.what() + "\n(flinq COMMAND --help lists the options)\n";
+    return std::string("error: ") + e.what() + " (--help lists the options)\n";
   });
   flinq::cli::AddListCommand(app);
   flinq::cli::AddSolveCommand(app);
