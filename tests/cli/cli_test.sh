@@ -199,6 +199,9 @@ expect_exit 1 "solver flags" "$flinq" solve two_unicycles --eta0 0.4 --epsilon 5
 json_check "the options written" 'f[0]["options"] == {"eta0": 0.4, "epsilon": 5, "tolerance": 0.2,
   "convergence_test": "trajectory_change", "stationarity_tolerance": 1e-3, "step_growth": 1.5,
   "stall_window": 30, "max_iterations": 2, "max_time_s": 100} and f[0]["status"] == "max_iterations"' "$work/o.json"
+# A flag is for both solvers: it replaces the roundabout's flat.solver epsilon too.
+"$flinq" solve roundabout --epsilon 7 --max-iterations 1 -o "$work/e.json" >/dev/null
+json_check "--epsilon over flat.solver.epsilon" 'f[0]["options"]["epsilon"] == 7 and f[0]["solver"] == "flat"' "$work/e.json"
 json_check "the game's own options differ" 'f[0]["options"]["tolerance"] != 0.2' "$work/r.json"
 # The others by what they change: a backtrack shrinks the step by --step-decay, one backtrack
 # allowed fails the line search, a stall test that asks for a factor of 100 stops the solve.
@@ -230,6 +233,11 @@ done
 same_costs='all(abs(p["cost"] - p["flat_game_cost"]) <= 1e-9 * abs(p["cost"]) for p in f[0]["players"])'
 json_check "--formulation transform: the flat game's own cost is J_i" "$same_costs" "$work/ovt.json"
 json_check "the overtaking's flat_costs: another game" "not $same_costs" "$work/ov.json"
+python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); [p.pop("flat_costs") for p in d["players"]]
+d["flat"]["formulation"]="transform"; json.dump(d,open(sys.argv[2],"w"))' "$(dirname "$0")/../../scenarios/overtaking.json" "$work/ot.json"
+"$flinq" solve "$work/ot.json" --max-iterations 3 -o "$work/ovf.json" >/dev/null
+json_check "--formulation transform is the file edited to the transform" \
+  'f[0]["log"] and [p["flat_states"] for p in f[0]["players"]] == [p["flat_states"] for p in f[1]["players"]]' "$work/ovt.json" "$work/ovf.json"
 expect_exit 0 "sweep --formulation transform" "$flinq" sweep overtaking --formulation transform \
   --solver flat --samples 1 --jobs 1 -o "$work/swt"
 json_check "sweep --formulation transform: the reference's own cost is J_i" "$same_costs" "$work/swt/reference_flat.json"
