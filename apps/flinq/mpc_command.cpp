@@ -102,10 +102,10 @@ void AddMpcCommand(CLI::App& app) {
       ->capture_default_str();
   mpc->add_option("--budget-ms", args->budget_ms,
                   "wall-clock budget of each replan after the first, ms (default: none)")
-      ->check(PositiveNumber());
+      ->check(PositiveValue());
   mpc->add_option("--first-budget-ms", args->first_budget_ms,
                   "wall-clock budget of the first, cold plan, ms (default: none)")
-      ->check(PositiveNumber());
+      ->check(PositiveValue());
   mpc->add_option("--perturb", args->loop.perturb_sigma,
                   "initial-state spread sigma in the Monte Carlo study's units (1 m, 0.05 rad,\n"
                   "0.5 m/s)")

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <optional>
 #include <sstream>
 
 #include "flinq/core/check.hpp"
@@ -69,13 +70,24 @@ std::string FlagName(const std::string& path) {
   return flag;
 }
 
-// The file's own number check (docs/scenarios.md) follows in the loader; this only reads it.
-double ParseNumber(const std::string& text, const std::string& flag) {
+// The whole text as a number (strtod's syntax), or nullopt.
+std::optional<double> ReadNumber(const std::string& text) {
   char* end = nullptr;
   const double value = std::strtod(text.c_str(), &end);
-  FLINQ_THROW_UNLESS(!text.empty() && end == text.c_str() + text.size(),
-                     flag << ": must be a number, got \"" << text << "\"");
+  if (text.empty() || end != text.c_str() + text.size()) return std::nullopt;
   return value;
+}
+
+// A check of a flag's value, worded as the loader words the file's ("must be …, got …").
+CLI::Validator NumberCheck(bool positive) {
+  return CLI::Validator(
+      [positive](std::string& text) -> std::string {
+        const std::optional<double> value = ReadNumber(text);
+        if (value && (!positive || *value > 0.0)) return "";
+        return std::string(positive ? "must be a positive number" : "must be a number") +
+               ", got \"" + text + "\"";
+      },
+      positive ? "POSITIVE" : "");
 }
 
 }  // namespace
@@ -86,42 +98,36 @@ void AddScenarioFlags(CLI::App& command, ScenarioOverrides& overrides,
     const std::string path = option.path, flag = FlagName(path);
     const std::string key = path.substr(path.rfind('.') + 1);
     if (std::find(except.begin(), except.end(), key) != except.end()) continue;
-    std::string help = std::string(option.help) + "\n(the file's " + path + "; default: the game's)";
+    std::string help =
+        std::string(option.help) + "\n(the file's " + path + "; default: the game's)";
     if (option.kind == ValueKind::kSwitch) {
       help += "; " + flag + "=false turns it off";
       command.add_flag_function(
-          flag, [&overrides, path, flag](std::int64_t count) {
+          flag,
+          [&overrides, path, flag](std::int64_t count) {
             overrides.push_back({path, count > 0, flag});
           },
           help);
       continue;
     }
+    // The number's range, and the choice, are the loader's to check: as in the file.
     const bool number = option.kind == ValueKind::kNumber;
-    command
-        .add_option_function<std::string>(
-            flag,
-            [&overrides, path, flag, number](const std::string& text) {
-              if (number) {
-                overrides.push_back({path, ParseNumber(text, flag), flag});
-              } else {
-                overrides.push_back({path, text, flag});
-              }
-            },
-            help)
-        ->type_name(option.value);
+    CLI::Option* added = command.add_option_function<std::string>(
+        flag,
+        [&overrides, path, flag, number](const std::string& text) {
+          if (number) {
+            overrides.push_back({path, *ReadNumber(text), flag});
+          } else {
+            overrides.push_back({path, text, flag});
+          }
+        },
+        help);
+    if (number) added->check(NumberCheck(false));
+    added->type_name(option.value);
   }
 }
 
-CLI::Validator PositiveNumber() {
-  return CLI::Validator(
-      [](std::string& text) -> std::string {
-        char* end = nullptr;
-        const double value = std::strtod(text.c_str(), &end);
-        if (!text.empty() && end == text.c_str() + text.size() && value > 0.0) return "";
-        return "must be a positive number, got \"" + text + "\"";
-      },
-      "POSITIVE");
-}
+CLI::Validator PositiveValue() { return NumberCheck(true); }
 
 void AddSolverFlag(CLI::App& command, std::string& solver, bool list) {
   const char* help =
@@ -129,7 +135,9 @@ void AddSolverFlag(CLI::App& command, std::string& solver, bool list) {
              "dynamics), flat (in feedback-linearized coordinates, the paper's Algorithm 1)"
            : "baseline: iterative LQ games on the nonlinear dynamics; flat: in\n"
              "feedback-linearized coordinates (the paper's Algorithm 1)";
-  command.add_option("--solver", solver, help)->capture_default_str();
+  command.add_option("--solver", solver, help)
+      ->type_name(list ? "LIST" : "baseline|flat")
+      ->capture_default_str();
 }
 
 SolverKind ParseSolver(const std::string& text) {
@@ -142,10 +150,7 @@ std::vector<SolverKind> ParseSolverList(const std::string& text) {
   std::vector<SolverKind> solvers;
   std::stringstream names(text);
   for (std::string name; std::getline(names, name, ',');) {
-    FLINQ_THROW_UNLESS(name == "baseline" || name == "flat",
-                       "--solver: must be baseline, flat or a comma-separated list of them, got \""
-                           << text << "\"");
-    const SolverKind kind = ParseSolverKind(name);
+    const SolverKind kind = ParseSolver(name);
     FLINQ_THROW_UNLESS(std::find(solvers.begin(), solvers.end(), kind) == solvers.end(),
                        "--solver: names " << name << " twice in \"" << text << "\"");
     solvers.push_back(kind);
@@ -157,8 +162,7 @@ std::vector<SolverKind> ParseSolverList(const std::string& text) {
 ScenarioSource LoadGame(const std::string& name_or_path, const ScenarioOverrides& overrides) {
   const ScenarioText game = ReadScenarioText(name_or_path);
   Scenario nominal = ParseScenario(game.text, game.source, overrides);
-  return {OverrideScenarioText(game.text, game.source, overrides), game.source,
-          std::move(nominal)};
+  return {OverrideScenarioText(game.text, game.source, overrides), game.source, std::move(nominal)};
 }
 
 }  // namespace flinq::cli

@@ -21,7 +21,7 @@ void AddScenarioFlags(CLI::App& command, ScenarioOverrides& overrides,
                       const std::vector<std::string>& except = {});
 
 /// A check of a flag's value: a positive number (inf allowed), worded as the loader words it.
-CLI::Validator PositiveNumber();
+CLI::Validator PositiveValue();
 
 /// --solver: "baseline" or "flat", or with `list` a comma-separated list of them.
 void AddSolverFlag(CLI::App& command, std::string& solver, bool list);

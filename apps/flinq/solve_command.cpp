@@ -192,7 +192,7 @@ void AddSolveCommand(CLI::App& app) {
   solve
       ->add_option("--certify-time", args->certify_time_s,
                    "wall-clock budget of --certify in seconds (inf for none)")
-      ->check(PositiveNumber())
+      ->check(PositiveValue())
       ->capture_default_str();
   solve->callback([args] { throw CLI::RuntimeError(RunSolve(*args)); });
 }

@@ -278,7 +278,7 @@ solve|--control-regularization -1|--control-regularization: control_regularizati
 solve|--solver fast|--solver: must be baseline or flat, got "fast"
 solve|--certify --certify-time 0|--certify-time: must be a positive number
 solve|--samples 3|not expected
-sweep|--solver baseline,fast|--solver: must be baseline, flat or a comma-separated list
+sweep|--solver baseline,fast|--solver: must be baseline or flat, got "fast"
 sweep|--solver flat,flat|--solver: names flat twice
 sweep|--eta0 0.1|--eta0: must be LO:HI
 sweep|--shard 1|--shard: must be I/N
