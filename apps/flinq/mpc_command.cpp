@@ -91,7 +91,7 @@ void AddMpcCommand(CLI::App& app) {
   mpc->add_option("--horizon", args->horizon,
                   "receding: every plan has the game's K steps; shrinking: every plan ends at\n"
                   "the game's final time")
-      ->check(CLI::IsMember({"receding", "shrinking"}))
+      ->check(OneOf({"receding", "shrinking"}))
       ->capture_default_str();
   mpc->add_flag("--horizon-time", args->horizon_time,
                 "time-varying terms (goal start_time, route t0) move with the horizon instead of\n"

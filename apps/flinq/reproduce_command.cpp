@@ -55,6 +55,10 @@ std::string Row(const PaperGame& game, SolverKind kind, const SweepResult& resul
 }
 
 int RunReproduce(const ReproduceArgs& args) {
+  SweepOptions checked;  // the flags' problems before anything is written
+  checked.samples = args.samples;
+  checked.jobs = args.jobs;
+  checked.Validate();
   std::filesystem::create_directories(args.directory);
   std::ostringstream table;
   table << "| protocol | game | solver | successes | converged | mean iterations | time of "

@@ -129,6 +129,18 @@ void AddScenarioFlags(CLI::App& command, ScenarioOverrides& overrides,
 
 CLI::Validator PositiveValue() { return NumberCheck(true); }
 
+CLI::Validator OneOf(const std::vector<std::string>& choices) {
+  std::string quoted;
+  for (const std::string& choice : choices)
+    quoted += (quoted.empty() ? "\"" : ", \"") + choice + "\"";
+  return CLI::Validator(
+      [choices, quoted](std::string& text) -> std::string {
+        if (std::find(choices.begin(), choices.end(), text) != choices.end()) return "";
+        return "must be one of " + quoted + ", got \"" + text + "\"";
+      },
+      "");
+}
+
 void AddSolverFlag(CLI::App& command, std::string& solver, bool list) {
   const char* help =
       list ? "comma-separated list of solvers: baseline (iterative LQ games on the nonlinear\n"

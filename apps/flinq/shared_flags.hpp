@@ -22,6 +22,8 @@ void AddScenarioFlags(CLI::App& command, ScenarioOverrides& overrides,
 
 /// A check of a flag's value: a positive number (inf allowed), worded as the loader words it.
 CLI::Validator PositiveValue();
+/// A check of a flag's value: one of `choices`, worded as the loader words it.
+CLI::Validator OneOf(const std::vector<std::string>& choices);
 
 /// --solver: "baseline" or "flat", or with `list` a comma-separated list of them.
 void AddSolverFlag(CLI::App& command, std::string& solver, bool list);

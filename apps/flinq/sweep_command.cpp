@@ -235,7 +235,7 @@ void AddSweepCommand(CLI::App& app) {
       sweep
           ->add_option("--metric", args->metric,
                        "time_aligned (paper eq. quality_metric) or path (the reference scripts')")
-          ->check(CLI::IsMember({"time_aligned", "path"}))
+          ->check(OneOf({"time_aligned", "path"}))
           ->capture_default_str();
   sweep
       ->add_option("--shard", args->shard,

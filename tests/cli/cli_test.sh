@@ -284,10 +284,15 @@ sweep|--eta0 0.1|--eta0: must be LO:HI
 sweep|--shard 1|--shard: must be I/N
 sweep|--tolerance 0|--tolerance: convergence_tolerance must be positive
 sweep|--samples abc|--samples
+sweep|--metric nearest|--metric: must be one of "time_aligned", "path", got "nearest"
+mpc|--horizon fixed|--horizon: must be one of "receding", "shrinking"
 mpc|--max-iterations -2|--max-iterations: max_iterations must be at least 1
 mpc|--budget-ms 0|--budget-ms: must be a positive number
 mpc|--solver fast|--solver: must be baseline or flat
 CASES
+expect_exit 2 "reproduce --samples 0" "$flinq" reproduce --samples 0 -o "$work/rp"
+expect_output "^error: --samples must be at least 1" "the bad count is named"
+[ -e "$work/rp" ] && { echo "FAIL: reproduce wrote before it checked its flags"; failures=$((failures + 1)); }
 expect_exit 2 "a game that does not exist" "$flinq" solve nosuchgame
 expect_output "^error: nosuchgame: no such file, and not a bundled game" "the missing game is named"
 
