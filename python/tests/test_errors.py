@@ -34,7 +34,8 @@ def test_messages_are_the_clis(source_dir, tmp_path, cli):
     assert done.returncode == 2
     message = str(error.value)
     assert "players[0].costs[0]" in message and "players[1].model" in message
-    assert message in done.stderr
+    # The CLI prints each of the message's lines as an error.
+    assert all("error: " + line + "\n" in done.stderr for line in message.splitlines())
 
 
 def test_non_finite_numbers_are_reported_at_their_path(source_dir):
