@@ -181,7 +181,8 @@ void AddSolveCommand(CLI::App& app) {
   solve->add_flag("--paper-protocol", args->paper_protocol,
                   "the paper's protocol: fixed eta0 and converged when the trajectory stops\n"
                   "moving, without the stationarity test, adaptive step and stall detection\n"
-                  "(docs/algorithm.md); over the flags above");
+                  "(docs/algorithm.md); it wins over --convergence-test, --step-growth and\n"
+                  "--stall-window");
   solve->add_option("-o,--output", args->output,
                     "write the result as JSON (docs/results.md) to this file; - for stdout,\n"
                     "which sends the summary to stderr");
