@@ -58,7 +58,10 @@ const FileOption kFileOptions[] = {
     {"solver.step_decay", ValueKind::kNumber, "NUMBER",
      "factor in (0, 1) by which a backtrack shrinks the step"},
     {"solver.control_regularization", ValueKind::kNumber, "NUMBER",
-     ">= 0, added to each player's own input Hessian R_ii"},
+     ">= 0, added to each player's own input Hessian R_ii in the LQ step"},
+    {"solver.adaptive_damping", ValueKind::kSwitch, "",
+     "retry a singular LQ step with Levenberg-Marquardt damping instead of\n"
+     "ending the solve (docs/algorithm.md)"},
     {"solver.max_time_s", ValueKind::kNumber, "SECONDS",
      "wall-clock budget; when it runs out the solve ends with status\n"
      "time_limit and returns the iterate closest to stationarity"},

@@ -264,6 +264,8 @@ std::string ResultJson(const Scenario& scenario, const SolveOutcome& outcome) {
                     {"stationarity_tolerance", options.stationarity_tolerance},
                     {"step_growth", options.step_growth},
                     {"stall_window", options.stall_window},
+                    {"control_regularization", options.control_regularization},
+                    {"adaptive_damping", options.adaptive_damping},
                     {"max_iterations", options.max_iterations},
                     {"max_time_s", Number(options.max_time_s)}};
   nlohmann::json log = nlohmann::json::array();

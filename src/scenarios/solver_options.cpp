@@ -75,6 +75,7 @@ const Names kSolverKeys = {"eta0",
                            "max_backtracks",
                            "step_decay",
                            "control_regularization",
+                           "adaptive_damping",
                            "max_time_s"};
 
 bool ValidateSolverOptions(Reader& r, const IlqOptions& options, const std::string& path, int nx) {
@@ -128,6 +129,8 @@ IlqOptions ReadSolverOptions(Reader& r, const Json* section, const std::string& 
                                                          : ConvergenceTest::kTrajectoryChange;
     }
   }
+  options.adaptive_damping =
+      r.OptionalBool(*section, path, "adaptive_damping", options.adaptive_damping);
   if (section->contains("trust_region_in_x")) {
     if (flat) {
       options.trust_region_in_nonlinear_state =
