@@ -19,7 +19,7 @@ import tempfile
 
 from certificate_table import measured_at
 
-GAMES = ["intersection", "overtaking", "roundabout"]
+GAMES = os.environ.get("GAMES", "intersection overtaking roundabout").split()
 SOLVERS = ["baseline", "flat"]
 
 
@@ -61,6 +61,11 @@ def main():
                         sys.exit(f"{game}/{solver} run {row['index']}: the re-run took "
                                  f"{iterations} iterations, the sweep {row['iterations']}")
                 certified = sum(1 for code, _ in reruns if code == 0)
+                for row, (code, _) in zip(converged, reruns):
+                    if code != 0:
+                        print(f"{game}/{solver}: converged run {row['index']} (eta0 "
+                              f"{row['eta0']}, epsilon {row['epsilon']}) not certified, exit "
+                              f"{code}", file=sys.stderr)
                 times = [float(r["solve_time_s"]) for r in mine if r["success"] == "1"]
                 successes = len(times)
                 time = (f"{statistics.mean(times):.4f} ± {statistics.stdev(times):.4f} s"
