@@ -62,11 +62,15 @@ flinq_add_test(experiments_test
   experiments/sweep_test.cpp
   experiments/certificate_games_test.cpp
   experiments/monte_carlo_test.cpp
+  experiments/sweep_statistics_test.cpp
 )
 target_link_libraries(experiments_test PRIVATE flinq::experiments nlohmann_json::nlohmann_json)
+target_link_libraries(experiments_test PRIVATE flinq::report)
 flinq_add_test(mpc_test mpc/receding_horizon_test.cpp)
 target_link_libraries(mpc_test PRIVATE flinq::mpc)
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:flinq>)
+add_test(NAME cli_reproduce
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/reproduce_test.sh $<TARGET_FILE:flinq>)
 flinq_add_test(report_test
   report/html_report_test.cpp
   report/solve_report_test.cpp

@@ -33,23 +33,25 @@ struct RowSummary {
 
 SuccessStatistics Accumulate(const std::vector<RowSummary>& rows, const std::string& solver) {
   SuccessStatistics stats;
-  double sum = 0.0, sum_squares = 0.0;
+  double sum = 0.0;
   for (const RowSummary& row : rows) {
     if (row.solver != solver) continue;
     ++stats.completed;
     if (!row.success) continue;
     ++stats.successes;
     sum += row.solve_time_s;
-    sum_squares += row.solve_time_s * row.solve_time_s;
   }
   const int n = stats.successes;
   if (n > 0) {
     stats.time_mean_s = sum / n;
-    // Sample standard deviation, as MATLAB's std (the authors' scripts) computes it.
-    stats.time_std_s =
-        n > 1 ? std::sqrt(std::max(
-                    0.0, (sum_squares - n * stats.time_mean_s * stats.time_mean_s) / (n - 1)))
-              : 0.0;
+    // Sample standard deviation, as MATLAB's std (the authors' scripts) computes it. Two
+    // passes: Σt² − n·mean² cancels when the times are close (2.5 s ± 0.1 ms lost 7 digits).
+    double squares = 0.0;
+    for (const RowSummary& row : rows) {
+      if (row.solver != solver || !row.success) continue;
+      squares += (row.solve_time_s - stats.time_mean_s) * (row.solve_time_s - stats.time_mean_s);
+    }
+    stats.time_std_s = n > 1 ? std::sqrt(squares / (n - 1)) : 0.0;
   }
   return stats;
 }

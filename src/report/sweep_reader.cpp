@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "sweep_reader.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 
 #include "flinq/core/check.hpp"
@@ -232,15 +234,44 @@ class SolverRuns {
   std::set<std::pair<std::string, int>> seen_;
 };
 
+/// The summary's mean and sample sd of a solver's successful solve times, checked against
+/// the same statistics of its sweep.csv lines `times`. The CSV keeps 10 significant digits and
+/// hand-written summaries 6, so they must agree to 1e-5 of the longest time: a summary of
+/// another run, or an edited one, differs by far more.
+void CheckTimes(const SolverStats& stats, const std::vector<double>& times,
+                const std::string& summary_file, const std::string& csv_file) {
+  const double n = static_cast<double>(times.size());
+  double mean = 0.0, longest = 0.0, squares = 0.0;
+  for (double t : times) {
+    mean += t / n;
+    longest = std::max(longest, std::abs(t));
+  }
+  for (double t : times) squares += (t - mean) * (t - mean);
+  const double sd = times.size() > 1 ? std::sqrt(squares / (n - 1.0)) : 0.0;
+  const auto check = [&](const std::optional<double>& value, double from_csv, const char* key) {
+    if (!value) return;
+    const std::string where = summary_file + ": solvers." + stats.name + "." + key;
+    FLINQ_THROW_UNLESS(!times.empty(), where << ": " << *value << ", but " << csv_file
+                                             << " has no successful " << stats.name << " runs");
+    FLINQ_THROW_UNLESS(std::abs(*value - from_csv) <= 1e-5 * longest,
+                       where << ": " << *value << ", but the successful " << stats.name
+                             << " runs of " << csv_file << " give " << from_csv);
+  };
+  check(stats.time_mean, mean, "time_mean_s");
+  check(stats.time_std, sd, "time_std_s");
+}
+
 /// sweep.csv rows, grouped by solver, as the page's `runs` arrays.
 std::map<std::string, Json> ReadRuns(const fs::path& dir, Game& game) {
   const fs::path path = dir / "sweep.csv";
   SolverRuns<SolverStats> runs(game.solvers, "summary.json");
+  std::map<std::string, std::vector<double>> success_times;
   const csv::Table table = csv::ReadTable(path.string());
   csv::ForEachRow(table, csv::SweepColumns(), [&](const csv::Row& line) {
     const auto [solver, index] = runs.Key(line);
     const double q = line.NumberOrNan("q");
     const bool success = line.Flag("success");
+    if (success) success_times[solver].push_back(line.Number("solve_time_s"));
     const std::string status = line.NonEmpty("status");
     runs.Add(solver, success,
              {{"index", index},
@@ -252,7 +283,11 @@ std::map<std::string, Json> ReadRuns(const fs::path& dir, Game& game) {
               {"q", OrNull(q)},
               {"success", success}});
   });
-  return runs.Checked(path.string());
+  std::map<std::string, Json> checked = runs.Checked(path.string());
+  for (const SolverStats& stats : game.solvers) {
+    CheckTimes(stats, success_times[stats.name], (dir / "summary.json").string(), path.string());
+  }
+  return checked;
 }
 
 /// The reference solve, a result file of `flinq solve -o`: its positions and log.
