@@ -6,7 +6,10 @@
 #include <algorithm>
 #include <cmath>
 #include <exception>
+#include <limits>
 #include <memory>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "flinq/core/check.hpp"
@@ -14,6 +17,8 @@
 #include "flinq/costs/geometric_terms.hpp"
 #include "flinq/costs/player_cost.hpp"
 #include "flinq/flat/flat_game.hpp"
+#include "flinq/lq/dense_lq_game_solver.hpp"
+#include "flinq/lq/lq_game_solver.hpp"
 #include "flinq/models/joint_dynamics.hpp"
 #include "flinq/models/linear_dynamics.hpp"
 #include "flinq/models/unicycle_4d.hpp"
@@ -28,6 +33,7 @@ constexpr int kMaxHorizon = 15;
 constexpr int kMaxIterations = 20;
 constexpr int kMaxTermsPerPlayer = 4;
 constexpr int kExtremeExponents = 150;
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
 class ByteReader {
  public:
@@ -67,7 +73,10 @@ class ByteReader {
 struct RandomGame {
   std::shared_ptr<GameProblem> problem;
   IlqOptions options;
+  bool extreme{false};
   bool all_unicycles{true};
+  bool all_linear{true};
+  bool all_quadratic{true};  ///< every cost term a QuadraticCost (perhaps from a final time on)
   bool solve_flat{false};
   bool drop_control_state_terms{false};
 };
@@ -114,17 +123,19 @@ Side ReadSide(ByteReader& bytes) { return bytes.Flag() ? Side::kAbove : Side::kB
 
 // One term of player i's cost, or none when the chosen kind does not apply to the game.
 void AddTerm(ByteReader& bytes, const GameDims& dims, int player, double final_time,
-             PlayerCost& cost) {
+             PlayerCost& cost, bool& all_quadratic) {
   const double weight = bytes.Magnitude(-2, 4);
   const int nx = dims.nx();
   const int other = bytes.Index(dims.num_players());
   std::shared_ptr<const CostTerm> term;
+  bool quadratic = false;
   switch (bytes.Index(9)) {
     case 0: {
       const std::vector<int> on = ReadDims(bytes, nx, 3);
       std::vector<double> nominal;
       for (std::size_t d = 0; d < on.size(); ++d) nominal.push_back(bytes.Signed(0, 2));
       term = std::make_shared<QuadraticCost>("state", weight, on, nominal);
+      quadratic = true;
       break;
     }
     case 1: {
@@ -186,6 +197,7 @@ void AddTerm(ByteReader& bytes, const GameDims& dims, int player, double final_t
   if (bytes.Flag()) {
     term = std::make_shared<FinalTimeCost>(term, bytes.Uniform(0.0, final_time));
   }
+  all_quadratic = all_quadratic && quadratic;
   cost.AddStateTerm(term);
 }
 
@@ -194,7 +206,8 @@ RandomGame ReadGame(ByteReader& bytes) {
   RandomGame game;
   // One game in eight has numbers far beyond any physical one: the solver must still not
   // report a non-finite point as converged.
-  bytes.SetExtreme(bytes.Index(8) == 0);
+  game.extreme = bytes.Index(8) == 0;
+  bytes.SetExtreme(game.extreme);
   const int num_players = 1 + bytes.Index(kMaxPlayers);
   Discretization discretization;
   discretization.dt = bytes.Uniform(0.01, 0.5);
@@ -204,6 +217,7 @@ RandomGame ReadGame(ByteReader& bytes) {
   for (int i = 0; i < num_players; ++i) {
     players.push_back(ReadModel(bytes, discretization.dt));
     game.all_unicycles = game.all_unicycles && players.back()->name() == "Unicycle4D";
+    game.all_linear = game.all_linear && players.back()->name() == "Linear";
   }
   game.problem = std::make_shared<GameProblem>();
   GameProblem& problem = *game.problem;
@@ -222,7 +236,7 @@ RandomGame ReadGame(ByteReader& bytes) {
     cost->AddControlTerm(i,
                          std::make_shared<QuadraticCost>("effort", bytes.Magnitude(-3, 1), inputs));
     const int terms = bytes.Index(kMaxTermsPerPlayer + 1);
-    for (int t = 0; t < terms; ++t) AddTerm(bytes, dims, i, final_time, *cost);
+    for (int t = 0; t < terms; ++t) AddTerm(bytes, dims, i, final_time, *cost, game.all_quadratic);
     problem.costs.push_back(cost);
   }
 
@@ -254,6 +268,144 @@ std::string CheckResults(const char* solver, const IlqResults& results, int nx, 
   return "";
 }
 
+/// Every J_i along a trajectory, summed anew from the game's costs, and Σ|ℓ| of its terms
+/// (the scale of the rounding in the sum).
+std::pair<Vector, Vector> CostsAlong(const GameProblem& problem, const Trajectory& trajectory) {
+  const int n = problem.dims().num_players(), K = problem.horizon;
+  Vector costs = Vector::Zero(n), scale = Vector::Zero(n);
+  for (int i = 0; i < n; ++i) {
+    const PlayerCostModel& cost = *problem.costs[i];
+    const auto data = cost.CreateData();
+    for (int k = 0; k <= K; ++k) {
+      const double stage = k < K ? cost.StageCost(problem.time(k), trajectory.states.col(k),
+                                                  trajectory.controls.col(k), *data)
+                                 : cost.TerminalCost(problem.time(K), trajectory.states.col(K), *data);
+      costs(i) += stage;
+      scale(i) += std::abs(stage);
+    }
+  }
+  return {costs, scale};
+}
+
+/// A converged solve's reported J_i must be its trajectory's.
+std::string CheckCosts(const char* solver, const GameProblem& problem, const IlqResults& results) {
+  if (!results.converged()) return "";
+  const auto [costs, scale] = CostsAlong(problem, results.trajectory);
+  for (int i = 0; i < costs.size(); ++i) {
+    if (!(std::abs(costs(i) - results.player_costs(i)) <= 1e-9 * scale(i))) {
+      return std::string(solver) + " reported J_" + std::to_string(i) + " = " +
+             std::to_string(results.player_costs(i)) + ", but its trajectory costs " +
+             std::to_string(costs(i));
+    }
+  }
+  return "";
+}
+
+double MaxAbs(const Matrix& m) { return m.size() > 0 ? m.cwiseAbs().maxCoeff() : 0.0; }
+
+/// The LQ game of `problem` about `nominal` (exact for linear dynamics and quadratic costs).
+void BuildLqGame(const GameProblem& problem, const Trajectory& nominal, LqGame& lq) {
+  const int n = problem.dims().num_players(), K = problem.horizon;
+  const auto step_data = problem.dynamics->CreateData();
+  for (int i = 0; i < n; ++i) {
+    const auto data = problem.costs[i]->CreateData();
+    for (int j = 0; j < n; ++j) lq.reads_input[i][j] = problem.costs[i]->ReadsInput(j);
+    for (int k = 0; k < K; ++k) {
+      problem.costs[i]->QuadraticizeStage(problem.time(k), nominal.states.col(k),
+                                          nominal.controls.col(k), lq.stages[k].costs[i], *data);
+    }
+    problem.costs[i]->QuadraticizeTerminal(problem.time(K), nominal.states.col(K),
+                                           lq.terminal[i].Q, lq.terminal[i].l, *data);
+  }
+  for (int k = 0; k < K; ++k) {
+    problem.dynamics->Linearize(nominal.states.col(k), nominal.controls.col(k), lq.stages[k].A,
+                                lq.stages[k].B, *step_data);
+  }
+}
+
+/// x0 rolled out under u_k = û_k − P_k (x_k − x̂_k) − α_k about `nominal`.
+Trajectory Rollout(const GameProblem& problem, const Trajectory& nominal,
+                   const FeedbackStrategy& strategy) {
+  const auto step_data = problem.dynamics->CreateData();
+  Trajectory out = nominal;
+  out.states.col(0) = problem.initial_state;
+  for (int k = 0; k < problem.horizon; ++k) {
+    out.controls.col(k) = nominal.controls.col(k) -
+                          strategy.P[k] * (out.states.col(k) - nominal.states.col(k)) -
+                          strategy.alpha.col(k);
+    problem.dynamics->Step(out.states.col(k), out.controls.col(k), out.states.col(k + 1),
+                           *step_data);
+  }
+  return out;
+}
+
+/// An LQ game's feedback Nash equilibrium is exact: the textbook recursion
+/// (DenseLqGameSolver) on the game's A_k, B_k and cost quadratics, rolled out from x0. About
+/// the zero-input rollout its rounding grows with that rollout's distance from the
+/// equilibrium, so it is re-solved about its own answer until that stops moving. IlqSolver
+/// with full steps and no trust region must converge to it (its step becomes zero), with the
+/// same gains P_k. Skipped where the equilibrium is not unique (a singular S_k), a player's
+/// stage problem is not convex, or rounding leaves no exact answer in double.
+std::string CheckLqSolution(const GameProblem& problem) {
+  const GameDims& dims = problem.dims();
+  const int K = problem.horizon, nx = dims.nx(), nu = dims.nu();
+  Trajectory equilibrium;
+  equilibrium.states = Matrix::Zero(nx, K + 1);
+  equilibrium.controls = Matrix::Zero(nu, K);
+  equilibrium = Rollout(problem, equilibrium, FeedbackStrategy(nx, nu, K));
+  LqGame lq(dims, K);
+  FeedbackStrategy exact(nx, nu, K);
+  DenseLqGameSolver oracle(dims, K);
+  double state_scale = 0.0, change = kInfinity;
+  for (int round = 0; round < 4 && !(change <= 1e-12 * state_scale); ++round) {
+    BuildLqGame(problem, equilibrium, lq);
+    if (oracle.Solve(lq, exact) != LqSolveStatus::kSuccess) return "";
+    const Trajectory next = Rollout(problem, equilibrium, exact);
+    if (!next.states.allFinite() || !next.controls.allFinite()) return "";
+    change = MaxAbs(next.states - equilibrium.states);
+    equilibrium = next;
+    state_scale = 1.0 + MaxAbs(equilibrium.states);
+  }
+  if (!(change <= 1e-9 * state_scale)) return "";  // rounding-limited
+  LqGameSolver convexity(dims, K);
+  convexity.check_convexity = true;
+  FeedbackStrategy unused(nx, nu, K);
+  if (convexity.Solve(lq, unused) != LqSolveStatus::kSuccess || convexity.nonconvex_player() >= 0) {
+    return "";
+  }
+
+  IlqOptions options;
+  options.initial_step = 1.0;
+  options.stationarity_backtracks = 0;
+  options.trust_region = kInfinity;
+  options.max_iterations = 10;
+  // A full step that changes nothing: the relative stationarity test (1e-4 of J_i) can pass
+  // a point far from the equilibrium when J_i holds a large part no decision affects.
+  options.convergence_test = ConvergenceTest::kTrajectoryChange;
+  options.convergence_tolerance = 1e-9 * state_scale;
+  IlqSolver solver(std::make_shared<GameProblem>(problem), options);
+  const IlqResults& results = solver.Solve();
+  const std::string prefix = "IlqSolver with full steps on an LQ game ";
+  if (!results.converged()) {
+    return prefix + "did not converge: " + ToString(results.status) + ", " + results.message;
+  }
+  const double state_error = MaxAbs(results.trajectory.states - equilibrium.states);
+  const double input_error = MaxAbs(results.trajectory.controls - equilibrium.controls);
+  if (!(state_error <= 1e-6 * state_scale) ||
+      !(input_error <= 1e-6 * (1.0 + MaxAbs(equilibrium.controls)))) {
+    return prefix + "converged " + std::to_string(state_error) + " (states), " +
+           std::to_string(input_error) + " (inputs) away from the exact equilibrium";
+  }
+  for (int k = 0; k < K; ++k) {
+    const double gain_error = MaxAbs(results.feedback[k] - exact.P[k]);
+    if (!(gain_error <= 1e-6 * (1.0 + MaxAbs(exact.P[k])))) {
+      return prefix + "returned gains P_" + std::to_string(k) + " " + std::to_string(gain_error) +
+             " away from the exact ones";
+    }
+  }
+  return CheckCosts("IlqSolver (LQ game)", problem, results);
+}
+
 }  // namespace
 
 std::string CheckRandomGame(const std::uint8_t* data, std::size_t size) {
@@ -269,8 +421,12 @@ std::string CheckRandomGame(const std::uint8_t* data, std::size_t size) {
   const GameDims& dims = game.problem->dims();
   try {
     const IlqResults& results = solver->Solve();
-    const std::string failure =
+    std::string failure =
         CheckResults("IlqSolver", results, dims.nx(), dims.nu(), game.problem->horizon);
+    if (failure.empty()) failure = CheckCosts("IlqSolver", *game.problem, results);
+    if (failure.empty() && game.all_linear && game.all_quadratic && !game.extreme) {
+      failure = CheckLqSolution(*game.problem);
+    }
     if (!failure.empty()) return failure;
   } catch (const std::exception& e) {
     return std::string("IlqSolver::Solve threw: ") + e.what();
@@ -286,8 +442,9 @@ std::string CheckRandomGame(const std::uint8_t* data, std::size_t size) {
   try {
     FlatIlqSolver flat_solver(flat, game.options);
     const FlatResults& results = flat_solver.Solve();
-    const std::string failure =
+    std::string failure =
         CheckResults("FlatIlqSolver", results.flat, dims.nx(), dims.nu(), game.problem->horizon);
+    if (failure.empty()) failure = CheckCosts("FlatIlqSolver", *flat.problem, results.flat);
     if (!failure.empty()) return failure;
     if (results.flat.converged() &&
         (!results.nonlinear.states.allFinite() || !results.nonlinear.controls.allFinite())) {

@@ -1,18 +1,79 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include <exception>
+#include <iterator>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <vector>
 
 #include "flinq/scenarios/scenario.hpp"
 #include "fuzz_targets.hpp"
 
 namespace flinq::fuzz {
+namespace {
+
+constexpr const char* kSource = "<fuzz>";
+
+/// The scenario file's top-level keys (docs/scenarios.md): a missing one is named by its path.
+const char* const kTopLevelKeys[] = {"name",      "description", "dt",      "horizon", "integrator",
+                                     "substeps",  "polylines",   "players", "solver",  "flat"};
+
+/// Whether `path` is "top level" or starts at one of the root object's keys or the file's
+/// top-level keys: the problem is located in the file, not a library's message passed through.
+bool IsJsonPath(const std::string& path, const nlohmann::json& root) {
+  if (path == "top level") return true;
+  if (root.is_array()) return path.compare(0, 1, "[") == 0;  // only a too deep one gets a path
+  if (!root.is_object()) return false;
+  std::vector<std::string> keys(std::begin(kTopLevelKeys), std::end(kTopLevelKeys));
+  for (const auto& item : root.items()) keys.push_back(item.key());
+  for (const std::string& key : keys) {
+    if (path.compare(0, key.size(), key) != 0) continue;
+    if (path.size() == key.size() || path[key.size()] == '.' || path[key.size()] == '[') {
+      return true;
+    }
+  }
+  return false;
+}
+
+/// "" when every line of a ScenarioError's message is "<source>: <json path>: <reason>" (or,
+/// for text that is not JSON at all, "<source>: [path: ]invalid JSON: <reason>").
+std::string CheckMessage(const std::string& message, const std::string& text) {
+  nlohmann::json root;
+  bool is_json = true;
+  try {
+    root = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception&) {
+    is_json = false;
+  }
+  const std::string prefix = std::string(kSource) + ": ";
+  std::istringstream lines(message);
+  int count = 0;
+  for (std::string line; std::getline(lines, line); ++count) {
+    const std::string quoted = "ScenarioError line \"" + line + "\" of \"" + message + "\"";
+    if (line.compare(0, prefix.size(), prefix) != 0) return quoted + " does not name the source";
+    const std::string rest = line.substr(prefix.size());
+    if (rest.compare(0, 8, "... and ") == 0) continue;  // the count of problems not listed
+    if (!is_json && rest.find("invalid JSON: ") != std::string::npos) continue;
+    // The path may hold ": " itself (a user's key), so any split that names a place will do.
+    bool located = false;
+    for (std::size_t at = rest.find(": "); at != std::string::npos && !located;
+         at = rest.find(": ", at + 1)) {
+      located = at + 2 < rest.size() && IsJsonPath(rest.substr(0, at), root);
+    }
+    if (!located) return quoted + " is not \"path: reason\" with a path into the file";
+  }
+  if (count == 0) return "ScenarioError with an empty message";
+  return "";
+}
+
+}  // namespace
 
 std::string CheckScenarioLoader(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
   Scenario scenario;
   try {
-    scenario = ParseScenario(text, "<fuzz>");
-  } catch (const InvalidArgument&) {
-    return "";  // ScenarioError derives from it: a rejected file
+    scenario = ParseScenario(text, kSource);
+  } catch (const ScenarioError& e) {
+    return CheckMessage(e.what(), text);  // a rejected file: it must say where and why
   } catch (const std::exception& e) {
     return std::string("ParseScenario threw something other than ScenarioError: ") + e.what();
   }

@@ -129,11 +129,33 @@ std::string JsonMessage(const std::exception& error) {
 // ---------------------------------------------------------------------------------------
 // Reader
 
+namespace {
+
+// A problem on one line: control characters of a user's key or value (a JSON "\n" decodes
+// to a newline) are escaped, since a ScenarioError holds one problem per line.
+std::string OneLine(const std::string& text) {
+  std::string out;
+  for (const char c : text) {
+    if (c == '\n') {
+      out += "\\n";
+    } else if (c == '\r') {
+      out += "\\r";
+    } else if (c == '\t') {
+      out += "\\t";
+    } else {
+      out += (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) ? '?' : c;
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
 void Reader::Throw() const {
   std::string text;
   const std::size_t listed = std::min(problems_.size(), kMaxListedProblems);
   for (std::size_t i = 0; i < listed; ++i) {
-    text += (i == 0 ? "" : "\n") + source_ + ": " + problems_[i];
+    text += (i == 0 ? "" : "\n") + source_ + ": " + OneLine(problems_[i]);
   }
   if (problems_.size() > listed) {
     text += "\n" + source_ + ": ... and " + std::to_string(problems_.size() - listed) +
@@ -260,7 +282,7 @@ Json ParseJson(const std::string& text, const std::string& source, Reader& reade
   try {
     root = Json::parse(text, std::ref(tracker));
   } catch (const TooDeep& e) {
-    throw ScenarioError(source + ": " + (e.path.empty() ? "top level" : e.path) +
+    throw ScenarioError(source + ": " + (e.path.empty() ? "top level" : OneLine(e.path)) +
                         ": nested deeper than " + std::to_string(kMaxJsonDepth) +
                         " levels (a scenario needs fewer than 10)");
   } catch (const Json::parse_error& e) {
@@ -269,7 +291,7 @@ Json ParseJson(const std::string& text, const std::string& source, Reader& reade
     // nlohmann rejects numbers beyond a double's range (e.g. 1e999) with no position; the
     // tracker knows where the parser was.
     const std::string path = tracker.CurrentPath();
-    throw ScenarioError(source + ": " + (path.empty() ? "top level" : path) +
+    throw ScenarioError(source + ": " + (path.empty() ? "top level" : OneLine(path)) +
                         ": invalid JSON: " + JsonMessage(e) + " (numbers must be finite)");
   }
   if (!root.is_object()) {
