@@ -35,7 +35,7 @@ bool IsJsonPath(const std::string& path, const nlohmann::json& root) {
 }
 
 /// "" when every line of a ScenarioError's message is "<source>: <json path>: <reason>" (or,
-/// for text that is not JSON at all, "<source>: [path: ]invalid JSON: <reason>").
+/// for text that is not JSON, the parser's "invalid JSON" or "nested deeper" problem).
 std::string CheckMessage(const std::string& message, const std::string& text) {
   nlohmann::json root;
   bool is_json = true;
@@ -52,7 +52,11 @@ std::string CheckMessage(const std::string& message, const std::string& text) {
     if (line.compare(0, prefix.size(), prefix) != 0) return quoted + " does not name the source";
     const std::string rest = line.substr(prefix.size());
     if (rest.compare(0, 8, "... and ") == 0) continue;  // the count of problems not listed
-    if (!is_json && rest.find("invalid JSON: ") != std::string::npos) continue;
+    // Text that is not JSON has no paths to check: the parser names what it found.
+    if (!is_json && (rest.find("invalid JSON: ") != std::string::npos ||
+                     rest.find(": nested deeper than ") != std::string::npos)) {
+      continue;
+    }
     // The path may hold ": " itself (a user's key), so any split that names a place will do.
     bool located = false;
     for (std::size_t at = rest.find(": "); at != std::string::npos && !located;
