@@ -9,6 +9,14 @@ samples=2  # two, so that a solver with two successes has a sample sd; fast unde
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 
+# A bad count is refused (exit 2, naming the option) before anything is written.
+"$flinq" reproduce --samples 0 -o "$work/bad" >"$work/log" 2>&1
+status=$?
+if [ $status -ne 2 ] || ! grep -q -- "--samples" "$work/log" || [ -e "$work/bad" ]; then
+  echo "FAIL: reproduce --samples 0: exit $status, expected 2 naming --samples, no $work/bad"
+  cat "$work/log"; exit 1
+fi
+
 if ! "$flinq" reproduce --samples "$samples" --jobs 2 -o "$work/out" >"$work/log" 2>&1; then
   echo "FAIL: flinq reproduce --samples $samples exited with $?"; cat "$work/log"; exit 1
 fi
