@@ -1,4 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -23,6 +24,7 @@ struct ReproduceArgs {
   std::string directory{"out"};
   int samples{324};
   int jobs{0};
+  std::vector<std::string> games;  ///< a subset of the paper's games; empty means all
 };
 
 std::string Row(const PaperGame& game, SolverKind kind, const SweepResult& result,
@@ -64,6 +66,10 @@ int RunReproduce(const ReproduceArgs& args) {
   std::vector<std::string> sweeps;
   for (const bool paper_protocol : {true, false}) {
     for (const PaperGame& game : PaperGames()) {
+      if (!args.games.empty() &&
+          std::find(args.games.begin(), args.games.end(), game.name) == args.games.end()) {
+        continue;
+      }
       const Scenario scenario = LoadScenario(game.name);
       SweepOptions options;
       SetPaperRanges(game.name, options);
@@ -115,6 +121,10 @@ void AddReproduceCommand(CLI::App& app) {
   reproduce->add_option("--jobs", args->jobs, "worker threads (0: one per core)")
       ->check(CLI::Range(0, std::numeric_limits<int>::max()))
       ->capture_default_str();
+  std::vector<std::string> names;
+  for (const PaperGame& game : PaperGames()) names.push_back(game.name);
+  reproduce->add_option("--games", args->games, "only these of the paper's games (default: all)")
+      ->check(CLI::IsMember(names));
   reproduce->callback([args] { throw CLI::RuntimeError(RunReproduce(*args)); });
 }
 

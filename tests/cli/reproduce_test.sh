@@ -1,11 +1,15 @@
 #!/usr/bin/env bash
-# `flinq reproduce` end to end on a few samples: exit 0, one sweep folder per game and protocol
-# whose sweep.csv has the samples of both solvers and whose summary.json counts and times are
-# those of its rows, RESULTS.md's table the same numbers, and report.html every sweep's runs.
+# `flinq reproduce` end to end on a few samples of one game: exit 0, one sweep folder per
+# protocol whose sweep.csv has the samples of both solvers and whose summary.json counts and
+# times are those of its rows, RESULTS.md's table the same numbers (and no other game's), and
+# report.html every sweep's runs; a bad --samples refused before anything is written.
 # Usage: reproduce_test.sh <flinq binary>
 set -u
 flinq="$1"
-samples=2  # two, so that a solver with two successes has a sample sd; fast under ASan
+# Two pairs of the fastest game: a solver with two successes has a sample sd, and the test
+# takes 10 s under ASan + UBSan (all three games: 100 s).
+samples=2
+games=intersection
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 
@@ -17,14 +21,16 @@ if [ $status -ne 2 ] || ! grep -q -- "--samples" "$work/log" || [ -e "$work/bad"
   cat "$work/log"; exit 1
 fi
 
-if ! "$flinq" reproduce --samples "$samples" --jobs 2 -o "$work/out" >"$work/log" 2>&1; then
-  echo "FAIL: flinq reproduce --samples $samples exited with $?"; cat "$work/log"; exit 1
+if ! "$flinq" reproduce --games "$games" --samples "$samples" --jobs 2 -o "$work/out" \
+    >"$work/log" 2>&1; then
+  echo "FAIL: flinq reproduce --games $games --samples $samples exited with $?"; cat "$work/log"
+  exit 1
 fi
 
-python3 - "$work/out" "$samples" <<'PY'
+python3 - "$work/out" "$samples" "$games" <<'PY'
 import csv, json, math, os, re, sys
 
-out, samples = sys.argv[1], int(sys.argv[2])
+out, samples, games = sys.argv[1], int(sys.argv[2]), sys.argv[3].split()
 failures = []
 def check(condition, what):
     if not condition:
@@ -35,7 +41,6 @@ def mean_sd(times):
     sd = math.sqrt(sum((t - mean) ** 2 for t in times) / (len(times) - 1)) if len(times) > 1 else 0.0
     return mean, sd
 
-games = ["intersection", "overtaking", "roundabout"]
 solvers = ["baseline", "flat"]
 expected = {}  # (protocol, game, solver) -> (successes, mean, sd) from the rows
 for protocol in ["paper", "stationarity"]:
