@@ -124,13 +124,6 @@ std::string JsonMessage(const std::exception& error) {
   return message;
 }
 
-}  // namespace
-
-// ---------------------------------------------------------------------------------------
-// Reader
-
-namespace {
-
 // A problem on one line: control characters of a user's key or value (a JSON "\n" decodes
 // to a newline) are escaped, since a ScenarioError holds one problem per line.
 std::string OneLine(const std::string& text) {
@@ -150,6 +143,9 @@ std::string OneLine(const std::string& text) {
 }
 
 }  // namespace
+
+// ---------------------------------------------------------------------------------------
+// Reader
 
 void Reader::Throw() const {
   std::string text;
