@@ -345,7 +345,8 @@ Trajectory Rollout(const GameProblem& problem, const Trajectory& nominal,
 /// equilibrium, so it is re-solved about its own answer until that stops moving. IlqSolver
 /// with full steps and no trust region must converge to it (its step becomes zero), with the
 /// same gains P_k. Skipped where the equilibrium is not unique (a singular S_k), a player's
-/// stage problem is not convex, or rounding leaves no exact answer in double.
+/// stage problem is not convex, or rounding leaves no exact answer in double (the oracle does
+/// not settle, or LqGameSolver's gains differ from it beyond 1e-9).
 std::string CheckLqSolution(const GameProblem& problem) {
   const GameDims& dims = problem.dims();
   const int K = problem.horizon, nx = dims.nx(), nu = dims.nu();
@@ -367,11 +368,16 @@ std::string CheckLqSolution(const GameProblem& problem) {
     state_scale = 1.0 + MaxAbs(equilibrium.states);
   }
   if (!(change <= 1e-9 * state_scale)) return "";  // rounding-limited
-  LqGameSolver convexity(dims, K);
-  convexity.check_convexity = true;
-  FeedbackStrategy unused(nx, nu, K);
-  if (convexity.Solve(lq, unused) != LqSolveStatus::kSuccess || convexity.nonconvex_player() >= 0) {
+  LqGameSolver fast(dims, K);
+  fast.check_convexity = true;
+  FeedbackStrategy fast_strategy(nx, nu, K);
+  if (fast.Solve(lq, fast_strategy) != LqSolveStatus::kSuccess || fast.nonconvex_player() >= 0) {
     return "";
+  }
+  // Where the two recursions differ beyond 1e-9, rounding decides the digits compared below
+  // (unstable dynamics: Z_k grows like A^2k and P_k loses digits backwards in time).
+  for (int k = 0; k < K; ++k) {
+    if (!(MaxAbs(fast_strategy.P[k] - exact.P[k]) <= 1e-9 * (1.0 + MaxAbs(exact.P[k])))) return "";
   }
 
   IlqOptions options;
