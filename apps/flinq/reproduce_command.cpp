@@ -4,7 +4,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <limits>
 #include <memory>
 #include <sstream>
 #include <string>
@@ -118,12 +117,10 @@ void AddReproduceCommand(CLI::App& app) {
       "roundabout) with both solvers under the paper's protocol and flinq's stationarity\n"
       "test, then write report.html and RESULTS.md.");
   reproduce->add_option("-o,--output", args->directory, "output directory")->capture_default_str();
-  // Checked while parsing, so that a bad count leaves no output directory behind.
+  // Both are checked by RunReproduce before it writes anything.
   reproduce->add_option("--samples", args->samples, "(eta0, epsilon) pairs per game")
-      ->check(CLI::Range(1, std::numeric_limits<int>::max()))
       ->capture_default_str();
   reproduce->add_option("--jobs", args->jobs, "worker threads (0: one per core)")
-      ->check(CLI::Range(0, std::numeric_limits<int>::max()))
       ->capture_default_str();
   std::vector<std::string> names;
   for (const PaperGame& game : PaperGames()) names.push_back(game.name);
