@@ -63,8 +63,8 @@ endforeach()
 
 set(package_dir ${CMAKE_CURRENT_BINARY_DIR}/flinq)
 # NO_EXTRAS: no LTO or stripping; the solver, in the static libraries, is compiled as for the CLI.
-pybind11_add_module(_flinq NO_EXTRAS src/module.cpp src/solve_glue.cpp)
-target_link_libraries(_flinq PRIVATE flinq::experiments)
+pybind11_add_module(_flinq NO_EXTRAS src/module.cpp src/solve_glue.cpp src/planner_glue.cpp)
+target_link_libraries(_flinq PRIVATE flinq::experiments flinq::mpc)
 flinq_set_warnings(_flinq)
 set_target_properties(_flinq PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${package_dir})
 

@@ -19,8 +19,9 @@ from . import _flinq
 from ._flinq import ScenarioError
 
 __all__ = [
-    "Certificate", "Game", "IterationLog", "PlayerCertificate", "PlayerInfo", "PlayerResult",
-    "Result", "ScenarioError", "bundled", "bundled_names", "certify", "load", "solve",
+    "Certificate", "Game", "IterationLog", "Plan", "PlanPlayer", "Planner", "PlayerCertificate",
+    "PlayerInfo", "PlayerResult", "Result", "ScenarioError", "bundled", "bundled_names",
+    "certify", "load", "solve",
     "player", "quadratic", "semiquadratic", "quadratic_norm", "semiquadratic_norm", "goal",
     "lane_center", "lane_boundary", "route_progress", "proximity",
     "CAR_6D", "UNICYCLE_4D",
@@ -32,6 +33,8 @@ UNICYCLE_4D = "Unicycle4D"
 #: Keyword options of `solve`: the scenario file's solver keys that `flinq solve` overrides.
 SOLVE_OPTIONS = ("eta0", "epsilon", "tolerance", "stationarity_tolerance", "max_iterations",
                  "max_time_s", "paper_protocol")
+#: Solver options of `Planner`: those of `solve` but max_time_s, which the budget sets.
+PLANNER_OPTIONS = tuple(option for option in SOLVE_OPTIONS if option != "max_time_s")
 #: Keyword options of `certify` (docs/certificate.md).
 CERTIFY_OPTIONS = ("max_iterations", "tolerance", "relative_gap_threshold")
 
@@ -176,6 +179,14 @@ def load(game: Union[str, os.PathLike, Mapping[str, Any]]) -> Game:
     return Game._wrap(_flinq.load(os.fspath(game)))
 
 
+def _state_vector(argument: str, value: Sequence[float], game: Game) -> np.ndarray:
+    vector = np.asarray(value, dtype=float)
+    if vector.ndim != 1:
+        raise ValueError(f"{argument} must be a vector of {game.state_dim} numbers, "
+                         f"got an array of shape {vector.shape}")
+    return vector
+
+
 def _as_game(game: Union[Game, str, os.PathLike, Mapping[str, Any]]) -> Game:
     return game if isinstance(game, Game) else load(game)
 
@@ -297,10 +308,7 @@ def solve(game: Union[Game, str, os.PathLike, Mapping[str, Any]], solver: str = 
     _check_options("solve", options, SOLVE_OPTIONS)
     game = _as_game(game)
     if x0 is not None:
-        x0 = np.asarray(x0, dtype=float)
-        if x0.ndim != 1:
-            raise ValueError(f"x0 must be a vector of {game.state_dim} numbers, "
-                             f"got an array of shape {x0.shape}")
+        x0 = _state_vector("x0", x0, game)
     if warm_start is not None and not isinstance(warm_start, Result):
         raise TypeError(f"warm_start must be a flinq.Result, got {type(warm_start).__name__}")
     native, fields = _flinq.solve(game._native, solver, x0,
@@ -342,6 +350,125 @@ def certify(result: Result, **options: Any) -> Certificate:
     fields = _flinq.certify(result._native, **options)
     players = tuple(PlayerCertificate(**p) for p in fields.pop("players"))
     return Certificate(players=players, **fields)
+
+
+@dataclass(frozen=True, eq=False, repr=False)
+class PlanPlayer:
+    """One player's share of a plan: views of the joint arrays."""
+    name: str
+    states: np.ndarray  #: (H+1, n_i)
+    controls: np.ndarray  #: (H, m_i)
+    solver_states: np.ndarray
+    solver_controls: np.ndarray
+    feedback_gains: np.ndarray  #: (H, m_i, n): P_i,k, in the solver's coordinates
+
+    def __repr__(self) -> str:
+        return f"<flinq.PlanPlayer {self.name!r}>"
+
+
+@dataclass(frozen=True, eq=False)
+class Plan:
+    """What `Planner.plan` returns: the equilibrium of the H steps from `start_time` (H = K
+    for a receding horizon, K − start_step for a shrinking one). Arrays are read-only; rows
+    are steps k of the plan, at times start_time + k·dt."""
+    #: "converged", "best_iterate" (the budget ran out), "not_converged", "fallback" (the
+    #: previous plan, shifted) or "failed" (the first plan's solve failed)
+    status: str
+    solve_status: str  #: the solver's status, as `Result.status`
+    iterations: int
+    start_step: int  #: steps since the planner's first plan
+    start_time: float
+    latency_s: float  #: wall time of the replan
+    deadline_met: bool  #: latency_s within the budget
+    stationarity: np.ndarray  #: σ_i of the returned iterate, (N,); NaN for a fallback
+    states: np.ndarray  #: x̂_k, (H+1, n), for both solvers
+    #: u_k, (H, m), that the strategies give at (t_k, x̂_k); NaN for a failed plan
+    controls: np.ndarray
+    solver_states: np.ndarray  #: ξ̂_k for "flat", x̂_k for "baseline", (H+1, n)
+    solver_controls: np.ndarray  #: ẑ_k for "flat", û_k for "baseline", (H, m)
+    #: P_k, (H, m, n): u_k = û_k − P_k (x_k − x̂_k), in the solver's coordinates (ξ, z for "flat")
+    feedback_gains: np.ndarray
+    players: tuple[PlanPlayer, ...]
+
+    @property
+    def horizon(self) -> int:
+        """H, the plan's number of steps."""
+        return self.solver_controls.shape[0]
+
+    @classmethod
+    def _build(cls, game: Game, fields: dict[str, Any]) -> Plan:
+        arrays = {key: _frozen(fields.pop(key)) for key in (
+            "stationarity", "states", "controls", "solver_states", "solver_controls",
+            "feedback_gains")}
+        players = tuple(
+            PlanPlayer(info.name, arrays["states"][:, info.states],
+                       arrays["controls"][:, info.inputs],
+                       arrays["solver_states"][:, info.states],
+                       arrays["solver_controls"][:, info.inputs],
+                       arrays["feedback_gains"][:, info.inputs, :])
+            for info in game.players)
+        return cls(players=players, **arrays, **fields)
+
+
+def _milliseconds_to_seconds(argument: str, value: Optional[float]) -> float:
+    if value is None:
+        return math.inf
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.number)) \
+            or not value > 0:
+        raise ValueError(f"{argument} must be a positive number of milliseconds or None, "
+                         f"got {value!r}")
+    return 1e-3 * float(value)
+
+
+class Planner:
+    """Receding-horizon game planning (docs/mpc.md), as `flinq mpc` plans: `plan(t, x)` solves
+    the equilibrium of the next horizon from a measured state, warm-started from the previous
+    plan shifted by the elapsed steps, within `budget_ms`. One planner per vehicle or loop;
+    calls from several threads are serialized."""
+
+    def __init__(self, game: Union[Game, str, os.PathLike, Mapping[str, Any]],
+                 solver: str = "flat", *, horizon: str = "receding",
+                 time_reference: str = "absolute", budget_ms: Optional[float] = None,
+                 first_budget_ms: Optional[float] = None, **options: Any) -> None:
+        """`horizon`: "receding" (every plan K steps) or "shrinking" (every plan ends at the
+        game's final time). `time_reference`: "absolute" or "horizon", how terms that read
+        time see a receding plan. `budget_ms`: the wall-clock budget of every plan after the
+        first, `first_budget_ms` of the first (None: none). `options`: eta0, epsilon,
+        tolerance, stationarity_tolerance, max_iterations, paper_protocol, as for `solve`."""
+        _check_options("Planner", options, PLANNER_OPTIONS)
+        self.game = _as_game(game)
+        budget_s = _milliseconds_to_seconds("budget_ms", budget_ms)
+        first_budget_s = _milliseconds_to_seconds("first_budget_ms", first_budget_ms)
+        self._native = _flinq.NativePlanner(self.game._native, solver, horizon, time_reference,
+                                            budget_s, first_budget_s, **options)
+        self.solver, self.horizon_mode, self.time_reference = solver, horizon, time_reference
+        self.budget_ms, self.first_budget_ms = budget_ms, first_budget_ms
+
+    @property
+    def options(self) -> dict[str, Any]:
+        """The replans' solver options; max_time_s is the budget less `budget_margin_s`."""
+        return self._native.options()
+
+    @property
+    def budget_margin_s(self) -> float:
+        """The longest iteration of the first plan's solve, kept free in every replan's budget."""
+        return self._native.budget_margin_s()
+
+    def plan(self, t: float, x_measured: Sequence[float]) -> Plan:
+        """The plan from absolute time t (on the grid t0 + k·dt of the first plan's t0, not
+        before the previous plan) and the measured state x (n,). Releases the GIL."""
+        x = _state_vector("x_measured", x_measured, self.game)
+        return Plan._build(self.game, self._native.plan(t, x))
+
+    def control(self, t: float, x: Sequence[float]) -> np.ndarray:
+        """Every player's input u (m,) at absolute time t within the current plan and state
+        x, from the plan's feedback strategies (docs/mpc.md, "The loop")."""
+        return self._native.control(t, _state_vector("x", x, self.game))
+
+    def __repr__(self) -> str:
+        return (f"<flinq.Planner {self.game.name!r} {self.solver}, {self.horizon_mode} horizon, "
+                f"budget {self.budget_ms} ms>")
+
 
 
 # Building a game: each function returns a part of the scenario dict (docs/scenarios.md), so

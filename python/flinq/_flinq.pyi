@@ -37,3 +37,25 @@ def certify(
     tolerance: Optional[float] = None,
     relative_gap_threshold: Optional[float] = None,
 ) -> dict[str, Any]: ...
+
+class NativePlanner:
+    def __init__(
+        self,
+        game: NativeGame,
+        solver: str,
+        horizon: str,
+        time_reference: str,
+        budget_s: float,
+        first_budget_s: float,
+        *,
+        eta0: Optional[float] = None,
+        epsilon: Optional[float] = None,
+        tolerance: Optional[float] = None,
+        stationarity_tolerance: Optional[float] = None,
+        max_iterations: Optional[int] = None,
+        paper_protocol: bool = False,
+    ) -> None: ...
+    def plan(self, t: float, x_measured: npt.NDArray[np.float64]) -> dict[str, Any]: ...
+    def control(self, t: float, x: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]: ...
+    def options(self) -> dict[str, Any]: ...
+    def budget_margin_s(self) -> float: ...

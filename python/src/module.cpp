@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // flinq._flinq, the extension under the Python package flinq (docs/python.md): converts
-// solve_glue's games, solutions and certificates to dicts of NumPy arrays, which the
-// package's Python code wraps in classes. Solves and certificates run without the GIL.
+// solve_glue's games, solutions and certificates, and planner_glue's plans, to dicts of NumPy
+// arrays, which the package's Python code wraps in classes. Solves, certificates and plans run
+// without the GIL.
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
@@ -10,6 +11,7 @@
 #include <algorithm>
 #include <cstdint>
 
+#include "planner_glue.hpp"
 #include "solve_glue.hpp"
 
 namespace py = pybind11;
@@ -68,6 +70,30 @@ py::dict GameInfo(const NativeGame& native) {
                       scenario.flat.problem ? py::none() : py::cast(scenario.flat_unavailable));
 }
 
+py::dict OptionFields(const IlqOptions& o) {
+  return py::dict("eta0"_a = o.initial_step, "epsilon"_a = o.trust_region,
+                  "tolerance"_a = o.convergence_tolerance,
+                  "convergence_test"_a = ToString(o.convergence_test),
+                  "stationarity_tolerance"_a = o.stationarity_tolerance,
+                  "max_iterations"_a = o.max_iterations, "max_time_s"_a = o.max_time_s);
+}
+
+OptionOverrides Overrides(std::optional<double> eta0, std::optional<double> epsilon,
+                          std::optional<double> tolerance,
+                          std::optional<double> stationarity_tolerance,
+                          std::optional<int> max_iterations, std::optional<double> max_time_s,
+                          bool paper_protocol) {
+  OptionOverrides overrides;
+  overrides.eta0 = eta0;
+  overrides.epsilon = epsilon;
+  overrides.tolerance = tolerance;
+  overrides.stationarity_tolerance = stationarity_tolerance;
+  overrides.paper_protocol = paper_protocol;
+  overrides.max_iterations = max_iterations;
+  overrides.max_time_s = max_time_s;
+  return overrides;
+}
+
 py::dict SolutionFields(const Solution& solution) {
   const SolveOutcome& outcome = solution.outcome;
   const IlqResults& r = outcome.results;
@@ -83,7 +109,6 @@ py::dict SolutionFields(const Solution& solution) {
     time_s.mutable_at(p) = r.log[p].time_s;
   }
   const PhaseTimes& t = r.phase_times;
-  const IlqOptions& o = outcome.options;
   return py::dict(
       "solver"_a = ToString(outcome.solver), "status"_a = ToString(r.status),
       "message"_a = r.message, "iterations"_a = r.iterations,
@@ -93,11 +118,7 @@ py::dict SolutionFields(const Solution& solution) {
       "phase_times_s"_a = py::dict("linearize"_a = t.linearize_s,
                                    "quadraticize"_a = t.quadraticize_s, "lq_solve"_a = t.lq_solve_s,
                                    "line_search"_a = t.line_search_s, "costs"_a = t.costs_s),
-      "options"_a = py::dict("eta0"_a = o.initial_step, "epsilon"_a = o.trust_region,
-                             "tolerance"_a = o.convergence_tolerance,
-                             "convergence_test"_a = ToString(o.convergence_test),
-                             "stationarity_tolerance"_a = o.stationarity_tolerance,
-                             "max_iterations"_a = o.max_iterations, "max_time_s"_a = o.max_time_s),
+      "options"_a = OptionFields(outcome.options),
       "initial_state"_a = solution.scenario->baseline->initial_state,
       "states"_a = ByStep(outcome.nonlinear.states),
       "controls"_a = ByStep(outcome.nonlinear.controls),
@@ -129,6 +150,19 @@ py::dict CertificateFields(const Solution& solution, const CertificateResults& c
                   "time_s"_a = certificate.time_s, "players"_a = players);
 }
 
+py::dict PlanFields(const PlanSnapshot& snapshot, const GameDims& dims) {
+  const mpc::Plan& plan = snapshot.plan;
+  return py::dict("status"_a = mpc::ToString(plan.status),
+                  "solve_status"_a = ToString(plan.solve_status), "iterations"_a = plan.iterations,
+                  "start_step"_a = plan.start_step, "start_time"_a = plan.start_time,
+                  "latency_s"_a = plan.latency_s, "deadline_met"_a = plan.deadline_met,
+                  "stationarity"_a = plan.stationarity, "states"_a = ByStep(plan.states),
+                  "controls"_a = ByStep(snapshot.controls),
+                  "solver_states"_a = ByStep(plan.nominal.states),
+                  "solver_controls"_a = ByStep(plan.nominal.controls),
+                  "feedback_gains"_a = ByStep(plan.feedback, dims));
+}
+
 }  // namespace
 }  // namespace flinq::python
 
@@ -150,6 +184,43 @@ PYBIND11_MODULE(_flinq, m) {
 
   py::class_<NativeGame>(m, "NativeGame").def("info", &GameInfo);
   py::class_<NativeSolution>(m, "NativeSolution");
+  py::class_<Planner>(m, "NativePlanner")
+      .def(py::init([](const NativeGame& game, const std::string& solver,
+                       const std::string& horizon, const std::string& time_reference,
+                       double budget_s, double first_budget_s, std::optional<double> eta0,
+                       std::optional<double> epsilon, std::optional<double> tolerance,
+                       std::optional<double> stationarity_tolerance,
+                       std::optional<int> max_iterations, bool paper_protocol) {
+             const PlannerSettings settings{
+                 solver, horizon, time_reference, budget_s, first_budget_s,
+                 Overrides(eta0, epsilon, tolerance, stationarity_tolerance, max_iterations,
+                           std::nullopt, paper_protocol)};
+             return std::make_unique<Planner>(game.game, settings);
+           }),
+           "game"_a, "solver"_a, "horizon"_a, "time_reference"_a, "budget_s"_a,
+           "first_budget_s"_a, py::kw_only(), "eta0"_a = py::none(), "epsilon"_a = py::none(),
+           "tolerance"_a = py::none(), "stationarity_tolerance"_a = py::none(),
+           "max_iterations"_a = py::none(), "paper_protocol"_a = false)
+      .def(
+          "plan",
+          [](Planner& planner, double t, const Vector& x_measured) {
+            PlanSnapshot snapshot;
+            {
+              py::gil_scoped_release release;
+              snapshot = planner.Plan(t, x_measured);
+            }
+            return PlanFields(snapshot, planner.dims());
+          },
+          "t"_a, "x_measured"_a)
+      .def(
+          "control",
+          [](Planner& planner, double t, const Vector& x) {
+            py::gil_scoped_release release;
+            return planner.Control(t, x);
+          },
+          "t"_a, "x"_a)
+      .def("options", [](const Planner& planner) { return OptionFields(planner.solver_options()); })
+      .def("budget_margin_s", &Planner::budget_margin_s);
 
   m.def("bundled_names", &BundledNames);
   m.def(
@@ -171,14 +242,8 @@ PYBIND11_MODULE(_flinq, m) {
          std::optional<double> epsilon, std::optional<double> tolerance,
          std::optional<double> stationarity_tolerance, std::optional<int> max_iterations,
          std::optional<double> max_time_s, bool paper_protocol) {
-        OptionOverrides overrides;
-        overrides.eta0 = eta0;
-        overrides.epsilon = epsilon;
-        overrides.tolerance = tolerance;
-        overrides.stationarity_tolerance = stationarity_tolerance;
-        overrides.paper_protocol = paper_protocol;
-        overrides.max_iterations = max_iterations;
-        overrides.max_time_s = max_time_s;
+        const OptionOverrides overrides = Overrides(eta0, epsilon, tolerance, stationarity_tolerance,
+                                                    max_iterations, max_time_s, paper_protocol);
         std::shared_ptr<const Solution> solution;
         {
           py::gil_scoped_release release;

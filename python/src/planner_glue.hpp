@@ -1,0 +1,55 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The receding-horizon planner (docs/mpc.md) for the Python module, free of Python types: one
+// flinq::mpc::RecedingHorizonPlanner on a loaded game's nominal scenario, as `flinq mpc` builds
+// it, behind a mutex, since Python threads may call it at once once the GIL is released.
+#pragma once
+
+#include <limits>
+#include <memory>
+#include <mutex>
+#include <string>
+
+#include "flinq/mpc/receding_horizon.hpp"
+#include "solve_glue.hpp"
+
+namespace flinq::python {
+
+struct PlannerSettings {
+  std::string solver{"flat"};
+  std::string horizon{"receding"};         ///< mpc::ParseHorizonMode
+  std::string time_reference{"absolute"};  ///< "absolute" or "horizon"
+  double budget_s{std::numeric_limits<double>::infinity()};
+  double first_budget_s{std::numeric_limits<double>::infinity()};
+  OptionOverrides overrides;  ///< the solver options; max_time_s is the budget's
+};
+
+/// A copy of one plan, and the inputs u_k its strategies give at its own nominal states.
+struct PlanSnapshot {
+  mpc::Plan plan;
+  Matrix controls;  ///< (m, H): u_k at (t_k, x̂_k); NaN for a failed plan
+};
+
+class Planner {
+ public:
+  /// Throws InvalidArgument naming the setting (or the flat game's unavailability).
+  Planner(GameHandle game, const PlannerSettings& settings);
+
+  PlanSnapshot Plan(double t, const Vector& x_measured);
+  /// Every player's input at absolute time t within the current plan, at state x.
+  Vector Control(double t, const Vector& x);
+
+  const mpc::PlannerOptions& options() const { return options_; }
+  /// The replans' solver options (max_time_s: the budget less the margin, after the first plan).
+  const IlqOptions& solver_options() const { return planner_.warm_options(); }
+  /// The solver's game's dimensions: of (ξ, z) for the flat solver.
+  const GameDims& dims() const { return planner_.receding_problem()->dims(); }
+  double budget_margin_s() const { return planner_.budget_margin_s(); }
+
+ private:
+  GameHandle game_;  ///< keeps the scenario the planner refers to alive
+  mpc::PlannerOptions options_;
+  std::mutex mutex_;
+  mpc::RecedingHorizonPlanner planner_;
+};
+
+}  // namespace flinq::python
