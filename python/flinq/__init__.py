@@ -129,6 +129,11 @@ class Game:
         return self._info["horizon"]
 
     @property
+    def initial_time(self) -> float:
+        """t0, the time of step 0: a planner's first plan is usually at t0."""
+        return self._info["initial_time"]
+
+    @property
     def initial_state(self) -> np.ndarray:
         """x0, shape (n,), read-only."""
         return self._info["initial_state"]

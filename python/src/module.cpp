@@ -65,6 +65,7 @@ py::dict GameInfo(const NativeGame& native) {
   return py::dict("name"_a = scenario.name, "description"_a = scenario.description,
                   "source"_a = scenario.source, "text"_a = native.game->text,
                   "dt"_a = scenario.baseline->dt(), "horizon"_a = scenario.baseline->horizon,
+                  "initial_time"_a = scenario.baseline->initial_time,
                   "initial_state"_a = scenario.baseline->initial_state, "players"_a = players,
                   "flat_unavailable"_a =
                       scenario.flat.problem ? py::none() : py::cast(scenario.flat_unavailable));

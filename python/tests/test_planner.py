@@ -1,0 +1,148 @@
+"""flinq.Planner, the receding-horizon planner of docs/mpc.md: a replan from the predicted
+state, the plan's shapes, a closed loop against `flinq mpc`, bad arguments, the GIL."""
+
+import json
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import flinq
+
+SOLVERS = ("baseline", "flat")
+
+
+@pytest.mark.parametrize("solver", SOLVERS)
+@pytest.mark.parametrize("name", flinq.bundled_names())
+def test_a_shrinking_replan_from_the_predicted_state_converges_within_two_iterations(name, solver):
+    """Time consistency (docs/mpc.md): the tail of a converged plan passes the stationarity
+    test again from its own predicted state. For a receding horizon the game moves with the
+    horizon, and this does not hold."""
+    game = flinq.bundled(name)
+    planner = flinq.Planner(game, solver, horizon="shrinking")
+    t0, dt = game.initial_time, game.dt
+    plan = planner.plan(t0, game.initial_state)
+    assert plan.status == "converged"
+    for s in (1, 3, 10):
+        predicted = plan.states[s - plan.start_step]
+        plan = planner.plan(t0 + s * dt, predicted)
+        assert plan.status == "converged", (s, plan.solve_status)
+        assert plan.iterations <= 2, f"{plan.iterations} iterations at step {s}"
+        assert plan.start_step == s and plan.horizon == game.horizon - s
+
+
+@pytest.mark.parametrize("solver", SOLVERS)
+def test_the_plan_has_the_documented_shapes(solver):
+    game = flinq.bundled("intersection")
+    n, m, N, K = game.state_dim, game.input_dim, len(game.players), game.horizon
+    planner = flinq.Planner(game, solver, budget_ms=50)
+    plan = planner.plan(game.initial_time, game.initial_state)
+    shapes = {"states": (K + 1, n), "solver_states": (K + 1, n), "controls": (K, m),
+              "solver_controls": (K, m), "feedback_gains": (K, m, n), "stationarity": (N,)}
+    for field, shape in shapes.items():
+        array = getattr(plan, field)
+        assert array.shape == shape and array.dtype == np.float64, field
+        assert not array.flags.writeable, field
+    assert plan.horizon == K and plan.start_step == 0 and plan.start_time == game.initial_time
+    assert np.array_equal(plan.states[0], game.initial_state)
+    for info, p in zip(game.players, plan.players, strict=True):
+        assert p.name == info.name
+        assert np.shares_memory(p.states, plan.states)
+        assert np.array_equal(p.states, plan.states[:, info.states])
+        assert np.array_equal(p.controls, plan.controls[:, info.inputs])
+        assert np.array_equal(p.feedback_gains, plan.feedback_gains[:, info.inputs, :])
+    # Each step's input is the plan's strategy at its own nominal state: for the baseline,
+    # whose coordinates are x and u, exactly û_k.
+    if solver == "baseline":
+        assert np.array_equal(plan.controls, plan.solver_controls)
+    later = planner.plan(game.initial_time + 2 * game.dt, plan.states[2])
+    assert later.horizon == K and later.start_step == 2 and later.states.shape == (K + 1, n)
+
+
+@pytest.mark.parametrize("name, solver", [("two_unicycles", "baseline"),
+                                          ("two_unicycles", "flat"), ("intersection", "flat")])
+def test_a_closed_loop_replays_flinq_mpc(cli, name, solver):
+    """`flinq mpc` without budget or noise is deterministic: fed the CLI's realized states, a
+    Python planner makes the same replans and applies the same inputs, bit for bit."""
+    replan_every, duration = 2, 1.0
+    done = cli("mpc", name, "--solver", solver, "--duration", str(duration),
+               "--replan-every", str(replan_every), "-o", "-")
+    assert done.returncode == 0, done.stderr
+    (run,) = json.loads(done.stdout)["runs"]
+    game = flinq.bundled(name)
+    planner = flinq.Planner(game, solver)
+    states, controls = np.array(run["states"]), np.array(run["controls"])
+    replans = iter(run["replans"])
+    assert len(controls) == round(duration / game.dt)
+    for k, (x, u) in enumerate(zip(states, controls)):
+        t = game.initial_time + k * game.dt
+        if k % replan_every == 0:
+            plan, expected = planner.plan(t, x), next(replans)
+            assert (plan.start_step, plan.start_time) == (expected["step"], expected["t"])
+            assert plan.status == expected["status"]
+            assert plan.solve_status == expected["solve_status"]
+            assert plan.iterations == expected["iterations"]
+            assert plan.stationarity.max() == expected["stationarity"]
+        assert np.array_equal(planner.control(t, x), u), f"step {k}"
+    assert next(replans, None) is None
+
+
+def test_bad_arguments_raise_value_errors_naming_them():
+    game = flinq.bundled("two_unicycles")
+    for keys, named in [({"solver": "fast"}, "solver must be"),
+                        ({"horizon": "fixed"}, "horizon must be"),
+                        ({"time_reference": "relative"}, "time_reference must be"),
+                        ({"budget_ms": 0}, "budget_ms must be"),
+                        ({"budget_ms": -5.0}, "budget_ms must be"),
+                        ({"budget_ms": float("nan")}, "budget_ms must be"),
+                        ({"budget_ms": "20"}, "budget_ms must be"),
+                        ({"first_budget_ms": 0}, "first_budget_ms must be"),
+                        ({"eta0": 2.0}, "eta0")]:
+        with pytest.raises(ValueError, match=named):
+            flinq.Planner(game, **keys)
+    with pytest.raises(TypeError, match="unknown option 'max_time_s'; its options are eta0"):
+        flinq.Planner(game, max_time_s=0.02)
+
+    planner = flinq.Planner(game, "baseline")
+    with pytest.raises(ValueError, match="t = 0 is outside the current plan"):
+        planner.control(0.0, game.initial_state)
+    with pytest.raises(ValueError, match="x_measured must be a finite state of size 8"):
+        planner.plan(0.0, game.initial_state[:3])
+    with pytest.raises(ValueError, match="x_measured must be a finite state"):
+        planner.plan(0.0, np.full(8, np.nan))
+    with pytest.raises(ValueError, match=r"x_measured must be a vector of 8 numbers, .*\(2, 4\)"):
+        planner.plan(0.0, np.zeros((2, 4)))
+    plan = planner.plan(0.0, game.initial_state)
+    with pytest.raises(ValueError, match=r"t = 0\.05 is not on the plan grid"):
+        planner.plan(0.05, plan.states[0])
+    with pytest.raises(ValueError, match=r"t = -0\.1 is outside the previous plan"):
+        planner.plan(-0.1, plan.states[0])
+    with pytest.raises(ValueError, match="x must be a finite state of size 8"):
+        planner.control(0.0, game.initial_state[:4])
+    with pytest.raises(ValueError, match=r"t = 100 is outside the current plan"):
+        planner.control(100.0, game.initial_state)
+
+
+def test_a_plan_lets_other_threads_run():
+    """This thread keeps ticking while another thread plans (as test_threads_memory's solve)."""
+    spec = flinq.bundled("two_unicycles").to_dict()
+    spec["horizon"] = 2000
+    planner = flinq.Planner(flinq.Game(spec), "baseline", max_iterations=20)
+    window, ticks = [], []
+
+    def plan():
+        window.append(time.perf_counter())
+        planner.plan(0.0, planner.game.initial_state)
+        window.append(time.perf_counter())
+
+    worker = threading.Thread(target=plan)
+    worker.start()
+    while worker.is_alive():
+        ticks.append(time.perf_counter())
+        time.sleep(1e-3)
+    worker.join()
+    start, end = window
+    inside = [start, *(t for t in ticks if start < t < end), end]
+    longest_pause = max(np.diff(inside))
+    assert longest_pause < 0.5 * (end - start), f"paused {longest_pause:.3f} of {end - start:.3f} s"
