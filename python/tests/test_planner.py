@@ -146,3 +146,15 @@ def test_a_plan_lets_other_threads_run():
     inside = [start, *(t for t in ticks if start < t < end), end]
     longest_pause = max(np.diff(inside))
     assert longest_pause < 0.5 * (end - start), f"paused {longest_pause:.3f} of {end - start:.3f} s"
+
+
+def test_the_documented_example_runs(source_dir, capsys):
+    """docs/python.md's planner example, as written there."""
+    text = (source_dir / "docs" / "python.md").read_text()
+    section = text.split("## Planning in a receding horizon", 1)[1]
+    example = section.split("```python\n", 1)[1].split("```", 1)[0]
+    exec(compile(example, "docs/python.md", "exec"), {})
+    lines = capsys.readouterr().out.splitlines()
+    game = flinq.bundled("intersection")
+    K, n, m = game.horizon, game.state_dim, game.input_dim
+    assert len(lines) == 6 and lines[-1] == f"{(K + 1, n)} {(K, m)} {(K, m, n)} {(m,)}"
