@@ -7,6 +7,10 @@ import json
 import os
 import pathlib
 import subprocess
+import threading
+import time
+
+import numpy as np
 
 import pytest
 
@@ -41,3 +45,31 @@ def cli_result(cli, tmp_path_factory):
         return json.loads(out.read_text())
 
     return solve
+
+
+@pytest.fixture(scope="session")
+def assert_lets_other_threads_run():
+    """Runs `work` on another thread while this one ticks every millisecond: were the GIL held
+    through `work`, this thread would pause for all of it."""
+
+    def check(work) -> None:
+        window, ticks = [], []
+
+        def timed():
+            window.append(time.perf_counter())
+            work()
+            window.append(time.perf_counter())
+
+        worker = threading.Thread(target=timed)
+        worker.start()
+        while worker.is_alive():
+            ticks.append(time.perf_counter())
+            time.sleep(1e-3)
+        worker.join()
+        start, end = window
+        inside = [start, *(t for t in ticks if start < t < end), end]
+        longest_pause = max(np.diff(inside))
+        assert longest_pause < 0.5 * (end - start), \
+            f"paused {longest_pause:.3f} of {end - start:.3f} s"
+
+    return check

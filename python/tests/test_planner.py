@@ -2,8 +2,6 @@
 state, the plan's shapes, a closed loop against `flinq mpc`, bad arguments, the GIL."""
 
 import json
-import threading
-import time
 
 import numpy as np
 import pytest
@@ -124,28 +122,11 @@ def test_bad_arguments_raise_value_errors_naming_them():
         planner.control(100.0, game.initial_state)
 
 
-def test_a_plan_lets_other_threads_run():
-    """This thread keeps ticking while another thread plans (as test_threads_memory's solve)."""
+def test_a_plan_lets_other_threads_run(assert_lets_other_threads_run):
     spec = flinq.bundled("two_unicycles").to_dict()
-    spec["horizon"] = 2000
+    spec["horizon"] = 2000  # a cold plan of a second or so
     planner = flinq.Planner(flinq.Game(spec), "baseline", max_iterations=20)
-    window, ticks = [], []
-
-    def plan():
-        window.append(time.perf_counter())
-        planner.plan(0.0, planner.game.initial_state)
-        window.append(time.perf_counter())
-
-    worker = threading.Thread(target=plan)
-    worker.start()
-    while worker.is_alive():
-        ticks.append(time.perf_counter())
-        time.sleep(1e-3)
-    worker.join()
-    start, end = window
-    inside = [start, *(t for t in ticks if start < t < end), end]
-    longest_pause = max(np.diff(inside))
-    assert longest_pause < 0.5 * (end - start), f"paused {longest_pause:.3f} of {end - start:.3f} s"
+    assert_lets_other_threads_run(lambda: planner.plan(0.0, planner.game.initial_state))
 
 
 def test_the_documented_example_runs(source_dir, capsys):

@@ -1,37 +1,18 @@
 """Solves release the GIL, so threads solve at once; many solves keep memory bounded."""
 
 import threading
-import time
 
 import numpy as np
 
 import flinq
 
 
-def test_a_solve_lets_other_threads_run():
-    """This thread keeps ticking while another thread solves. Were the GIL held, it would
-    pause for the whole solve."""
+def test_a_solve_lets_other_threads_run(assert_lets_other_threads_run):
     spec = flinq.bundled("two_unicycles").to_dict()
     spec["horizon"] = 2000  # a solve of a second or so
     game = flinq.Game(spec)
-    window = []
-
-    def solve():
-        window.append(time.perf_counter())
-        flinq.solve(game, solver="baseline", max_iterations=20)
-        window.append(time.perf_counter())
-
-    worker = threading.Thread(target=solve)
-    ticks = []
-    worker.start()
-    while worker.is_alive():
-        ticks.append(time.perf_counter())
-        time.sleep(1e-3)
-    worker.join()
-    start, end = window
-    inside = [start, *(t for t in ticks if start < t < end), end]
-    longest_pause = max(np.diff(inside))
-    assert longest_pause < 0.5 * (end - start), f"paused {longest_pause:.3f} of {end - start:.3f} s"
+    assert_lets_other_threads_run(
+        lambda: flinq.solve(game, solver="baseline", max_iterations=20))
 
 
 def test_two_threads_solve_at_once_and_get_the_sequential_results():
