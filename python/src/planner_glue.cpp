@@ -36,12 +36,11 @@ PlanSnapshot Planner::Plan(double t, const Vector& x_measured) {
   const mpc::Plan& plan = snapshot.plan;
   const GameProblem& game = *game_->nominal.baseline;
   const int steps = plan.nominal.horizon();
-  snapshot.controls = Matrix::Constant(game.dims().nu(), steps,
-                                       std::numeric_limits<double>::quiet_NaN());
+  snapshot.controls =
+      Matrix::Constant(game.dims().nu(), steps, std::numeric_limits<double>::quiet_NaN());
   if (plan.status == mpc::PlanStatus::kFailed) return snapshot;
   for (int k = 0; k < steps; ++k) {
-    planner_.Control(plan.start_time + k * game.dt(), plan.states.col(k),
-                     snapshot.controls.col(k));
+    planner_.Control(plan.start_time + k * game.dt(), plan.states.col(k), snapshot.controls.col(k));
   }
   return snapshot;
 }
