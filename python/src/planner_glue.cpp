@@ -54,4 +54,14 @@ Vector Planner::Control(double t, const Vector& x) {
   return u;
 }
 
+IlqOptions Planner::solver_options() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return planner_.warm_options();
+}
+
+double Planner::budget_margin_s() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return planner_.budget_margin_s();
+}
+
 }  // namespace flinq::python

@@ -38,17 +38,17 @@ class Planner {
   /// Every player's input at absolute time t within the current plan, at state x.
   Vector Control(double t, const Vector& x);
 
-  const mpc::PlannerOptions& options() const { return options_; }
   /// The replans' solver options (max_time_s: the budget less the margin, after the first plan).
-  const IlqOptions& solver_options() const { return planner_.warm_options(); }
+  IlqOptions solver_options() const;
+  /// The longest iteration of the first plan's solve, kept free in every replan's budget.
+  double budget_margin_s() const;
   /// The solver's game's dimensions: of (ξ, z) for the flat solver.
   const GameDims& dims() const { return planner_.receding_problem()->dims(); }
-  double budget_margin_s() const { return planner_.budget_margin_s(); }
 
  private:
   GameHandle game_;  ///< keeps the scenario the planner refers to alive
   mpc::PlannerOptions options_;
-  std::mutex mutex_;
+  mutable std::mutex mutex_;  ///< the first plan sets the margin and the replans' options
   mpc::RecedingHorizonPlanner planner_;
 };
 

@@ -35,7 +35,12 @@ def test_the_plan_has_the_documented_shapes(solver):
     game = flinq.bundled("intersection")
     n, m, N, K = game.state_dim, game.input_dim, len(game.players), game.horizon
     planner = flinq.Planner(game, solver, budget_ms=50)
+    assert planner.options["max_time_s"] == 1e-3 * 50 and planner.budget_margin_s == 0
     plan = planner.plan(game.initial_time, game.initial_state)
+    # The replans keep the first solve's longest iteration free (docs/mpc.md, "The budget").
+    margin = planner.budget_margin_s
+    assert 0 < margin < 1e-3 * 50
+    assert planner.options["max_time_s"] == 1e-3 * 50 - margin
     shapes = {"states": (K + 1, n), "solver_states": (K + 1, n), "controls": (K, m),
               "solver_controls": (K, m), "feedback_gains": (K, m, n), "stationarity": (N,)}
     for field, shape in shapes.items():
