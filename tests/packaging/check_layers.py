@@ -28,7 +28,7 @@ LOWER = {
     "experiments": ["scenarios", "io"],
     "mpc": ["experiments"],
     "report": ["io"],
-    "python": ["experiments"],
+    "python": ["mpc"],
     "apps": ["mpc", "report"],
 }
 SOURCE_SUFFIXES = {".hpp", ".cpp", ".h", ".cc"}
