@@ -29,13 +29,7 @@ DenseLqGameSolver::DenseLqGameSolver(const GameDims& dims, int horizon)
   w_ = Vector::Zero(nu);
 }
 
-LqValues DenseLqGameSolver::MakeValues() const {
-  const int n = dims_.num_players(), nx = dims_.nx();
-  LqValues values;
-  values.Z.assign(horizon_ + 1, std::vector<Matrix>(n, Matrix::Zero(nx, nx)));
-  values.zeta.assign(horizon_ + 1, std::vector<Vector>(n, Vector::Zero(nx)));
-  return values;
-}
+LqValues DenseLqGameSolver::MakeValues() const { return LqValues(dims_, horizon_); }
 
 LqSolveStatus DenseLqGameSolver::Solve(const LqGame& game, FeedbackStrategy& strategy) {
   return Run(game, strategy, nullptr);

@@ -40,13 +40,11 @@ LqGameSolver::LqGameSolver(const GameDims& dims, int horizon) : dims_(dims), hor
   }
 }
 
-LqValues LqGameSolver::MakeValues() const {
-  LqValues values;
-  const int n = dims_.num_players(), nx = dims_.nx();
-  values.Z.assign(horizon_ + 1, std::vector<Matrix>(n, Matrix::Zero(nx, nx)));
-  values.zeta.assign(horizon_ + 1, std::vector<Vector>(n, Vector::Zero(nx)));
-  return values;
-}
+LqValues::LqValues(const GameDims& dims, int horizon)
+    : Z(horizon + 1, std::vector<Matrix>(dims.num_players(), Matrix::Zero(dims.nx(), dims.nx()))),
+      zeta(horizon + 1, std::vector<Vector>(dims.num_players(), Vector::Zero(dims.nx()))) {}
+
+LqValues LqGameSolver::MakeValues() const { return LqValues(dims_, horizon_); }
 
 LqSolveStatus LqGameSolver::Solve(const LqGame& game, FeedbackStrategy& strategy) {
   return Run(game, strategy, nullptr);

@@ -19,6 +19,10 @@ enum class LqSolveStatus {
 
 /// Quadratic value function V_i,k(δx) = ½δxᵀZδx + ζᵀδx of every player at every step.
 struct LqValues {
+  LqValues() = default;
+  /// Zero values of every player at every stage k = 0 … horizon.
+  LqValues(const GameDims& dims, int horizon);
+
   std::vector<std::vector<Matrix>> Z;  ///< Z[k][i], k = 0 … K
   std::vector<std::vector<Vector>> zeta;
 };
