@@ -53,6 +53,9 @@ const FileOption kFileOptions[] = {
      "iterations in which the best stationarity must fall by the factor\n"
      "--stall-decrease, else status stalled; 0 never stops early"},
     {"solver.stall_decrease", ValueKind::kNumber, "NUMBER", "factor in (0, 1) of the stall test"},
+    {"solver.stall_damping", ValueKind::kNumber, "INT",
+     "stalls met by raising a persistent damping of every LQ step (d = 0.1, 1,\n"
+     "10, ...) instead of ending the solve; 0: the first stall ends it"},
     {"solver.max_iterations", ValueKind::kNumber, "INT", "maximum number of iterations"},
     {"solver.max_backtracks", ValueKind::kNumber, "INT", "maximum backtracks of one line search"},
     {"solver.step_decay", ValueKind::kNumber, "NUMBER",

@@ -264,6 +264,7 @@ std::string ResultJson(const Scenario& scenario, const SolveOutcome& outcome) {
                     {"stationarity_tolerance", options.stationarity_tolerance},
                     {"step_growth", options.step_growth},
                     {"stall_window", options.stall_window},
+                    {"stall_damping", options.stall_damping},
                     {"control_regularization", options.control_regularization},
                     {"adaptive_damping", options.adaptive_damping},
                     {"max_iterations", options.max_iterations},

@@ -32,6 +32,7 @@ const Option<int> kIntegerOptions[] = {
     {"max_iterations", [](IlqOptions& o, int v) { o.max_iterations = v; }},
     {"max_backtracks", [](IlqOptions& o, int v) { o.max_backtracks = v; }},
     {"stall_window", [](IlqOptions& o, int v) { o.stall_window = v; }},
+    {"stall_damping", [](IlqOptions& o, int v) { o.stall_damping = v; }},
 };
 
 // Applies one option to the defaults, so that IlqOptions::Validate names just that option
@@ -71,6 +72,7 @@ const Names kSolverKeys = {"eta0",
                            "step_growth",
                            "stall_window",
                            "stall_decrease",
+                           "stall_damping",
                            "max_iterations",
                            "max_backtracks",
                            "step_decay",

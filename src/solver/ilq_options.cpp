@@ -13,6 +13,7 @@ IlqOptions& IlqOptions::UsePaperProtocol() {
   step_growth = 1.0;
   stationarity_backtracks = 0;
   stall_window = 0;
+  stall_damping = 0;
   adaptive_damping = false;
   return *this;
 }
@@ -33,6 +34,9 @@ void IlqOptions::Validate(int nx) const {
   FLINQ_THROW_UNLESS(std::isfinite(step_growth) && step_growth >= 1.0,
                      "step_growth must be finite and >= 1, got " << step_growth);
   FLINQ_THROW_UNLESS(stall_window >= 0, "stall_window must be >= 0, got " << stall_window);
+  FLINQ_THROW_UNLESS(stall_damping >= 0 && stall_damping <= kMaxStallDamping,
+                     "stall_damping must lie in [0, " << kMaxStallDamping << "], got "
+                                                      << stall_damping);
   FLINQ_THROW_UNLESS(stationarity_backtracks >= 0,
                      "stationarity_backtracks must be >= 0, got " << stationarity_backtracks);
   FLINQ_THROW_UNLESS(stall_decrease > 0.0 && stall_decrease < 1.0,

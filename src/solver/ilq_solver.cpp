@@ -258,6 +258,15 @@ void IlqSolver::EvaluateStationarity(int p) {
   ws.best_measure(p) = std::isnan(measure) ? previous : std::min(previous, measure);
 }
 
+bool IlqSolver::DampStall(int p) {
+  IlqWorkspace& ws = workspace_;
+  if (ws.stall_level == options_.stall_damping) return false;
+  ws.stall_damping = ws.stall_level == 0 ? kMinDamping : ws.stall_damping * kDampingFactor;
+  ++ws.stall_level;
+  ws.stall_origin = p;
+  return true;
+}
+
 void IlqSolver::RelaxDamping() {
   IlqWorkspace& ws = workspace_;
   ws.damping /= kDampingFactor;
@@ -295,13 +304,14 @@ LqSolveStatus IlqSolver::SolveDamped(double damping) {
 IlqSolver::Outcome IlqSolver::SolveLqGame(int p) {
   IlqWorkspace& ws = workspace_;
   const auto start = Clock::now();
-  LqSolveStatus status = SolveDamped(ws.damping);
+  double damping = std::max(ws.damping, ws.stall_damping);
+  LqSolveStatus status = SolveDamped(damping);
   while (status != LqSolveStatus::kSuccess && options_.adaptive_damping &&
-         ws.damping < kMaxDamping) {
-    ws.damping = std::min(kMaxDamping, std::max(kMinDamping, ws.damping * kDampingFactor));
-    status = SolveDamped(ws.damping);
+         damping < kMaxDamping) {
+    damping = ws.damping = std::min(kMaxDamping, std::max(kMinDamping, damping * kDampingFactor));
+    status = SolveDamped(damping);
   }
-  results_.log[p].damping = ws.damping;
+  results_.log[p].damping = damping;
   results_.phase_times.lq_solve_s += SecondsSince(start);
   if (status == LqSolveStatus::kSuccess) return {};
   std::ostringstream why;
@@ -391,9 +401,10 @@ IlqSolver::Outcome IlqSolver::Test(int p) const {
                          "every player is stationary to the tolerance and the step is small");
   }
   const int window = options_.stall_window;
-  if (window > 0 && p >= window &&
+  if (window > 0 && p - workspace_.stall_origin >= window &&
       !(workspace_.best_measure(p) <= options_.stall_decrease * workspace_.best_measure(p - window))) {
     std::ostringstream why;
+    if (workspace_.stall_level > 0) why << "after " << workspace_.stall_level << " raises of the damping, ";
     if (workspace_.best_measure(p) <= options_.stationarity_tolerance) {
       why << "stationary to the tolerance, but no step of the last " << window
           << " iterations changed the trajectory by less than convergence_tolerance";
@@ -435,6 +446,9 @@ void IlqSolver::Run(Clock::time_point start) {
   results_.failed_iteration = -1;
   results_.iterations = 0;
   ws.damping = 0.0;
+  ws.stall_damping = 0.0;
+  ws.stall_level = 0;
+  ws.stall_origin = 0;
   int best_iteration = 0;
   double best_measure = kInfinity;
 
@@ -478,7 +492,9 @@ void IlqSolver::Run(Clock::time_point start) {
       ws.best = ws.current;
       for (int k = 0; k < problem_->horizon; ++k) ws.best_feedback[k] = ws.strategy.P[k];
     }
-    if ((outcome = Test(p)).done) {
+    outcome = Test(p);
+    if (outcome.status == SolveStatus::kStalled && DampStall(p)) outcome = {};
+    if (outcome.done) {
       if (outcome.status == SolveStatus::kConverged) outcome = SecondOrderTest(std::move(outcome));
       break;
     }

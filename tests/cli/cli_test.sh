@@ -195,25 +195,30 @@ sys.exit(0 if eval(sys.argv[1]) else 1)' "$expression" "$@" ||
 # The flags recorded in the result file's options reach the solver with their values.
 expect_exit 1 "solver flags" "$flinq" solve two_unicycles --eta0 0.4 --epsilon 5 --tolerance 0.2 \
   --convergence-test trajectory_change --stationarity-tolerance 1e-3 --step-growth 1.5 \
-  --stall-window 30 --control-regularization 0.5 --adaptive-damping=false --max-iterations 2 \
+  --stall-window 30 --stall-damping 2 --control-regularization 0.5 --adaptive-damping=false --max-iterations 2 \
   --max-time-s 100 -o "$work/o.json"
 json_check "the options written" 'f[0]["options"] == {"eta0": 0.4, "epsilon": 5, "tolerance": 0.2,
   "convergence_test": "trajectory_change", "stationarity_tolerance": 1e-3, "step_growth": 1.5,
-  "stall_window": 30, "control_regularization": 0.5, "adaptive_damping": False,
+  "stall_window": 30, "stall_damping": 2, "control_regularization": 0.5, "adaptive_damping": False,
   "max_iterations": 2, "max_time_s": 100} and f[0]["status"] == "max_iterations"' "$work/o.json"
 # A flag is for both solvers: it replaces the roundabout's flat.solver epsilon too.
 "$flinq" solve roundabout --epsilon 7 --max-iterations 1 -o "$work/e.json" >/dev/null
 json_check "--epsilon over flat.solver.epsilon" 'f[0]["options"]["epsilon"] == 7 and f[0]["solver"] == "flat"' "$work/e.json"
 json_check "the game's own options differ" 'f[0]["options"]["tolerance"] != 0.2' "$work/r.json"
 # The others by what they change: a backtrack shrinks the step by --step-decay, one backtrack
-# allowed fails the line search, a stall test that asks for a factor of 100 stops the solve.
+# allowed fails the line search, a stall test that asks for a factor of 100 stops the solve
+# undamped, and damped it does not.
 expect_exit 0 "--step-decay" "$flinq" solve two_unicycles --epsilon 0.5 --step-decay 0.3 -o "$work/d.json"
 json_check "--step-decay shrinks the step" 'f[0]["log"][1]["backtracks"] >= 1 and abs(f[0]["log"][1]["step"]
   - f[0]["options"]["eta0"] * 0.3 ** f[0]["log"][1]["backtracks"]) < 1e-12' "$work/d.json"
 expect_exit 1 "--max-backtracks" "$flinq" solve two_unicycles --epsilon 0.5 --max-backtracks 1
 expect_output "line_search_failed" "one backtrack is not enough"
-expect_exit 1 "--stall-decrease" "$flinq" solve two_unicycles --stall-window 2 --stall-decrease 0.01
+expect_exit 1 "--stall-decrease" "$flinq" solve two_unicycles --stall-window 2 --stall-decrease 0.01 \
+  --stall-damping 0
 expect_output "stalled" "the stall test stops the solve"
+expect_exit 0 "--stall-damping" "$flinq" solve two_unicycles --stall-window 2 --stall-decrease 0.01 \
+  -o "$work/sd.json"
+json_check "a stall raises the damping" 'max(e["damping"] for e in f[0]["log"]) == 0.1' "$work/sd.json"
 expect_exit 0 "--control-regularization" "$flinq" solve two_unicycles --control-regularization 100 -o "$work/g.json"
 json_check "damped steps take more iterations" 'f[0]["iterations"] > 2 * f[1]["iterations"]' "$work/g.json" "$work/r.json"
 for flags in "" "--trust-region-dims positions"; do
@@ -274,6 +279,7 @@ solve|--stationarity-tolerance 0|--stationarity-tolerance: stationarity_toleranc
 solve|--step-growth 0.5|--step-growth: step_growth must be finite and >= 1
 solve|--stall-window -1|--stall-window: stall_window must be >= 0
 solve|--stall-decrease 1|--stall-decrease: stall_decrease must lie in (0, 1)
+solve|--stall-damping 9|--stall-damping: stall_damping must lie in
 solve|--max-backtracks -1|--max-backtracks: max_backtracks must be >= 0
 solve|--step-decay 0|--step-decay: step_decay must lie in (0, 1)
 solve|--control-regularization -1|--control-regularization: control_regularization must be non-negative

@@ -91,6 +91,22 @@ TEST_P(BundledTransformedGame, ConvergesToACertifiedSensibleEquilibrium) {
   ExpectCertifiedAndSensible(TransformedBundledGame(GetParam()));
 }
 
+// One (η0, ε) pair of the overtaking's identical-game sweep (docs/RESULTS.md) where the fast
+// car's and the lead car's responses cycle: undamped the solve stalls; the stall damping
+// (IlqOptions::stall_damping) breaks the cycle and reaches a certified equilibrium.
+TEST(StallDamping, TurnsACyclingOvertakingIntoACertifiedEquilibrium) {
+  Scenario scenario = TransformedBundledGame("overtaking");
+  scenario.flat_options.initial_step = 0.52290425044134059;
+  scenario.flat_options.trust_region = 6.4784885481595484;
+  {
+    IlqOptions undamped = scenario.flat_options;
+    undamped.stall_damping = 0;
+    FlatIlqSolver solver(scenario.flat, undamped);
+    EXPECT_EQ(solver.Solve().flat.status, SolveStatus::kStalled);
+  }
+  ExpectCertifiedAndSensible(scenario);
+}
+
 INSTANTIATE_TEST_SUITE_P(Flat, UntunedGame,
                          ::testing::Values("intersection_2car", "highway_merge_3car",
                                            "crossing_4car"));

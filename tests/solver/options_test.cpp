@@ -37,6 +37,8 @@ TEST(Options, EachInvalidOptionIsNamed) {
   ExpectInvalid(with([](IlqOptions& o) { o.initial_step = 0.0; }), "initial_step");
   ExpectInvalid(with([](IlqOptions& o) { o.step_decay = 1.0; }), "step_decay");
   ExpectInvalid(with([](IlqOptions& o) { o.max_backtracks = -1; }), "max_backtracks");
+  ExpectInvalid(with([](IlqOptions& o) { o.stall_damping = -1; }), "stall_damping");
+  ExpectInvalid(with([](IlqOptions& o) { o.stall_damping = 9; }), "stall_damping");
   ExpectInvalid(with([](IlqOptions& o) { o.trust_region = -1.0; }), "trust_region");
   ExpectInvalid(with([](IlqOptions& o) { o.trust_region = kNaN; }), "trust_region");
   ExpectInvalid(with([](IlqOptions& o) { o.trust_region_dims = {0, 8}; }), "trust_region_dims");

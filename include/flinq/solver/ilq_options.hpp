@@ -42,6 +42,12 @@ struct IlqOptions {
   /// stall_window iterations earlier; 0 never stops early.
   int stall_window{60};
   double stall_decrease{0.5};
+  /// The first this many stalls do not end the solve: each raises a persistent damping of
+  /// every LQ step, R_ii's diagonal + d·|diag R_ii| with d = 0.1, 1, 10, …, and restarts the
+  /// stall window. The damped step has the same fixed points; it shortens the players'
+  /// responses, which breaks cycles between them (docs/algorithm.md). 0: a stall ends the solve.
+  int stall_damping{3};
+  static constexpr int kMaxStallDamping = 8;  ///< d = 0.1·10⁷ = 1e6, the damping's ceiling
   int max_backtracks{30};     ///< η0·0.5^30 ≈ 1e-9: past that the step is no step
   double trust_region{10.0};  ///< ε: trial accepted iff ‖x_k − x̂_k‖∞ < ε ∀k
   /// State dims the trust region measures; empty means all.

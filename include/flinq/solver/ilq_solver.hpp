@@ -38,7 +38,10 @@ struct IlqWorkspace {
   Vector trial_costs, trial_gradients, trial_stationarity;  // a trial's J_i, ‖g_i‖, σ_i
   bool linearized{false};       // linear dynamics: A and B are computed once per solver
   Matrix own_input_diagonal;    // nu × K: diag R_ii of the LQ game, restored after a damped solve
-  double damping{0.0};          // the current relative damping d
+  double damping{0.0};          // the current relative damping d of a singular step
+  double stall_damping{0.0};    // the persistent relative damping d raised at each stall
+  int stall_level{0};           // stalls met by raising it
+  int stall_origin{0};          // the iterate the current stall window starts from
 };
 
 /// Solves a GameProblem by iterating: build the LQ game at the current iterate (linearize the
@@ -98,7 +101,10 @@ class IlqSolver {
   void BuildLqGame(const Trajectory& trajectory, PhaseTimes& times);
   /// σ_i and ‖∇_{u_i} J_i‖ of iterate p from the LQ game just built at it.
   void EvaluateStationarity(int p);
-  /// Lowers the damping tenfold, to 0 below its smallest value.
+  /// A stall at iterate p raises the persistent damping (0.1, then tenfold) and restarts the
+  /// stall window, unless stall_damping stalls were already met so; false then.
+  bool DampStall(int p);
+  /// Lowers the damping of singular steps tenfold, to 0 below its smallest value.
   void RelaxDamping();
   /// Solves the LQ game built at iterate p, damped; under adaptive_damping a singular or
   /// non-finite solve is retried with more damping.
