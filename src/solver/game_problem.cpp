@@ -2,6 +2,7 @@
 #include "flinq/solver/game_problem.hpp"
 
 #include <cmath>
+#include <tuple>
 
 #include "flinq/core/check.hpp"
 
@@ -25,6 +26,81 @@ void GameProblem::Validate() const {
   FLINQ_THROW_UNLESS(horizon >= 1, "problem.horizon must be at least 1 step, got " << horizon);
   FLINQ_THROW_UNLESS(std::isfinite(initial_time),
                      "problem.initial_time must be finite, got " << initial_time);
+}
+
+GameData GameProblem::CreateData() const {
+  GameData data;
+  data.dynamics = dynamics->CreateData();
+  for (const auto& cost : costs) data.costs.push_back(cost->CreateData());
+  data.dx = Vector::Zero(dims().nx());
+  data.u = Vector::Zero(dims().nu());
+  return data;
+}
+
+bool GameProblem::Rollout(const VectorCRef& x0, const Trajectory& reference,
+                          const FeedbackStrategy& strategy, double step, Trajectory& out,
+                          GameData& data) const {
+  Vector& dx = data.dx;
+  return Rollout(
+      x0,
+      [&](int k, const auto& x, Vector& u) {
+        dx = x - reference.states.col(k);
+        u = reference.controls.col(k) - step * strategy.alpha.col(k);
+        u.noalias() -= strategy.P[k] * dx;
+      },
+      out, data);
+}
+
+double GameProblem::Cost(int player, const Trajectory& trajectory, GameData& data) const {
+  const PlayerCostModel& cost = *costs[player];
+  CostData& cost_data = *data.costs[player];
+  double total = cost.TerminalCost(time(horizon), trajectory.states.col(horizon), cost_data);
+  for (int k = 0; k < horizon; ++k) {
+    total += cost.StageCost(time(k), trajectory.states.col(k), trajectory.controls.col(k),
+                            cost_data);
+  }
+  return total;
+}
+
+void GameProblem::Costs(const Trajectory& trajectory, VectorRef out, GameData& data) const {
+  for (int i = 0; i < dims().num_players(); ++i) out(i) = Cost(i, trajectory, data);
+}
+
+bool GameProblem::Linearize(const Trajectory& trajectory, LqGame& game, GameData& data) const {
+  return Linearize(
+      trajectory, [&](int k) { return std::tie(game.stages[k].A, game.stages[k].B); }, data);
+}
+
+void GameProblem::QuadraticizeStage(int player, int k, const Trajectory& trajectory,
+                                    StageQuadratic& out, GameData& data) const {
+  costs[player]->QuadraticizeStage(time(k), trajectory.states.col(k), trajectory.controls.col(k),
+                                   out, *data.costs[player]);
+}
+
+void GameProblem::QuadraticizeTerminal(int player, const Trajectory& trajectory, MatrixRef Q,
+                                       VectorRef l, GameData& data) const {
+  costs[player]->QuadraticizeTerminal(time(horizon), trajectory.states.col(horizon), Q, l,
+                                      *data.costs[player]);
+}
+
+void GameProblem::Quadraticize(const Trajectory& trajectory, LqGame& game, GameData& data) const {
+  const int n = dims().num_players();
+  for (int k = 0; k < horizon; ++k) {
+    for (int i = 0; i < n; ++i) QuadraticizeStage(i, k, trajectory, game.stages[k].costs[i], data);
+  }
+  for (int i = 0; i < n; ++i) {
+    QuadraticizeTerminal(i, trajectory, game.terminal[i].Q, game.terminal[i].l, data);
+  }
+}
+
+bool GameProblem::Admissible(const Trajectory& trajectory, std::string* reason) const {
+  for (int k = 0; k <= horizon; ++k) {
+    if (!dynamics->IsAdmissible(trajectory.states.col(k), reason)) {
+      if (reason != nullptr) *reason = "step " + std::to_string(k) + ", " + *reason;
+      return false;
+    }
+  }
+  return true;
 }
 
 }  // namespace flinq

@@ -38,7 +38,7 @@ const GameProblem& Validated(const std::shared_ptr<const GameProblem>& problem) 
 }  // namespace
 
 IlqWorkspace::IlqWorkspace(const GameProblem& problem, int max_log)
-    : dynamics_data(problem.dynamics->CreateData()),
+    : problem_data(problem.CreateData()),
       lq_game(problem.dims(), problem.horizon),
       strategy(problem.dims().nx(), problem.dims().nu(), problem.horizon),
       check_strategy(strategy),
@@ -47,8 +47,6 @@ IlqWorkspace::IlqWorkspace(const GameProblem& problem, int max_log)
       best(current),
       best_feedback(strategy.P),
       x0(problem.initial_state),
-      dx(Vector::Zero(problem.dims().nx())),
-      u(Vector::Zero(problem.dims().nu())),
       x_trial(Vector::Zero(problem.dims().nx())),
       x_reference(Vector::Zero(problem.dims().nx())),
       cost_history(Matrix::Zero(problem.dims().num_players(), max_log)),
@@ -62,7 +60,6 @@ IlqWorkspace::IlqWorkspace(const GameProblem& problem, int max_log)
   lq_game.sparsity = problem.dynamics->sparsity();
   const int n = problem.dims().num_players();
   for (int i = 0; i < n; ++i) {
-    cost_data.push_back(problem.costs[i]->CreateData());
     for (int j = 0; j < n; ++j) lq_game.reads_input[i][j] = problem.costs[i]->ReadsInput(j);
   }
 }
@@ -135,87 +132,23 @@ const IlqResults& IlqSolver::Solve(const VectorCRef& x0, const Trajectory& initi
 }
 
 bool IlqSolver::Rollout(const Trajectory& reference, double step, Trajectory& out) {
-  const DiscreteDynamics& dynamics = *problem_->dynamics;
-  const FeedbackStrategy& strategy = workspace_.strategy;
-  Vector& dx = workspace_.dx;
-  Vector& u = workspace_.u;
-  out.states.col(0) = workspace_.x0;
-  for (int k = 0; k < problem_->horizon; ++k) {
-    dx = out.states.col(k) - reference.states.col(k);
-    u = reference.controls.col(k) - step * strategy.alpha.col(k);
-    u.noalias() -= strategy.P[k] * dx;
-    out.controls.col(k) = u;
-    dynamics.Step(out.states.col(k), u, out.states.col(k + 1), *workspace_.dynamics_data);
-  }
-  return out.states.allFinite();
+  IlqWorkspace& ws = workspace_;
+  return problem_->Rollout(ws.x0, reference, ws.strategy, step, out, ws.problem_data);
 }
 
 void IlqSolver::ComputeCosts(const Trajectory& trajectory, VectorRef costs) {
-  const int K = problem_->horizon;
-  for (int i = 0; i < problem_->dims().num_players(); ++i) {
-    const PlayerCostModel& cost = *problem_->costs[i];
-    CostData& data = *workspace_.cost_data[i];
-    double total = cost.TerminalCost(problem_->time(K), trajectory.states.col(K), data);
-    for (int k = 0; k < K; ++k) {
-      total += cost.StageCost(problem_->time(k), trajectory.states.col(k),
-                              trajectory.controls.col(k), data);
-    }
-    costs(i) = total;
-  }
+  const auto start = Clock::now();
+  problem_->Costs(trajectory, costs, workspace_.problem_data);
+  results_.phase_times.costs_s += SecondsSince(start);
 }
 
 void IlqSolver::BuildLqGame(const Trajectory& trajectory, PhaseTimes& times) {
-  const DiscreteDynamics& dynamics = *problem_->dynamics;
-  LqGame& game = workspace_.lq_game;
-  const int K = problem_->horizon;
-  const int n = problem_->dims().num_players();
   const auto start = Clock::now();
-  if (!(dynamics.is_linear() && workspace_.linearized)) {
-    for (int k = 0; k < K; ++k) {
-      LqStage& stage = game.stages[k];
-      if (dynamics.is_linear() && k > 0) {
-        stage.A = game.stages[0].A;
-        stage.B = game.stages[0].B;
-      } else {
-        dynamics.Linearize(trajectory.states.col(k), trajectory.controls.col(k), stage.A, stage.B,
-                           *workspace_.dynamics_data);
-      }
-    }
-    workspace_.linearized = true;
-  }
+  problem_->Linearize(trajectory, workspace_.lq_game, workspace_.problem_data);
   const auto linearized = Clock::now();
-  for (int k = 0; k < K; ++k) {
-    for (int i = 0; i < n; ++i) {
-      StageQuadratic& q = game.stages[k].costs[i];
-      problem_->costs[i]->QuadraticizeStage(problem_->time(k), trajectory.states.col(k),
-                                            trajectory.controls.col(k), q,
-                                            *workspace_.cost_data[i]);
-    }
-  }
-  for (int i = 0; i < n; ++i) {
-    problem_->costs[i]->QuadraticizeTerminal(problem_->time(K), trajectory.states.col(K),
-                                             game.terminal[i].Q, game.terminal[i].l,
-                                             *workspace_.cost_data[i]);
-  }
+  problem_->Quadraticize(trajectory, workspace_.lq_game, workspace_.problem_data);
   times.linearize_s += std::chrono::duration<double>(linearized - start).count();
   times.quadraticize_s += SecondsSince(linearized);
-}
-
-bool IlqSolver::Admissible(const Trajectory& trajectory) const {
-  for (int k = 0; k <= problem_->horizon; ++k) {
-    if (!problem_->dynamics->IsAdmissible(trajectory.states.col(k))) return false;
-  }
-  return true;
-}
-
-std::string IlqSolver::SingularityReason(const Trajectory& trajectory) const {
-  std::string reason;
-  for (int k = 0; k <= problem_->horizon; ++k) {
-    if (!problem_->dynamics->IsAdmissible(trajectory.states.col(k), &reason)) {
-      return "step " + std::to_string(k) + ", " + reason;
-    }
-  }
-  return reason;
 }
 
 bool IlqSolver::WithinTrustRegion(const Trajectory& trial, const Trajectory& reference) {
@@ -313,11 +246,8 @@ IlqSolver::Outcome IlqSolver::SolveLqGame(int p) {
 
 double IlqSolver::TrialStationarity() {
   IlqWorkspace& ws = workspace_;
-  PhaseTimes& times = results_.phase_times;
-  const auto costs_start = Clock::now();
   ComputeCosts(ws.trial, ws.trial_costs);
-  times.costs_s += SecondsSince(costs_start);
-  BuildLqGame(ws.trial, times);
+  BuildLqGame(ws.trial, results_.phase_times);
   stationarity_.Evaluate(ws.lq_game, ws.strategy.P, ws.trial_costs, ws.trial_gradients,
                          ws.trial_stationarity);
   return ws.trial_stationarity.maxCoeff();
@@ -341,7 +271,7 @@ IlqSolver::Step IlqSolver::LineSearch(int p, double initial_step) {
   for (; result.backtracks <= options_.max_backtracks; ++result.backtracks) {
     const bool finite = Rollout(ws.current, result.step_size, ws.trial);
     any_finite |= finite;
-    last_trial_singular = finite && !Admissible(ws.trial);
+    last_trial_singular = finite && !problem_->Admissible(ws.trial);
     if (finite && !last_trial_singular && WithinTrustRegion(ws.trial, ws.current)) {
       if (options_.stationarity_backtracks == 0) break;
       // The trial's LQ game is the next iteration's if the trial is accepted.
@@ -364,8 +294,9 @@ IlqSolver::Step IlqSolver::LineSearch(int p, double initial_step) {
     why << "every trial rollout of iteration " << p + 1 << " was not finite";
     result.outcome = Outcome::Stop(SolveStatus::kNumericalFailure, why.str());
   } else if (last_trial_singular) {
-    why << "every trial step of iteration " << p + 1
-        << " crossed a singular state: " << SingularityReason(ws.trial);
+    std::string reason;
+    problem_->Admissible(ws.trial, &reason);
+    why << "every trial step of iteration " << p + 1 << " crossed a singular state: " << reason;
     result.outcome = Outcome::Stop(SolveStatus::kSingular, why.str());
   } else {
     why << "no step in " << options_.max_backtracks + 1 << " trials of iteration " << p + 1
@@ -439,9 +370,7 @@ void IlqSolver::Run(Clock::time_point start) {
   double best_measure = kInfinity;
 
   auto record = [&](int p, const Step& step, double change) {
-    const auto costs_start = Clock::now();
     ComputeCosts(ws.current, ws.cost_history.col(p));
-    times.costs_s += SecondsSince(costs_start);
     ws.stationarity_history.col(p).setConstant(kNaN);
     ws.gradient_history.col(p).setConstant(kNaN);
     results_.log.push_back(

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <tuple>
 #include <utility>
 
 #include "flinq/core/check.hpp"
@@ -87,10 +88,9 @@ const char* ToString(CertificateStatus status) {
 }
 
 CertificateWorkspace::CertificateWorkspace(const GameProblem& problem)
-    : dynamics_data(problem.dynamics->CreateData()) {
+    : problem_data(problem.CreateData()) {
   const GameDims& d = problem.dims();
   const int K = problem.horizon, nx = d.nx(), nu = d.nu();
-  for (int i = 0; i < d.num_players(); ++i) cost_data.push_back(problem.costs[i]->CreateData());
   // Models write only their own blocks of A and B, so both start (and stay) zero elsewhere.
   A.assign(K, Matrix::Zero(nx, nx));
   B.assign(K, Matrix::Zero(nx, nu));
@@ -103,7 +103,6 @@ CertificateWorkspace::CertificateWorkspace(const GameProblem& problem)
   trial = nominal;
   V = V_transpose = Qxx = VA = Matrix::Zero(nx, nx);
   v = qx = adjoint = next_adjoint = dx = Vector::Zero(nx);
-  u = Vector::Zero(nu);
 }
 
 void NashCertifier::SizeWorkspaceFor(int player) {
@@ -167,17 +166,18 @@ void NashCertifier::Validate(const Trajectory& solution, const std::vector<Matri
   // The strategies are certified by their own outcome from the solution's x0 (any initial
   // state: the game's, or a replan's); a trajectory that is not that outcome would make
   // "J_i of the solution" ambiguous.
-  Vector x = solution.states.col(0), x_next(d.nx());
+  Trajectory& rollout = workspace_.trial;
+  problem_->Rollout(
+      solution.states.col(0), [&](int k, const auto&, Vector& u) { u = solution.controls.col(k); },
+      rollout, workspace_.problem_data);
   for (int k = 0; k <= K; ++k) {
+    const auto x = rollout.states.col(k);
     const double scale = std::max(1.0, x.cwiseAbs().maxCoeff());
     const double mismatch = (solution.states.col(k) - x).cwiseAbs().maxCoeff();
     FLINQ_THROW_UNLESS(mismatch <= 1e-8 * scale,
                        "solution states are not the rollout of its controls from the initial "
                        "state: step "
                            << k << " differs by " << mismatch);
-    if (k == K) break;
-    problem_->dynamics->Step(x, solution.controls.col(k), x_next, *workspace_.dynamics_data);
-    x = x_next;
   }
 }
 
@@ -226,48 +226,26 @@ bool NashCertifier::Rollout(int player, const Trajectory& nominal, double step, 
   CertificateWorkspace& ws = workspace_;
   const GameDims& d = problem_->dims();
   const int o = d.input_offset(player), m = d.input_dim(player);
-  out.states.col(0) = solution_.states.col(0);
-  for (int k = 0; k < problem_->horizon; ++k) {
-    ws.dx = out.states.col(k) - solution_.states.col(k);
-    ws.u = solution_.controls.col(k);
-    ws.u.noalias() -= feedback_[k] * ws.dx;
-    ws.dx = out.states.col(k) - nominal.states.col(k);
-    ws.u.segment(o, m) = nominal.controls.col(k).segment(o, m) - step * ws.feedforward.col(k);
-    ws.u.segment(o, m).noalias() -= ws.gain[k] * ws.dx;
-    out.controls.col(k) = ws.u;
-    problem_->dynamics->Step(out.states.col(k), ws.u, out.states.col(k + 1), *ws.dynamics_data);
-  }
-  return out.states.allFinite() && out.controls.allFinite();
-}
-
-double NashCertifier::Cost(int player, const Trajectory& trajectory) {
-  const PlayerCostModel& cost = *problem_->costs[player];
-  CostData& data = *workspace_.cost_data[player];
-  const int K = problem_->horizon;
-  double total = cost.TerminalCost(problem_->time(K), trajectory.states.col(K), data);
-  for (int k = 0; k < K; ++k) {
-    total += cost.StageCost(problem_->time(k), trajectory.states.col(k), trajectory.controls.col(k),
-                            data);
-  }
-  return total;
+  // The others' strategies about the solution, player i's iLQR policy about `nominal`.
+  const auto control = [&](int k, const auto& x, Vector& u) {
+    ws.dx = x - solution_.states.col(k);
+    u = solution_.controls.col(k);
+    u.noalias() -= feedback_[k] * ws.dx;
+    ws.dx = x - nominal.states.col(k);
+    u.segment(o, m) = nominal.controls.col(k).segment(o, m) - step * ws.feedforward.col(k);
+    u.segment(o, m).noalias() -= ws.gain[k] * ws.dx;
+  };
+  return problem_->Rollout(solution_.states.col(0), control, out, ws.problem_data);
 }
 
 void NashCertifier::BuildClosedLoopModel(int player, const Trajectory& nominal) {
   CertificateWorkspace& ws = workspace_;
-  const DiscreteDynamics& dynamics = *problem_->dynamics;
   const PlayerCostModel& cost = *problem_->costs[player];
   const GameDims& d = problem_->dims();
-  const int K = problem_->horizon;
   const int o = d.input_offset(player), m = d.input_dim(player);
-  for (int k = 0; k < K; ++k) {
-    const auto x = nominal.states.col(k);
-    const auto u = nominal.controls.col(k);
-    if (dynamics.is_linear() && k > 0) {
-      ws.A[k] = ws.A[0];
-      ws.B[k] = ws.B[0];
-    } else {
-      dynamics.Linearize(x, u, ws.A[k], ws.B[k], *ws.dynamics_data);
-    }
+  problem_->Linearize(
+      nominal, [&](int k) { return std::tie(ws.A[k], ws.B[k]); }, ws.problem_data);
+  for (int k = 0; k < problem_->horizon; ++k) {
     // The others play u_j = û_j − P_j (x − x̂): δu_j = −P_j δx, so A − Σ_{j≠i} B_j P_j.
     const Matrix& P = feedback_[k];
     Matrix& F = ws.closed_loop_A[k];
@@ -276,7 +254,7 @@ void NashCertifier::BuildClosedLoopModel(int player, const Trajectory& nominal) 
     F.noalias() += ws.B[k].middleCols(o, m) * P.middleRows(o, m);
 
     StageQuadratic& q = ws.stage[k];
-    cost.QuadraticizeStage(problem_->time(k), x, u, q, *ws.cost_data[player]);
+    problem_->QuadraticizeStage(player, k, nominal, q, ws.problem_data);
     // Exact chain rule of player i's cost through δu_j = −P_j δx.
     for (int j = 0; j < d.num_players(); ++j) {
       if (j == player || !cost.ReadsInput(j)) continue;
@@ -288,8 +266,7 @@ void NashCertifier::BuildClosedLoopModel(int player, const Trajectory& nominal) 
       q.l.noalias() -= Pj.transpose() * q.r[j];
     }
   }
-  cost.QuadraticizeTerminal(problem_->time(K), nominal.states.col(K), ws.terminal_Q, ws.terminal_l,
-                            *ws.cost_data[player]);
+  problem_->QuadraticizeTerminal(player, nominal, ws.terminal_Q, ws.terminal_l, ws.problem_data);
 }
 
 void NashCertifier::Gradient(int player, Matrix& gradient) {
@@ -370,7 +347,7 @@ PlayerCertificate NashCertifier::BestResponse(int player) {
   PlayerCertificate out;
   SizeWorkspaceFor(player);
   ws.nominal = solution_;
-  double cost = Cost(player, ws.nominal);
+  double cost = problem_->Cost(player, ws.nominal, ws.problem_data);
   out.cost = cost;
   out.best_response_cost = cost;
   out.best_response = ws.nominal;
@@ -457,12 +434,8 @@ PlayerCertificate NashCertifier::BestResponse(int player) {
     for (int b = 0; b <= opt.max_backtracks; ++b, step *= 0.5) {
       if ((out_of_time = OutOfTime())) break;
       if (!Rollout(player, ws.nominal, step, ws.trial)) continue;
-      bool admissible = true;
-      for (int k = 0; k <= problem_->horizon && admissible; ++k) {
-        admissible = problem_->dynamics->IsAdmissible(ws.trial.states.col(k));
-      }
-      if (!admissible) continue;
-      trial_cost = Cost(player, ws.trial);
+      if (!problem_->Admissible(ws.trial)) continue;
+      trial_cost = problem_->Cost(player, ws.trial, ws.problem_data);
       accepted =
           std::isfinite(trial_cost) && trial_cost <= cost + opt.armijo_fraction * step * slope;
       if (accepted) break;

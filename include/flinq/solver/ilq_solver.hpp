@@ -20,8 +20,7 @@ namespace flinq {
 struct IlqWorkspace {
   explicit IlqWorkspace(const GameProblem& problem, int max_log);
 
-  std::unique_ptr<DiscreteDynamicsData> dynamics_data;
-  std::vector<std::unique_ptr<CostData>> cost_data;  // one per player
+  GameData problem_data;  // the problem's scratch (rollout, costs, LQ game)
   LqGame lq_game;
   FeedbackStrategy strategy;
   FeedbackStrategy check_strategy;  // the second-order test's LQ solve, kept apart from P
@@ -29,14 +28,12 @@ struct IlqWorkspace {
   Trajectory best;              // the iterate a time-limited solve returns
   std::vector<Matrix> best_feedback;
   Vector x0;                    // the initial state of the current solve
-  Vector dx, u;                 // per-step rollout scratch
   Vector x_trial, x_reference;  // nonlinear states for a trust region measured in x
   Matrix cost_history;          // N × (max_log): J_i after each iteration
   Matrix stationarity_history;  // N × (max_log): σ_i of each iterate
   Matrix gradient_history;      // N × (max_log): ‖∇_{u_i} J_i‖₂ of each iterate
   Vector best_measure;          // running minimum of max_i σ_i, for the stall test
   Vector trial_costs, trial_gradients, trial_stationarity;  // a trial's J_i, ‖g_i‖, σ_i
-  bool linearized{false};       // linear dynamics: A and B are computed once per solver
   Matrix own_input_diagonal;    // nu × K: diag R_ii of the LQ game, restored after a damped solve
   double damping{0.0};          // the current relative damping d
 };
@@ -94,6 +91,7 @@ class IlqSolver {
   void SetInitialState(const VectorCRef& x0);
   /// Rolls out u = û − P(x − x̂) − η α about `reference` into `out`; false if not finite.
   bool Rollout(const Trajectory& reference, double step, Trajectory& out);
+  /// Every J_i of the trajectory, timed as the costs phase.
   void ComputeCosts(const Trajectory& trajectory, VectorRef costs);
   void BuildLqGame(const Trajectory& trajectory, PhaseTimes& times);
   /// σ_i and ‖∇_{u_i} J_i‖ of iterate p from the LQ game just built at it.
@@ -114,8 +112,6 @@ class IlqSolver {
   /// Under kStationarity, a converged outcome is kept only if every player's own input
   /// Hessian is positive definite in the LQ game at the iterate (else kSaddlePoint).
   Outcome SecondOrderTest(Outcome converged);
-  bool Admissible(const Trajectory& trajectory) const;
-  std::string SingularityReason(const Trajectory& trajectory) const;
   bool WithinTrustRegion(const Trajectory& trial, const Trajectory& reference);
 
   std::shared_ptr<const GameProblem> problem_;

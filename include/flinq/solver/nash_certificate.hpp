@@ -110,9 +110,8 @@ struct CertificateProgress {
 struct CertificateWorkspace {
   explicit CertificateWorkspace(const GameProblem& problem);
 
-  std::unique_ptr<DiscreteDynamicsData> dynamics_data;
-  std::vector<std::unique_ptr<CostData>> cost_data;  // one per player
-  std::vector<Matrix> A, B;                          // Jacobians of Φ per step
+  GameData problem_data;           // the problem's scratch (rollout, costs, derivatives)
+  std::vector<Matrix> A, B;        // Jacobians of Φ per step
   std::vector<Matrix> closed_loop_A;                 // A − Σ_{j≠i} B_j P_j per step
   std::vector<StageQuadratic> stage;                 // player i's cost quadratic per step
   Matrix terminal_Q;
@@ -122,7 +121,7 @@ struct CertificateWorkspace {
   Trajectory nominal, trial;  // best-response iterate and line-search trial
   // Backward-pass scratch, sized once per player so that no stage allocates.
   Matrix V, V_transpose, Qxx, Qux, Quu, VA, VB, QuuG, RP;
-  Vector v, qx, qu, adjoint, next_adjoint, dx, u;
+  Vector v, qx, qu, adjoint, next_adjoint, dx;
   Eigen::LLT<Matrix> llt;
 };
 
@@ -162,7 +161,6 @@ class NashCertifier {
   /// Rolls out player i's inputs ū_i − K(x − x̄) − step·d about `nominal` (no K, d when
   /// `step` < 0) with the others on their strategies, into `out`; false if not finite.
   bool Rollout(int player, const Trajectory& nominal, double step, Trajectory& out);
-  double Cost(int player, const Trajectory& trajectory);
   /// Linearizes and quadraticizes along `nominal`, with the others' gains folded in.
   void BuildClosedLoopModel(int player, const Trajectory& nominal);
   /// Exact ∇_{u_i} J_i of the model just built, by the adjoint recursion.
