@@ -124,25 +124,6 @@ Json NominalSummary(const Scenario& scenario, const MonteCarloRow& row) {
           {"max_iterations", options.max_iterations}};
 }
 
-/// J_i of the (x, u) game at the trajectory; NaN where a value is not finite.
-Vector GameCosts(const GameProblem& problem, const Trajectory& trajectory) {
-  const int players = problem.dims().num_players();
-  Vector costs(players);
-  for (int i = 0; i < players; ++i) {
-    const PlayerCostModel& cost = *problem.costs[i];
-    const auto data = cost.CreateData();
-    double total = 0.0;
-    for (int k = 0; k < problem.horizon; ++k) {
-      total += cost.StageCost(problem.time(k), trajectory.states.col(k), trajectory.controls.col(k),
-                              *data);
-    }
-    total += cost.TerminalCost(problem.time(problem.horizon),
-                               trajectory.states.col(problem.horizon), *data);
-    costs(i) = std::isfinite(total) ? total : std::numeric_limits<double>::quiet_NaN();
-  }
-  return costs;
-}
-
 MonteCarloRow Solve(const ScenarioSource& game, const Scenario& scenario, SolverKind kind,
                     int index) {
   const SolveOutcome outcome =
@@ -156,9 +137,10 @@ MonteCarloRow Solve(const ScenarioSource& game, const Scenario& scenario, Solver
   row.solve_time_s = outcome.results.solve_time_s;
   const Trajectory& trajectory = outcome.nonlinear;
   const bool finite = trajectory.states.allFinite() && trajectory.controls.allFinite();
-  row.costs = finite ? GameCosts(*scenario.baseline, trajectory)
-                     : Vector::Constant(scenario.baseline->dims().num_players(),
-                                        std::numeric_limits<double>::quiet_NaN());
+  // NaN where a cost is not finite, and everywhere when the trajectory is not.
+  row.costs = outcome.game_costs.unaryExpr([finite](double cost) {
+    return finite && std::isfinite(cost) ? cost : std::numeric_limits<double>::quiet_NaN();
+  });
   row.minimum_distance =
       finite ? outcome.minimum_distance : std::numeric_limits<double>::quiet_NaN();
   row.success = outcome.results.converged() && finite && row.costs.allFinite();

@@ -116,17 +116,9 @@ double MaxLaneDeviation(const Scenario& scenario, int player, const Matrix& stat
 }
 
 Vector TrajectoryCosts(const GameProblem& problem, const Trajectory& trajectory) {
-  const int players = problem.dims().num_players(), K = problem.horizon;
-  Vector costs(players);
-  for (int i = 0; i < players; ++i) {
-    const PlayerCostModel& cost = *problem.costs[i];
-    const auto data = cost.CreateData();
-    costs(i) = cost.TerminalCost(problem.time(K), trajectory.states.col(K), *data);
-    for (int k = 0; k < K; ++k) {
-      costs(i) += cost.StageCost(problem.time(k), trajectory.states.col(k),
-                                 trajectory.controls.col(k), *data);
-    }
-  }
+  Vector costs(problem.dims().num_players());
+  GameData data = problem.CreateData();
+  problem.Costs(trajectory, costs, data);
   return costs;
 }
 
