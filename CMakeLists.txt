@@ -139,6 +139,10 @@ flinq_add_library(mpc
   src/mpc/receding_horizon.cpp
   src/mpc/closed_loop.cpp
   src/mpc/mpc_json.cpp
+  src/mpc/rollout.cpp
+  src/mpc/saved_solve.cpp
+  src/mpc/simulate.cpp
+  src/mpc/simulate_json.cpp
 )
 target_link_libraries(flinq_mpc PUBLIC flinq::experiments PRIVATE flinq::io Threads::Threads
                       nlohmann_json::nlohmann_json)
@@ -185,6 +189,7 @@ add_executable(flinq
   apps/flinq/sweep_command.cpp
   apps/flinq/report_command.cpp
   apps/flinq/mpc_command.cpp
+  apps/flinq/simulate_command.cpp
 )
 target_link_libraries(flinq PRIVATE flinq::experiments flinq::report CLI11::CLI11)
 target_link_libraries(flinq PRIVATE flinq::mpc)

@@ -21,5 +21,7 @@ void AddReportCommand(CLI::App& app);
 void AddReproduceCommand(CLI::App& app);
 /// `flinq mpc GAME|FILE`: closed-loop receding-horizon planning (docs/mpc.md).
 void AddMpcCommand(CLI::App& app);
+/// `flinq simulate RESULT.json`: a solve's saved strategies in closed loop (docs/mpc.md).
+void AddSimulateCommand(CLI::App& app);
 
 }  // namespace flinq::cli

@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   flinq::cli::AddReportCommand(app);
   flinq::cli::AddReproduceCommand(app);
   flinq::cli::AddMpcCommand(app);
+  flinq::cli::AddSimulateCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::RuntimeError& e) {

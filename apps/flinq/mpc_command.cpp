@@ -118,6 +118,9 @@ void AddMpcCommand(CLI::App& app) {
   mpc->add_option("--runs", args->loop.runs, "Monte Carlo runs")->capture_default_str();
   mpc->add_option("--jobs", args->loop.jobs, "worker threads; 0 means one per core")
       ->capture_default_str();
+  mpc->add_option("--record-plans", args->loop.record_plans,
+                  "the first N runs keep every plan's path in the JSON (flinq report draws them)")
+      ->capture_default_str();
   mpc->add_option("-o,--output", args->output,
                   "write the runs as JSON (docs/mpc.md) to this file; - for stdout");
   mpc->callback([args] { throw CLI::RuntimeError(RunMpc(*args)); });

@@ -4,49 +4,14 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
-#include <random>
 #include <thread>
 
 #include "flinq/core/check.hpp"
-#include "flinq/io/csv.hpp"
 
 namespace flinq::mpc {
 namespace {
 
-double Scale(const std::string& state) {
-  if (state == "theta") return PerturbationScale::kHeadingRad;
-  if (state == "v") return PerturbationScale::kSpeedMps;
-  return PerturbationScale::kPositionM;
-}
-
-/// Per joint state entry, the sd of one unit of σ (0 for states that are not perturbed).
-Vector NoiseScales(const Scenario& scenario) {
-  const GameDims& d = scenario.baseline->dims();
-  Vector scales = Vector::Zero(d.nx());
-  for (int i = 0; i < d.num_players(); ++i) {
-    const std::vector<std::string>& names = scenario.players[i].state_names;
-    for (const char* state : csv::kPerturbedStates) {
-      const auto it = std::find(names.begin(), names.end(), state);
-      if (it != names.end()) scales(d.state_offset(i) + (it - names.begin())) = Scale(state);
-    }
-  }
-  return scales;
-}
-
-double MaxPositionDeviation(const Scenario& scenario, const Matrix& a, const Matrix& b) {
-  const GameDims& d = scenario.baseline->dims();
-  const Eigen::Index steps = std::min(a.cols(), b.cols());
-  double worst = 0.0;
-  for (int i = 0; i < d.num_players(); ++i) {
-    const int o = d.state_offset(i);
-    for (Eigen::Index k = 0; k < steps; ++k) {
-      worst = std::max(worst, std::hypot(a(o, k) - b(o, k), a(o + 1, k) - b(o + 1, k)));
-    }
-  }
-  return worst;
-}
-
-ReplanRecord RecordOf(const Plan& plan) {
+ReplanRecord RecordOf(const Plan& plan, bool record_plan) {
   ReplanRecord r;
   r.step = plan.start_step;
   r.time_s = plan.start_time;
@@ -57,6 +22,7 @@ ReplanRecord RecordOf(const Plan& plan) {
   r.stationarity = plan.stationarity.size() ? plan.stationarity.maxCoeff() : 0.0;
   if (plan.stationarity.hasNaN()) r.stationarity = std::numeric_limits<double>::quiet_NaN();
   r.deadline_met = plan.deadline_met;
+  if (record_plan) r.planned_states = plan.states;
   return r;
 }
 
@@ -73,6 +39,7 @@ void ClosedLoopOptions::Validate(int horizon) const {
                      "--disturbance must be a finite number >= 0, got " << disturbance_sigma);
   FLINQ_THROW_UNLESS(runs >= 1, "--runs must be >= 1, got " << runs);
   FLINQ_THROW_UNLESS(jobs >= 0, "--jobs must be >= 0, got " << jobs);
+  FLINQ_THROW_UNLESS(record_plans >= 0, "--record-plans must be >= 0, got " << record_plans);
 }
 
 ClosedLoopRun RunClosedLoop(const Scenario& scenario, const PlannerOptions& planner_options,
@@ -89,59 +56,29 @@ ClosedLoopRun RunClosedLoop(const Scenario& scenario, const PlannerOptions& plan
       planner_options.horizon_mode == HorizonMode::kReceding || steps <= game.horizon,
       "--duration of a shrinking horizon must not exceed K·dt = " << game.horizon * dt << " s");
   RecedingHorizonPlanner planner(scenario, planner_options, solver_options);
-  const GameDims& d = game.dims();
 
   ClosedLoopRun run;
   run.index = index;
   run.initial_state = x0;
-  run.realized = Trajectory(d.nx(), d.nu(), steps);
-  run.realized.states.col(0) = x0;
   run.replans.reserve(steps / loop.replan_every + 1);
-  const Vector scales = NoiseScales(scenario);
-  std::seed_seq seeds{loop.seed, static_cast<unsigned>(index), 0x6d7063u};  // per run
-  std::mt19937_64 rng(seeds);
-  std::normal_distribution<double> normal(0.0, 1.0);
-  const auto data = game.dynamics->CreateData();
-
-  int realized_steps = steps;
-  for (int k = 0; k < steps; ++k) {
+  const ProcessNoise noise{loop.disturbance_sigma, ProcessNoiseScales(scenario), loop.seed, index};
+  const StepControl control = [&](int k, const VectorCRef& x, VectorRef u, std::string& reason) {
     const double t = game.time(k);
-    const auto x = run.realized.states.col(k);
     if (k % loop.replan_every == 0) {
       const Plan& plan = planner.Replan(t, x);
-      run.replans.push_back(RecordOf(plan));
+      run.replans.push_back(RecordOf(plan, index < loop.record_plans));
       if (k == 0) run.open_loop_states = plan.states;
       if (plan.status == PlanStatus::kFailed) {
-        run.aborted = true;
-        run.abort_reason = std::string("the first plan failed: ") + ToString(plan.solve_status);
-        realized_steps = k;
-        break;
+        reason = std::string("the first plan failed: ") + ToString(plan.solve_status);
+        return false;
       }
     }
-    auto u = run.realized.controls.col(k);
     planner.Control(t, x, u);
-    game.dynamics->Step(x, u, run.realized.states.col(k + 1), *data);
-    if (loop.disturbance_sigma > 0.0) {
-      for (int s = 0; s < d.nx(); ++s) {
-        run.realized.states(s, k + 1) += loop.disturbance_sigma * scales(s) * normal(rng);
-      }
-    }
-    if (!run.realized.states.col(k + 1).allFinite()) {
-      run.aborted = true;
-      run.abort_reason = "the state is not finite at step " + std::to_string(k + 1);
-      realized_steps = k;
-      break;
-    }
-  }
-  if (realized_steps < steps) {  // keep the finite prefix
-    run.realized.states.conservativeResize(Eigen::NoChange, realized_steps + 1);
-    run.realized.controls.conservativeResize(Eigen::NoChange, realized_steps);
-  }
-
-  GameProblem realized_game = game;
-  realized_game.horizon = std::max(realized_steps, 1);
-  run.realized_costs = realized_steps >= 1 ? TrajectoryCosts(realized_game, run.realized)
-                                           : Vector::Constant(d.num_players(), std::nan(""));
+    return true;
+  };
+  run.abort_reason = Rollout(*game.dynamics, noise, x0, steps, control, run.realized);
+  run.aborted = !run.abort_reason.empty();
+  run.realized_costs = RealizedCosts(scenario, run.realized);
   run.minimum_distance = MinimumDistance(scenario, run.realized.states);
   run.open_loop_deviation =
       MaxPositionDeviation(scenario, run.realized.states, run.open_loop_states);

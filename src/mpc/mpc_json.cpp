@@ -31,6 +31,25 @@ Json Columns(const Matrix& m) {
   return out;
 }
 
+/// Per step of the plan, each player's [p_x, p_y] (its first two states), to the millimetre:
+/// the report draws them.
+Json PlannedPositions(const Scenario& scenario, const Matrix& states) {
+  const GameDims& d = scenario.baseline->dims();
+  Json steps = Json::array();
+  for (Eigen::Index k = 0; k < states.cols(); ++k) {
+    Json players = Json::array();
+    for (int i = 0; i < d.num_players(); ++i) {
+      Json point = Json::array();
+      for (int c = 0; c < 2; ++c) {
+        point.push_back(NumberOrNull(std::round(1e3 * states(d.state_offset(i) + c, k)) / 1e3));
+      }
+      players.push_back(std::move(point));
+    }
+    steps.push_back(std::move(players));
+  }
+  return steps;
+}
+
 Json RunJson(const Scenario& scenario, const ClosedLoopRun& run) {
   Json replans = Json::array();
   for (const ReplanRecord& r : run.replans) {
@@ -42,6 +61,9 @@ Json RunJson(const Scenario& scenario, const ClosedLoopRun& run) {
                        {"solve_status", ToString(r.solve_status)},
                        {"stationarity", NumberOrNull(r.stationarity)},
                        {"deadline_met", r.deadline_met}});
+    if (r.planned_states.size()) {
+      replans.back()["planned_positions"] = PlannedPositions(scenario, r.planned_states);
+    }
   }
   return {{"index", run.index},
           {"initial_state", Columns(run.initial_state).at(0)},
@@ -69,6 +91,7 @@ std::string MpcJson(const Scenario& scenario, const PlannerOptions& planner,
   for (const ClosedLoopRun& run : study.runs) runs.push_back(RunJson(scenario, run));
   Json root = {{"format", "flinq-mpc-1"},
                {"scenario", scenario.name},
+               {"source", scenario.source},
                {"solver", ToString(planner.solver)},
                {"horizon_mode", ToString(planner.horizon_mode)},
                {"time_reference", ToString(planner.time_reference)},
@@ -81,6 +104,7 @@ std::string MpcJson(const Scenario& scenario, const PlannerOptions& planner,
                {"perturb", loop.perturb_sigma},
                {"disturbance", loop.disturbance_sigma},
                {"seed", loop.seed},
+               {"record_plans", loop.record_plans},
                {"players", std::move(players)},
                {"summary",
                 {{"runs", study.runs.size()},

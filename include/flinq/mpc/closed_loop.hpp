@@ -9,6 +9,7 @@
 
 #include "flinq/experiments/monte_carlo.hpp"
 #include "flinq/mpc/receding_horizon.hpp"
+#include "flinq/mpc/rollout.hpp"
 
 namespace flinq::mpc {
 
@@ -22,6 +23,7 @@ struct ClosedLoopOptions {
   unsigned seed{0};
   int runs{1};
   int jobs{1};  ///< worker threads for runs; 0 means one per core
+  int record_plans{1};  ///< the first runs whose every plan's path is kept (for the report)
 
   /// Throws InvalidArgument naming the option (horizon K bounds replan_every).
   void Validate(int horizon) const;
@@ -36,6 +38,7 @@ struct ReplanRecord {
   SolveStatus solve_status{SolveStatus::kMaxIterations};
   double stationarity{0.0};  ///< max_i σ_i (NaN for a fallback)
   bool deadline_met{true};
+  Matrix planned_states;  ///< the plan's nominal x, when its run records plans (else empty)
 };
 
 struct ClosedLoopRun {
