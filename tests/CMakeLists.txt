@@ -67,9 +67,11 @@ flinq_add_test(experiments_test
 )
 target_link_libraries(experiments_test PRIVATE flinq::experiments nlohmann_json::nlohmann_json)
 target_link_libraries(experiments_test PRIVATE flinq::report)
-flinq_add_test(mpc_test mpc/receding_horizon_test.cpp)
-target_link_libraries(mpc_test PRIVATE flinq::mpc)
+flinq_add_test(mpc_test mpc/receding_horizon_test.cpp mpc/simulate_test.cpp)
+target_link_libraries(mpc_test PRIVATE flinq::mpc nlohmann_json::nlohmann_json)
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:flinq>)
+add_test(NAME cli_simulate
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/simulate_test.sh $<TARGET_FILE:flinq>)
 add_test(NAME cli_reproduce
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/reproduce_test.sh $<TARGET_FILE:flinq>)
 flinq_add_test(report_test

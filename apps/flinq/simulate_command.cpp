@@ -34,8 +34,11 @@ ScenarioSource LoadSavedGame(const mpc::SavedSolve& saved, const std::string& ga
   return LoadScenarioSource(saved.source);
 }
 
-void PrintRow(std::FILE* out, const char* what, double feedback, double open_loop) {
-  std::fprintf(out, "  %-34s %12.3f %12.3f\n", what, feedback, open_loop);
+/// Costs with 3 decimals; distances to 3 significant digits (a re-execution's are ~1e-15).
+void PrintRow(std::FILE* out, const char* what, double feedback, double open_loop,
+              bool cost = false) {
+  std::fprintf(out, cost ? "  %-34s %12.3f %12.3f\n" : "  %-34s %12.3g %12.3g\n", what, feedback,
+               open_loop);
 }
 
 void PrintSummary(std::FILE* out, const mpc::SavedSolve& saved,
@@ -52,7 +55,7 @@ void PrintSummary(std::FILE* out, const mpc::SavedSolve& saved,
                "feedback", "open loop");
   for (std::size_t i = 0; i < saved.players.size(); ++i) {
     const std::string label = saved.players[i] + " realized cost";
-    PrintRow(out, label.c_str(), fb.mean_costs(int(i)), ol.mean_costs(int(i)));
+    PrintRow(out, label.c_str(), fb.mean_costs(int(i)), ol.mean_costs(int(i)), true);
   }
   PrintRow(out, "max deviation from the saved path m", fb.mean_max_deviation,
            ol.mean_max_deviation);
