@@ -152,7 +152,7 @@ install(TARGETS flinq_mpc EXPORT flinqTargets ARCHIVE DESTINATION ${CMAKE_INSTAL
 # The report's page (style, scripts) and the paper's numbers are files under assets/report/,
 # compiled in like the bundled games: C++ writes only the data.
 set(FLINQ_REPORT_ASSET_FILES report.css common.js road.js plots.js sweep.js solve.js main.js
-    paper.json)
+    paper.json closed_loop.js)
 set(FLINQ_REPORT_ASSET_ENTRIES "")
 foreach(name IN LISTS FLINQ_REPORT_ASSET_FILES)
   set(file ${PROJECT_SOURCE_DIR}/assets/report/${name})
@@ -169,6 +169,7 @@ configure_file(cmake/report_assets.cpp.in ${PROJECT_BINARY_DIR}/generated/report
 # The report reads sweep directories and result files only: it needs no solver.
 flinq_add_library(report
   src/report/html_report.cpp
+  src/report/closed_loop_report.cpp
   src/report/html_text.cpp
   src/report/json_read.cpp
   src/report/paper.cpp

@@ -83,5 +83,8 @@ target_link_libraries(report_test PRIVATE flinq::report flinq::io nlohmann_json:
 add_test(NAME report_browser
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/report/report_browser_test.sh $<TARGET_FILE:flinq>)
 set_tests_properties(report_browser PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
+add_test(NAME report_closed_loop_browser
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/report/closed_loop_browser_test.sh $<TARGET_FILE:flinq>)
+set_tests_properties(report_closed_loop_browser PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
 add_subdirectory(fuzz)
 add_subdirectory(packaging)

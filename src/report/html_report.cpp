@@ -8,6 +8,7 @@
 #include <set>
 
 #include "assets.hpp"
+#include "closed_loop_report.hpp"
 #include "flinq/core/check.hpp"
 #include "html_text.hpp"
 #include "solve_report.hpp"
@@ -20,8 +21,8 @@ using namespace report_detail;
 
 /// The page's scripts, in order, run as one function so that they share their helpers
 /// without leaving globals behind.
-constexpr const char* kScripts[] = {"common.js", "plots.js", "road.js",
-                                    "sweep.js",  "solve.js", "main.js"};
+constexpr const char* kScripts[] = {"common.js", "plots.js", "road.js",         "sweep.js",
+                                    "solve.js",  "closed_loop.js", "main.js"};
 
 std::string Script() {
   std::string script = "(function () {\n'use strict';\n";
@@ -53,6 +54,13 @@ constexpr const char* kSolveIntro =
     "distances between players over time, and how the solve converged over its iterations. "
     "Results of one game are overlaid.</p>\n";
 
+constexpr const char* kClosedLoopIntro =
+    "<p class=\"intro\">A <b>closed-loop</b> section shows a run of <code>flinq mpc -o</code>: "
+    "the players replan the equilibrium from the measured state every few steps and apply "
+    "their feedback strategies in between, on the true dynamics. At each time the horizon "
+    "planned at the latest replan is drawn beside the path executed so far; the replans' "
+    "latencies are shown against the budget.</p>\n";
+
 }  // namespace
 
 std::string RenderHtmlReport(const std::vector<std::string>& inputs,
@@ -61,12 +69,18 @@ std::string RenderHtmlReport(const std::vector<std::string>& inputs,
   std::set<std::string> used_ids;
   std::vector<Game> games;
   std::vector<ResultFile> results;
+  std::vector<ClosedLoopGroup> loops;
   for (const std::string& input : inputs) {
     std::error_code error;
     FLINQ_THROW_UNLESS(std::filesystem::exists(input, error),
                        input << ": no such file or directory (expected a sweep directory of "
                                 "`flinq sweep -o` or a result file of `flinq solve -o`)");
     if (std::filesystem::is_regular_file(input, error)) {
+      const Json loop = ReadIfClosedLoop(input);
+      if (!loop.is_null()) {
+        loops.push_back(ReadClosedLoop(input, loop, geometry, used_ids));
+        continue;
+      }
       results.push_back(ReadResult(input));
     } else {
       games.push_back(ReadGame(input, used_ids));
@@ -74,7 +88,7 @@ std::string RenderHtmlReport(const std::vector<std::string>& inputs,
   }
   const std::vector<SolveGroup> solves = GroupResults(std::move(results), geometry, used_ids);
 
-  Json data = {{"games", Json::array()}, {"solves", Json::array()}};
+  Json data = {{"games", Json::array()}, {"solves", Json::array()}, {"loops", Json::array()}};
   std::vector<std::pair<std::string, std::string>> nav;  // id, name
   for (const Game& game : games) {
     data["games"].push_back(game.data);
@@ -84,15 +98,21 @@ std::string RenderHtmlReport(const std::vector<std::string>& inputs,
     data["solves"].push_back(group.data);
     nav.emplace_back(group.id, group.name);
   }
+  for (const ClosedLoopGroup& loop : loops) {
+    data["loops"].push_back(loop.data);
+    nav.emplace_back(loop.id, loop.name + " (closed loop)");
+  }
   const bool sweeps = !games.empty();
+  const bool only_loops = !sweeps && solves.empty();
   std::string html =
       "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
       "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n<title>flinq " +
-      std::string(sweeps ? "sweep report" : "solve report");
+      std::string(sweeps ? "sweep report" : only_loops ? "closed-loop report" : "solve report");
   if (nav.size() == 1) html += ": " + Escape(nav.front().second);
   html += "</title>\n<style>" + ReportAsset("report.css") + "</style>\n</head>\n<body>\n<main>\n";
-  html += sweeps ? "<h1>Sensitivity of ILQ game solvers to their line-search parameters</h1>\n"
-                 : "<h1>ILQ game solves: trajectories and convergence</h1>\n";
+  html += sweeps       ? "<h1>Sensitivity of ILQ game solvers to their line-search parameters</h1>\n"
+          : only_loops ? "<h1>Receding-horizon game planning in closed loop</h1>\n"
+                       : "<h1>ILQ game solves: trajectories and convergence</h1>\n";
   if (sweeps) html += kSweepIntro;
   for (const Game& game : games) {
     if (!game.monte_carlo) continue;
@@ -100,6 +120,7 @@ std::string RenderHtmlReport(const std::vector<std::string>& inputs,
     break;
   }
   if (!solves.empty()) html += kSolveIntro;
+  if (!loops.empty()) html += kClosedLoopIntro;
   if (nav.size() > 1) {
     html += "<nav>";
     for (const auto& [id, name] : nav) html += "<a href=\"#" + id + "\">" + Escape(name) + "</a>";
@@ -107,6 +128,7 @@ std::string RenderHtmlReport(const std::vector<std::string>& inputs,
   }
   for (std::size_t i = 0; i < games.size(); ++i) html += GameSection(games[i], int(i));
   for (std::size_t i = 0; i < solves.size(); ++i) html += SolveSection(solves[i], int(i));
+  for (std::size_t i = 0; i < loops.size(); ++i) html += ClosedLoopSection(loops[i], int(i));
   html += "</main>\n<script type=\"application/json\" id=\"flinq-data\">" + ScriptSafeJson(data) +
           "</script>\n<script>" + Script() + "</script>\n</body>\n</html>\n";
   return html;
