@@ -78,6 +78,7 @@ flinq_add_test(report_test
   report/html_report_test.cpp
   report/solve_report_test.cpp
   report/csv_test.cpp
+  report/closed_loop_report_test.cpp
 )
 target_link_libraries(report_test PRIVATE flinq::report flinq::io nlohmann_json::nlohmann_json)
 add_test(NAME report_browser
