@@ -1,35 +1,16 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The result file of `flinq mpc -o`; its fields are documented in docs/mpc.md.
 #include <cmath>
-#include <nlohmann/json.hpp>
 
 #include "flinq/mpc/closed_loop.hpp"
+#include "json_values.hpp"
 
 namespace flinq::mpc {
 namespace {
 
-using Json = nlohmann::ordered_json;
+using namespace json_values;
 
-Json NumberOrNull(double value) { return std::isfinite(value) ? Json(value) : Json(); }
 Json Milliseconds(double seconds) { return NumberOrNull(1e3 * seconds); }
-
-Json PerPlayer(const Scenario& scenario, const Vector& values) {
-  Json out = Json::object();
-  for (std::size_t i = 0; i < scenario.players.size(); ++i) {
-    out[scenario.players[i].name] = NumberOrNull(values(static_cast<int>(i)));
-  }
-  return out;
-}
-
-Json Columns(const Matrix& m) {
-  Json out = Json::array();
-  for (Eigen::Index k = 0; k < m.cols(); ++k) {
-    Json column = Json::array();
-    for (Eigen::Index r = 0; r < m.rows(); ++r) column.push_back(NumberOrNull(m(r, k)));
-    out.push_back(std::move(column));
-  }
-  return out;
-}
 
 /// Per step of the plan, each player's [p_x, p_y] (its first two states), to the millimetre:
 /// the report draws them.
