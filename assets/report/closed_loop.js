@@ -17,7 +17,7 @@ function replanAt(replans, k) {
 
 // Histogram of the latencies (ms) with the budget as a vertical line; bars past it are red.
 function latencyHistogram(svg, latencies, budget) {
-  var W = 520, H = 250, box = {l: 58, t: 30, r: W - 14, b: H - 46};
+  var W = 520, H = 230, box = {l: 58, t: 30, r: W - 14, b: H - 46};
   sized(svg, W, H);
   el(svg, 'text', {'class': 'title', x: box.l, y: 16},
      'Replan latency (' + latencies.length + ' replans after the first)');
@@ -57,7 +57,7 @@ function latencyHistogram(svg, latencies, budget) {
 
 // Per replan of a run: `key` at its time, a point coloured by status; a cursor at time t.
 function replanTimeline(svg, replans, key, opts) {
-  var W = 560, H = 230, box = {l: 58, t: 46, r: W - 14, b: H - 46};
+  var W = 520, H = 220, box = {l: 58, t: 46, r: W - 14, b: H - 46};
   sized(svg, W, H);
   el(svg, 'text', {'class': 'title', x: box.l, y: 16}, opts.title);
   var used = [];
@@ -68,6 +68,11 @@ function replanTimeline(svg, replans, key, opts) {
     el(svg, 'text', {x: lx + 14, y: 34}, status);
     lx += 30 + 7 * status.length;
   });
+  if (replans.some(function (r) { return !r.deadline_met; })) {
+    el(svg, 'circle', {cx: lx + 5, cy: 30, r: 5, fill: 'none', stroke: '#e03131',
+                       'stroke-width': 1.5});
+    el(svg, 'text', {x: lx + 14, y: 34}, 'deadline missed');
+  }
   var values = replans.map(function (r) { return r[key]; });
   var finite = values.filter(function (v) { return v !== null && isFinite(v); });
   var ymax = Math.max.apply(null, finite.concat(opts.line !== null ? [opts.line] : [], [1]));
@@ -85,9 +90,10 @@ function replanTimeline(svg, replans, key, opts) {
     if (v === null || !isFinite(v)) return;
     // A missed deadline is ringed in red.
     tooltip(el(points, 'circle', {'class': 'replan', cx: X(r.t).toFixed(2), cy: Y(v).toFixed(2),
-                                  r: 3.5, fill: statusColor(r.status), 'data-status': r.status,
-                                  'data-replan': n, stroke: r.deadline_met ? 'none' : '#e03131',
-                                  'stroke-width': 2}),
+                                  r: r.deadline_met ? 3.5 : 5, fill: statusColor(r.status),
+                                  'data-status': r.status, 'data-replan': n,
+                                  stroke: r.deadline_met ? 'none' : '#e03131',
+                                  'stroke-width': 1.5}),
             't = ' + r.t.toFixed(2) + ' s: ' + r.status + ', ' + fmt(r.latency_ms) + ' ms, ' +
                 r.iterations + ' iterations' + (r.deadline_met ? '' : ', deadline missed'));
   });

@@ -213,16 +213,16 @@ std::string ClosedLoopSection(const ClosedLoopGroup& g, int index) {
       "<select class=\"run-select\" aria-label=\"run\"></select></div>\n</figure>\n"
       "<div class=\"side\">\n<p class=\"replan-info\"></p>\n"
       "<svg class=\"latency-histogram\" role=\"img\" aria-label=\"replan latency histogram\"></svg>\n"
-      "</div>\n</div>\n"
-      "<p class=\"note\">Solid: the path executed so far on the true dynamics; dashed: the "
-      "horizon planned at the latest replan, from where it started. The faint line is the "
-      "whole executed path. Drag the slider or press play.</p>\n"
-      "<h3>Replans over time</h3>\n<div class=\"row plots timeline\">"
+      "<div class=\"timeline\">"
       "<svg class=\"timeline-latency\" role=\"img\" aria-label=\"latency per replan\"></svg>"
       "<svg class=\"timeline-iterations\" role=\"img\" aria-label=\"iterations per replan\"></svg>"
-      "</div>\n<p class=\"note\">One point per replan of the selected run, coloured by its "
-      "status; the first, cold plan is included. The histogram shows every replan after the "
-      "first, of all runs, against the budget.</p>\n";
+      "</div>\n</div>\n</div>\n"
+      "<p class=\"note\">Solid: the path executed so far on the true dynamics; dashed: the "
+      "horizon planned at the latest replan, from where it started; faint: the whole executed "
+      "path. Drag the slider or press play. The histogram shows every replan after the first, "
+      "of all runs, against the budget; the timelines one point per replan of the selected run "
+      "(the first, cold plan included), coloured by its status, a missed deadline ringed in "
+      "red.</p>\n";
   return html + "</section>\n";
 }
 
