@@ -51,8 +51,8 @@ void PrintSummary(std::FILE* out, const mpc::SavedSolve& saved,
   std::fprintf(out,
                "  re-execution of the saved strategies on the solver's dynamics: max error %.2e\n",
                simulation.reexecution_error);
-  std::fprintf(out, "  %-34s %12s %12s\n", options.runs > 1 ? "(mean over runs)" : "",
-               "feedback", "open loop");
+  std::fprintf(out, "  %-34s %12s %12s\n", options.runs > 1 ? "(mean over runs)" : "", "feedback",
+               "open loop");
   for (std::size_t i = 0; i < saved.players.size(); ++i) {
     const std::string label = saved.players[i] + " realized cost";
     PrintRow(out, label.c_str(), fb.mean_costs(int(i)), ol.mean_costs(int(i)), true);
@@ -101,12 +101,14 @@ void AddSimulateCommand(CLI::App& app) {
   simulate->add_option("--game", args->game,
                        "the solved game (bundled name or scenario file); default: the result's "
                        "source");
-  simulate->add_option("--perturb", args->options.perturb_sigma,
-                       "initial-state spread sigma in the Monte Carlo study's units (1 m,\n"
-                       "0.05 rad, 0.5 m/s)")
+  simulate
+      ->add_option("--perturb", args->options.perturb_sigma,
+                   "initial-state spread sigma in the Monte Carlo study's units (1 m,\n"
+                   "0.05 rad, 0.5 m/s)")
       ->capture_default_str();
-  simulate->add_option("--disturbance", args->options.disturbance_sigma,
-                       "process noise per step, sigma_w in the same units")
+  simulate
+      ->add_option("--disturbance", args->options.disturbance_sigma,
+                   "process noise per step, sigma_w in the same units")
       ->capture_default_str();
   simulate->add_option("--runs", args->options.runs, "runs (starts)")->capture_default_str();
   simulate->add_option("--seed", args->options.seed, "seed of the starts and the noise")

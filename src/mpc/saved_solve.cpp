@@ -48,9 +48,9 @@ class Reader {
   }
   double Number(const Json& object, const std::string& key, const std::string& where) const {
     const Json& v = At(object, key, where);
-    FLINQ_THROW_UNLESS(v.is_number() && std::isfinite(v.get<double>()),
-                       file_ << ": " << Join(where, key) << ": expected a finite number, got "
-                             << v.dump());
+    FLINQ_THROW_UNLESS(
+        v.is_number() && std::isfinite(v.get<double>()),
+        file_ << ": " << Join(where, key) << ": expected a finite number, got " << v.dump());
     return v.get<double>();
   }
   std::vector<std::string> Names(const Json& object, const std::string& key,
@@ -60,8 +60,8 @@ class Reader {
                        file_ << ": " << Join(where, key) << ": expected a non-empty array");
     std::vector<std::string> names;
     for (std::size_t n = 0; n < v.size(); ++n) {
-      FLINQ_THROW_UNLESS(v[n].is_string(), file_ << ": " << Join(where, key) << "[" << n
-                                                 << "]: expected a name");
+      FLINQ_THROW_UNLESS(v[n].is_string(),
+                         file_ << ": " << Join(where, key) << "[" << n << "]: expected a name");
       names.push_back(v[n].get<std::string>());
     }
     return names;
@@ -74,8 +74,8 @@ class Reader {
     FLINQ_THROW_UNLESS(rows.is_array() && int(rows.size()) == count,
                        file_ << ": " << at << ": expected " << count << " rows, got "
                              << (rows.is_array() ? rows.size() : 0));
-    for (int k = 0; k < count; ++k) Row(rows[k], at + "[" + std::to_string(k) + "]", width,
-                                        offset, out.col(k));
+    for (int k = 0; k < count; ++k)
+      Row(rows[k], at + "[" + std::to_string(k) + "]", width, offset, out.col(k));
   }
   void Row(const Json& row, const std::string& at, int width, int offset,
            Eigen::Ref<Vector> out) const {
@@ -83,9 +83,9 @@ class Reader {
                        file_ << ": " << at << ": expected " << width << " numbers, got "
                              << (row.is_array() ? row.size() : 0));
     for (int r = 0; r < width; ++r) {
-      FLINQ_THROW_UNLESS(row[r].is_number() && std::isfinite(row[r].get<double>()),
-                         file_ << ": " << at << "[" << r << "]: expected a finite number, got "
-                               << row[r].dump());
+      FLINQ_THROW_UNLESS(
+          row[r].is_number() && std::isfinite(row[r].get<double>()),
+          file_ << ": " << at << "[" << r << "]: expected a finite number, got " << row[r].dump());
       out(offset + r) = row[r].get<double>();
     }
   }
@@ -121,9 +121,9 @@ SavedSolve ReadSavedSolve(const std::string& path) {
   s.scenario = read.String(root, "scenario", "");
   s.source = read.String(root, "source", "");
   const std::string solver = read.String(root, "solver", "");
-  FLINQ_THROW_UNLESS(solver == "baseline" || solver == "flat",
-                     path << ": solver: expected \"baseline\" or \"flat\", got \"" << solver
-                          << "\"");
+  FLINQ_THROW_UNLESS(
+      solver == "baseline" || solver == "flat",
+      path << ": solver: expected \"baseline\" or \"flat\", got \"" << solver << "\"");
   s.solver = ParseSolverKind(solver);
   const bool flat = s.solver == SolverKind::kFlat;
   const std::string coordinates = read.String(root, "coordinates", "");
@@ -219,8 +219,8 @@ void CheckSameGame(const Scenario& scenario, const SavedSolve& saved) {
   for (std::size_t i = 0; i < saved.players.size(); ++i) {
     const ScenarioPlayer& p = scenario.players[i];
     const std::string where = file + ": players[" + std::to_string(i) + "]";
-    FLINQ_THROW_UNLESS(p.name == saved.players[i], where << ".name: expected \"" << p.name << "\""
-                                                         << other);
+    FLINQ_THROW_UNLESS(p.name == saved.players[i],
+                       where << ".name: expected \"" << p.name << "\"" << other);
     FLINQ_THROW_UNLESS(p.state_names == saved.state_names[i],
                        where << ".state_names: expected the states of " << p.model << other);
     FLINQ_THROW_UNLESS(p.input_names == saved.input_names[i],
@@ -228,9 +228,8 @@ void CheckSameGame(const Scenario& scenario, const SavedSolve& saved) {
   }
   FLINQ_THROW_UNLESS(std::abs(game.dt() - saved.dt) <= 1e-12 * game.dt(),
                      file << ": dt: " << saved.dt << ", expected " << game.dt() << other);
-  FLINQ_THROW_UNLESS(game.horizon == saved.horizon,
-                     file << ": horizon: " << saved.horizon << ", expected " << game.horizon
-                          << other);
+  FLINQ_THROW_UNLESS(game.horizon == saved.horizon, file << ": horizon: " << saved.horizon
+                                                         << ", expected " << game.horizon << other);
   FLINQ_THROW_UNLESS(std::abs(game.initial_time - saved.initial_time) <= 1e-9,
                      file << ": initial_time: " << saved.initial_time << ", expected "
                           << game.initial_time << other);
@@ -244,9 +243,10 @@ void CheckSameGame(const Scenario& scenario, const SavedSolve& saved) {
                        file << ": solver: flat, but the flat game of " << scenario.source
                             << " is unavailable: " << scenario.flat_unavailable);
     const GameDims& d = scenario.flat.problem->dims();
-    FLINQ_THROW_UNLESS(d.nx() == saved.solver_states.rows() && d.nu() == saved.solver_controls.rows(),
-                       file << ": players[*].flat_states, flat_controls: expected " << d.nx()
-                            << " flat states and " << d.nu() << " flat inputs" << other);
+    FLINQ_THROW_UNLESS(
+        d.nx() == saved.solver_states.rows() && d.nu() == saved.solver_controls.rows(),
+        file << ": players[*].flat_states, flat_controls: expected " << d.nx()
+             << " flat states and " << d.nu() << " flat inputs" << other);
   }
 }
 

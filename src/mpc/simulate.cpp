@@ -50,10 +50,9 @@ Simulation Simulate(const ScenarioSource& game, const SavedSolve& saved,
   };
   const std::string stopped =
       Rollout(*solved.dynamics, ProcessNoise{}, saved.solver_states.col(0), K, strategy, replayed);
-  simulation.reexecution_error =
-      stopped.empty()
-          ? (replayed.states - saved.solver_states).cwiseAbs().maxCoeff()
-          : std::numeric_limits<double>::infinity();
+  simulation.reexecution_error = stopped.empty()
+                                     ? (replayed.states - saved.solver_states).cwiseAbs().maxCoeff()
+                                     : std::numeric_limits<double>::infinity();
 
   // On the true dynamics: the feedback measures x_k and plays the strategy in the solver's
   // coordinates (flat: ξ = ξ(x), z from the strategy, u = u(x, z) held over the step).

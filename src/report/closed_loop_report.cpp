@@ -41,9 +41,9 @@ Json Positions(const Json& states, const std::vector<std::pair<int, int>>& rows,
     for (std::size_t k = 0; k < states.size(); ++k) {
       const std::string at = where + "[" + std::to_string(k) + "]";
       const Json& s = states[k];
-      FLINQ_THROW_UNLESS(s.is_array() && int(s.size()) > std::max(x, y),
-                         at << ": expected a joint state of at least " << std::max(x, y) + 1
-                            << " numbers");
+      FLINQ_THROW_UNLESS(
+          s.is_array() && int(s.size()) > std::max(x, y),
+          at << ": expected a joint state of at least " << std::max(x, y) + 1 << " numbers");
       path.push_back(Point(Json::array({s[x], s[y]}), at));
     }
     positions.push_back(std::move(path));
@@ -74,15 +74,15 @@ Json Replans(const Json& run, std::size_t players, const std::string& where) {
   for (std::size_t r = 0; r < replans.size(); ++r) {
     const std::string at = where + ".replans[" + std::to_string(r) + "]";
     const Json& replan = replans[r];
-    Json entry = {{"step", Integer(At(replan, "step", at), at + ".step")},
-                  {"t", FiniteNumber(At(replan, "t", at), at + ".t")},
-                  {"latency_ms", OrNull(NumberOrNull(At(replan, "latency_ms", at),
-                                                     at + ".latency_ms"))},
-                  {"iterations", Integer(At(replan, "iterations", at), at + ".iterations")},
-                  {"status", String(At(replan, "status", at), at + ".status")},
-                  {"deadline_met", At(replan, "deadline_met", at).is_boolean() &&
-                                       replan.at("deadline_met").get<bool>()},
-                  {"plan", nullptr}};
+    Json entry = {
+        {"step", Integer(At(replan, "step", at), at + ".step")},
+        {"t", FiniteNumber(At(replan, "t", at), at + ".t")},
+        {"latency_ms", OrNull(NumberOrNull(At(replan, "latency_ms", at), at + ".latency_ms"))},
+        {"iterations", Integer(At(replan, "iterations", at), at + ".iterations")},
+        {"status", String(At(replan, "status", at), at + ".status")},
+        {"deadline_met",
+         At(replan, "deadline_met", at).is_boolean() && replan.at("deadline_met").get<bool>()},
+        {"plan", nullptr}};
     if (Has(replan, "planned_positions")) {
       entry["plan"] = Plan(replan.at("planned_positions"), players, at + ".planned_positions");
     }
@@ -131,10 +131,11 @@ ClosedLoopGroup ReadClosedLoop(const std::string& path, const Json& file,
     steps = std::max(steps, static_cast<int>(positions[0].size()) - 1);
     Json replans = Replans(run, players.size(), at);
     for (std::size_t p = 1; p < replans.size(); ++p) latencies.push_back(replans[p]["latency_ms"]);
-    runs.push_back({{"index", Integer(At(run, "index", at), at + ".index")},
-                    {"aborted", At(run, "aborted", at).is_boolean() && run.at("aborted").get<bool>()},
-                    {"positions", std::move(positions)},
-                    {"replans", std::move(replans)}});
+    runs.push_back(
+        {{"index", Integer(At(run, "index", at), at + ".index")},
+         {"aborted", At(run, "aborted", at).is_boolean() && run.at("aborted").get<bool>()},
+         {"positions", std::move(positions)},
+         {"replans", std::move(replans)}});
   }
 
   Json polylines = Json::array(), player_data = Json::array();
@@ -154,8 +155,8 @@ ClosedLoopGroup ReadClosedLoop(const std::string& path, const Json& file,
   }
   for (std::size_t i = 0; i < players.size(); ++i) {
     const std::string at = where + "players[" + std::to_string(i) + "]";
-    player_data.push_back({{"name", String(At(players[i], "name", at), at + ".name")},
-                           {"lane", lanes[i]}});
+    player_data.push_back(
+        {{"name", String(At(players[i], "name", at), at + ".name")}, {"lane", lanes[i]}});
   }
   const Json& budget = At(file, "budget_ms", path);
   g.data = {{"kind", "closed_loop"},
@@ -182,13 +183,15 @@ std::string ClosedLoopSection(const ClosedLoopGroup& g, int index) {
   std::string html = "<section class=\"game closed-loop\" id=\"" + g.id + "\" data-index=\"" +
                      std::to_string(index) + "\">\n<h2>" + Escape(g.name) +
                      " <small>(closed loop)</small></h2>\n";
-  if (!g.description.empty()) html += "<p class=\"description\">" + Escape(g.description) + "</p>\n";
+  if (!g.description.empty())
+    html += "<p class=\"description\">" + Escape(g.description) + "</p>\n";
   html += "<ul class=\"meta\">\n<li><b>file</b> " + Escape(g.file) + "</li>\n<li><b>scenario</b> " +
-          (g.source.empty() ? std::string(kDash) : Escape(g.source)) + "</li>\n<li><b>time grid</b> " +
-          std::to_string(data.at("steps").get<int>()) + " steps of " + Short(data.at("dt").get<double>()) +
-          " s</li>\n<li><b>budget</b> " +
-          (data.at("budget_ms").is_number() ? Short(data.at("budget_ms").get<double>()) + " ms per replan"
-                                            : std::string("none")) +
+          (g.source.empty() ? std::string(kDash) : Escape(g.source)) +
+          "</li>\n<li><b>time grid</b> " + std::to_string(data.at("steps").get<int>()) +
+          " steps of " + Short(data.at("dt").get<double>()) + " s</li>\n<li><b>budget</b> " +
+          (data.at("budget_ms").is_number()
+               ? Short(data.at("budget_ms").get<double>()) + " ms per replan"
+               : std::string("none")) +
           "</li>\n</ul>\n";
   if (!g.geometry_note.empty()) {
     html += "<p class=\"warning\">Lanes not shown: " + Escape(g.geometry_note) + ".</p>\n";
@@ -212,7 +215,8 @@ std::string ClosedLoopSection(const ClosedLoopGroup& g, int index) {
       "<span class=\"time-label\">t = 0.0 s</span>"
       "<select class=\"run-select\" aria-label=\"run\"></select></div>\n</figure>\n"
       "<div class=\"side\">\n<p class=\"replan-info\"></p>\n"
-      "<svg class=\"latency-histogram\" role=\"img\" aria-label=\"replan latency histogram\"></svg>\n"
+      "<svg class=\"latency-histogram\" role=\"img\" aria-label=\"replan latency "
+      "histogram\"></svg>\n"
       "<div class=\"timeline\">"
       "<svg class=\"timeline-latency\" role=\"img\" aria-label=\"latency per replan\"></svg>"
       "<svg class=\"timeline-iterations\" role=\"img\" aria-label=\"iterations per replan\"></svg>"

@@ -21,7 +21,7 @@ using namespace report_detail;
 
 /// The page's scripts, in order, run as one function so that they share their helpers
 /// without leaving globals behind.
-constexpr const char* kScripts[] = {"common.js", "plots.js", "road.js",         "sweep.js",
+constexpr const char* kScripts[] = {"common.js", "plots.js",       "road.js", "sweep.js",
                                     "solve.js",  "closed_loop.js", "main.js"};
 
 std::string Script() {
@@ -107,10 +107,12 @@ std::string RenderHtmlReport(const std::vector<std::string>& inputs,
   std::string html =
       "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
       "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n<title>flinq " +
-      std::string(sweeps ? "sweep report" : only_loops ? "closed-loop report" : "solve report");
+      std::string(sweeps       ? "sweep report"
+                  : only_loops ? "closed-loop report"
+                               : "solve report");
   if (nav.size() == 1) html += ": " + Escape(nav.front().second);
   html += "</title>\n<style>" + ReportAsset("report.css") + "</style>\n</head>\n<body>\n<main>\n";
-  html += sweeps       ? "<h1>Sensitivity of ILQ game solvers to their line-search parameters</h1>\n"
+  html += sweeps ? "<h1>Sensitivity of ILQ game solvers to their line-search parameters</h1>\n"
           : only_loops ? "<h1>Receding-horizon game planning in closed loop</h1>\n"
                        : "<h1>ILQ game solves: trajectories and convergence</h1>\n";
   if (sweeps) html += kSweepIntro;

@@ -33,8 +33,8 @@ std::string Write(const std::string& name, const std::string& text) {
 
 Solved Solve(const std::string& game, SolverKind kind) {
   Solved s{LoadScenarioSource(game), {}, ""};
-  s.outcome = SolveScenario(s.game.nominal, kind,
-                            ResolveOptions(s.game.nominal, kind, OptionOverrides{}));
+  s.outcome =
+      SolveScenario(s.game.nominal, kind, ResolveOptions(s.game.nominal, kind, OptionOverrides{}));
   EXPECT_TRUE(s.outcome.results.converged()) << s.outcome.results.message;
   s.path = Write(game + "_" + ToString(kind), ResultJson(s.game.nominal, s.outcome));
   return s;
@@ -122,6 +122,9 @@ TEST(Simulate, PerturbedRunsPlayTheSolversStrategyAndShareStartsAndNoise) {
 TEST(Simulate, RefusesFilesThatAreNotASolveOfTheGame) {
   const Solved s = Solve("two_unicycles", SolverKind::kBaseline);
   ExpectInvalid([] { ReadSavedSolve("/nonexistent/result.json"); }, "/nonexistent/result.json");
+  ExpectInvalid(
+      [] { ReadSavedSolve(Write("deep", std::string(200000, '[') + std::string(200000, ']'))); },
+      "nested deeper than");
   nlohmann::json json = nlohmann::json::parse(ResultJson(s.game.nominal, s.outcome));
   nlohmann::json mpc = {{"format", "flinq-mpc-1"}};
   ExpectInvalid([&] { ReadSavedSolve(Write("mpc", mpc.dump())); },

@@ -45,7 +45,8 @@ TEST(ClosedLoopReportTest, RefusesMalformedFilesNamingThePath) {
     ExpectInvalid([&] { RenderHtmlReport({file}); }, {file, needle});
   };
   refused("[2, 0.5, 0, 1, 0.1, 10, 3, 1]", "[2, 0.5]", "runs[0].states[2]: expected a joint state");
-  refused("\"theta\", \"px\", \"py\", \"v\"", "\"theta\", \"v\"", "players[1].states: expected the states px and py");
+  refused("\"theta\", \"px\", \"py\", \"v\"", "\"theta\", \"v\"",
+          "players[1].states: expected the states px and py");
   refused("[[2, 0.5], [10, 3]], [[3, 1]", "[[2, 0.5]], [[3, 1]",
           "runs[0].replans[1].planned_positions[0]: expected one position per each");
   refused("\"iterations\": 2", "\"iterations\": \"two\"", "runs[0].replans[1].iterations");

@@ -22,7 +22,7 @@ struct ClosedLoopOptions {
   double disturbance_sigma{0.0};
   unsigned seed{0};
   int runs{1};
-  int jobs{1};  ///< worker threads for runs; 0 means one per core
+  int jobs{1};          ///< worker threads for runs; 0 means one per core
   int record_plans{1};  ///< the first runs whose every plan's path is kept (for the report)
 
   /// Throws InvalidArgument naming the option (horizon K bounds replan_every).

@@ -50,8 +50,8 @@ struct SimulationOptions {
 
 /// One policy executed from one start.
 struct ExecutedPolicy {
-  Trajectory realized;  ///< on the true dynamics; a prefix when aborted
-  Vector costs;         ///< J_i of the (x, u) game along `realized`
+  Trajectory realized;        ///< on the true dynamics; a prefix when aborted
+  Vector costs;               ///< J_i of the (x, u) game along `realized`
   double max_deviation{0.0};  ///< from the saved trajectory: max_k,i ‖p_i,k − p̂_i,k‖, m
   double minimum_distance{std::numeric_limits<double>::infinity()};
   bool aborted{false};
