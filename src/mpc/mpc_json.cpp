@@ -1,34 +1,34 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The result file of `flinq mpc -o`; its fields are documented in docs/mpc.md.
 #include <cmath>
-#include <nlohmann/json.hpp>
 
 #include "flinq/mpc/closed_loop.hpp"
+#include "json_values.hpp"
 
 namespace flinq::mpc {
 namespace {
 
-using Json = nlohmann::ordered_json;
+using namespace json_values;
 
-Json NumberOrNull(double value) { return std::isfinite(value) ? Json(value) : Json(); }
 Json Milliseconds(double seconds) { return NumberOrNull(1e3 * seconds); }
 
-Json PerPlayer(const Scenario& scenario, const Vector& values) {
-  Json out = Json::object();
-  for (std::size_t i = 0; i < scenario.players.size(); ++i) {
-    out[scenario.players[i].name] = NumberOrNull(values(static_cast<int>(i)));
+/// Per step of the plan, each player's [p_x, p_y] (its first two states), to the millimetre:
+/// the report draws them.
+Json PlannedPositions(const Scenario& scenario, const Matrix& states) {
+  const GameDims& d = scenario.baseline->dims();
+  Json steps = Json::array();
+  for (Eigen::Index k = 0; k < states.cols(); ++k) {
+    Json players = Json::array();
+    for (int i = 0; i < d.num_players(); ++i) {
+      Json point = Json::array();
+      for (int c = 0; c < 2; ++c) {
+        point.push_back(NumberOrNull(std::round(1e3 * states(d.state_offset(i) + c, k)) / 1e3));
+      }
+      players.push_back(std::move(point));
+    }
+    steps.push_back(std::move(players));
   }
-  return out;
-}
-
-Json Columns(const Matrix& m) {
-  Json out = Json::array();
-  for (Eigen::Index k = 0; k < m.cols(); ++k) {
-    Json column = Json::array();
-    for (Eigen::Index r = 0; r < m.rows(); ++r) column.push_back(NumberOrNull(m(r, k)));
-    out.push_back(std::move(column));
-  }
-  return out;
+  return steps;
 }
 
 Json RunJson(const Scenario& scenario, const ClosedLoopRun& run) {
@@ -42,6 +42,9 @@ Json RunJson(const Scenario& scenario, const ClosedLoopRun& run) {
                        {"solve_status", ToString(r.solve_status)},
                        {"stationarity", NumberOrNull(r.stationarity)},
                        {"deadline_met", r.deadline_met}});
+    if (r.planned_states.size()) {
+      replans.back()["planned_positions"] = PlannedPositions(scenario, r.planned_states);
+    }
   }
   return {{"index", run.index},
           {"initial_state", Columns(run.initial_state).at(0)},
@@ -69,6 +72,7 @@ std::string MpcJson(const Scenario& scenario, const PlannerOptions& planner,
   for (const ClosedLoopRun& run : study.runs) runs.push_back(RunJson(scenario, run));
   Json root = {{"format", "flinq-mpc-1"},
                {"scenario", scenario.name},
+               {"source", scenario.source},
                {"solver", ToString(planner.solver)},
                {"horizon_mode", ToString(planner.horizon_mode)},
                {"time_reference", ToString(planner.time_reference)},
@@ -81,6 +85,7 @@ std::string MpcJson(const Scenario& scenario, const PlannerOptions& planner,
                {"perturb", loop.perturb_sigma},
                {"disturbance", loop.disturbance_sigma},
                {"seed", loop.seed},
+               {"record_plans", loop.record_plans},
                {"players", std::move(players)},
                {"summary",
                 {{"runs", study.runs.size()},
