@@ -456,7 +456,8 @@ class Planner:
 
     @property
     def budget_margin_s(self) -> float:
-        """The longest iteration of the first plan's solve, kept free in every replan's budget."""
+        """The median iteration of the first plan's solve (at most half the budget), kept free
+        in every replan's budget."""
         return self._native.budget_margin_s()
 
     def plan(self, t: float, x_measured: Sequence[float]) -> Plan:

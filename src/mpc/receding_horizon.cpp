@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <vector>
 
 #include "flinq/core/check.hpp"
 
@@ -227,14 +228,22 @@ const Plan& RecedingHorizonPlanner::Replan(double t, const VectorCRef& x_measure
 }
 
 void RecedingHorizonPlanner::ReserveBudgetMargin(const IlqResults& cold) {
-  // The solver checks its clock between iterations, so a solve may overrun max_time_s by one
-  // iteration; the replans' solver stops one cold iteration (the longest) early.
-  double longest = 0.0;
+  // The solver keeps room for its longest iteration so far, but a replan's first iteration has
+  // no history: the replans keep a typical (the median) cold iteration free, at most half the
+  // budget, so that a slow cold start cannot leave the replans no time.
+  std::vector<double> iteration_times;  // the first plan only: it may allocate
   for (std::size_t p = 1; p < cold.log.size(); ++p) {
-    longest = std::max(longest, cold.log[p].time_s - cold.log[p - 1].time_s);
+    iteration_times.push_back(cold.log[p].time_s - cold.log[p - 1].time_s);
   }
-  budget_margin_s_ = longest;
-  warm_options_.max_time_s = std::max(options_.budget_s - longest, kMinimumSolveBudgetS);
+  double typical = 0.0;
+  if (!iteration_times.empty()) {
+    auto middle = iteration_times.begin() + iteration_times.size() / 2;
+    std::nth_element(iteration_times.begin(), middle, iteration_times.end());
+    typical = *middle;
+  }
+  budget_margin_s_ = std::min(typical, 0.5 * options_.budget_s);
+  warm_options_.max_time_s =
+      std::max(options_.budget_s - budget_margin_s_, kMinimumSolveBudgetS);
 }
 
 void RecedingHorizonPlanner::ShiftPlan(int elapsed, int horizon) {

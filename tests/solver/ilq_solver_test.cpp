@@ -265,6 +265,22 @@ TEST(IlqSolver, TimeLimitReturnsTheIterateClosestToStationarity) {
   EXPECT_EQ(results.player_costs, results.cost_log.col(closest));
 }
 
+// Iterations of ~30 ms under a 90 ms budget: after two (~60 ms) a third would end past it, so
+// the solve stops there instead of overrunning (it used to check only the elapsed time).
+TEST(IlqSolver, ATimeLimitedSolveStartsNoIterationItCannotFinish) {
+  IlqOptions options;
+  options.convergence_tolerance = 1e-12;  // never converges: only the budget ends the solve
+  options.max_time_s = 0.09;
+  IlqSolver solver(TwoUnicyclesSwapping(), options);
+  solver.SetIterationCallback([](const IterationRecord&, const Trajectory&) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(30));
+  });
+  const IlqResults& results = solver.Solve();
+  ASSERT_EQ(results.status, SolveStatus::kTimeLimit) << results.message;
+  EXPECT_GE(results.iterations, 1);
+  EXPECT_LE(results.solve_time_s, options.max_time_s);
+}
+
 TEST(IlqSolver, PhaseTimesAddUpToAtMostTheSolveTime) {
   IlqSolver solver(TwoUnicyclesSwapping(), IlqOptions{});
   const IlqResults& results = solver.Solve();

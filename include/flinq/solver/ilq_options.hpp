@@ -63,7 +63,8 @@ struct IlqOptions {
   /// d = 0.1, 1, 10, … up to 1e6 (Levenberg–Marquardt); d then falls tenfold per iteration.
   /// The damped step has the same fixed points. Off: such a step ends the solve.
   bool adaptive_damping{true};
-  /// Wall-clock budget; when exceeded the solve stops with kTimeLimit.
+  /// Wall-clock budget: the solve stops with kTimeLimit before an iteration as long as the
+  /// longest so far would end past it (the clock is read between iterations only).
   double max_time_s{std::numeric_limits<double>::infinity()};
 
   /// Switches to the paper's protocol: fixed η0, the trajectory-change test, no stall
