@@ -7,6 +7,7 @@
 #include "flinq/core/check.hpp"
 #include "flinq/core/nomalloc.hpp"
 #include "small_matrix_kernels.hpp"
+#include "sparse_kernels.hpp"
 
 namespace flinq {
 
@@ -24,7 +25,8 @@ LqGameSolver::LqGameSolver(const GameDims& dims, int horizon) : dims_(dims), hor
   Nt_.assign(n, Matrix::Zero(nx, nx));
   W_.assign(n, Matrix::Zero(nu, nu));
   Gt_.assign(n, Matrix::Zero(nx, nu));
-  Bt_ = Matrix::Zero(nu, nx);
+  a_pattern_ = ColumnPattern(nx, nx);
+  b_pattern_ = ColumnPattern(nx, nu);
   S_ = Matrix::Zero(nu, nu);
   lu_ = Matrix::Zero(nu, nu);
   Xt_ = Matrix::Zero(nx + 1, nu);
@@ -57,49 +59,44 @@ LqSolveStatus LqGameSolver::Solve(const LqGame& game, FeedbackStrategy& strategy
   return Run(game, strategy, &values);
 }
 
+void LqGameSolver::FindPatterns(const LqGame& game) {
+  const JacobianSparsity& sparsity = game.sparsity;
+  a_pattern_.Clear();
+  b_pattern_.Clear();
+  for (const LqStage& stage : game.stages) {
+    int offset = 0;
+    for (int size : sparsity.a_blocks) {
+      a_pattern_.AddNonzeros(stage.A, offset, offset, size, size);
+      offset += size;
+    }
+    for (int j = 0; j < dims_.num_players(); ++j) {
+      b_pattern_.AddNonzeros(stage.B, sparsity.b_row_offset[j], dims_.input_offset(j),
+                             sparsity.b_row_count[j], dims_.input_dim(j));
+    }
+  }
+  a_pattern_.Compress();
+  b_pattern_.Compress();
+}
+
 void LqGameSolver::BuildStageSystem(const LqGame& game, int k) {
   const LqStage& stage = game.stages[k];
-  const JacobianSparsity& sparsity = game.sparsity;
   const int n = dims_.num_players(), nx = dims_.nx();
-  // Player j's nonzero block of B (its declared rows, its input columns) and of Bᵀ.
-  const auto b_block = [&](int j) {
-    return stage.B.block(sparsity.b_row_offset[j], dims_.input_offset(j), sparsity.b_row_count[j],
-                         dims_.input_dim(j));
-  };
-  const auto bt_block = [&](int j) {
-    return Bt_.block(dims_.input_offset(j), sparsity.b_row_offset[j], dims_.input_dim(j),
-                     sparsity.b_row_count[j]);
-  };
-  for (int j = 0; j < n; ++j) detail::Transpose(MutableView(bt_block(j)), View(b_block(j)));
-
   for (int i = 0; i < n; ++i) {
     const StageQuadratic& cost = stage.costs[i];
     Matrix& ZB = ZB_[i];
     Matrix& W = W_[i];
     Matrix& Gt = Gt_[i];
-    for (int j = 0; j < n; ++j) {
-      const int rows = sparsity.b_row_offset[j], count = sparsity.b_row_count[j];
-      detail::Multiply(MutableView(ZB.middleCols(dims_.input_offset(j), dims_.input_dim(j))),
-                       View(Z_[i].middleCols(rows, count)), View(b_block(j)), 1.0, false);
-    }
-    int offset = 0;
-    for (int size : sparsity.a_blocks) {
-      detail::Multiply(MutableView(ZA_.middleCols(offset, size)),
-                       View(Z_[i].middleCols(offset, size)),
-                       View(stage.A.block(offset, offset, size, size)), 1.0, false);
-      offset += size;
-    }
+    detail::MultiplyBySparse(MutableView(ZB), View(Z_[i]), View(stage.B), b_pattern_, 1.0, false);
+    detail::MultiplyBySparse(MutableView(ZA_), View(Z_[i]), View(stage.A), a_pattern_, 1.0, false);
     detail::Transpose(MutableView(Nt_[i]), View(ZA_));
+    // W_i = Bᵀ(Z_iB) + diag_j R_ij and G_iᵀ = (AᵀZ_i)B + H_iᵀ.
+    detail::MultiplyTransposedSparse(MutableView(W), stage.B, 0, b_pattern_, View(ZB), false);
+    detail::MultiplyBySparse(MutableView(Gt), View(Nt_[i]), View(stage.B), b_pattern_, 1.0, false);
     for (int j = 0; j < n; ++j) {
+      if (!game.reads_input[i][j]) continue;
       const int oj = dims_.input_offset(j), mj = dims_.input_dim(j);
-      const int rows = sparsity.b_row_offset[j], count = sparsity.b_row_count[j];
-      detail::Multiply(MutableView(W.middleRows(oj, mj)), View(bt_block(j)),
-                       View(ZB.middleRows(rows, count)), 1.0, false);
-      if (game.reads_input[i][j]) W.block(oj, oj, mj, mj) += cost.R[j];
-      auto Gt_j = Gt.middleCols(oj, mj);
-      detail::Multiply(MutableView(Gt_j), View(Nt_[i].middleCols(rows, count)), View(b_block(j)),
-                       1.0, false);
-      if (game.reads_input[i][j]) Gt_j += cost.H[j].transpose();
+      W.block(oj, oj, mj, mj) += cost.R[j];
+      Gt.middleCols(oj, mj) += cost.H[j].transpose();
     }
 
     // Player i's first-order condition is block row i of S·[P α] = Y: row i of W_i times P
@@ -107,61 +104,54 @@ void LqGameSolver::BuildStageSystem(const LqGame& game, int k) {
     const int oi = dims_.input_offset(i), mi = dims_.input_dim(i);
     S_.middleRows(oi, mi) = W.middleRows(oi, mi);
     Xt_.block(0, oi, nx, mi) = Gt.middleCols(oi, mi);
-    auto y_alpha = Xt_.block(nx, oi, 1, mi).transpose();
-    y_alpha.noalias() =
-        b_block(i).transpose() *
-        zeta_[i].segment(sparsity.b_row_offset[i], sparsity.b_row_count[i]);
-    y_alpha += cost.r[i];
+    auto y_alpha = input_tmp_.segment(oi, mi);
+    detail::MultiplyTransposedSparse(MutableView(y_alpha), stage.B, oi, b_pattern_,
+                                     View(zeta_[i]), false);
+    Xt_.block(nx, oi, 1, mi) = (y_alpha + cost.r[i]).transpose();
   }
 }
 
-void LqGameSolver::UpdateValues(const LqGame& game, int k, const FeedbackStrategy& strategy) {
+bool LqGameSolver::UpdateValues(const LqGame& game, int k, const FeedbackStrategy& strategy) {
   const LqStage& stage = game.stages[k];
-  const JacobianSparsity& sparsity = game.sparsity;
   const int n = dims_.num_players(), nx = dims_.nx();
   const Matrix& P = strategy.P[k];
   const auto Pt = Xt_.topRows(nx);
   const auto alpha = strategy.alpha.col(k);
+  bool finite = true;
   for (int i = 0; i < n; ++i) {
     const StageQuadratic& cost = stage.costs[i];
     // Z_i ← Q_i + X + Xᵀ (Q_i symmetrized) with Xᵀ = Dt·P + ½(AᵀZ_i)A and Dt = (½W_iP − G_i)ᵀ = ½PᵀW_i − G_iᵀ.
     Dt_ = -Gt_[i];
     detail::Multiply(MutableView(Dt_), View(Pt), View(W_[i]), 0.5, true);
     detail::Multiply(MutableView(half_update_), View(Dt_), View(P), 1.0, false);
-    int offset = 0;
-    for (int size : sparsity.a_blocks) {
-      detail::Multiply(MutableView(half_update_.middleCols(offset, size)),
-                       View(Nt_[i].middleCols(offset, size)),
-                       View(stage.A.block(offset, offset, size, size)), 0.5, true);
-      offset += size;
-    }
-    detail::SymmetricSum(Z_next_[i], cost.Q, half_update_);
+    detail::MultiplyBySparse(MutableView(half_update_), View(Nt_[i]), View(stage.A), a_pattern_,
+                             0.5, true);
+    finite &= detail::SymmetricSum(Z_next_[i], cost.Q, half_update_);
 
     // ζ_i ← Aᵀv + l_i − Pᵀ(Bᵀv − w) − Σ_j H_ijᵀα_j with v = ζ_i − Z_iBα and
     // w_j = R_ij α_j − r_ij: the expansion of Fᵀ(ζ_i + Z_iβ) + l_i + Σ_j[P_jᵀw_j − H_ijᵀα_j].
     v_ = zeta_[i];
     detail::Multiply(MutableView(v_), View(ZB_[i]), View(alpha), -1.0, true);
-    offset = 0;
-    for (int size : sparsity.a_blocks) {
-      zeta_next_[i].segment(offset, size).noalias() =
-          stage.A.block(offset, offset, size, size).transpose() * v_.segment(offset, size);
-      offset += size;
-    }
-    zeta_next_[i] += cost.l;
+    Vector& zeta = zeta_next_[i];
+    detail::MultiplyTransposedSparse(MutableView(zeta), stage.A, 0, a_pattern_, View(v_), false);
+    zeta += cost.l;
+    detail::MultiplyTransposedSparse(MutableView(input_tmp_), stage.B, 0, b_pattern_, View(v_),
+                                     false);
     for (int j = 0; j < n; ++j) {
-      const int oj = dims_.input_offset(j), mj = dims_.input_dim(j);
-      const int rows = sparsity.b_row_offset[j], count = sparsity.b_row_count[j];
-      auto btv_minus_w = input_tmp_.segment(oj, mj);
-      detail::Multiply(MutableView(btv_minus_w), View(Bt_.block(oj, rows, mj, count)),
-                       View(v_.segment(rows, count)), 1.0, false);
       if (!game.reads_input[i][j]) continue;
+      const int oj = dims_.input_offset(j), mj = dims_.input_dim(j);
       const auto alpha_j = alpha.segment(oj, mj);
-      btv_minus_w.noalias() -= cost.R[j] * alpha_j;
+      auto btv_minus_w = input_tmp_.segment(oj, mj);
+      detail::Multiply(MutableView(btv_minus_w), View(cost.R[j]), View(alpha_j), -1.0, true);
       btv_minus_w += cost.r[j];
-      zeta_next_[i].noalias() -= cost.H[j].transpose() * alpha_j;
+      // ζ_i −= H_ijᵀα_j, by columns of H_ij.
+      const Matrix& H = cost.H[j];
+      for (int r = 0; r < nx; ++r) zeta(r) -= H.col(r).dot(alpha_j);
     }
-    detail::Multiply(MutableView(zeta_next_[i]), View(Pt), View(input_tmp_), -1.0, true);
+    detail::Multiply(MutableView(zeta), View(Pt), View(input_tmp_), -1.0, true);
+    finite &= zeta.allFinite();
   }
+  return finite;
 }
 
 void LqGameSolver::CheckConvexity(int k) {
@@ -186,11 +176,13 @@ LqSolveStatus LqGameSolver::Run(const LqGame& game, FeedbackStrategy& strategy, 
   const int n = dims_.num_players(), nx = dims_.nx();
   failed_stage_ = -1;
   nonconvex_player_ = nonconvex_stage_ = -1;
-  Bt_.setZero();  // only the declared blocks are written per stage
+  FindPatterns(game);
 
+  bool values_finite = true;
   for (int i = 0; i < n; ++i) {
     Z_[i] = 0.5 * (game.terminal[i].Q + game.terminal[i].Q.transpose());
     zeta_[i] = game.terminal[i].l;
+    values_finite &= Z_[i].allFinite() && zeta_[i].allFinite();
     if (values) {
       values->Z[horizon_][i] = Z_[i];
       values->zeta[horizon_][i] = zeta_[i];
@@ -199,7 +191,9 @@ LqSolveStatus LqGameSolver::Run(const LqGame& game, FeedbackStrategy& strategy, 
 
   for (int k = horizon_ - 1; k >= 0; --k) {
     BuildStageSystem(game, k);
-    if (!S_.allFinite() || !Xt_.allFinite()) {
+    // Non-finite values of step k + 1 count at stage k, where the textbook solver meets them
+    // in S_k: the products here skip the zeros of B that would have carried them there.
+    if (!values_finite || !S_.allFinite() || !Xt_.allFinite()) {
       failed_stage_ = k;
       return LqSolveStatus::kNotFinite;
     }
@@ -219,7 +213,7 @@ LqSolveStatus LqGameSolver::Run(const LqGame& game, FeedbackStrategy& strategy, 
     detail::Transpose(MutableView(strategy.P[k]), View(Xt_.topRows(nx)));
     strategy.alpha.col(k) = Xt_.row(nx).transpose();
 
-    UpdateValues(game, k, strategy);
+    values_finite = UpdateValues(game, k, strategy);
     std::swap(Z_, Z_next_);
     std::swap(zeta_, zeta_next_);
     if (values) {

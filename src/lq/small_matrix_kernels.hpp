@@ -101,26 +101,91 @@ inline void Multiply(MutableBlock C, ConstBlock A, ConstBlock B, double alpha, b
   }
 }
 
-/// C = Aᵀ (C must not overlap A).
+/// Transposes the 4 × 4 tile held as its four columns a, b, c, d in place.
+inline void TransposeTile(Double4& a, Double4& b, Double4& c, Double4& d) {
+  typedef long long Index4 __attribute__((vector_size(32)));
+#ifdef __clang__
+#define FLINQ_SHUFFLE(x, y, i0, i1, i2, i3) __builtin_shufflevector(x, y, i0, i1, i2, i3)
+#else
+#define FLINQ_SHUFFLE(x, y, i0, i1, i2, i3) __builtin_shuffle(x, y, Index4{i0, i1, i2, i3})
+#endif
+  const Double4 t0 = FLINQ_SHUFFLE(a, b, 0, 4, 2, 6), t1 = FLINQ_SHUFFLE(a, b, 1, 5, 3, 7);
+  const Double4 t2 = FLINQ_SHUFFLE(c, d, 0, 4, 2, 6), t3 = FLINQ_SHUFFLE(c, d, 1, 5, 3, 7);
+  a = FLINQ_SHUFFLE(t0, t2, 0, 1, 4, 5);
+  b = FLINQ_SHUFFLE(t1, t3, 0, 1, 4, 5);
+  c = FLINQ_SHUFFLE(t0, t2, 2, 3, 6, 7);
+  d = FLINQ_SHUFFLE(t1, t3, 2, 3, 6, 7);
+#undef FLINQ_SHUFFLE
+}
+
+/// The 4 × 4 tile at p (column stride `stride`) as four column registers, and back.
+struct Tile {
+  Double4 col[4];
+  static Tile Load(const double* p, int stride) {
+    Tile t;
+    for (int c = 0; c < 4; ++c) t.col[c] = LoadPacket<Double4>(p + static_cast<std::ptrdiff_t>(c) * stride);
+    return t;
+  }
+  static Tile LoadTransposed(const double* p, int stride) {
+    Tile t = Load(p, stride);
+    TransposeTile(t.col[0], t.col[1], t.col[2], t.col[3]);
+    return t;
+  }
+  void Store(double* p, int stride) const {
+    for (int c = 0; c < 4; ++c) StorePacket(p + static_cast<std::ptrdiff_t>(c) * stride, col[c]);
+  }
+  void StoreTransposed(double* p, int stride) const {
+    Tile t = *this;
+    TransposeTile(t.col[0], t.col[1], t.col[2], t.col[3]);
+    t.Store(p, stride);
+  }
+};
+
+/// C = Aᵀ (C must not overlap A): 4 × 4 tiles in registers, the ragged edges entry by entry.
 inline void Transpose(MutableBlock C, ConstBlock A) {
+  const auto at = [](const auto& m, int r, int c) -> auto& {
+    return m.data[r + static_cast<std::ptrdiff_t>(c) * m.stride];
+  };
+  const int rows4 = C.rows / 4 * 4, cols4 = C.cols / 4 * 4;
+  for (int j = 0; j < cols4; j += 4) {
+    for (int i = 0; i < rows4; i += 4) Tile::Load(&at(A, j, i), A.stride).StoreTransposed(&at(C, i, j), C.stride);
+  }
   for (int j = 0; j < C.cols; ++j) {
-    for (int i = 0; i < C.rows; ++i) {
-      C.data[i + static_cast<std::ptrdiff_t>(j) * C.stride] =
-          A.data[j + static_cast<std::ptrdiff_t>(i) * A.stride];
-    }
+    for (int i = j < cols4 ? rows4 : 0; i < C.rows; ++i) at(C, i, j) = at(A, j, i);
   }
 }
 
-/// Z = ½(Q + Qᵀ) + Y + Yᵀ for square Q, Y: exactly symmetric whatever the rounding in Q, Y.
-inline void SymmetricSum(Matrix& Z, const Matrix& Q, const Matrix& Y) {
-  const int n = static_cast<int>(Z.rows());
-  for (int c = 0; c < n; ++c) {
-    for (int r = c; r < n; ++r) {
-      const double value = 0.5 * (Q(r, c) + Q(c, r)) + Y(r, c) + Y(c, r);
-      Z(r, c) = value;
-      Z(c, r) = value;
+/// Z = ½(Q + Qᵀ) + (Y + Yᵀ) for square Q, Y: exactly symmetric whatever the rounding in Q, Y
+/// (each entry and its mirror are the same sums in swapped order, and + commutes exactly).
+/// Returns whether every entry of Z is finite.
+inline bool SymmetricSum(Matrix& Z, const Matrix& Q, const Matrix& Y) {
+  const int n = static_cast<int>(Z.rows()), n4 = n / 4 * 4;
+  const auto entry = [&](int r, int c) { return 0.5 * (Q(r, c) + Q(c, r)) + (Y(r, c) + Y(c, r)); };
+  Double4 nan_if_not_finite = {};  // x·0 is NaN exactly when x is infinite or NaN
+  for (int J = 0; J < n4; J += 4) {
+    for (int I = J; I < n4; I += 4) {
+      const Tile q = Tile::Load(&Q(I, J), n), qt = Tile::LoadTransposed(&Q(J, I), n);
+      const Tile y = Tile::Load(&Y(I, J), n), yt = Tile::LoadTransposed(&Y(J, I), n);
+      Tile z;
+      for (int c = 0; c < 4; ++c) {
+        z.col[c] = 0.5 * (q.col[c] + qt.col[c]) + (y.col[c] + yt.col[c]);
+        nan_if_not_finite += z.col[c] * 0.0;
+      }
+      z.Store(&Z(I, J), n);
+      z.StoreTransposed(&Z(J, I), n);
     }
   }
+  double rest = 0.0;
+  for (int c = 0; c < n; ++c) {
+    for (int r = std::max(c, n4); r < n; ++r) {
+      const double value = entry(r, c);
+      Z(r, c) = value;
+      Z(c, r) = value;
+      rest += value * 0.0;
+    }
+  }
+  return rest == 0.0 && nan_if_not_finite[0] == 0.0 && nan_if_not_finite[1] == 0.0 &&
+         nan_if_not_finite[2] == 0.0 && nan_if_not_finite[3] == 0.0;
 }
 
 /// In-place LU factorization with partial pivoting of the square `lu` (Doolittle, row

@@ -7,6 +7,7 @@
 #include <Eigen/Cholesky>
 
 #include "flinq/core/trajectory.hpp"
+#include "flinq/lq/column_pattern.hpp"
 #include "flinq/lq/lq_game.hpp"
 
 namespace flinq {
@@ -62,10 +63,12 @@ class LqGameSolver {
 
  private:
   LqSolveStatus Run(const LqGame& game, FeedbackStrategy& strategy, LqValues* values);
+  /// The union over the game's stages of the nonzero entries inside the declared blocks.
+  void FindPatterns(const LqGame& game);
   /// Fills ZB_i, W_i, G_i of every player and the system S·[P α] = Y of stage k.
   void BuildStageSystem(const LqGame& game, int k);
-  /// Z_i, ζ_i one stage back, given the stage's strategies P_k, α_k.
-  void UpdateValues(const LqGame& game, int k, const FeedbackStrategy& strategy);
+  /// Z_i, ζ_i one stage back, given the stage's strategies P_k, α_k; false if not all finite.
+  bool UpdateValues(const LqGame& game, int k, const FeedbackStrategy& strategy);
   /// Records the first player whose own input Hessian in W_i is not positive definite.
   void CheckConvexity(int k);
 
@@ -77,7 +80,8 @@ class LqGameSolver {
   std::vector<Matrix> Nt_;  // (Z_i A)ᵀ = AᵀZ_i, nx × nx
   std::vector<Matrix> W_;   // BᵀZ_iB + diag_j R_ij, nu × nu
   std::vector<Matrix> Gt_;  // (BᵀZ_iA + H_i)ᵀ, nx × nu
-  Matrix Bt_;               // the stage's Bᵀ (its declared nonzero blocks)
+  ColumnPattern a_pattern_;  // A's nonzeros inside its declared blocks, over all stages
+  ColumnPattern b_pattern_;  // B's nonzeros inside its declared rows, over all stages
   Matrix S_, lu_;           // S and its LU factors, nu × nu
   Matrix Xt_;               // [P α]ᵀ, (nx+1) × nu; holds Yᵀ until solved
   Matrix Dt_;               // (½W_iP − G_i)ᵀ, nx × nu
