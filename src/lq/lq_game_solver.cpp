@@ -27,6 +27,9 @@ LqGameSolver::LqGameSolver(const GameDims& dims, int horizon) : dims_(dims), hor
   Gt_.assign(n, Matrix::Zero(nx, nu));
   a_pattern_ = ColumnPattern(nx, nx);
   b_pattern_ = ColumnPattern(nx, nu);
+  a_values_ = Vector::Zero(nx * nx);
+  b_values_ = Vector::Zero(nx * nu);
+  cross_terms_.assign(n * n, 0);
   S_ = Matrix::Zero(nu, nu);
   lu_ = Matrix::Zero(nu, nu);
   Xt_ = Matrix::Zero(nx + 1, nu);
@@ -76,27 +79,40 @@ void LqGameSolver::FindPatterns(const LqGame& game) {
   }
   a_pattern_.Compress();
   b_pattern_.Compress();
+  const int n = dims_.num_players();
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) {
+      bool nonzero = false;
+      for (std::size_t k = 0; game.reads_input[i][j] && !nonzero && k < game.stages.size(); ++k) {
+        nonzero = !game.stages[k].costs[i].H[j].isZero(0.0);
+      }
+      cross_terms_[i * n + j] = nonzero;
+    }
+  }
 }
 
 void LqGameSolver::BuildStageSystem(const LqGame& game, int k) {
   const LqStage& stage = game.stages[k];
   const int n = dims_.num_players(), nx = dims_.nx();
+  a_pattern_.Gather(stage.A, a_values_.data());
+  b_pattern_.Gather(stage.B, b_values_.data());
+  const double *a = a_values_.data(), *b = b_values_.data();
   for (int i = 0; i < n; ++i) {
     const StageQuadratic& cost = stage.costs[i];
     Matrix& ZB = ZB_[i];
     Matrix& W = W_[i];
     Matrix& Gt = Gt_[i];
-    detail::MultiplyBySparse(MutableView(ZB), View(Z_[i]), View(stage.B), b_pattern_, 1.0, false);
-    detail::MultiplyBySparse(MutableView(ZA_), View(Z_[i]), View(stage.A), a_pattern_, 1.0, false);
+    detail::MultiplyBySparse(MutableView(ZB), View(Z_[i]), b_pattern_, b, 1.0, false);
+    detail::MultiplyBySparse(MutableView(ZA_), View(Z_[i]), a_pattern_, a, 1.0, false);
     detail::Transpose(MutableView(Nt_[i]), View(ZA_));
     // W_i = Bᵀ(Z_iB) + diag_j R_ij and G_iᵀ = (AᵀZ_i)B + H_iᵀ.
-    detail::MultiplyTransposedSparse(MutableView(W), stage.B, 0, b_pattern_, View(ZB), false);
-    detail::MultiplyBySparse(MutableView(Gt), View(Nt_[i]), View(stage.B), b_pattern_, 1.0, false);
+    detail::MultiplyTransposedSparse(MutableView(W), b_pattern_, b, 0, View(ZB));
+    detail::MultiplyBySparse(MutableView(Gt), View(Nt_[i]), b_pattern_, b, 1.0, false);
     for (int j = 0; j < n; ++j) {
       if (!game.reads_input[i][j]) continue;
       const int oj = dims_.input_offset(j), mj = dims_.input_dim(j);
       W.block(oj, oj, mj, mj) += cost.R[j];
-      Gt.middleCols(oj, mj) += cost.H[j].transpose();
+      if (cross_terms_[i * n + j]) Gt.middleCols(oj, mj) += cost.H[j].transpose();
     }
 
     // Player i's first-order condition is block row i of S·[P α] = Y: row i of W_i times P
@@ -105,8 +121,7 @@ void LqGameSolver::BuildStageSystem(const LqGame& game, int k) {
     S_.middleRows(oi, mi) = W.middleRows(oi, mi);
     Xt_.block(0, oi, nx, mi) = Gt.middleCols(oi, mi);
     auto y_alpha = input_tmp_.segment(oi, mi);
-    detail::MultiplyTransposedSparse(MutableView(y_alpha), stage.B, oi, b_pattern_,
-                                     View(zeta_[i]), false);
+    detail::MultiplyTransposedSparse(MutableView(y_alpha), b_pattern_, b, oi, View(zeta_[i]));
     Xt_.block(nx, oi, 1, mi) = (y_alpha + cost.r[i]).transpose();
   }
 }
@@ -117,6 +132,7 @@ bool LqGameSolver::UpdateValues(const LqGame& game, int k, const FeedbackStrateg
   const Matrix& P = strategy.P[k];
   const auto Pt = Xt_.topRows(nx);
   const auto alpha = strategy.alpha.col(k);
+  const double *a = a_values_.data(), *b = b_values_.data();  // stage k's, gathered by BuildStageSystem
   bool finite = true;
   for (int i = 0; i < n; ++i) {
     const StageQuadratic& cost = stage.costs[i];
@@ -124,8 +140,7 @@ bool LqGameSolver::UpdateValues(const LqGame& game, int k, const FeedbackStrateg
     Dt_ = -Gt_[i];
     detail::Multiply(MutableView(Dt_), View(Pt), View(W_[i]), 0.5, true);
     detail::Multiply(MutableView(half_update_), View(Dt_), View(P), 1.0, false);
-    detail::MultiplyBySparse(MutableView(half_update_), View(Nt_[i]), View(stage.A), a_pattern_,
-                             0.5, true);
+    detail::MultiplyBySparse(MutableView(half_update_), View(Nt_[i]), a_pattern_, a, 0.5, true);
     finite &= detail::SymmetricSum(Z_next_[i], cost.Q, half_update_);
 
     // ζ_i ← Aᵀv + l_i − Pᵀ(Bᵀv − w) − Σ_j H_ijᵀα_j with v = ζ_i − Z_iBα and
@@ -133,10 +148,9 @@ bool LqGameSolver::UpdateValues(const LqGame& game, int k, const FeedbackStrateg
     v_ = zeta_[i];
     detail::Multiply(MutableView(v_), View(ZB_[i]), View(alpha), -1.0, true);
     Vector& zeta = zeta_next_[i];
-    detail::MultiplyTransposedSparse(MutableView(zeta), stage.A, 0, a_pattern_, View(v_), false);
+    detail::MultiplyTransposedSparse(MutableView(zeta), a_pattern_, a, 0, View(v_));
     zeta += cost.l;
-    detail::MultiplyTransposedSparse(MutableView(input_tmp_), stage.B, 0, b_pattern_, View(v_),
-                                     false);
+    detail::MultiplyTransposedSparse(MutableView(input_tmp_), b_pattern_, b, 0, View(v_));
     for (int j = 0; j < n; ++j) {
       if (!game.reads_input[i][j]) continue;
       const int oj = dims_.input_offset(j), mj = dims_.input_dim(j);
@@ -144,6 +158,7 @@ bool LqGameSolver::UpdateValues(const LqGame& game, int k, const FeedbackStrateg
       auto btv_minus_w = input_tmp_.segment(oj, mj);
       detail::Multiply(MutableView(btv_minus_w), View(cost.R[j]), View(alpha_j), -1.0, true);
       btv_minus_w += cost.r[j];
+      if (!cross_terms_[i * n + j]) continue;
       // ζ_i −= H_ijᵀα_j, by columns of H_ij.
       const Matrix& H = cost.H[j];
       for (int r = 0; r < nx; ++r) zeta(r) -= H.col(r).dot(alpha_j);

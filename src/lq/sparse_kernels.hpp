@@ -34,61 +34,51 @@ void SparseColumnRows(int i, double* c, const ConstBlock& D, const int* rows, co
   }
 }
 
-/// C = alpha·D·M, or C += alpha·D·M when `accumulate`, for dense D and an M (values in its
-/// dense column-major storage) whose nonzeros lie in `pattern`. C must not overlap D or M.
-inline void MultiplyBySparse(MutableBlock C, ConstBlock D, ConstBlock M,
-                             const flinq::ColumnPattern& pattern, double alpha, bool accumulate) {
-  constexpr int kMaxColumn = 64;  // pattern entries per column gathered at once
-  double values[kMaxColumn];
+/// C = alpha·D·M, or C += alpha·D·M when `accumulate`, for dense D and an M whose nonzeros
+/// are `pattern`'s, their values in `values` (ColumnPattern::Gather). C must not overlap D.
+inline void MultiplyBySparse(MutableBlock C, ConstBlock D, const flinq::ColumnPattern& pattern,
+                             const double* values, double alpha, bool accumulate) {
   for (int j = 0; j < C.cols; ++j) {
     double* c = C.data + static_cast<std::ptrdiff_t>(j) * C.stride;
-    const double* column = M.data + static_cast<std::ptrdiff_t>(j) * M.stride;
     const int* rows = pattern.rows() + pattern.begin(j);
-    int count = pattern.end(j) - pattern.begin(j);
-    if (count > kMaxColumn) {  // a long dense column: the dense kernel
-      Multiply({c, C.rows, 1, C.stride}, D, {column, M.rows, 1, M.stride}, alpha, accumulate);
-      continue;
-    }
-    for (int t = 0; t < count; ++t) values[t] = column[rows[t]];
+    const double* m = values + pattern.begin(j);
+    const int count = pattern.end(j) - pattern.begin(j);
     int i = 0;
     for (; i + 16 <= C.rows; i += 16) {
-      SparseColumnRows<Double4, 4>(i, c, D, rows, values, count, alpha, accumulate);
+      SparseColumnRows<Double4, 4>(i, c, D, rows, m, count, alpha, accumulate);
     }
     if (i + 8 <= C.rows) {
-      SparseColumnRows<Double4, 2>(i, c, D, rows, values, count, alpha, accumulate);
+      SparseColumnRows<Double4, 2>(i, c, D, rows, m, count, alpha, accumulate);
       i += 8;
     }
     if (i + 4 <= C.rows) {
-      SparseColumnRows<Double4, 1>(i, c, D, rows, values, count, alpha, accumulate);
+      SparseColumnRows<Double4, 1>(i, c, D, rows, m, count, alpha, accumulate);
       i += 4;
     }
     if (i + 2 <= C.rows) {
-      SparseColumnRows<Double2, 1>(i, c, D, rows, values, count, alpha, accumulate);
+      SparseColumnRows<Double2, 1>(i, c, D, rows, m, count, alpha, accumulate);
       i += 2;
     }
     if (i < C.rows) {
       double sum = 0.0;
-      for (int t = 0; t < count; ++t) sum += D.data[i + static_cast<std::ptrdiff_t>(rows[t]) * D.stride] * values[t];
+      for (int t = 0; t < count; ++t) sum += D.data[i + static_cast<std::ptrdiff_t>(rows[t]) * D.stride] * m[t];
       c[i] = accumulate ? c[i] + alpha * sum : alpha * sum;
     }
   }
 }
 
-/// C = Mᵀ·D, or C += Mᵀ·D when `accumulate`, for the columns [c0, c0 + C.rows) of an M whose
-/// nonzeros lie in `pattern`: C(q, j) = Σ over column c0 + q's entries r of M(r, ·)·D(r, j).
-inline void MultiplyTransposedSparse(MutableBlock C, const Matrix& M, int c0,
-                                     const flinq::ColumnPattern& pattern, ConstBlock D, bool accumulate) {
+/// C = Mᵀ·D for the columns [c0, c0 + C.rows) of an M whose nonzeros are `pattern`'s, their
+/// values in `values`: C(q, j) = Σ over column c0 + q's entries (r, m) of m·D(r, j).
+inline void MultiplyTransposedSparse(MutableBlock C, const flinq::ColumnPattern& pattern,
+                                     const double* values, int c0, ConstBlock D) {
   const int* rows = pattern.rows();
   for (int j = 0; j < C.cols; ++j) {
     const double* d = D.data + static_cast<std::ptrdiff_t>(j) * D.stride;
     double* c = C.data + static_cast<std::ptrdiff_t>(j) * C.stride;
     for (int q = 0; q < C.rows; ++q) {
-      const double* column = M.data() + static_cast<std::ptrdiff_t>(c0 + q) * M.rows();
       double sum = 0.0;
-      for (int t = pattern.begin(c0 + q); t < pattern.end(c0 + q); ++t) {
-        sum += column[rows[t]] * d[rows[t]];
-      }
-      c[q] = accumulate ? c[q] + sum : sum;
+      for (int t = pattern.begin(c0 + q); t < pattern.end(c0 + q); ++t) sum += values[t] * d[rows[t]];
+      c[q] = sum;
     }
   }
 }

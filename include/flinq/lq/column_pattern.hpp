@@ -3,6 +3,7 @@
 #pragma once
 
 #include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <vector>
 
@@ -18,18 +19,18 @@ class ColumnPattern {
   ColumnPattern(int rows, int cols)
       : rows_(rows),
         cols_(cols),
-        mask_(static_cast<std::size_t>(rows) * cols, 0),
+        mask_(static_cast<std::size_t>(rows) * cols, 0.0),
         start_(cols + 1, 0),
         row_index_(static_cast<std::size_t>(rows) * cols, 0) {}
 
   /// Forgets every entry.
-  void Clear() { std::fill(mask_.begin(), mask_.end(), 0); }
+  void Clear() { std::fill(mask_.begin(), mask_.end(), 0.0); }
   /// Adds the nonzero entries of m's block (r0, c0, rows, cols); m is rows_ × cols_.
   void AddNonzeros(const Matrix& m, int r0, int c0, int rows, int cols) {
     for (int c = c0; c < c0 + cols; ++c) {
       const double* column = m.data() + static_cast<std::ptrdiff_t>(c) * m.rows();
-      char* mask = mask_.data() + static_cast<std::ptrdiff_t>(c) * rows_;
-      for (int r = r0; r < r0 + rows; ++r) mask[r] |= column[r] != 0.0;
+      double* mask = mask_.data() + static_cast<std::ptrdiff_t>(c) * rows_;
+      for (int r = r0; r < r0 + rows; ++r) mask[r] += std::abs(column[r]);
     }
   }
   /// Compresses the entries added since Clear into the column lists.
@@ -37,9 +38,9 @@ class ColumnPattern {
     int count = 0;
     for (int c = 0; c < cols_; ++c) {
       start_[c] = count;
-      const char* mask = mask_.data() + static_cast<std::ptrdiff_t>(c) * rows_;
+      const double* mask = mask_.data() + static_cast<std::ptrdiff_t>(c) * rows_;
       for (int r = 0; r < rows_; ++r) {
-        if (mask[r]) row_index_[count++] = r;
+        if (mask[r] != 0.0) row_index_[count++] = r;
       }
     }
     start_[cols_] = count;
@@ -51,10 +52,18 @@ class ColumnPattern {
   int begin(int c) const { return start_[c]; }
   int end(int c) const { return start_[c + 1]; }
   const int* rows() const { return row_index_.data(); }
+  /// m's entries in the pattern's order (column by column), for the kernels.
+  void Gather(const Matrix& m, double* values) const {
+    for (int c = 0; c < cols_; ++c) {
+      const double* column = m.data() + static_cast<std::ptrdiff_t>(c) * m.rows();
+      for (int t = start_[c]; t < start_[c + 1]; ++t) values[t] = column[row_index_[t]];
+    }
+  }
 
  private:
   int rows_{0}, cols_{0};
-  std::vector<char> mask_;  // column-major, 1 where some stage's entry is nonzero
+  // Column-major Σ over the stages of |entry|: nonzero (or NaN) where some entry is.
+  std::vector<double> mask_;
   std::vector<int> start_, row_index_;
 };
 

@@ -63,7 +63,8 @@ class LqGameSolver {
 
  private:
   LqSolveStatus Run(const LqGame& game, FeedbackStrategy& strategy, LqValues* values);
-  /// The union over the game's stages of the nonzero entries inside the declared blocks.
+  /// The union over the game's stages of the nonzero entries inside the declared blocks,
+  /// and which cost cross terms H_ij are nonzero at some stage.
   void FindPatterns(const LqGame& game);
   /// Fills ZB_i, W_i, G_i of every player and the system S·[P α] = Y of stage k.
   void BuildStageSystem(const LqGame& game, int k);
@@ -82,6 +83,8 @@ class LqGameSolver {
   std::vector<Matrix> Gt_;  // (BᵀZ_iA + H_i)ᵀ, nx × nu
   ColumnPattern a_pattern_;  // A's nonzeros inside its declared blocks, over all stages
   ColumnPattern b_pattern_;  // B's nonzeros inside its declared rows, over all stages
+  Vector a_values_, b_values_;     // the stage's entries of A and B in their patterns' order
+  std::vector<char> cross_terms_;  // [i·N + j]: some stage's H_ij is nonzero
   Matrix S_, lu_;           // S and its LU factors, nu × nu
   Matrix Xt_;               // [P α]ᵀ, (nx+1) × nu; holds Yᵀ until solved
   Matrix Dt_;               // (½W_iP − G_i)ᵀ, nx × nu
