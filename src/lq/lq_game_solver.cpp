@@ -84,7 +84,8 @@ void LqGameSolver::FindPatterns(const LqGame& game) {
     for (int j = 0; j < n; ++j) {
       bool nonzero = false;
       for (std::size_t k = 0; game.reads_input[i][j] && !nonzero && k < game.stages.size(); ++k) {
-        nonzero = !game.stages[k].costs[i].H[j].isZero(0.0);
+        const Matrix& H = game.stages[k].costs[i].H[j];
+        nonzero = !detail::AllZero(H.data(), H.size());
       }
       cross_terms_[i * n + j] = nonzero;
     }
@@ -164,7 +165,7 @@ bool LqGameSolver::UpdateValues(const LqGame& game, int k, const FeedbackStrateg
       for (int r = 0; r < nx; ++r) zeta(r) -= H.col(r).dot(alpha_j);
     }
     detail::Multiply(MutableView(zeta), View(Pt), View(input_tmp_), -1.0, true);
-    finite &= zeta.allFinite();
+    finite &= detail::AllFinite(zeta.data(), nx);
   }
   return finite;
 }
@@ -208,7 +209,8 @@ LqSolveStatus LqGameSolver::Run(const LqGame& game, FeedbackStrategy& strategy, 
     BuildStageSystem(game, k);
     // Non-finite values of step k + 1 count at stage k, where the textbook solver meets them
     // in S_k: the products here skip the zeros of B that would have carried them there.
-    if (!values_finite || !S_.allFinite() || !Xt_.allFinite()) {
+    if (!values_finite || !detail::AllFinite(S_.data(), S_.size()) ||
+        !detail::AllFinite(Xt_.data(), Xt_.size())) {
       failed_stage_ = k;
       return LqSolveStatus::kNotFinite;
     }
@@ -221,7 +223,7 @@ LqSolveStatus LqGameSolver::Run(const LqGame& game, FeedbackStrategy& strategy, 
       return LqSolveStatus::kSingular;
     }
     detail::SolveLuTransposed(lu_, pivots_, Xt_);
-    if (!Xt_.allFinite()) {
+    if (!detail::AllFinite(Xt_.data(), Xt_.size())) {
       failed_stage_ = k;
       return LqSolveStatus::kNotFinite;
     }

@@ -55,50 +55,88 @@ void StorePacket(double* p, Packet v) {
   __builtin_memcpy(p, &v, sizeof v);
 }
 
-/// Rows [i, i + kCount·size of Packet) of one column c of C, with b that column of B: kCount
-/// registers accumulate the sum over k, sharing each broadcast b[k].
-template <class Packet, int kCount>
-void MultiplyRows(int i, double* c, const ConstBlock& A, const double* b, double alpha,
-                  bool accumulate) {
+/// Rows [i, i + kCount·size of Packet) of kCols adjacent columns of C (c, with C's column
+/// stride), b the first of those columns of B: kCount·kCols registers accumulate the sum over
+/// k, each load of A shared by the kCols columns and each broadcast b[k] by the kCount packets.
+template <class Packet, int kCount, int kCols>
+void MultiplyRows(int i, double* c, int c_stride, const ConstBlock& A, const double* b,
+                  int b_stride, double alpha, bool accumulate) {
   constexpr int kWidth = sizeof(Packet) / sizeof(double);
-  Packet sum[kCount] = {};
+  Packet sum[kCols][kCount] = {};
   const double* a = A.data + i;
   for (int k = 0; k < A.cols; ++k, a += A.stride) {
-    const double scale = b[k];
-    for (int p = 0; p < kCount; ++p) sum[p] += LoadPacket<Packet>(a + p * kWidth) * scale;
+    Packet column[kCount];
+    for (int p = 0; p < kCount; ++p) column[p] = LoadPacket<Packet>(a + p * kWidth);
+    for (int q = 0; q < kCols; ++q) {
+      const double scale = b[k + q * b_stride];
+      for (int p = 0; p < kCount; ++p) sum[q][p] += column[p] * scale;
+    }
   }
-  for (int p = 0; p < kCount; ++p) {
-    double* out = c + i + p * kWidth;
-    StorePacket(out, accumulate ? LoadPacket<Packet>(out) + alpha * sum[p] : alpha * sum[p]);
+  for (int q = 0; q < kCols; ++q) {
+    for (int p = 0; p < kCount; ++p) {
+      double* out = c + i + p * kWidth + static_cast<std::ptrdiff_t>(q) * c_stride;
+      StorePacket(out, accumulate ? LoadPacket<Packet>(out) + alpha * sum[q][p] : alpha * sum[q][p]);
+    }
+  }
+}
+
+/// kCols adjacent columns of C = alpha·A·B (or += when `accumulate`), all rows.
+template <int kCols>
+void MultiplyColumns(double* c, int c_stride, int rows, const ConstBlock& A, const double* b,
+                     int b_stride, double alpha, bool accumulate) {
+  int i = 0;
+  for (; i + 16 <= rows; i += 16) {
+    MultiplyRows<Double4, 4, kCols>(i, c, c_stride, A, b, b_stride, alpha, accumulate);
+  }
+  if (i + 8 <= rows) {
+    MultiplyRows<Double4, 2, kCols>(i, c, c_stride, A, b, b_stride, alpha, accumulate);
+    i += 8;
+  }
+  if (i + 4 <= rows) {
+    MultiplyRows<Double4, 1, kCols>(i, c, c_stride, A, b, b_stride, alpha, accumulate);
+    i += 4;
+  }
+  if (i + 2 <= rows) {
+    MultiplyRows<Double2, 1, kCols>(i, c, c_stride, A, b, b_stride, alpha, accumulate);
+    i += 2;
+  }
+  for (; i < rows; ++i) {
+    for (int q = 0; q < kCols; ++q) {
+      double sum = 0.0;
+      const double* a = A.data + i;
+      for (int k = 0; k < A.cols; ++k, a += A.stride) sum += *a * b[k + q * b_stride];
+      double& out = c[i + static_cast<std::ptrdiff_t>(q) * c_stride];
+      out = accumulate ? out + alpha * sum : alpha * sum;
+    }
   }
 }
 
 /// C = alpha·A·B, or C += alpha·A·B when `accumulate`. C must not overlap A or B.
 inline void Multiply(MutableBlock C, ConstBlock A, ConstBlock B, double alpha, bool accumulate) {
-  for (int j = 0; j < C.cols; ++j) {
-    double* c = C.data + static_cast<std::ptrdiff_t>(j) * C.stride;
-    const double* b = B.data + static_cast<std::ptrdiff_t>(j) * B.stride;
-    int i = 0;
-    for (; i + 16 <= C.rows; i += 16) MultiplyRows<Double4, 4>(i, c, A, b, alpha, accumulate);
-    if (i + 8 <= C.rows) {
-      MultiplyRows<Double4, 2>(i, c, A, b, alpha, accumulate);
-      i += 8;
-    }
-    if (i + 4 <= C.rows) {
-      MultiplyRows<Double4, 1>(i, c, A, b, alpha, accumulate);
-      i += 4;
-    }
-    if (i + 2 <= C.rows) {
-      MultiplyRows<Double2, 1>(i, c, A, b, alpha, accumulate);
-      i += 2;
-    }
-    if (i < C.rows) {
-      double sum = 0.0;
-      const double* a = A.data + i;
-      for (int k = 0; k < A.cols; ++k, a += A.stride) sum += *a * b[k];
-      c[i] = accumulate ? c[i] + alpha * sum : alpha * sum;
-    }
+  int j = 0;
+  for (; j + 2 <= C.cols; j += 2) {
+    MultiplyColumns<2>(C.data + static_cast<std::ptrdiff_t>(j) * C.stride, C.stride, C.rows, A,
+                       B.data + static_cast<std::ptrdiff_t>(j) * B.stride, B.stride, alpha,
+                       accumulate);
   }
+  if (j < C.cols) {
+    MultiplyColumns<1>(C.data + static_cast<std::ptrdiff_t>(j) * C.stride, C.stride, C.rows, A,
+                       B.data + static_cast<std::ptrdiff_t>(j) * B.stride, B.stride, alpha,
+                       accumulate);
+  }
+}
+
+/// Whether all n entries from p are finite (x·0 is NaN exactly when x is not), and whether
+/// all are zero (Σ|x| is 0 exactly then, NaN counting as nonzero); both vectorize.
+inline bool AllFinite(const double* p, std::ptrdiff_t n) {
+  double nan_if_not_finite = 0.0;
+  for (std::ptrdiff_t t = 0; t < n; ++t) nan_if_not_finite += p[t] * 0.0;
+  return nan_if_not_finite == 0.0;
+}
+inline bool AllZero(const double* p, std::ptrdiff_t n) {
+  double sum = 0.0;
+  for (std::ptrdiff_t t = 0; t < n; ++t) sum += std::abs(p[t]);
+  return sum == 0.0;
 }
 
 /// Transposes the 4 × 4 tile held as its four columns a, b, c, d in place.
@@ -217,16 +255,26 @@ inline double FactorizeLu(Eigen::Ref<Matrix> lu, Eigen::Ref<Eigen::VectorXi> piv
 /// (Vᵀ Lᵀ = (ΠY)ᵀ forward, then Xᵀ Uᵀ = Vᵀ backward).
 inline void SolveLuTransposed(const Matrix& lu, const Eigen::VectorXi& pivots,
                               Eigen::Ref<Matrix> xt) {
-  const int n = static_cast<int>(lu.rows());
+  const int n = static_cast<int>(lu.rows()), rows = static_cast<int>(xt.rows());
+  const auto col = [&](int k) { return xt.data() + static_cast<std::ptrdiff_t>(k) * xt.outerStride(); };
   for (int k = 0; k < n; ++k) {
-    if (pivots(k) != k) xt.col(k).swap(xt.col(pivots(k)));
+    if (pivots(k) != k) std::swap_ranges(col(k), col(k) + rows, col(pivots(k)));
   }
   for (int k = 0; k < n; ++k) {
-    for (int j = 0; j < k; ++j) xt.col(k) -= lu(k, j) * xt.col(j);
+    double* x = col(k);
+    for (int j = 0; j < k; ++j) {
+      const double factor = lu(k, j), *y = col(j);
+      for (int r = 0; r < rows; ++r) x[r] -= factor * y[r];
+    }
   }
   for (int k = n - 1; k >= 0; --k) {
-    for (int j = k + 1; j < n; ++j) xt.col(k) -= lu(k, j) * xt.col(j);
-    xt.col(k) /= lu(k, k);
+    double* x = col(k);
+    for (int j = k + 1; j < n; ++j) {
+      const double factor = lu(k, j), *y = col(j);
+      for (int r = 0; r < rows; ++r) x[r] -= factor * y[r];
+    }
+    const double pivot = lu(k, k);
+    for (int r = 0; r < rows; ++r) x[r] /= pivot;
   }
 }
 
