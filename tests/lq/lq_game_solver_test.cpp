@@ -21,6 +21,7 @@ namespace {
 
 using testing::RandomGame;
 using testing::UniformMatrix;
+using testing::UniformScalar;
 using testing::UniformVector;
 
 /// Every test runs against the fast solver and the textbook one.
@@ -334,6 +335,61 @@ TYPED_TEST(LqSolverTest, DeclaredSparsityGivesTheDenseSolution) {
     for (int i = 0; i < 3; ++i) {
       EXPECT_LT((dense_values.Z[k][i] - sparse_values.Z[k][i]).cwiseAbs().maxCoeff(), 1e-9);
       EXPECT_EQ(sparse_values.Z[k][i], sparse_values.Z[k][i].transpose()) << "Z symmetric";
+    }
+  }
+}
+
+TEST(LqGameSolverTest, ZerosInsideTheBlocksGiveTheTextbookSolution) {
+  // Entries inside the declared blocks zero at most stages and nonzero at one: the fast
+  // solver skips an entry only if it is zero at every stage. Finding the pattern from one
+  // stage, or skipping a block's column whose entries are zero at stage 0, fails this test.
+  std::mt19937 rng(23);
+  for (int trial = 0; trial < 4; ++trial) {
+    LqGame game = testing::RandomMixedGame(rng, /*separate_dynamics=*/trial % 2 == 0);
+    const int nx = game.dims.nx(), nu = game.dims.nu(), K = game.horizon();
+    std::uniform_int_distribution<int> stage_of(0, K - 1);
+    std::vector<std::pair<int, int>> a_kept, b_kept;  // nonzero at one stage only
+    for (int c = 0; c < nx; ++c) {
+      for (int r = 0; r < nx; ++r) {
+        if (r != c && UniformScalar(rng, 0, 1) < 0.6) a_kept.emplace_back(r, c);
+      }
+    }
+    for (int c = 0; c < nu; ++c) {
+      for (int r = 0; r < nx; ++r) {
+        if (UniformScalar(rng, 0, 1) < 0.5) b_kept.emplace_back(r, c);
+      }
+    }
+    for (const auto& [r, c] : a_kept) {
+      const int only = stage_of(rng);
+      for (int k = 0; k < K; ++k) {
+        if (k != only) game.stages[k].A(r, c) = 0.0;
+      }
+    }
+    for (const auto& [r, c] : b_kept) {
+      const int only = stage_of(rng);
+      for (int k = 0; k < K; ++k) {
+        if (k != only) game.stages[k].B(r, c) = 0.0;
+      }
+    }
+    LqGameSolver fast(game.dims, K);
+    DenseLqGameSolver textbook(game.dims, K);
+    FeedbackStrategy s_fast(nx, nu, K), s_textbook = s_fast;
+    LqValues v_fast = fast.MakeValues(), v_textbook = textbook.MakeValues();
+    ASSERT_EQ(fast.Solve(game, s_fast, v_fast), LqSolveStatus::kSuccess);
+    ASSERT_EQ(textbook.Solve(game, s_textbook, v_textbook), LqSolveStatus::kSuccess);
+    for (int k = 0; k < K; ++k) {
+      const double p_scale = 1.0 + s_textbook.P[k].cwiseAbs().maxCoeff();
+      EXPECT_LT((s_fast.P[k] - s_textbook.P[k]).cwiseAbs().maxCoeff(), 1e-10 * p_scale)
+          << "trial " << trial << ", k = " << k;
+      EXPECT_LT((s_fast.alpha.col(k) - s_textbook.alpha.col(k)).cwiseAbs().maxCoeff(),
+                1e-10 * (1.0 + s_textbook.alpha.col(k).cwiseAbs().maxCoeff()));
+      for (int i = 0; i < game.dims.num_players(); ++i) {
+        const double z_scale = 1.0 + v_textbook.Z[k][i].cwiseAbs().maxCoeff();
+        EXPECT_LT((v_fast.Z[k][i] - v_textbook.Z[k][i]).cwiseAbs().maxCoeff(), 1e-10 * z_scale);
+        EXPECT_LT((v_fast.zeta[k][i] - v_textbook.zeta[k][i]).cwiseAbs().maxCoeff(),
+                  1e-10 * (1.0 + v_textbook.zeta[k][i].cwiseAbs().maxCoeff()));
+        EXPECT_EQ(v_fast.Z[k][i], v_fast.Z[k][i].transpose()) << "Z symmetric";
+      }
     }
   }
 }
