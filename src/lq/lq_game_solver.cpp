@@ -133,11 +133,13 @@ bool LqGameSolver::UpdateValues(const LqGame& game, int k, const FeedbackStrateg
   const Matrix& P = strategy.P[k];
   const auto Pt = Xt_.topRows(nx);
   const auto alpha = strategy.alpha.col(k);
-  const double *a = a_values_.data(), *b = b_values_.data();  // stage k's, gathered by BuildStageSystem
+  // Stage k's pattern entries, gathered by BuildStageSystem.
+  const double *a = a_values_.data(), *b = b_values_.data();
   bool finite = true;
   for (int i = 0; i < n; ++i) {
     const StageQuadratic& cost = stage.costs[i];
-    // Z_i ← Q_i + X + Xᵀ (Q_i symmetrized) with Xᵀ = Dt·P + ½(AᵀZ_i)A and Dt = (½W_iP − G_i)ᵀ = ½PᵀW_i − G_iᵀ.
+    // Z_i ← Q_i + X + Xᵀ (Q_i symmetrized) with Xᵀ = Dt·P + ½(AᵀZ_i)A and Dt = (½W_iP − G_i)ᵀ =
+    // ½PᵀW_i − G_iᵀ.
     Dt_ = -Gt_[i];
     detail::Multiply(MutableView(Dt_), View(Pt), View(W_[i]), 0.5, true);
     detail::Multiply(MutableView(half_update_), View(Dt_), View(P), 1.0, false);

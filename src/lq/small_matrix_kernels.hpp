@@ -75,7 +75,8 @@ void MultiplyRows(int i, double* c, int c_stride, const ConstBlock& A, const dou
   for (int q = 0; q < kCols; ++q) {
     for (int p = 0; p < kCount; ++p) {
       double* out = c + i + p * kWidth + static_cast<std::ptrdiff_t>(q) * c_stride;
-      StorePacket(out, accumulate ? LoadPacket<Packet>(out) + alpha * sum[q][p] : alpha * sum[q][p]);
+      StorePacket(out,
+                  accumulate ? LoadPacket<Packet>(out) + alpha * sum[q][p] : alpha * sum[q][p]);
     }
   }
 }
@@ -161,7 +162,8 @@ struct Tile {
   Double4 col[4];
   static Tile Load(const double* p, int stride) {
     Tile t;
-    for (int c = 0; c < 4; ++c) t.col[c] = LoadPacket<Double4>(p + static_cast<std::ptrdiff_t>(c) * stride);
+    for (int c = 0; c < 4; ++c)
+      t.col[c] = LoadPacket<Double4>(p + static_cast<std::ptrdiff_t>(c) * stride);
     return t;
   }
   static Tile LoadTransposed(const double* p, int stride) {
@@ -186,7 +188,8 @@ inline void Transpose(MutableBlock C, ConstBlock A) {
   };
   const int rows4 = C.rows / 4 * 4, cols4 = C.cols / 4 * 4;
   for (int j = 0; j < cols4; j += 4) {
-    for (int i = 0; i < rows4; i += 4) Tile::Load(&at(A, j, i), A.stride).StoreTransposed(&at(C, i, j), C.stride);
+    for (int i = 0; i < rows4; i += 4)
+      Tile::Load(&at(A, j, i), A.stride).StoreTransposed(&at(C, i, j), C.stride);
   }
   for (int j = 0; j < C.cols; ++j) {
     for (int i = j < cols4 ? rows4 : 0; i < C.rows; ++i) at(C, i, j) = at(A, j, i);
@@ -256,7 +259,9 @@ inline double FactorizeLu(Eigen::Ref<Matrix> lu, Eigen::Ref<Eigen::VectorXi> piv
 inline void SolveLuTransposed(const Matrix& lu, const Eigen::VectorXi& pivots,
                               Eigen::Ref<Matrix> xt) {
   const int n = static_cast<int>(lu.rows()), rows = static_cast<int>(xt.rows());
-  const auto col = [&](int k) { return xt.data() + static_cast<std::ptrdiff_t>(k) * xt.outerStride(); };
+  const auto col = [&](int k) {
+    return xt.data() + static_cast<std::ptrdiff_t>(k) * xt.outerStride();
+  };
   for (int k = 0; k < n; ++k) {
     if (pivots(k) != k) std::swap_ranges(col(k), col(k) + rows, col(pivots(k)));
   }

@@ -61,7 +61,8 @@ inline void MultiplyBySparse(MutableBlock C, ConstBlock D, const flinq::ColumnPa
     }
     if (i < C.rows) {
       double sum = 0.0;
-      for (int t = 0; t < count; ++t) sum += D.data[i + static_cast<std::ptrdiff_t>(rows[t]) * D.stride] * m[t];
+      for (int t = 0; t < count; ++t)
+        sum += D.data[i + static_cast<std::ptrdiff_t>(rows[t]) * D.stride] * m[t];
       c[i] = accumulate ? c[i] + alpha * sum : alpha * sum;
     }
   }
@@ -77,7 +78,8 @@ inline void MultiplyTransposedSparse(MutableBlock C, const flinq::ColumnPattern&
     double* c = C.data + static_cast<std::ptrdiff_t>(j) * C.stride;
     for (int q = 0; q < C.rows; ++q) {
       double sum = 0.0;
-      for (int t = pattern.begin(c0 + q); t < pattern.end(c0 + q); ++t) sum += values[t] * d[rows[t]];
+      for (int t = pattern.begin(c0 + q); t < pattern.end(c0 + q); ++t)
+        sum += values[t] * d[rows[t]];
       c[q] = sum;
     }
   }

@@ -35,7 +35,8 @@ struct LqValues {
 /// Each player's value update is written as Z_i ← Q_i + X + Xᵀ with
 /// X = ½AᵀZ_iA + Pᵀ(½W_iP − G_i), W_i = BᵀZ_iB + diag_j R_ij, G_i = BᵀZ_iA + H_i, which
 /// is FᵀZ_iF + Σ_j(P_jᵀR_ijP_j − P_jᵀH_ij − H_ijᵀP_j) exactly symmetric, and every product
-/// with A or B visits only the blocks the game's sparsity declares nonzero.
+/// with A or B visits only the entries inside the blocks the game's sparsity declares that
+/// are nonzero at some stage (found once per solve, docs/PERFORMANCE.md).
 /// The workspace is sized at construction; Solve allocates nothing.
 class LqGameSolver {
  public:
@@ -77,21 +78,21 @@ class LqGameSolver {
   int horizon_;
   std::vector<Matrix> Z_, Z_next_;  // per player, nx × nx
   std::vector<Vector> zeta_, zeta_next_;
-  std::vector<Matrix> ZB_;  // Z_i B, nx × nu
-  std::vector<Matrix> Nt_;  // (Z_i A)ᵀ = AᵀZ_i, nx × nx
-  std::vector<Matrix> W_;   // BᵀZ_iB + diag_j R_ij, nu × nu
-  std::vector<Matrix> Gt_;  // (BᵀZ_iA + H_i)ᵀ, nx × nu
-  ColumnPattern a_pattern_;  // A's nonzeros inside its declared blocks, over all stages
-  ColumnPattern b_pattern_;  // B's nonzeros inside its declared rows, over all stages
+  std::vector<Matrix> ZB_;         // Z_i B, nx × nu
+  std::vector<Matrix> Nt_;         // (Z_i A)ᵀ = AᵀZ_i, nx × nx
+  std::vector<Matrix> W_;          // BᵀZ_iB + diag_j R_ij, nu × nu
+  std::vector<Matrix> Gt_;         // (BᵀZ_iA + H_i)ᵀ, nx × nu
+  ColumnPattern a_pattern_;        // A's nonzeros inside its declared blocks, over all stages
+  ColumnPattern b_pattern_;        // B's nonzeros inside its declared rows, over all stages
   Vector a_values_, b_values_;     // the stage's entries of A and B in their patterns' order
   std::vector<char> cross_terms_;  // [i·N + j]: some stage's H_ij is nonzero
-  Matrix S_, lu_;           // S and its LU factors, nu × nu
-  Matrix Xt_;               // [P α]ᵀ, (nx+1) × nu; holds Yᵀ until solved
-  Matrix Dt_;               // (½W_iP − G_i)ᵀ, nx × nu
-  Matrix ZA_;               // Z_i A, nx × nx
-  Matrix half_update_;      // Xᵀ of the class comment, nx × nx
-  Vector v_;                // ζ_i − Z_iBα, nx
-  Vector input_tmp_;        // nu
+  Matrix S_, lu_;                  // S and its LU factors, nu × nu
+  Matrix Xt_;                      // [P α]ᵀ, (nx+1) × nu; holds Yᵀ until solved
+  Matrix Dt_;                      // (½W_iP − G_i)ᵀ, nx × nu
+  Matrix ZA_;                      // Z_i A, nx × nx
+  Matrix half_update_;             // Xᵀ of the class comment, nx × nx
+  Vector v_;                       // ζ_i − Z_iBα, nx
+  Vector input_tmp_;               // nu
   Eigen::VectorXi pivots_;
   std::vector<Matrix> own_hessian_;  // R_ii + B_iᵀZ_iB_i per player, for its Cholesky test
   std::vector<Eigen::LLT<Matrix>> own_hessian_llt_;
