@@ -55,72 +55,178 @@ void StorePacket(double* p, Packet v) {
   __builtin_memcpy(p, &v, sizeof v);
 }
 
-/// Rows [i, i + kCount·size of Packet) of one column c of C, with b that column of B: kCount
-/// registers accumulate the sum over k, sharing each broadcast b[k].
-template <class Packet, int kCount>
-void MultiplyRows(int i, double* c, const ConstBlock& A, const double* b, double alpha,
-                  bool accumulate) {
+/// Rows [i, i + kCount·size of Packet) of kCols adjacent columns of C (c, with C's column
+/// stride), b the first of those columns of B: kCount·kCols registers accumulate the sum over
+/// k, each load of A shared by the kCols columns and each broadcast b[k] by the kCount packets.
+template <class Packet, int kCount, int kCols>
+void MultiplyRows(int i, double* c, int c_stride, const ConstBlock& A, const double* b,
+                  int b_stride, double alpha, bool accumulate) {
   constexpr int kWidth = sizeof(Packet) / sizeof(double);
-  Packet sum[kCount] = {};
+  Packet sum[kCols][kCount] = {};
   const double* a = A.data + i;
   for (int k = 0; k < A.cols; ++k, a += A.stride) {
-    const double scale = b[k];
-    for (int p = 0; p < kCount; ++p) sum[p] += LoadPacket<Packet>(a + p * kWidth) * scale;
+    Packet column[kCount];
+    for (int p = 0; p < kCount; ++p) column[p] = LoadPacket<Packet>(a + p * kWidth);
+    for (int q = 0; q < kCols; ++q) {
+      const double scale = b[k + q * b_stride];
+      for (int p = 0; p < kCount; ++p) sum[q][p] += column[p] * scale;
+    }
   }
-  for (int p = 0; p < kCount; ++p) {
-    double* out = c + i + p * kWidth;
-    StorePacket(out, accumulate ? LoadPacket<Packet>(out) + alpha * sum[p] : alpha * sum[p]);
+  for (int q = 0; q < kCols; ++q) {
+    for (int p = 0; p < kCount; ++p) {
+      double* out = c + i + p * kWidth + static_cast<std::ptrdiff_t>(q) * c_stride;
+      StorePacket(out,
+                  accumulate ? LoadPacket<Packet>(out) + alpha * sum[q][p] : alpha * sum[q][p]);
+    }
+  }
+}
+
+/// kCols adjacent columns of C = alpha·A·B (or += when `accumulate`), all rows.
+template <int kCols>
+void MultiplyColumns(double* c, int c_stride, int rows, const ConstBlock& A, const double* b,
+                     int b_stride, double alpha, bool accumulate) {
+  int i = 0;
+  for (; i + 16 <= rows; i += 16) {
+    MultiplyRows<Double4, 4, kCols>(i, c, c_stride, A, b, b_stride, alpha, accumulate);
+  }
+  if (i + 8 <= rows) {
+    MultiplyRows<Double4, 2, kCols>(i, c, c_stride, A, b, b_stride, alpha, accumulate);
+    i += 8;
+  }
+  if (i + 4 <= rows) {
+    MultiplyRows<Double4, 1, kCols>(i, c, c_stride, A, b, b_stride, alpha, accumulate);
+    i += 4;
+  }
+  if (i + 2 <= rows) {
+    MultiplyRows<Double2, 1, kCols>(i, c, c_stride, A, b, b_stride, alpha, accumulate);
+    i += 2;
+  }
+  for (; i < rows; ++i) {
+    for (int q = 0; q < kCols; ++q) {
+      double sum = 0.0;
+      const double* a = A.data + i;
+      for (int k = 0; k < A.cols; ++k, a += A.stride) sum += *a * b[k + q * b_stride];
+      double& out = c[i + static_cast<std::ptrdiff_t>(q) * c_stride];
+      out = accumulate ? out + alpha * sum : alpha * sum;
+    }
   }
 }
 
 /// C = alpha·A·B, or C += alpha·A·B when `accumulate`. C must not overlap A or B.
 inline void Multiply(MutableBlock C, ConstBlock A, ConstBlock B, double alpha, bool accumulate) {
-  for (int j = 0; j < C.cols; ++j) {
-    double* c = C.data + static_cast<std::ptrdiff_t>(j) * C.stride;
-    const double* b = B.data + static_cast<std::ptrdiff_t>(j) * B.stride;
-    int i = 0;
-    for (; i + 16 <= C.rows; i += 16) MultiplyRows<Double4, 4>(i, c, A, b, alpha, accumulate);
-    if (i + 8 <= C.rows) {
-      MultiplyRows<Double4, 2>(i, c, A, b, alpha, accumulate);
-      i += 8;
-    }
-    if (i + 4 <= C.rows) {
-      MultiplyRows<Double4, 1>(i, c, A, b, alpha, accumulate);
-      i += 4;
-    }
-    if (i + 2 <= C.rows) {
-      MultiplyRows<Double2, 1>(i, c, A, b, alpha, accumulate);
-      i += 2;
-    }
-    if (i < C.rows) {
-      double sum = 0.0;
-      const double* a = A.data + i;
-      for (int k = 0; k < A.cols; ++k, a += A.stride) sum += *a * b[k];
-      c[i] = accumulate ? c[i] + alpha * sum : alpha * sum;
-    }
+  int j = 0;
+  for (; j + 2 <= C.cols; j += 2) {
+    MultiplyColumns<2>(C.data + static_cast<std::ptrdiff_t>(j) * C.stride, C.stride, C.rows, A,
+                       B.data + static_cast<std::ptrdiff_t>(j) * B.stride, B.stride, alpha,
+                       accumulate);
+  }
+  if (j < C.cols) {
+    MultiplyColumns<1>(C.data + static_cast<std::ptrdiff_t>(j) * C.stride, C.stride, C.rows, A,
+                       B.data + static_cast<std::ptrdiff_t>(j) * B.stride, B.stride, alpha,
+                       accumulate);
   }
 }
 
-/// C = Aᵀ (C must not overlap A).
+/// Whether all n entries from p are finite (x·0 is NaN exactly when x is not), and whether
+/// all are zero (Σ|x| is 0 exactly then, NaN counting as nonzero); both vectorize.
+inline bool AllFinite(const double* p, std::ptrdiff_t n) {
+  double nan_if_not_finite = 0.0;
+  for (std::ptrdiff_t t = 0; t < n; ++t) nan_if_not_finite += p[t] * 0.0;
+  return nan_if_not_finite == 0.0;
+}
+inline bool AllZero(const double* p, std::ptrdiff_t n) {
+  double sum = 0.0;
+  for (std::ptrdiff_t t = 0; t < n; ++t) sum += std::abs(p[t]);
+  return sum == 0.0;
+}
+
+/// Transposes the 4 × 4 tile held as its four columns a, b, c, d in place.
+inline void TransposeTile(Double4& a, Double4& b, Double4& c, Double4& d) {
+  typedef long long Index4 __attribute__((vector_size(32)));
+#ifdef __clang__
+#define FLINQ_SHUFFLE(x, y, i0, i1, i2, i3) __builtin_shufflevector(x, y, i0, i1, i2, i3)
+#else
+#define FLINQ_SHUFFLE(x, y, i0, i1, i2, i3) __builtin_shuffle(x, y, Index4{i0, i1, i2, i3})
+#endif
+  const Double4 t0 = FLINQ_SHUFFLE(a, b, 0, 4, 2, 6), t1 = FLINQ_SHUFFLE(a, b, 1, 5, 3, 7);
+  const Double4 t2 = FLINQ_SHUFFLE(c, d, 0, 4, 2, 6), t3 = FLINQ_SHUFFLE(c, d, 1, 5, 3, 7);
+  a = FLINQ_SHUFFLE(t0, t2, 0, 1, 4, 5);
+  b = FLINQ_SHUFFLE(t1, t3, 0, 1, 4, 5);
+  c = FLINQ_SHUFFLE(t0, t2, 2, 3, 6, 7);
+  d = FLINQ_SHUFFLE(t1, t3, 2, 3, 6, 7);
+#undef FLINQ_SHUFFLE
+}
+
+/// The 4 × 4 tile at p (column stride `stride`) as four column registers, and back.
+struct Tile {
+  Double4 col[4];
+  static Tile Load(const double* p, int stride) {
+    Tile t;
+    for (int c = 0; c < 4; ++c)
+      t.col[c] = LoadPacket<Double4>(p + static_cast<std::ptrdiff_t>(c) * stride);
+    return t;
+  }
+  static Tile LoadTransposed(const double* p, int stride) {
+    Tile t = Load(p, stride);
+    TransposeTile(t.col[0], t.col[1], t.col[2], t.col[3]);
+    return t;
+  }
+  void Store(double* p, int stride) const {
+    for (int c = 0; c < 4; ++c) StorePacket(p + static_cast<std::ptrdiff_t>(c) * stride, col[c]);
+  }
+  void StoreTransposed(double* p, int stride) const {
+    Tile t = *this;
+    TransposeTile(t.col[0], t.col[1], t.col[2], t.col[3]);
+    t.Store(p, stride);
+  }
+};
+
+/// C = Aᵀ (C must not overlap A): 4 × 4 tiles in registers, the ragged edges entry by entry.
 inline void Transpose(MutableBlock C, ConstBlock A) {
+  const auto at = [](const auto& m, int r, int c) -> auto& {
+    return m.data[r + static_cast<std::ptrdiff_t>(c) * m.stride];
+  };
+  const int rows4 = C.rows / 4 * 4, cols4 = C.cols / 4 * 4;
+  for (int j = 0; j < cols4; j += 4) {
+    for (int i = 0; i < rows4; i += 4)
+      Tile::Load(&at(A, j, i), A.stride).StoreTransposed(&at(C, i, j), C.stride);
+  }
   for (int j = 0; j < C.cols; ++j) {
-    for (int i = 0; i < C.rows; ++i) {
-      C.data[i + static_cast<std::ptrdiff_t>(j) * C.stride] =
-          A.data[j + static_cast<std::ptrdiff_t>(i) * A.stride];
-    }
+    for (int i = j < cols4 ? rows4 : 0; i < C.rows; ++i) at(C, i, j) = at(A, j, i);
   }
 }
 
-/// Z = ½(Q + Qᵀ) + Y + Yᵀ for square Q, Y: exactly symmetric whatever the rounding in Q, Y.
-inline void SymmetricSum(Matrix& Z, const Matrix& Q, const Matrix& Y) {
-  const int n = static_cast<int>(Z.rows());
+/// Z = ½(Q + Qᵀ) + (Y + Yᵀ) for square Q, Y: exactly symmetric whatever the rounding in Q, Y
+/// (each entry and its mirror are the same sums in swapped order, and + commutes exactly).
+/// Returns whether every entry of Z is finite.
+inline bool SymmetricSum(Matrix& Z, const Matrix& Q, const Matrix& Y) {
+  const int n = static_cast<int>(Z.rows()), n4 = n / 4 * 4;
+  const auto entry = [&](int r, int c) { return 0.5 * (Q(r, c) + Q(c, r)) + (Y(r, c) + Y(c, r)); };
+  Double4 nan_if_not_finite = {};  // x·0 is NaN exactly when x is infinite or NaN
+  for (int J = 0; J < n4; J += 4) {
+    for (int I = J; I < n4; I += 4) {
+      const Tile q = Tile::Load(&Q(I, J), n), qt = Tile::LoadTransposed(&Q(J, I), n);
+      const Tile y = Tile::Load(&Y(I, J), n), yt = Tile::LoadTransposed(&Y(J, I), n);
+      Tile z;
+      for (int c = 0; c < 4; ++c) {
+        z.col[c] = 0.5 * (q.col[c] + qt.col[c]) + (y.col[c] + yt.col[c]);
+        nan_if_not_finite += z.col[c] * 0.0;
+      }
+      z.Store(&Z(I, J), n);
+      z.StoreTransposed(&Z(J, I), n);
+    }
+  }
+  double rest = 0.0;
   for (int c = 0; c < n; ++c) {
-    for (int r = c; r < n; ++r) {
-      const double value = 0.5 * (Q(r, c) + Q(c, r)) + Y(r, c) + Y(c, r);
+    for (int r = std::max(c, n4); r < n; ++r) {
+      const double value = entry(r, c);
       Z(r, c) = value;
       Z(c, r) = value;
+      rest += value * 0.0;
     }
   }
+  return rest == 0.0 && nan_if_not_finite[0] == 0.0 && nan_if_not_finite[1] == 0.0 &&
+         nan_if_not_finite[2] == 0.0 && nan_if_not_finite[3] == 0.0;
 }
 
 /// In-place LU factorization with partial pivoting of the square `lu` (Doolittle, row
@@ -152,16 +258,28 @@ inline double FactorizeLu(Eigen::Ref<Matrix> lu, Eigen::Ref<Eigen::VectorXi> piv
 /// (Vᵀ Lᵀ = (ΠY)ᵀ forward, then Xᵀ Uᵀ = Vᵀ backward).
 inline void SolveLuTransposed(const Matrix& lu, const Eigen::VectorXi& pivots,
                               Eigen::Ref<Matrix> xt) {
-  const int n = static_cast<int>(lu.rows());
+  const int n = static_cast<int>(lu.rows()), rows = static_cast<int>(xt.rows());
+  const auto col = [&](int k) {
+    return xt.data() + static_cast<std::ptrdiff_t>(k) * xt.outerStride();
+  };
   for (int k = 0; k < n; ++k) {
-    if (pivots(k) != k) xt.col(k).swap(xt.col(pivots(k)));
+    if (pivots(k) != k) std::swap_ranges(col(k), col(k) + rows, col(pivots(k)));
   }
   for (int k = 0; k < n; ++k) {
-    for (int j = 0; j < k; ++j) xt.col(k) -= lu(k, j) * xt.col(j);
+    double* x = col(k);
+    for (int j = 0; j < k; ++j) {
+      const double factor = lu(k, j), *y = col(j);
+      for (int r = 0; r < rows; ++r) x[r] -= factor * y[r];
+    }
   }
   for (int k = n - 1; k >= 0; --k) {
-    for (int j = k + 1; j < n; ++j) xt.col(k) -= lu(k, j) * xt.col(j);
-    xt.col(k) /= lu(k, k);
+    double* x = col(k);
+    for (int j = k + 1; j < n; ++j) {
+      const double factor = lu(k, j), *y = col(j);
+      for (int r = 0; r < rows; ++r) x[r] -= factor * y[r];
+    }
+    const double pivot = lu(k, k);
+    for (int r = 0; r < rows; ++r) x[r] /= pivot;
   }
 }
 

@@ -7,6 +7,7 @@
 #include <Eigen/Cholesky>
 
 #include "flinq/core/trajectory.hpp"
+#include "flinq/lq/column_pattern.hpp"
 #include "flinq/lq/lq_game.hpp"
 
 namespace flinq {
@@ -34,7 +35,8 @@ struct LqValues {
 /// Each player's value update is written as Z_i ← Q_i + X + Xᵀ with
 /// X = ½AᵀZ_iA + Pᵀ(½W_iP − G_i), W_i = BᵀZ_iB + diag_j R_ij, G_i = BᵀZ_iA + H_i, which
 /// is FᵀZ_iF + Σ_j(P_jᵀR_ijP_j − P_jᵀH_ij − H_ijᵀP_j) exactly symmetric, and every product
-/// with A or B visits only the blocks the game's sparsity declares nonzero.
+/// with A or B visits only the entries inside the blocks the game's sparsity declares that
+/// are nonzero at some stage (found once per solve, docs/PERFORMANCE.md).
 /// The workspace is sized at construction; Solve allocates nothing.
 class LqGameSolver {
  public:
@@ -62,10 +64,13 @@ class LqGameSolver {
 
  private:
   LqSolveStatus Run(const LqGame& game, FeedbackStrategy& strategy, LqValues* values);
+  /// The union over the game's stages of the nonzero entries inside the declared blocks,
+  /// and which cost cross terms H_ij are nonzero at some stage.
+  void FindPatterns(const LqGame& game);
   /// Fills ZB_i, W_i, G_i of every player and the system S·[P α] = Y of stage k.
   void BuildStageSystem(const LqGame& game, int k);
-  /// Z_i, ζ_i one stage back, given the stage's strategies P_k, α_k.
-  void UpdateValues(const LqGame& game, int k, const FeedbackStrategy& strategy);
+  /// Z_i, ζ_i one stage back, given the stage's strategies P_k, α_k; false if not all finite.
+  bool UpdateValues(const LqGame& game, int k, const FeedbackStrategy& strategy);
   /// Records the first player whose own input Hessian in W_i is not positive definite.
   void CheckConvexity(int k);
 
@@ -73,18 +78,21 @@ class LqGameSolver {
   int horizon_;
   std::vector<Matrix> Z_, Z_next_;  // per player, nx × nx
   std::vector<Vector> zeta_, zeta_next_;
-  std::vector<Matrix> ZB_;  // Z_i B, nx × nu
-  std::vector<Matrix> Nt_;  // (Z_i A)ᵀ = AᵀZ_i, nx × nx
-  std::vector<Matrix> W_;   // BᵀZ_iB + diag_j R_ij, nu × nu
-  std::vector<Matrix> Gt_;  // (BᵀZ_iA + H_i)ᵀ, nx × nu
-  Matrix Bt_;               // the stage's Bᵀ (its declared nonzero blocks)
-  Matrix S_, lu_;           // S and its LU factors, nu × nu
-  Matrix Xt_;               // [P α]ᵀ, (nx+1) × nu; holds Yᵀ until solved
-  Matrix Dt_;               // (½W_iP − G_i)ᵀ, nx × nu
-  Matrix ZA_;               // Z_i A, nx × nx
-  Matrix half_update_;      // Xᵀ of the class comment, nx × nx
-  Vector v_;                // ζ_i − Z_iBα, nx
-  Vector input_tmp_;        // nu
+  std::vector<Matrix> ZB_;         // Z_i B, nx × nu
+  std::vector<Matrix> Nt_;         // (Z_i A)ᵀ = AᵀZ_i, nx × nx
+  std::vector<Matrix> W_;          // BᵀZ_iB + diag_j R_ij, nu × nu
+  std::vector<Matrix> Gt_;         // (BᵀZ_iA + H_i)ᵀ, nx × nu
+  ColumnPattern a_pattern_;        // A's nonzeros inside its declared blocks, over all stages
+  ColumnPattern b_pattern_;        // B's nonzeros inside its declared rows, over all stages
+  Vector a_values_, b_values_;     // the stage's entries of A and B in their patterns' order
+  std::vector<char> cross_terms_;  // [i·N + j]: some stage's H_ij is nonzero
+  Matrix S_, lu_;                  // S and its LU factors, nu × nu
+  Matrix Xt_;                      // [P α]ᵀ, (nx+1) × nu; holds Yᵀ until solved
+  Matrix Dt_;                      // (½W_iP − G_i)ᵀ, nx × nu
+  Matrix ZA_;                      // Z_i A, nx × nx
+  Matrix half_update_;             // Xᵀ of the class comment, nx × nx
+  Vector v_;                       // ζ_i − Z_iBα, nx
+  Vector input_tmp_;               // nu
   Eigen::VectorXi pivots_;
   std::vector<Matrix> own_hessian_;  // R_ii + B_iᵀZ_iB_i per player, for its Cholesky test
   std::vector<Eigen::LLT<Matrix>> own_hessian_llt_;
