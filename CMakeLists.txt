@@ -66,9 +66,12 @@ target_link_libraries(flinq_costs PUBLIC flinq::core)
 flinq_add_library(lq
   src/lq/lq_game.cpp
   src/lq/lq_game_solver.cpp
-  src/lq/dense_lq_game_solver.cpp
 )
 target_link_libraries(flinq_lq PUBLIC flinq::costs)
+# The textbook dense solver, the tests' independent check of LqGameSolver: a target of its own,
+# so that the CLI (`--target flinq`, README's main job) does not compile it.
+flinq_add_library(lq_dense src/lq/dense_lq_game_solver.cpp)
+target_link_libraries(flinq_lq_dense PUBLIC flinq::lq)
 
 flinq_add_library(solver
   src/solver/game_problem.cpp
@@ -191,7 +194,7 @@ target_link_libraries(flinq PRIVATE flinq::mpc)
 flinq_set_warnings(flinq)
 target_compile_definitions(flinq PRIVATE FLINQ_VERSION="${PROJECT_VERSION}")
 
-install(TARGETS flinq_core flinq_models flinq_costs flinq_lq flinq_solver flinq_flat flinq_scenarios flinq_io flinq_experiments flinq_report
+install(TARGETS flinq_core flinq_models flinq_costs flinq_lq flinq_lq_dense flinq_solver flinq_flat flinq_scenarios flinq_io flinq_experiments flinq_report
         EXPORT flinqTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

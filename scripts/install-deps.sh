@@ -7,7 +7,7 @@ case "${1:-}" in
   "" | --main) ;;
   *) echo "usage: bash scripts/install-deps.sh [--main]" >&2; exit 2 ;;
 esac
-packages=(cmake g++ make libeigen3-dev libcli11-dev nlohmann-json3-dev)
+packages=(cmake g++ make ninja-build libeigen3-dev libcli11-dev nlohmann-json3-dev)
 if [ "${1:-}" != "--main" ]; then
   packages+=(libgtest-dev libgmock-dev libbenchmark-dev chromium
              # result files (tests/cli/cli_test.sh) and scenario files (the scenario-schema
@@ -17,7 +17,9 @@ if [ "${1:-}" != "--main" ]; then
              pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib
              # the sanitizer build and the fuzzers: clang, its ASan/UBSan/libFuzzer runtimes,
              # and llvm-symbolizer for readable reports
-             clang-14 libclang-rt-14-dev llvm-14)
+             clang-14 libclang-rt-14-dev llvm-14
+             # the coverage report (scripts/coverage.sh, docs/testing.md)
+             gcovr)
 fi
 missing=()
 for p in "${packages[@]}"; do

@@ -6,6 +6,7 @@ add_library(flinq_test_support STATIC
 )
 target_include_directories(flinq_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(flinq_test_support PUBLIC flinq::scenarios GTest::gtest)
+target_link_libraries(flinq_test_support PUBLIC flinq::lq_dense)
 flinq_set_warnings(flinq_test_support)
 
 # flinq_add_test(<name> sources...): one test executable per folder, discovered by CTest.
