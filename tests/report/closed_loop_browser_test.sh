@@ -37,19 +37,9 @@ if [ $? -ne 0 ] || [ ! -s "$page" ]; then fail "the page is generated"; cat "$wo
 pass "the page is generated"
 check "no URL ('http', 'src=') in the page" bash -c "! grep -q -e 'http' -e 'src=' '$page'"
 
-run_chromium() {  # run_chromium LOG ARGS... URL: headless, offline, fresh profile
-  local log="$1"
-  shift
-  timeout 120 "$browser" --headless --no-sandbox --disable-gpu --disable-quic --no-first-run \
-    --disable-background-networking --disable-component-update --disable-sync \
-    --disable-extensions --host-resolver-rules="MAP * ~NOTFOUND" \
-    --user-data-dir="$(mktemp -d "$work/profile.XXXX")" \
-    --enable-logging=stderr --v=0 --virtual-time-budget=6000 "$@" 2>"$log"
-}
-console_lines() { grep -h -E ':CONSOLE[:(]' "$1" | grep -F "$2" || true; }
+source "$here/chromium_lib.sh"
 
-perl -0777 -pe 'BEGIN { local $/; open(F, "<", "'"$here/closed_loop_checks.js"'") or die; $s = <F>; }
-                s{</body>}{<script>\n$s\n</script>\n</body>}' "$page" >"$work/test.html"
+inject "$page" "$work/test.html" "$here/closed_loop_checks.js"
 run_chromium "$work/test.log" --dump-dom "file://$work/test.html" >"$work/test.dom"
 check "the checks ran to their end" grep -q 'data-test-done="1"' "$work/test.dom"
 check "the page's script finished (data-flinq-ready)" grep -q 'data-flinq-ready="1"' "$work/test.dom"
