@@ -142,10 +142,10 @@ inline bool AllZero(const double* p, std::ptrdiff_t n) {
 
 /// Transposes the 4 × 4 tile held as its four columns a, b, c, d in place.
 inline void TransposeTile(Double4& a, Double4& b, Double4& c, Double4& d) {
-  typedef long long Index4 __attribute__((vector_size(32)));
 #ifdef __clang__
 #define FLINQ_SHUFFLE(x, y, i0, i1, i2, i3) __builtin_shufflevector(x, y, i0, i1, i2, i3)
 #else
+  typedef long long Index4 __attribute__((vector_size(32)));
 #define FLINQ_SHUFFLE(x, y, i0, i1, i2, i3) __builtin_shuffle(x, y, Index4{i0, i1, i2, i3})
 #endif
   const Double4 t0 = FLINQ_SHUFFLE(a, b, 0, 4, 2, 6), t1 = FLINQ_SHUFFLE(a, b, 1, 5, 3, 7);
