@@ -14,7 +14,7 @@ endif()
 # for the loader scenarios/.
 function(flinq_add_fuzzer name check_source)
   add_executable(fuzz_${name} ${name}_fuzzer.cpp ${check_source})
-  target_link_libraries(fuzz_${name} PRIVATE flinq::scenarios nlohmann_json::nlohmann_json)
+  target_link_libraries(fuzz_${name} PRIVATE flinq::scenarios flinq::lq_dense nlohmann_json::nlohmann_json)
   target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
   flinq_set_warnings(fuzz_${name})
 endfunction()
