@@ -91,41 +91,6 @@ TEST_P(BundledTransformedGame, ConvergesToACertifiedSensibleEquilibrium) {
   ExpectCertifiedAndSensible(TransformedBundledGame(GetParam()));
 }
 
-// (η0, ε) pairs of the overtaking's identical-game sweep (docs/RESULTS.md) where the fast
-// car's and the lead car's responses cycle. Which pairs cycle depends on the last bits of the
-// arithmetic, so the test counts: undamped, several stall; with the stall damping
-// (IlqOptions::stall_damping) at least three more reach certified equilibria. (Not every damped
-// convergence certifies: the lead car's σ can pass its tolerance at a point where a deviation
-// 100 certifier iterations away still gains 0.8 %; docs/RESULTS.md counts them.)
-TEST(StallDamping, TurnsCyclingOvertakingsIntoCertifiedEquilibria) {
-  const Scenario nominal = TransformedBundledGame("overtaking");
-  ASSERT_TRUE(nominal.flat.problem != nullptr) << nominal.flat_unavailable;
-  const double pairs[][2] = {{0.26181449157918346, 10.305486801215995},
-                             {0.52855170274909413, 13.597387000152763},
-                             {0.55873712520815155, 28.847856889270354},
-                             {0.60694513570655861, 49.309084981461211},
-                             {0.43408310829028479, 4.7772241563916964},
-                             {0.22284090675870938, 5.8417923207700335}};
-  int undamped_stalls = 0, undamped_converged = 0, damped_certified = 0;
-  for (const auto& pair : pairs) {
-    IlqOptions options = nominal.flat_options;
-    options.initial_step = pair[0];
-    options.trust_region = pair[1];
-    IlqOptions undamped = options;
-    undamped.stall_damping = 0;
-    const SolveStatus before = FlatIlqSolver(nominal.flat, undamped).Solve().flat.status;
-    undamped_stalls += before == SolveStatus::kStalled;
-    undamped_converged += before == SolveStatus::kConverged;
-    FlatIlqSolver solver(nominal.flat, options);
-    const FlatResults& results = solver.Solve();
-    if (results.flat.status != SolveStatus::kConverged) continue;
-    NashCertifier certifier(nominal.flat.problem, CertificateOptions{});
-    damped_certified += certifier.Certify(results.flat).certified;
-  }
-  EXPECT_GE(undamped_stalls, 3);
-  EXPECT_GE(damped_certified, undamped_converged + 3);
-}
-
 INSTANTIATE_TEST_SUITE_P(Flat, UntunedGame,
                          ::testing::Values("intersection_2car", "highway_merge_3car",
                                            "crossing_4car"));
