@@ -187,7 +187,9 @@ void IlqSolver::EvaluateStationarity(int p) {
                          ws.gradient_history.col(p), ws.stationarity_history.col(p));
   const double measure = ws.stationarity_history.col(p).maxCoeff();
   results_.log[p].stationarity = measure;
-  const double previous = p > 0 ? ws.best_measure(p - 1) : kInfinity;
+  // Polishing's stall test compares only the undamped iterates with the damped fixed point.
+  const bool polishing_starts = ws.polishing && p - 1 == ws.stall_origin;
+  const double previous = p > 0 && !polishing_starts ? ws.best_measure(p - 1) : kInfinity;
   ws.best_measure(p) = std::isnan(measure) ? previous : std::min(previous, measure);
 }
 
@@ -200,6 +202,13 @@ bool IlqSolver::DampStall(int p) {
   return true;
 }
 
+void IlqSolver::StartPolishing(int p) {
+  IlqWorkspace& ws = workspace_;
+  ws.polishing = true;
+  ws.stall_damping = 0.0;
+  ws.stall_origin = p;
+}
+
 void IlqSolver::RelaxDamping() {
   IlqWorkspace& ws = workspace_;
   ws.damping /= kDampingFactor;
@@ -209,8 +218,9 @@ void IlqSolver::RelaxDamping() {
 LqSolveStatus IlqSolver::SolveDamped(double damping) {
   IlqWorkspace& ws = workspace_;
   LqGame& game = ws.lq_game;
-  const double floor = options_.control_regularization;
+  const double floor = ws.polishing ? 0.0 : options_.control_regularization;
   const bool damped = floor > 0.0 || damping > 0.0;
+  ws.last_step_damped = damped;
   const GameDims& d = problem_->dims();
   if (damped) {
     for (int k = 0; k < problem_->horizon; ++k) {
@@ -335,7 +345,11 @@ IlqSolver::Outcome IlqSolver::Test(int p) const {
   if (window > 0 && p - workspace_.stall_origin >= window &&
       !(workspace_.best_measure(p) <= options_.stall_decrease * workspace_.best_measure(p - window))) {
     std::ostringstream why;
-    if (workspace_.stall_level > 0) why << "after " << workspace_.stall_level << " raises of the damping, ";
+    if (workspace_.polishing) {
+      why << "converged with damped steps, then undamped: ";
+    } else if (workspace_.stall_level > 0) {
+      why << "after " << workspace_.stall_level << " raises of the damping, ";
+    }
     if (workspace_.best_measure(p) <= options_.stationarity_tolerance) {
       why << "stationary to the tolerance, but no step of the last " << window
           << " iterations changed the trajectory by less than convergence_tolerance";
@@ -380,6 +394,8 @@ void IlqSolver::Run(Clock::time_point start) {
   ws.stall_damping = 0.0;
   ws.stall_level = 0;
   ws.stall_origin = 0;
+  ws.polishing = false;
+  ws.last_step_damped = false;
   int best_iteration = 0;
   double best_measure = kInfinity;
 
@@ -427,7 +443,13 @@ void IlqSolver::Run(Clock::time_point start) {
       for (int k = 0; k < problem_->horizon; ++k) ws.best_feedback[k] = ws.strategy.P[k];
     }
     outcome = Test(p);
-    if (outcome.status == SolveStatus::kStalled && DampStall(p)) outcome = {};
+    if (outcome.status == SolveStatus::kStalled && !ws.polishing && DampStall(p)) outcome = {};
+    if (outcome.status == SolveStatus::kConverged && ws.last_step_damped) {
+      // A damped LQ step's gains are not the players' equilibrium responses, so its fixed
+      // point is not the game's: converge once more with undamped steps (docs/algorithm.md).
+      if (!ws.polishing) StartPolishing(p);
+      outcome = {};
+    }
     if (outcome.done) {
       if (outcome.status == SolveStatus::kConverged) outcome = SecondOrderTest(std::move(outcome));
       break;

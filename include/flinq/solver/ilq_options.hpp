@@ -44,8 +44,9 @@ struct IlqOptions {
   double stall_decrease{0.5};
   /// The first this many stalls do not end the solve: each raises a persistent damping of
   /// every LQ step, R_ii's diagonal + d·|diag R_ii| with d = 0.1, 1, 10, …, and restarts the
-  /// stall window. The damped step has the same fixed points; it shortens the players'
-  /// responses, which breaks cycles between them (docs/algorithm.md). 0: a stall ends the solve.
+  /// stall window. It shortens the players' responses, which breaks cycles between them; a
+  /// damped convergence is then polished with undamped steps (docs/algorithm.md). 0: a stall
+  /// ends the solve.
   int stall_damping{3};
   static constexpr int kMaxStallDamping = 8;  ///< d = 0.1·10⁷ = 1e6, the damping's ceiling
   int max_backtracks{30};     ///< η0·0.5^30 ≈ 1e-9: past that the step is no step
@@ -56,12 +57,13 @@ struct IlqOptions {
   /// (differs only for flat games; headings are compared modulo 2π). The reference code
   /// measured it this way; the paper, and the default, measure it in ξ.
   bool trust_region_in_nonlinear_state{false};
-  /// Added to the diagonal of each R_ii in the LQ step (a fixed Levenberg–Marquardt damping);
-  /// the stationarity and second-order tests see the undamped game.
+  /// Added to the diagonal of each R_ii in the LQ step (a fixed Levenberg–Marquardt damping)
+  /// until the solve first converges, then dropped (polishing); the stationarity and
+  /// second-order tests see the undamped game.
   double control_regularization{0.0};
   /// A singular or non-finite LQ step is retried with R_ii's diagonal raised by d·|diag R_ii|,
   /// d = 0.1, 1, 10, … up to 1e6 (Levenberg–Marquardt); d then falls tenfold per iteration.
-  /// The damped step has the same fixed points. Off: such a step ends the solve.
+  /// Off: such a step ends the solve.
   bool adaptive_damping{true};
   /// Wall-clock budget: the solve stops with kTimeLimit before an iteration as long as the
   /// longest so far would end past it (the clock is read between iterations only).

@@ -39,6 +39,8 @@ struct IlqWorkspace {
   double stall_damping{0.0};    // the persistent relative damping d raised at each stall
   int stall_level{0};           // stalls met by raising it
   int stall_origin{0};          // the iterate the current stall window starts from
+  bool last_step_damped{false};  // the LQ step to the current iterate was damped
+  bool polishing{false};  // converged damped once: steps are undamped, a stall ends the solve
 };
 
 /// Solves a GameProblem by iterating: build the LQ game at the current iterate (linearize the
@@ -102,6 +104,8 @@ class IlqSolver {
   /// A stall at iterate p raises the persistent damping (0.1, then tenfold) and restarts the
   /// stall window, unless stall_damping stalls were already met so; false then.
   bool DampStall(int p);
+  /// After a damped convergence at iterate p: no more persistent damping, a new stall window.
+  void StartPolishing(int p);
   /// Lowers the damping of singular steps tenfold, to 0 below its smallest value.
   void RelaxDamping();
   /// Solves the LQ game built at iterate p, damped; under adaptive_damping a singular or
