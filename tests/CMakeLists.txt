@@ -5,6 +5,9 @@ add_library(flinq_test_support STATIC
   support/alloc_counter.cpp
 )
 target_include_directories(flinq_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# Tests find their fixtures and the bundled scenarios from here, not from __FILE__, which is
+# relative when the compiler is given a relative path (ccache's base_dir, some generators).
+target_compile_definitions(flinq_test_support PUBLIC FLINQ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(flinq_test_support PUBLIC flinq::scenarios GTest::gtest)
 target_link_libraries(flinq_test_support PUBLIC flinq::lq_dense)
 flinq_set_warnings(flinq_test_support)
@@ -56,7 +59,6 @@ flinq_add_test(scenarios_test
   scenarios/loader_limits_test.cpp
 )
 target_link_libraries(scenarios_test PRIVATE nlohmann_json::nlohmann_json)
-target_compile_definitions(scenarios_test PRIVATE FLINQ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_test(NAME scenario_schema COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/validate_schema.py
                                       ${PROJECT_SOURCE_DIR})
 flinq_add_test(experiments_test

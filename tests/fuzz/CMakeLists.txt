@@ -5,5 +5,4 @@ flinq_add_test(fuzz_replay_test
   ${PROJECT_SOURCE_DIR}/fuzz/random_game_target.cpp
 )
 target_include_directories(fuzz_replay_test PRIVATE ${PROJECT_SOURCE_DIR}/fuzz)
-target_compile_definitions(fuzz_replay_test PRIVATE FLINQ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(fuzz_replay_test PRIVATE nlohmann_json::nlohmann_json)

@@ -16,8 +16,7 @@ namespace flinq::report_testing {
 namespace fs = std::filesystem;
 using Json = nlohmann::json;
 
-// The fixtures live beside this file; CMake compiles it by absolute path.
-inline const fs::path kFixtures = fs::path(__FILE__).parent_path() / "fixtures";
+inline const fs::path kFixtures = fs::path(FLINQ_SOURCE_DIR) / "tests" / "report" / "fixtures";
 inline const std::string kToy = (kFixtures / "toy").string();
 inline const std::string kSolo = (kFixtures / "toy_baseline_only").string();
 inline const std::string kMonteCarlo = (kFixtures / "toy_monte_carlo").string();

@@ -787,9 +787,8 @@ TEST(ScenarioLoader, LoadsFilesAndNamesTheMissingOnes) {
 }
 
 TEST(ScenarioLoader, LoadsTheBundledScenarios) {
-  const std::filesystem::path folder =
-      std::filesystem::path(__FILE__).parent_path().parent_path().parent_path() / "scenarios";
-  if (!std::filesystem::is_directory(folder)) GTEST_SKIP() << "no folder " << folder;
+  const std::filesystem::path folder = std::filesystem::path(FLINQ_SOURCE_DIR) / "scenarios";
+  ASSERT_TRUE(std::filesystem::is_directory(folder)) << folder;
   int loaded = 0;
   for (const auto& entry : std::filesystem::directory_iterator(folder)) {
     if (entry.path().extension() != ".json" || entry.path().filename() == "schema.json") continue;
