@@ -27,7 +27,10 @@ phase "sanitizer build (clang-14, ASan + UBSan)"
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 export ASAN_SYMBOLIZER_PATH=/usr/lib/llvm-14/bin/llvm-symbolizer
-ctest --test-dir "$build" --output-on-failure -j2
+# The browser and packaging tests check pages and CMake packaging, not memory: the plain
+# build's run covers them, and here they would only repeat Chromium and a CMake build.
+ctest --test-dir "$build" --output-on-failure -j2 \
+  -E '^(report_browser|report_closed_loop_browser|package_install|package_build_tree)$'
 phase "test suite under ASan + UBSan"
 
 bash scripts/ci-fuzz.sh "$build" "$fuzz_seconds"

@@ -11,10 +11,15 @@ target_compile_definitions(flinq_test_support PUBLIC FLINQ_SOURCE_DIR="${PROJECT
 target_link_libraries(flinq_test_support PUBLIC flinq::scenarios GTest::gtest)
 target_link_libraries(flinq_test_support PUBLIC flinq::lq_dense)
 flinq_set_warnings(flinq_test_support)
+# Every test executable reuses one precompiled GoogleTest + Eigen preamble: parsing it is about
+# half of a small test file's compile time, in both CI builds.
+target_precompile_headers(flinq_test_support PRIVATE <gtest/gtest.h> <Eigen/Dense> <memory>
+                          <string> <vector>)
 
 # flinq_add_test(<name> sources...): one test executable per folder, discovered by CTest.
 function(flinq_add_test name)
   add_executable(${name} ${ARGN})
+  target_precompile_headers(${name} REUSE_FROM flinq_test_support)
   target_link_libraries(${name} PRIVATE flinq_test_support GTest::gtest_main)
   flinq_set_warnings(${name})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
