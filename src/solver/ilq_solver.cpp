@@ -19,11 +19,11 @@ using Clock = std::chrono::steady_clock;
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr int kNonmonotoneMemory = 5;  // iterates the stationarity line search compares with
-// Adaptive damping of a singular LQ step: d = 0.1, 1, 10, … up to 1e6 until the LQ game
-// solves, then tenfold less per iteration, 0 again below 0.1.
-constexpr double kMinDamping = 0.1;
-constexpr double kMaxDamping = 1e6;
-constexpr double kDampingFactor = 10.0;
+// Adaptive damping of a singular LQ step climbs the ladder until the LQ game solves, then
+// falls a rung per iteration, to 0 below the first.
+constexpr double kMinDamping = DampingLadder::kFirst;
+constexpr double kMaxDamping = DampingLadder::kLast;
+constexpr double kDampingFactor = DampingLadder::kFactor;
 
 double SecondsSince(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
@@ -196,16 +196,19 @@ void IlqSolver::EvaluateStationarity(int p) {
 bool IlqSolver::DampStall(int p) {
   IlqWorkspace& ws = workspace_;
   if (ws.stall_level == options_.stall_damping) return false;
-  ws.stall_damping = ws.stall_level == 0 ? kMinDamping : ws.stall_damping * kDampingFactor;
   ++ws.stall_level;
   ws.stall_origin = p;
   return true;
 }
 
+double IlqSolver::StallDamping() const {
+  const IlqWorkspace& ws = workspace_;
+  return ws.polishing || ws.stall_level == 0 ? 0.0 : DampingLadder::At(ws.stall_level);
+}
+
 void IlqSolver::StartPolishing(int p) {
   IlqWorkspace& ws = workspace_;
   ws.polishing = true;
-  ws.stall_damping = 0.0;
   ws.stall_origin = p;
 }
 
@@ -247,7 +250,7 @@ LqSolveStatus IlqSolver::SolveDamped(double damping) {
 IlqSolver::Outcome IlqSolver::SolveLqGame(int p) {
   IlqWorkspace& ws = workspace_;
   const auto start = Clock::now();
-  double damping = std::max(ws.damping, ws.stall_damping);
+  double damping = std::max(ws.damping, StallDamping());
   LqSolveStatus status = SolveDamped(damping);
   while (status != LqSolveStatus::kSuccess && options_.adaptive_damping &&
          damping < kMaxDamping) {
@@ -391,7 +394,6 @@ void IlqSolver::Run(Clock::time_point start) {
   results_.failed_iteration = -1;
   results_.iterations = 0;
   ws.damping = 0.0;
-  ws.stall_damping = 0.0;
   ws.stall_level = 0;
   ws.stall_origin = 0;
   ws.polishing = false;

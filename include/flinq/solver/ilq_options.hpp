@@ -7,6 +7,26 @@
 
 namespace flinq {
 
+/// The ladder of relative Levenberg–Marquardt damping d (R_ii's diagonal + d·|diag R_ii|)
+/// shared by singular steps and stalls: d = 0.1, 1, 10, … up to 1e6.
+struct DampingLadder {
+  static constexpr double kFirst = 0.1;
+  static constexpr double kFactor = 10.0;
+  static constexpr double kLast = 1e6;
+  /// Rungs from kFirst to kLast.
+  static constexpr int Rungs() {
+    int rungs = 1;
+    for (double d = kFirst; d * kFactor <= kLast * (1.0 + 1e-12); d *= kFactor) ++rungs;
+    return rungs;
+  }
+  /// The rung'th d, rung ≥ 1.
+  static double At(int rung) {
+    double d = kFirst;
+    for (int r = 1; r < rung; ++r) d *= kFactor;
+    return d;
+  }
+};
+
 /// What `converged` is checked against.
 enum class ConvergenceTest {
   /// The step changed the trajectory by less than convergence_tolerance and every player's
@@ -48,7 +68,7 @@ struct IlqOptions {
   /// damped convergence is then polished with undamped steps (docs/algorithm.md). 0: a stall
   /// ends the solve.
   int stall_damping{3};
-  static constexpr int kMaxStallDamping = 8;  ///< d = 0.1·10⁷ = 1e6, the damping's ceiling
+  static constexpr int kMaxStallDamping = DampingLadder::Rungs();
   int max_backtracks{30};     ///< η0·0.5^30 ≈ 1e-9: past that the step is no step
   double trust_region{10.0};  ///< ε: trial accepted iff ‖x_k − x̂_k‖∞ < ε ∀k
   /// State dims the trust region measures; empty means all.

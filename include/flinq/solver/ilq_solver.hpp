@@ -36,8 +36,7 @@ struct IlqWorkspace {
   Vector trial_costs, trial_gradients, trial_stationarity;  // a trial's J_i, ‖g_i‖, σ_i
   Matrix own_input_diagonal;    // nu × K: diag R_ii of the LQ game, restored after a damped solve
   double damping{0.0};          // the current relative damping d of a singular step
-  double stall_damping{0.0};    // the persistent relative damping d raised at each stall
-  int stall_level{0};           // stalls met by raising it
+  int stall_level{0};           // stalls met by raising the persistent damping a rung
   int stall_origin{0};          // the iterate the current stall window starts from
   bool last_step_damped{false};  // the LQ step to the current iterate was damped
   bool polishing{false};  // converged damped once: steps are undamped, a stall ends the solve
@@ -101,9 +100,11 @@ class IlqSolver {
   void BuildLqGame(const Trajectory& trajectory, PhaseTimes& times);
   /// σ_i and ‖∇_{u_i} J_i‖ of iterate p from the LQ game just built at it.
   void EvaluateStationarity(int p);
-  /// A stall at iterate p raises the persistent damping (0.1, then tenfold) and restarts the
-  /// stall window, unless stall_damping stalls were already met so; false then.
+  /// A stall at iterate p raises the persistent damping a rung of DampingLadder and restarts
+  /// the stall window, unless stall_damping stalls were already met so; false then.
   bool DampStall(int p);
+  /// The persistent damping of every LQ step: the stall_level'th rung, 0 while polishing.
+  double StallDamping() const;
   /// After a damped convergence at iterate p: no more persistent damping, a new stall window.
   void StartPolishing(int p);
   /// Lowers the damping of singular steps tenfold, to 0 below its smallest value.
