@@ -74,6 +74,7 @@ flinq_add_library(lq_dense src/lq/dense_lq_game_solver.cpp)
 target_link_libraries(flinq_lq_dense PUBLIC flinq::lq)
 
 flinq_add_library(solver
+  src/solver/game_builder.cpp
   src/solver/game_problem.cpp
   src/solver/ilq_options.cpp
   src/solver/ilq_results.cpp

@@ -48,6 +48,7 @@ flinq_add_test(solver_test
   solver/stationarity_test.cpp
   solver/damping_test.cpp
   solver/game_problem_test.cpp
+  solver/game_builder_test.cpp
 )
 flinq_add_test(flat_test
   flat/transformed_cost_test.cpp

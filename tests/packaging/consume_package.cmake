@@ -63,6 +63,7 @@ endif()
 # Each program's exit code (0: converged) and the words that say so.
 set(expected_crossing_unicycles "solve: converged" "certificate: certified")
 set(expected_receding_horizon "every plan converged")
+set(expected_readme_library "solve: converged")
 foreach(program IN LISTS PROGRAMS)
   execute_process(COMMAND ${build}/${program} RESULT_VARIABLE code OUTPUT_VARIABLE out
                   ERROR_VARIABLE out)
