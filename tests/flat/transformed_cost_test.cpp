@@ -27,6 +27,9 @@
 namespace flinq {
 namespace {
 
+using testing::CentralDifferences;
+using testing::EntryBlocks;
+using testing::MatchesPerBlock;
 using testing::NumericalGradient;
 using testing::NumericalJacobian;
 using testing::RelativeError;
@@ -125,7 +128,8 @@ TEST(TransformedCost, ExactGradientAndHessianMatchFiniteDifferences) {
   for (int sample = 0; sample < 20; ++sample) {
     const Vector xi = RandomFlatState(rng, *f.flat);
     const Vector z = UniformVector(rng, d.nu(), -2.0, 2.0);
-    Vector w(d.nx() + d.nu());
+    const int nw = d.nx() + d.nu();
+    Vector w(nw);
     w << xi, z;
     auto value = [&](const Vector& v) {
       return cost.StageCost(0.3, v.head(d.nx()), v.tail(d.nu()), *data);
@@ -133,19 +137,17 @@ TEST(TransformedCost, ExactGradientAndHessianMatchFiniteDifferences) {
     auto gradient = [&](const Vector& v) {
       return AnalyticGradient(cost, v.head(d.nx()), v.tail(d.nu()), *data);
     };
-    const Vector g = gradient(w);
-    EXPECT_LT(RelativeError(g, NumericalGradient(value, w)), 1e-6) << "sample " << sample;
+    // Every entry against its own differencing error: the players' blocks differ in scale.
+    EXPECT_TRUE(MatchesPerBlock(gradient(w), CentralDifferences(value, w), EntryBlocks(nw), {1}))
+        << "sample " << sample;
 
-    // Hessian blocks: Q̃ = ∂l̃/∂ξ, H̃_j = ∂r̃_j/∂ξ, R̃_j = ∂r̃_j/∂z_j.
-    const Matrix numerical = NumericalJacobian(gradient, w);
+    // Hessian blocks: Q̃ = ∂l̃/∂ξ, H̃_j = ∂r̃_j/∂ξ, R̃_j = ∂r̃_j/∂z_j, as [Q̃ H̃ᵀ; H̃ R̃]. The
+    // z_j–z_l blocks of other players are zero in both.
     StageQuadratic q(d);
     cost.QuadraticizeStage(0.3, xi, z, q, *data);
-    EXPECT_LT(RelativeError(q.Q, numerical.topLeftCorner(d.nx(), d.nx())), 1e-5);
-    for (int j = 0; j < d.num_players(); ++j) {
-      const int row = d.nx() + d.input_offset(j), k = d.input_dim(j);
-      EXPECT_LT(RelativeError(q.H[j], numerical.block(row, 0, k, d.nx())), 1e-5) << "H " << j;
-      EXPECT_LT(RelativeError(q.R[j], numerical.block(row, row, k, k)), 1e-5) << "R " << j;
-    }
+    EXPECT_TRUE(MatchesPerBlock(Assemble(d, q), CentralDifferences(gradient, w), EntryBlocks(nw),
+                                EntryBlocks(nw)))
+        << "sample " << sample;
     // The coupling really reaches the other players' blocks.
     EXPECT_GT(q.l.segment(6, 2).norm(), 0.0);
     EXPECT_GT(q.Q.block(0, 12, 2, 2).norm(), 0.0);
@@ -242,8 +244,9 @@ TEST(TransformedCost, TerminalDerivativesMatchFiniteDifferences) {
     Vector l(d.nx());
     cost.QuadraticizeTerminal(1.0, xi, Q, l, *data);
     auto value = [&](const Vector& v) { return cost.TerminalCost(1.0, v, *data); };
-    EXPECT_LT(RelativeError(l, NumericalGradient(value, xi)), 1e-6);
-    EXPECT_LT(RelativeError(Q, NumericalJacobian(gradient, xi)), 1e-5);
+    EXPECT_TRUE(MatchesPerBlock(l, CentralDifferences(value, xi), EntryBlocks(d.nx()), {1}));
+    EXPECT_TRUE(MatchesPerBlock(Q, CentralDifferences(gradient, xi), EntryBlocks(d.nx()),
+                                EntryBlocks(d.nx())));
     // Gauss–Newton: the same gradient, Jᵀ Q_x J with J = ∂λ/∂ξ by finite differences.
     const TransformedCost gauss_newton(f.cost, f.flat, false, TransformCurvature::kGaussNewton);
     auto gn_data = gauss_newton.CreateData();

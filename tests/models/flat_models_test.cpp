@@ -24,16 +24,24 @@
 namespace flinq {
 namespace {
 
-using testing::NumericalJacobian;
+using testing::CentralDifferences;
+using testing::DifferenceJacobian;
+using testing::EntryBlocks;
+using testing::MatchesPerBlock;
 using testing::RelativeError;
+using testing::Rounding;
 using testing::UniformScalar;
 using testing::UniformVector;
 
 constexpr int kNumPoints = 24;
 constexpr double kRoundTripTol = 1e-10;
-constexpr double kDerivativeTol = 1e-5;
 constexpr double kClosedLoopTol = 1e-6;
-constexpr double kChainRuleTol = 1e-6;
+
+// The maps compute θ = atan2(…) and use cos θ, sin θ: near the axis headings small entries
+// arise by cancellation and carry the rounding of the largest ones.
+DifferenceJacobian Differences(const std::function<Vector(const Vector&)>& f, const Vector& at) {
+  return CentralDifferences(f, at, Rounding::kOfLargestEntry);
+}
 
 double WrapAngle(double angle) { return std::remainder(angle, 2.0 * kPi); }
 
@@ -250,9 +258,10 @@ TEST_P(FlatModelTest, DecouplingIsTheTopDerivativeAlongTheDynamics) {
     const Vector u = UniformVector(rng, k_, -2.0, 2.0);
     const Vector xdot = StateDerivative(x, u);
     const auto along = [&](const Vector& t) -> Vector { return ToFlat(x + t(0) * xdot); };
-    const Vector xi_dot = NumericalJacobian(along, Vector::Zero(1)).col(0);
-    EXPECT_LT(RelativeError(xi_dot.tail(2), Input(x, u)), kChainRuleTol) << "x = " << x.transpose();
-    EXPECT_LT(RelativeError(xi_dot.head(n_ - 2), ToFlat(x).tail(n_ - 2)), kChainRuleTol);
+    // ξ̇ = (the shifted ξ, M u + m), entry by entry against its own differencing error.
+    EXPECT_TRUE(MatchesPerBlock(ChainDerivative(ToFlat(x), Input(x, u)),
+                                Differences(along, Vector::Zero(1)), EntryBlocks(n_), {1}))
+        << "x = " << x.transpose();
   }
 }
 
@@ -263,8 +272,8 @@ TEST_P(FlatModelTest, LinearizingControlGivesTheChainToFirstOrder) {
     const Vector z = UniformVector(rng, k_, -5.0, 5.0);
     const Vector xdot = StateDerivative(x, Control(x, z));
     const auto along = [&](const Vector& t) -> Vector { return ToFlat(x + t(0) * xdot); };
-    const Vector xi_dot = NumericalJacobian(along, Vector::Zero(1)).col(0);
-    EXPECT_LT(RelativeError(xi_dot, ChainDerivative(ToFlat(x), z)), kChainRuleTol)
+    EXPECT_TRUE(MatchesPerBlock(ChainDerivative(ToFlat(x), z), Differences(along, Vector::Zero(1)),
+                                EntryBlocks(n_), {1}))
         << "x = " << x.transpose();
   }
 }
@@ -330,40 +339,44 @@ TEST_P(FlatModelTest, MapDerivativesMatchFiniteDifferences) {
     EXPECT_LT(RelativeError(d.x, FromFlat(xi)), 1e-14) << where;
     EXPECT_LT(RelativeError(d.u, Control(FromFlat(xi), z)), 1e-14) << where;
 
+    // Every entry against its own differencing error (MatchesPerBlock), so that an error in a
+    // small entry is not hidden by the identity's ones or the car's large second derivatives.
+    const auto matches = [](const Matrix& analytic, const DifferenceJacobian& fd) {
+      return MatchesPerBlock(analytic, fd, EntryBlocks(static_cast<int>(analytic.rows())),
+                             EntryBlocks(static_cast<int>(analytic.cols())));
+    };
     const auto lambda = [&](const Vector& s) -> Vector { return FromFlatNear(s, theta); };
-    EXPECT_LT(RelativeError(d.dx_dxi, NumericalJacobian(lambda, xi)), kDerivativeTol) << where;
+    EXPECT_TRUE(matches(d.dx_dxi, Differences(lambda, xi))) << where;
     const auto u_of_xi = [&](const Vector& s) -> Vector { return Control(FromFlat(s), z); };
-    EXPECT_LT(RelativeError(d.du_dxi, NumericalJacobian(u_of_xi, xi)), kDerivativeTol) << where;
+    EXPECT_TRUE(matches(d.du_dxi, Differences(u_of_xi, xi))) << where;
     const auto u_of_z = [&](const Vector& s) -> Vector { return Control(FromFlat(xi), s); };
-    EXPECT_LT(RelativeError(d.du_dz, NumericalJacobian(u_of_z, z)), kDerivativeTol) << where;
+    EXPECT_TRUE(matches(d.du_dz, Differences(u_of_z, z))) << where;
 
     for (int p = 0; p < n_; ++p) {
       const auto row = [&](const Vector& s) -> Vector {
         return Derivatives(s, z).dx_dxi.row(p).transpose();
       };
-      EXPECT_LT(RelativeError(d.d2x_dxi2[p], NumericalJacobian(row, xi)), kDerivativeTol)
-          << where << ", x_" << p;
+      EXPECT_TRUE(matches(d.d2x_dxi2[p], Differences(row, xi))) << where << ", x_" << p;
       EXPECT_LT(RelativeError(d.d2x_dxi2[p], d.d2x_dxi2[p].transpose()), 1e-14);
     }
     for (int q = 0; q < k_; ++q) {
       const auto xi_row = [&](const Vector& s) -> Vector {
         return Derivatives(s, z).du_dxi.row(q).transpose();
       };
-      EXPECT_LT(RelativeError(d.d2u_dxi2[q], NumericalJacobian(xi_row, xi)), kDerivativeTol)
-          << where << ", u_" << q;
+      EXPECT_TRUE(matches(d.d2u_dxi2[q], Differences(xi_row, xi))) << where << ", u_" << q;
       EXPECT_LT(RelativeError(d.d2u_dxi2[q], d.d2u_dxi2[q].transpose()), 1e-14);
       // ∂²u_q/∂z∂ξ both ways: ∂/∂ξ of ∂u_q/∂z, and (∂/∂z of ∂u_q/∂ξ)ᵀ.
       const auto z_row_of_xi = [&](const Vector& s) -> Vector {
         return Derivatives(s, z).du_dz.row(q).transpose();
       };
-      EXPECT_LT(RelativeError(d.d2u_dzdxi[q], NumericalJacobian(z_row_of_xi, xi)), kDerivativeTol)
-          << where << ", u_" << q;
+      EXPECT_TRUE(matches(d.d2u_dzdxi[q], Differences(z_row_of_xi, xi))) << where << ", u_" << q;
       const auto xi_row_of_z = [&](const Vector& s) -> Vector {
         return Derivatives(xi, s).du_dxi.row(q).transpose();
       };
-      EXPECT_LT(RelativeError(d.d2u_dzdxi[q], NumericalJacobian(xi_row_of_z, z).transpose()),
-                kDerivativeTol)
-          << where << ", u_" << q;
+      DifferenceJacobian by_z = Differences(xi_row_of_z, z);
+      by_z.value.transposeInPlace();
+      by_z.error.transposeInPlace();
+      EXPECT_TRUE(matches(d.d2u_dzdxi[q], by_z)) << where << ", u_" << q;
     }
   }
 }

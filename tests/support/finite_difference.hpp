@@ -60,12 +60,20 @@ struct DifferenceJacobian {
   Matrix error;  ///< estimated |value − exact derivative|
 };
 
+/// Which rounding of f's evaluation the error estimate counts in row r: that of f_r and of the
+/// inputs carried through f, or also that of intermediate quantities as large as f's largest
+/// entry, for an f whose small entries arise by cancellation (cos θ near θ = π/2 carries the
+/// rounding of θ, not of its own tiny value).
+enum class Rounding { kOfRow, kOfLargestEntry };
+
 /// The truncation error of the h-step difference (∝ h²) is a third of its gap to the 2h-step
 /// one. Its rounding error is that of f's evaluation over h: about ε(|f_r| + Σ_c |∂f_r/∂x_c||x_c|)
-/// in row r (the rounding of the inputs carried through f), counted as kRoundingUlps ulps.
-/// The steps are divided by as represented, x + h − (x − h), not as intended.
+/// in row r (the rounding of the inputs carried through f), with max_r |f_r| for |f_r| under
+/// Rounding::kOfLargestEntry, counted as kRoundingUlps ulps. The steps are divided by as
+/// represented, x + h − (x − h), not as intended.
 inline DifferenceJacobian CentralDifferences(const std::function<Vector(const Vector&)>& f,
-                                             const Vector& x) {
+                                             const Vector& x,
+                                             Rounding rounding = Rounding::kOfRow) {
   constexpr double kRoundingUlps = 8.0;
   constexpr double kEps = std::numeric_limits<double>::epsilon();
   const int m = static_cast<int>(f(x).size()), n = static_cast<int>(x.size());
@@ -84,6 +92,7 @@ inline DifferenceJacobian CentralDifferences(const std::function<Vector(const Ve
     d.value.col(c) = difference(steps(c));
     d.error.col(c) = (d.value.col(c) - difference(2.0 * steps(c))).cwiseAbs() / 3.0;
   }
+  if (rounding == Rounding::kOfLargestEntry) size.setConstant(size.maxCoeff());
   const Vector noise = kRoundingUlps * kEps * (size + d.value.cwiseAbs() * x.cwiseAbs());
   for (int c = 0; c < n; ++c) d.error.col(c) += noise / steps(c);
   return d;
