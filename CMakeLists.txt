@@ -26,6 +26,7 @@ find_package(CLI11 REQUIRED)
 flinq_add_library(core
   src/core/game_dims.cpp
   src/core/jacobian_sparsity.cpp
+  src/core/percentile.cpp
 )
 target_link_libraries(flinq_core PUBLIC Eigen3::Eigen)
 # PUBLIC: Eigen's alignment of fixed-size members depends on the instruction set, so every

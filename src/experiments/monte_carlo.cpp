@@ -235,17 +235,6 @@ Scenario WithInitialState(const ScenarioSource& game, const Vector& x0) {
   return ParseScenario(root.dump(), game.source);
 }
 
-double Percentile(std::vector<double> values, double fraction) {
-  FLINQ_THROW_UNLESS(fraction >= 0.0 && fraction <= 1.0,
-                     "percentile: fraction must be in [0, 1], got " << fraction);
-  if (values.empty()) return std::numeric_limits<double>::quiet_NaN();
-  std::sort(values.begin(), values.end());
-  const double h = fraction * static_cast<double>(values.size() - 1);
-  const std::size_t below = static_cast<std::size_t>(std::floor(h));
-  if (below + 1 >= values.size()) return values.back();
-  return values[below] + (h - static_cast<double>(below)) * (values[below + 1] - values[below]);
-}
-
 MonteCarloStatistics Statistics(const MonteCarloResult& result, SolverKind kind) {
   std::vector<RowSummary> rows;
   for (const MonteCarloRow& row : result.rows) {

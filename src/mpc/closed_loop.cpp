@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "flinq/core/check.hpp"
+#include "flinq/core/percentile.hpp"
 
 namespace flinq::mpc {
 namespace {

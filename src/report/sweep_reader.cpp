@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "flinq/core/check.hpp"
+#include "flinq/core/percentile.hpp"
 #include "flinq/io/csv.hpp"
 #include "html_text.hpp"
 #include "solve_report.hpp"
@@ -234,31 +235,47 @@ class SolverRuns {
   std::set<std::pair<std::string, int>> seen_;
 };
 
-/// The summary's mean and sample sd of a solver's successful solve times, checked against
-/// the same statistics of its sweep.csv lines `times`. The CSV keeps 10 significant digits and
-/// hand-written summaries 6, so they must agree to 1e-5 of the longest time: a summary of
-/// another run, or an edited one, differs by far more.
+/// A summary's statistic of a solver's successful solve times (`key`; absent: not checked)
+/// against `from_csv`, the same statistic of its CSV lines' `times`. The CSV files keep 10 or
+/// more significant digits and hand-written summaries 6, so they must agree to 1e-5 of the
+/// longest time: a summary of another run, or an edited one, differs by far more.
+void CheckStatistic(const std::optional<double>& value, double from_csv,
+                    const std::vector<double>& times, const std::string& solver, const char* key,
+                    const std::string& summary_file, const std::string& csv_file) {
+  if (!value) return;
+  const std::string where = summary_file + ": solvers." + solver + "." + key;
+  FLINQ_THROW_UNLESS(!times.empty(), where << ": " << *value << ", but " << csv_file
+                                           << " has no successful " << solver << " runs");
+  double longest = 0.0;
+  for (double t : times) longest = std::max(longest, std::abs(t));
+  FLINQ_THROW_UNLESS(std::abs(*value - from_csv) <= 1e-5 * longest,
+                     where << ": " << *value << ", but the successful " << solver << " runs of "
+                           << csv_file << " give " << from_csv);
+}
+
+/// The summary's mean and sample sd of a solver's successful solve times against its
+/// sweep.csv lines' `times`.
 void CheckTimes(const SolverStats& stats, const std::vector<double>& times,
                 const std::string& summary_file, const std::string& csv_file) {
   const double n = static_cast<double>(times.size());
-  double mean = 0.0, longest = 0.0, squares = 0.0;
-  for (double t : times) {
-    mean += t / n;
-    longest = std::max(longest, std::abs(t));
-  }
+  double mean = 0.0, squares = 0.0;
+  for (double t : times) mean += t / n;
   for (double t : times) squares += (t - mean) * (t - mean);
   const double sd = times.size() > 1 ? std::sqrt(squares / (n - 1.0)) : 0.0;
-  const auto check = [&](const std::optional<double>& value, double from_csv, const char* key) {
-    if (!value) return;
-    const std::string where = summary_file + ": solvers." + stats.name + "." + key;
-    FLINQ_THROW_UNLESS(!times.empty(), where << ": " << *value << ", but " << csv_file
-                                             << " has no successful " << stats.name << " runs");
-    FLINQ_THROW_UNLESS(std::abs(*value - from_csv) <= 1e-5 * longest,
-                       where << ": " << *value << ", but the successful " << stats.name
-                             << " runs of " << csv_file << " give " << from_csv);
-  };
-  check(stats.time_mean, mean, "time_mean_s");
-  check(stats.time_std, sd, "time_std_s");
+  CheckStatistic(stats.time_mean, mean, times, stats.name, "time_mean_s", summary_file, csv_file);
+  CheckStatistic(stats.time_std, sd, times, stats.name, "time_std_s", summary_file, csv_file);
+}
+
+/// The summary's p50, p90 and p99 against its monte_carlo.csv lines' `times`, by the
+/// percentile `flinq sweep --perturb` writes them with.
+void CheckPercentiles(const MonteCarloSolver& stats, const std::vector<double>& times,
+                      const std::string& summary_file, const std::string& csv_file) {
+  CheckStatistic(stats.p50, Percentile(times, 0.5), times, stats.name, "time_p50_s", summary_file,
+                 csv_file);
+  CheckStatistic(stats.p90, Percentile(times, 0.9), times, stats.name, "time_p90_s", summary_file,
+                 csv_file);
+  CheckStatistic(stats.p99, Percentile(times, 0.99), times, stats.name, "time_p99_s", summary_file,
+                 csv_file);
 }
 
 /// sweep.csv rows, grouped by solver, as the page's `runs` arrays.
@@ -396,6 +413,7 @@ void ReadMonteCarlo(const fs::path& dir, Game& game, std::set<std::string>& used
 
   const fs::path csv_path = dir / "monte_carlo.csv";
   SolverRuns<MonteCarloSolver> runs(info.solvers, "monte_carlo.json");
+  std::map<std::string, std::vector<double>> success_times;
   const csv::Table table = csv::ReadTable(csv_path.string());
   csv::ForEachRow(
       table, csv::MonteCarloColumns(static_cast<int>(game.players.size())),
@@ -406,11 +424,15 @@ void ReadMonteCarlo(const fs::path& dir, Game& game, std::set<std::string>& used
                                                         "non-negative number, got \""
                                                      << line.Field("solve_time_s") << "\"");
         const bool success = line.Flag("success");
+        if (success) success_times[solver].push_back(time);
         const std::string status = line.NonEmpty("status");
         runs.Add(solver, success,
                  {{"index", index}, {"status", status}, {"time", time}, {"success", success}});
       });
   std::map<std::string, Json> runs_by_solver = runs.Checked(csv_path.string());
+  for (const MonteCarloSolver& s : info.solvers) {
+    CheckPercentiles(s, success_times[s.name], file, csv_path.string());
+  }
   Json solver_data = Json::array();
   for (const MonteCarloSolver& s : info.solvers) {
     solver_data.push_back({{"name", s.name},

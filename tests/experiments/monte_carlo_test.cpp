@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Robustness over initial states: the sampled states' spread, clamps and seeds, σ = 0 as the
-// nominal game, percentiles, complete rows, and shards that merge into the whole run.
+// nominal game, complete rows, summary percentiles recomputed from monte_carlo.csv, and shards
+// that merge into the whole run.
 #include "flinq/experiments/monte_carlo.hpp"
 
 #include <gtest/gtest.h>
@@ -13,22 +14,13 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "flinq/report/html_report.hpp"
+#include "support/csv_rows.hpp"
+
 namespace flinq {
 namespace {
 
-TEST(Percentile, InterpolatesBetweenClosestRanks) {
-  const std::vector<double> values = {5.0, 1.0, 4.0, 2.0, 3.0};  // unsorted on purpose
-  EXPECT_DOUBLE_EQ(Percentile(values, 0.0), 1.0);
-  EXPECT_DOUBLE_EQ(Percentile(values, 0.5), 3.0);
-  EXPECT_DOUBLE_EQ(Percentile(values, 0.9), 4.6);  // h = 3.6: 4 + 0.6·(5 − 4)
-  EXPECT_DOUBLE_EQ(Percentile(values, 0.99), 4.96);
-  EXPECT_DOUBLE_EQ(Percentile(values, 1.0), 5.0);
-  EXPECT_DOUBLE_EQ(Percentile({1.0, 2.0}, 0.5), 1.5);
-  EXPECT_DOUBLE_EQ(Percentile({10.0, 20.0, 30.0, 40.0}, 0.25), 17.5);  // h = 0.75
-  EXPECT_DOUBLE_EQ(Percentile({7.0}, 0.9), 7.0);
-  EXPECT_TRUE(std::isnan(Percentile({}, 0.5)));
-  EXPECT_THROW(Percentile(values, 1.5), InvalidArgument);
-}
+using testing::CsvSuccessTimes;
 
 /// Mean and sample standard deviation of column `row` of the samples' offsets.
 std::pair<double, double> MeanSd(const std::vector<Vector>& states, const Vector& nominal,
@@ -207,6 +199,71 @@ TEST(MonteCarlo, SigmaZeroRowsEqualTheNominalSolve) {
   }
 }
 
+nlohmann::json ReadJsonFile(const std::filesystem::path& path) {
+  std::ifstream file(path);
+  return nlohmann::json::parse(file);
+}
+
+/// Each solver's p50, p90 and p99 in DIR/monte_carlo.json equal those of its successful rows
+/// in DIR/monte_carlo.csv, which keeps every digit.
+void ExpectPercentilesOfTheCsvRows(const std::filesystem::path& dir) {
+  const nlohmann::json summary = ReadJsonFile(dir / "monte_carlo.json");
+  for (const auto& [solver, stats] : summary.at("solvers").items()) {
+    const std::vector<double> times = CsvSuccessTimes((dir / "monte_carlo.csv").string(), solver);
+    EXPECT_EQ(stats.at("successes").get<std::size_t>(), times.size()) << solver;
+    if (times.empty()) continue;
+    EXPECT_EQ(stats.at("time_p50_s").get<double>(), Percentile(times, 0.5)) << solver;
+    EXPECT_EQ(stats.at("time_p90_s").get<double>(), Percentile(times, 0.9)) << solver;
+    EXPECT_EQ(stats.at("time_p99_s").get<double>(), Percentile(times, 0.99)) << solver;
+  }
+}
+
+TEST(MonteCarlo, SummaryPercentilesAreThoseOfTheCsvRows) {
+  // Baseline successes 0.4, 0.1, 0.3, 0.2 s (and a slow failure): p50 0.25, p90 0.37, p99
+  // 0.397. Flat successes 0.01·(11 − n), n = 0 … 10: h = 10p, so p50 0.06, p90 0.10 and
+  // p99 = 0.10 + 0.9·0.01 = 0.109.
+  const ScenarioSource game = LoadScenarioSource("two_unicycles");
+  const int nx = game.nominal.baseline->dims().nx();
+  MonteCarloOptions options = SmallRun();
+  options.samples = 11;
+  const auto row = [&](SolverKind solver, int index, double time, bool success) {
+    MonteCarloRow r;
+    r.solver = solver;
+    r.index = index;
+    r.initial_offset = Vector::Constant(nx, 0.01 * index);
+    r.status = success ? SolveStatus::kConverged : SolveStatus::kMaxIterations;
+    r.iterations = 10;
+    r.solve_time_s = time;
+    r.costs = Vector::Constant(2, success ? 1.0 : std::nan(""));
+    r.minimum_distance = 2.0;
+    r.success = success;
+    return r;
+  };
+  MonteCarloResult result;
+  result.nominal = {row(SolverKind::kBaseline, -1, 0.2, true),
+                    row(SolverKind::kFlat, -1, 0.05, true)};
+  const std::vector<double> baseline = {0.4, 0.1, 0.3, 0.2, 9.0};
+  for (int n = 0; n < options.samples; ++n) {
+    if (n < 5) result.rows.push_back(row(SolverKind::kBaseline, n, baseline[n], n < 4));
+    result.rows.push_back(row(SolverKind::kFlat, n, 0.01 * (11 - n), true));
+  }
+  const auto dir = std::filesystem::temp_directory_path() / "flinq_monte_carlo_percentiles";
+  std::filesystem::remove_all(dir);
+  WriteMonteCarlo(dir.string(), game, options, result);
+  const nlohmann::json summary = ReadJsonFile(dir / "monte_carlo.json");
+  const nlohmann::json& base = summary["solvers"]["baseline"];
+  const nlohmann::json& flat = summary["solvers"]["flat"];
+  EXPECT_NEAR(base.at("time_p50_s").get<double>(), 0.25, 1e-15);
+  EXPECT_NEAR(base.at("time_p90_s").get<double>(), 0.37, 1e-15);
+  EXPECT_NEAR(base.at("time_p99_s").get<double>(), 0.397, 1e-15);
+  EXPECT_NEAR(flat.at("time_p50_s").get<double>(), 0.06, 1e-15);
+  EXPECT_NEAR(flat.at("time_p90_s").get<double>(), 0.10, 1e-15);
+  EXPECT_NEAR(flat.at("time_p99_s").get<double>(), 0.109, 1e-15);
+  ExpectPercentilesOfTheCsvRows(dir);
+  EXPECT_NO_THROW(RenderHtmlReport({dir.string()}));
+  std::filesystem::remove_all(dir);
+}
+
 std::vector<std::string> ReadLinesWithoutTimes(const std::filesystem::path& path) {
   std::ifstream file(path);
   std::vector<std::string> lines;
@@ -254,12 +311,13 @@ TEST(MonteCarlo, ShardsMergeIntoTheWholeRun) {
             "iterations,solve_time_s,cost_0,cost_1,min_distance_m,success");
   EXPECT_EQ(whole, ReadLinesWithoutTimes(root / "merged" / "monte_carlo.csv"));
 
-  auto read_json = [](const std::filesystem::path& path) {
-    std::ifstream file(path);
-    return nlohmann::json::parse(file);
-  };
-  const nlohmann::json merged = read_json(root / "merged" / "monte_carlo.json");
-  const nlohmann::json whole_summary = read_json(root / "whole" / "monte_carlo.json");
+  const nlohmann::json merged = ReadJsonFile(root / "merged" / "monte_carlo.json");
+  const nlohmann::json whole_summary = ReadJsonFile(root / "whole" / "monte_carlo.json");
+  for (const char* dir : {"whole", "shard0", "shard1", "merged"}) {
+    SCOPED_TRACE(dir);
+    ExpectPercentilesOfTheCsvRows(root / dir);
+    EXPECT_NO_THROW(RenderHtmlReport({(root / dir).string()}));
+  }
   EXPECT_EQ(merged["shard"], nlohmann::json({0, 1}));
   EXPECT_EQ(merged["spread"]["position_m"], 0.5);
   EXPECT_EQ(merged["spread"]["heading_rad"], 0.025);

@@ -8,13 +8,13 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 #include <string>
 #include <vector>
 
 #include "flinq/experiments/sweep.hpp"
 #include "flinq/report/html_report.hpp"
 #include "flinq/scenarios/bundled.hpp"
+#include "support/csv_rows.hpp"
 #include "support/expect_invalid.hpp"
 
 namespace flinq {
@@ -22,6 +22,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using Json = nlohmann::json;
+using testing::CsvSuccessTimes;
 
 struct Sample {
   SolverKind solver;
@@ -149,29 +150,6 @@ Json ReadJsonFile(const std::string& path) {
 
 void WriteJsonFile(const std::string& path, const Json& json) {
   std::ofstream(path) << json.dump(2) << "\n";
-}
-
-/// The successful runs' solve times of one solver in a sweep.csv, read by column name.
-std::vector<double> CsvSuccessTimes(const std::string& path, const std::string& solver) {
-  std::ifstream file(path);
-  std::vector<std::string> header;
-  std::vector<double> times;
-  for (std::string line; std::getline(file, line);) {
-    std::vector<std::string> fields;
-    std::stringstream stream(line);
-    for (std::string f; std::getline(stream, f, ',');) fields.push_back(f);
-    if (header.empty()) {
-      header = fields;
-      continue;
-    }
-    const auto field = [&](const std::string& column) {
-      return fields.at(std::find(header.begin(), header.end(), column) - header.begin());
-    };
-    if (field("solver") == solver && field("success") == "1") {
-      times.push_back(std::stod(field("solve_time_s")));
-    }
-  }
-  return times;
 }
 
 /// A sweep of two_unicycles with the given rows and real references (the report reads them).

@@ -405,6 +405,23 @@ TEST(HtmlReportTest, RefusesMalformedMonteCarloFiles) {
       {"monte_carlo.csv", "converged,12,0.1,", "converged,12,slow,", {"monte_carlo.csv:2", "slow"}},
       {"monte_carlo.csv", "toy,flat,0,", "toy,fast,0,", {"monte_carlo.csv:3", "solver \"fast\""}},
       {"monte_carlo.csv", "3.5,1\n", "3.5,yes\n", {"monte_carlo.csv:2", "success"}},
+      // The percentiles must be those of the successful rows (to 1e-5 of the longest time).
+      {"monte_carlo.json",
+       "\"time_p90_s\": 0.37,",
+       "\"time_p90_s\": 0.3704,",
+       {"monte_carlo.json: solvers.baseline.time_p90_s: 0.3704", "monte_carlo.csv give 0.37"}},
+      {"monte_carlo.json",
+       "\"time_p50_s\": 0.07,",
+       "\"time_p50_s\": 0.0701,",
+       {"solvers.flat.time_p50_s: 0.0701", "give 0.07"}},
+      {"monte_carlo.json",
+       "\"time_p99_s\": 0.0896,",
+       "\"time_p99_s\": 0.0897,",
+       {"solvers.flat.time_p99_s: 0.0897", "give 0.0896"}},
+      {"monte_carlo.csv",
+       "converged,25,0.4,",
+       "converged,25,0.5,",
+       {"solvers.baseline.time_p90_s: 0.37", "give 0.44"}},
   };
   ExpectEachRefused(kMonteCarlo, cases);
   FixtureCopy copy(kMonteCarlo);

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "flinq/core/percentile.hpp"
 #include "flinq/experiments/sweep.hpp"
 
 namespace flinq {
@@ -61,10 +62,6 @@ std::vector<Vector> SampleInitialStates(const ScenarioSource& game, double sigma
 /// The game with initial state x0 (same size as the nominal one). Throws ScenarioError if
 /// the state is invalid for the scenario (e.g. singular for the flat model).
 Scenario WithInitialState(const ScenarioSource& game, const Vector& x0);
-
-/// Linear interpolation between closest ranks (numpy's default): with the values sorted,
-/// v[h] for h = fraction·(n − 1), interpolated between neighbours. NaN for no values.
-double Percentile(std::vector<double> values, double fraction);
 
 struct MonteCarloRow {
   SolverKind solver{SolverKind::kBaseline};
