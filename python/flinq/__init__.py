@@ -19,16 +19,19 @@ from . import _flinq
 from ._flinq import ScenarioError
 
 __all__ = [
-    "Certificate", "Game", "IterationLog", "Plan", "PlanPlayer", "Planner", "PlayerCertificate",
-    "PlayerInfo", "PlayerResult", "Result", "ScenarioError", "bundled", "bundled_names",
-    "certify", "load", "solve",
-    "player", "quadratic", "semiquadratic", "quadratic_norm", "semiquadratic_norm", "goal",
-    "lane_center", "lane_boundary", "route_progress", "proximity",
-    "CAR_6D", "UNICYCLE_4D",
+    "Certificate", "ClosedLoop", "Game", "IterationLog", "Plan", "PlanPlayer", "Planner",
+    "PlayerCertificate", "PlayerInfo", "PlayerResult", "ReplanLog", "Result", "ScenarioError",
+    "bundled", "bundled_names", "certify", "closed_loop", "load", "solve",
+    "player", "linear_player", "quadratic", "semiquadratic", "quadratic_norm",
+    "semiquadratic_norm", "goal", "lane_center", "lane_boundary", "route_progress", "proximity",
+    "CAR_6D", "UNICYCLE_4D", "POINT_MASS", "DOUBLE_INTEGRATOR", "LINEAR",
 ]
 
 CAR_6D = "Car6D"
 UNICYCLE_4D = "Unicycle4D"
+POINT_MASS = "PointMass"  #: px, py, vx, vy; ax, ay: p̈ = a in the plane
+DOUBLE_INTEGRATOR = "DoubleIntegrator"  #: p, v; a: p̈ = a on a line
+LINEAR = "Linear"  #: x0 … x{n−1}; u0 … u{m−1}: given A and B (`linear_player`)
 
 #: Keyword options of `solve`: the scenario file's solver keys that `flinq solve` overrides.
 SOLVE_OPTIONS = ("eta0", "epsilon", "tolerance", "stationarity_tolerance", "max_iterations",
@@ -477,15 +480,119 @@ class Planner:
 
 
 
+@dataclass(frozen=True, eq=False, repr=False)
+class ReplanLog:
+    """One entry per replan of a closed loop (entry 0 is the first, cold plan), as arrays."""
+    step: np.ndarray  #: the loop's step k at which it planned
+    time_s: np.ndarray  #: its absolute time t0 + k·dt
+    latency_s: np.ndarray  #: the replan's wall time
+    iterations: np.ndarray
+    status: tuple[str, ...]  #: as `Plan.status`
+    solve_status: tuple[str, ...]  #: as `Plan.solve_status`
+    stationarity: np.ndarray  #: max_i σ_i of the plan's iterate (NaN for a fallback)
+    deadline_met: np.ndarray  #: bool: latency_s within the budget
+
+    def __repr__(self) -> str:
+        return f"<flinq.ReplanLog of {len(self.step)} replans>"
+
+
+@dataclass(frozen=True, eq=False)
+class ClosedLoop:
+    """What `closed_loop` returns: the executed run on the true dynamics. Arrays are read-only;
+    rows are the loop's steps k = 0 … M, at times t0 + k·dt."""
+    game: Game
+    solver: str
+    initial_state: np.ndarray  #: x0, (n,)
+    times: np.ndarray  #: t_k, (M+1,)
+    states: np.ndarray  #: the realized x_k, (M+1, n); a shorter prefix if the run aborted
+    controls: np.ndarray  #: the applied u_k, (M, m)
+    open_loop_states: np.ndarray  #: the first plan's x̂_k: the path without replans
+    replans: ReplanLog
+    #: J_i of the (x, u) game along the realized path at absolute times, (N,)
+    realized_costs: np.ndarray
+    minimum_distance: float  #: closest approach of any two players along it, m
+    #: max_k ‖p_k − p̂_k‖ of any player between the realized and the open-loop positions, m
+    open_loop_deviation: float
+    aborted: bool  #: the first plan failed, or a state left the model's domain
+    abort_reason: str
+
+
+def _count(argument: str, value: Any, low: int, high: Optional[int] = None) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < low \
+            or (high is not None and value > high):
+        bounds = f"{low} … {high}" if high is not None else f">= {low}"
+        raise ValueError(f"{argument} must be an integer {bounds}, got {value!r}")
+    return int(value)
+
+
+def _nonnegative(argument: str, value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.number)) \
+            or not math.isfinite(value) or value < 0:
+        raise ValueError(f"{argument} must be a finite number >= 0, got {value!r}")
+    return float(value)
+
+
+def closed_loop(game: Union[Game, str, os.PathLike, Mapping[str, Any]], solver: str = "flat", *,
+                x0: Optional[Sequence[float]] = None, duration: Optional[float] = None,
+                replan_every: int = 1, disturbance: float = 0.0, seed: int = 0,
+                horizon: str = "receding", time_reference: str = "absolute",
+                budget_ms: Optional[float] = None, first_budget_ms: Optional[float] = None,
+                **options: Any) -> ClosedLoop:
+    """One closed-loop run, as `flinq mpc` runs it (docs/mpc.md): plan at t0 from x0 (default:
+    the game's), then every step apply each player's feedback strategy of the current plan
+    to the state, step the true dynamics, add process noise of `disturbance` σ_w (seeded
+    with `seed`), and replan every `replan_every` steps from the noisy state, for `duration`
+    seconds (default: the game's K·dt). The planner's settings are `Planner`'s. Releases the
+    GIL; with no budget the run is `flinq mpc --duration D --replan-every R --disturbance W
+    --seed S`'s run 0, bit for bit."""
+    _check_options("closed_loop", options, PLANNER_OPTIONS)
+    game = _as_game(game)
+    if x0 is not None:
+        x0 = _state_vector("x0", x0, game)
+    replan_every = _count("replan_every", replan_every, 1, game.horizon - 1)
+    if duration is not None and not _nonnegative("duration", duration) > 0:
+        raise ValueError(f"duration must be a positive number of seconds or None, got {duration!r}")
+    fields = _flinq.closed_loop(
+        game._native, solver, horizon, time_reference,
+        _milliseconds_to_seconds("budget_ms", budget_ms),
+        _milliseconds_to_seconds("first_budget_ms", first_budget_ms), x0,
+        -1.0 if duration is None else float(duration),
+        replan_every, _nonnegative("disturbance", disturbance), _count("seed", seed, 0, 2**32 - 1),
+        **options)
+    replans = fields.pop("replans")
+    log = ReplanLog(**{key: _frozen(value) if isinstance(value, np.ndarray) else value
+                       for key, value in replans.items()})
+    arrays = {key: _frozen(fields.pop(key)) for key in (
+        "initial_state", "states", "controls", "open_loop_states", "realized_costs")}
+    times = _frozen(game.initial_time + game.dt * np.arange(arrays["states"].shape[0]))
+    return ClosedLoop(game=game, solver=solver, times=times, replans=log, **arrays, **fields)
+
+
 # Building a game: each function returns a part of the scenario dict (docs/scenarios.md), so
 # that Game(name=..., dt=..., horizon=..., players=[player(...), ...]) is a scenario file.
 
 def player(name: str, model: str, initial_state: Mapping[str, float],
            costs: Sequence[Mapping[str, Any]], **keys: Any) -> dict[str, Any]:
-    """A player: its model ("Unicycle4D", "Car6D"), initial state by state name, cost terms,
-    and any other player key of the file format (inter_axle_length, min_speed, flat_costs)."""
+    """A player: its model ("Unicycle4D", "Car6D", "PointMass", "DoubleIntegrator", "Linear"),
+    initial state by state name, cost terms, and any other player key of the file format
+    (inter_axle_length, min_speed, flat_costs; A, B and time for "Linear")."""
     return {"name": name, "model": model, "initial_state": dict(initial_state),
             "costs": list(costs), **keys}
+
+
+def linear_player(name: str, A: Any, B: Any,
+                  initial_state: Union[Mapping[str, float], Sequence[float]],
+                  costs: Sequence[Mapping[str, Any]], time: Optional[str] = None) -> dict[str, Any]:
+    """A "Linear" player: ẋ = Ax + Bu (time="continuous", the loader's default) or
+    x_{k+1} = A x_k + B u_k at the game's dt (time="discrete"), with A (n × n) and B (n × m)
+    as arrays or nested lists. Its states are x0 … x{n−1} and its inputs u0 … u{m−1}; the
+    initial state is by name, or a vector of the n values."""
+    if not isinstance(initial_state, Mapping):
+        values = np.asarray(initial_state, dtype=float).tolist()
+        initial_state = {f"x{i}": value for i, value in enumerate(values)}
+    keys = {"A": A, "B": B, "time": time}
+    return player(name, LINEAR, initial_state, costs,
+                  **{key: value for key, value in keys.items() if value is not None})
 
 
 def _term(kind: str, weight: float, name: Optional[str], start_time: Optional[float],
@@ -496,9 +603,12 @@ def _term(kind: str, weight: float, name: Optional[str], start_time: Optional[fl
 
 def quadratic(weight: float, dims: Sequence[str],
               nominal: Union[float, Sequence[float], None] = None, on: Optional[str] = None,
-              *, name: Optional[str] = None, start_time: Optional[float] = None) -> dict[str, Any]:
-    """½w Σ (v_d − n_d)² over state (or, with on="input", input) dims."""
-    return _term("quadratic", weight, name, start_time, dims=list(dims), nominal=nominal, on=on)
+              other: Optional[str] = None, *, name: Optional[str] = None,
+              start_time: Optional[float] = None) -> dict[str, Any]:
+    """½w Σ (v_d − n_d)² over state (or, with on="input", input) dims; with `other`, a
+    player's name, ½w Σ (v_d − v^other_d − n_d)² on the same-named states of both."""
+    return _term("quadratic", weight, name, start_time, dims=list(dims), nominal=nominal, on=on,
+                 other=other)
 
 
 def semiquadratic(weight: float, dim: str, threshold: float, side: str, on: Optional[str] = None,

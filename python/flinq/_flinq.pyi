@@ -59,3 +59,24 @@ class NativePlanner:
     def control(self, t: float, x: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]: ...
     def options(self) -> dict[str, Any]: ...
     def budget_margin_s(self) -> float: ...
+
+def closed_loop(
+    game: NativeGame,
+    solver: str,
+    horizon: str,
+    time_reference: str,
+    budget_s: float,
+    first_budget_s: float,
+    x0: Optional[npt.NDArray[np.float64]],
+    duration_s: float,
+    replan_every: int,
+    disturbance: float,
+    seed: int,
+    *,
+    eta0: Optional[float] = None,
+    epsilon: Optional[float] = None,
+    tolerance: Optional[float] = None,
+    stationarity_tolerance: Optional[float] = None,
+    max_iterations: Optional[int] = None,
+    paper_protocol: bool = False,
+) -> dict[str, Any]: ...

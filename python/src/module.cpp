@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // flinq._flinq, the extension under the Python package flinq (docs/python.md): converts
-// solve_glue's games, solutions and certificates, and planner_glue's plans, to dicts of NumPy
-// arrays, which the package's Python code wraps in classes. Solves, certificates and plans run
-// without the GIL.
+// solve_glue's games, solutions and certificates, and planner_glue's plans and closed loops, to
+// dicts of NumPy arrays, which the package's Python code wraps in classes. Solves,
+// certificates, plans and closed loops run without the GIL.
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
@@ -164,6 +164,36 @@ py::dict PlanFields(const PlanSnapshot& snapshot, const GameDims& dims) {
                   "feedback_gains"_a = ByStep(plan.feedback, dims));
 }
 
+py::dict ClosedLoopFields(const mpc::ClosedLoopRun& run) {
+  const std::size_t count = run.replans.size();
+  py::array_t<std::int64_t> step(count), iterations(count);
+  py::array_t<double> time_s(count), latency_s(count), stationarity(count);
+  py::array_t<bool> deadline_met(count);
+  py::list status, solve_status;
+  for (std::size_t r = 0; r < count; ++r) {
+    const mpc::ReplanRecord& record = run.replans[r];
+    step.mutable_at(r) = record.step;
+    iterations.mutable_at(r) = record.iterations;
+    time_s.mutable_at(r) = record.time_s;
+    latency_s.mutable_at(r) = record.latency_s;
+    stationarity.mutable_at(r) = record.stationarity;
+    deadline_met.mutable_at(r) = record.deadline_met;
+    status.append(mpc::ToString(record.status));
+    solve_status.append(ToString(record.solve_status));
+  }
+  return py::dict(
+      "initial_state"_a = run.initial_state, "states"_a = ByStep(run.realized.states),
+      "controls"_a = ByStep(run.realized.controls),
+      "open_loop_states"_a = ByStep(run.open_loop_states),
+      "realized_costs"_a = run.realized_costs, "minimum_distance"_a = run.minimum_distance,
+      "open_loop_deviation"_a = run.open_loop_deviation, "aborted"_a = run.aborted,
+      "abort_reason"_a = run.abort_reason,
+      "replans"_a = py::dict("step"_a = step, "time_s"_a = time_s, "latency_s"_a = latency_s,
+                             "iterations"_a = iterations, "status"_a = py::tuple(status),
+                             "solve_status"_a = py::tuple(solve_status),
+                             "stationarity"_a = stationarity, "deadline_met"_a = deadline_met));
+}
+
 }  // namespace
 }  // namespace flinq::python
 
@@ -223,6 +253,37 @@ PYBIND11_MODULE(_flinq, m) {
       .def("options", [](const Planner& planner) { return OptionFields(planner.solver_options()); })
       .def("budget_margin_s", &Planner::budget_margin_s);
 
+  m.def(
+      "closed_loop",
+      [](const NativeGame& game, const std::string& solver, const std::string& horizon,
+         const std::string& time_reference, double budget_s, double first_budget_s,
+         const std::optional<Vector>& x0, double duration_s, int replan_every,
+         double disturbance, unsigned seed, std::optional<double> eta0,
+         std::optional<double> epsilon, std::optional<double> tolerance,
+         std::optional<double> stationarity_tolerance, std::optional<int> max_iterations,
+         bool paper_protocol) {
+        const PlannerSettings settings{
+            solver, horizon, time_reference, budget_s, first_budget_s,
+            Overrides(eta0, epsilon, tolerance, stationarity_tolerance, max_iterations,
+                      std::nullopt, paper_protocol)};
+        mpc::ClosedLoopOptions loop;
+        loop.duration_s = duration_s;
+        loop.replan_every = replan_every;
+        loop.disturbance_sigma = disturbance;
+        loop.seed = seed;
+        loop.record_plans = 0;
+        mpc::ClosedLoopRun run;
+        {
+          py::gil_scoped_release release;
+          run = RunClosedLoop(game.game, settings, loop, x0);
+        }
+        return ClosedLoopFields(run);
+      },
+      "game"_a, "solver"_a, "horizon"_a, "time_reference"_a, "budget_s"_a, "first_budget_s"_a,
+      "x0"_a, "duration_s"_a, "replan_every"_a, "disturbance"_a, "seed"_a, py::kw_only(),
+      "eta0"_a = py::none(), "epsilon"_a = py::none(), "tolerance"_a = py::none(),
+      "stationarity_tolerance"_a = py::none(), "max_iterations"_a = py::none(),
+      "paper_protocol"_a = false);
   m.def("bundled_names", &BundledNames);
   m.def(
       "load_bundled", [](const std::string& name) { return NativeGame{LoadBundled(name)}; },

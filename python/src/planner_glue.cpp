@@ -64,4 +64,18 @@ double Planner::budget_margin_s() const {
   return planner_.budget_margin_s();
 }
 
+mpc::ClosedLoopRun RunClosedLoop(const GameHandle& game, const PlannerSettings& settings,
+                                 const mpc::ClosedLoopOptions& loop,
+                                 const std::optional<Vector>& x0) {
+  const Scenario& scenario = game->nominal;
+  const mpc::PlannerOptions options = PlannerOptionsOf(settings);
+  const Vector& start = x0 ? *x0 : scenario.baseline->initial_state;
+  const int nx = scenario.baseline->dims().nx();
+  FLINQ_THROW_UNLESS(start.size() == nx && start.allFinite(),
+                     "x0 must be a finite state of size " << nx);
+  return mpc::RunClosedLoop(scenario, options,
+                            ResolveOptions(scenario, options.solver, settings.overrides), loop,
+                            start);
+}
+
 }  // namespace flinq::python

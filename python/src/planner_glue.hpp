@@ -1,14 +1,17 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The receding-horizon planner (docs/mpc.md) for the Python module, free of Python types: one
 // flinq::mpc::RecedingHorizonPlanner on a loaded game's nominal scenario, as `flinq mpc` builds
-// it, behind a mutex, since Python threads may call it at once once the GIL is released.
+// it, behind a mutex, since Python threads may call it at once once the GIL is released; and
+// one closed-loop run of `flinq mpc` with such a planner.
 #pragma once
 
 #include <limits>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 
+#include "flinq/mpc/closed_loop.hpp"
 #include "flinq/mpc/receding_horizon.hpp"
 #include "solve_glue.hpp"
 
@@ -51,5 +54,13 @@ class Planner {
   mutable std::mutex mutex_;  ///< the first plan sets the margin and the replans' options
   mpc::RecedingHorizonPlanner planner_;
 };
+
+/// Run 0 of `flinq mpc` from x0 (the game's own when absent) with a planner of `settings` and
+/// the loop's duration, replan interval, noise and seed (its runs, jobs and perturbation are
+/// ignored): the planner on the game's own scenario, the true dynamics stepped from x0.
+/// Throws InvalidArgument naming a bad setting or x0.
+mpc::ClosedLoopRun RunClosedLoop(const GameHandle& game, const PlannerSettings& settings,
+                                 const mpc::ClosedLoopOptions& loop,
+                                 const std::optional<Vector>& x0);
 
 }  // namespace flinq::python

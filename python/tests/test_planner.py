@@ -1,5 +1,6 @@
 """flinq.Planner, the receding-horizon planner of docs/mpc.md: a replan from the predicted
-state, the plan's shapes, a closed loop against `flinq mpc`, bad arguments, the GIL."""
+state, the plan's shapes, a closed loop against `flinq mpc`, bad arguments, the GIL; and
+flinq.closed_loop against `flinq mpc -o -`."""
 
 import json
 
@@ -91,6 +92,68 @@ def test_a_closed_loop_replays_flinq_mpc(cli, name, solver):
     assert next(replans, None) is None
 
 
+@pytest.mark.parametrize("name, solver, perturb, disturbance, seed",
+                         [("two_unicycles", "baseline", 0, 0, 0), ("intersection", "flat", 0.5, 0.3, 5)])
+def test_closed_loop_is_flinq_mpc_run_zero(cli, name, solver, perturb, disturbance, seed):
+    """flinq.closed_loop from the CLI's start, with its noise and seed and no budget, executes
+    the same run: every state, input and replan equal, bit for bit."""
+    duration, replan_every = 1.0, 2
+    done = cli("mpc", name, "--solver", solver, "--duration", str(duration),
+               "--replan-every", str(replan_every), "--perturb", str(perturb),
+               "--disturbance", str(disturbance), "--seed", str(seed), "-o", "-")
+    assert done.returncode == 0, done.stderr
+    (run,) = json.loads(done.stdout)["runs"]
+    game = flinq.bundled(name)
+    x0 = np.array(run["initial_state"])
+    assert np.array_equal(x0, game.initial_state) == (perturb == 0)
+    loop = flinq.closed_loop(game, solver, x0=x0, duration=duration, replan_every=replan_every,
+                             disturbance=disturbance, seed=seed)
+    M, n, m = round(duration / game.dt), game.state_dim, game.input_dim
+    assert loop.states.shape == (M + 1, n) and loop.controls.shape == (M, m)
+    assert loop.times.shape == (M + 1,) and loop.times[0] == game.initial_time
+    for field in ("states", "controls", "times", "open_loop_states", "realized_costs"):
+        assert not getattr(loop, field).flags.writeable, field
+    np.testing.assert_array_equal(loop.initial_state, x0)
+    np.testing.assert_array_equal(loop.states, np.array(run["states"]))
+    np.testing.assert_array_equal(loop.controls, np.array(run["controls"]))
+    replans = loop.replans
+    assert len(replans.step) == len(run["replans"]) == M // replan_every
+    for r, expected in enumerate(run["replans"]):
+        assert (replans.step[r], replans.time_s[r]) == (expected["step"], expected["t"])
+        assert replans.status[r] == expected["status"]
+        assert replans.solve_status[r] == expected["solve_status"]
+        assert replans.iterations[r] == expected["iterations"]
+        assert replans.stationarity[r] == expected["stationarity"]
+        assert replans.deadline_met[r] == expected["deadline_met"]
+        assert replans.latency_s[r] > 0
+    costs = [run["realized_costs"][p.name] for p in game.players]
+    np.testing.assert_array_equal(loop.realized_costs, costs)
+    assert loop.minimum_distance == run["minimum_distance_m"]
+    assert loop.open_loop_deviation == run["open_loop_deviation_m"]
+    assert not loop.aborted and loop.abort_reason == run["abort_reason"] == ""
+    # The first plan is a cold solve from x0: its path is the open-loop one.
+    np.testing.assert_array_equal(loop.open_loop_states,
+                                  flinq.Planner(game, solver).plan(game.initial_time, x0).states)
+
+
+def test_closed_loop_bad_arguments_raise_value_errors_naming_them():
+    game = flinq.bundled("two_unicycles")
+    for keys, named in [({"replan_every": 0}, "replan_every must be an integer 1 … 49"),
+                        ({"replan_every": 50}, "replan_every must be"),
+                        ({"replan_every": 1.5}, "replan_every must be"),
+                        ({"duration": 0}, "duration must be a positive number"),
+                        ({"duration": float("inf")}, "duration must be"),
+                        ({"disturbance": -1}, "disturbance must be a finite number >= 0"),
+                        ({"seed": -1}, "seed must be an integer"),
+                        ({"budget_ms": 0}, "budget_ms must be"),
+                        ({"x0": np.zeros(3)}, "x0 must be a finite state of size 8"),
+                        ({"horizon": "fixed"}, "horizon must be")]:
+        with pytest.raises(ValueError, match=named):
+            flinq.closed_loop(game, "baseline", **keys)
+    with pytest.raises(TypeError, match="unknown option 'max_time_s'"):
+        flinq.closed_loop(game, max_time_s=0.02)
+
+
 def test_bad_arguments_raise_value_errors_naming_them():
     game = flinq.bundled("two_unicycles")
     for keys, named in [({"solver": "fast"}, "solver must be"),
@@ -144,3 +207,12 @@ def test_the_documented_example_runs(source_dir, capsys):
     game = flinq.bundled("intersection")
     K, n, m = game.horizon, game.state_dim, game.input_dim
     assert len(lines) == 6 and lines[-1] == f"{(K + 1, n)} {(K, m)} {(K, m, n)} {(m,)}"
+
+
+def test_the_documented_closed_loop_example_runs(source_dir, capsys):
+    """docs/python.md's closed loop, as written there: 20 steps, replanned every other one."""
+    text = (source_dir / "docs" / "python.md").read_text()
+    example = text.split("`ClosedLoop` holds", 1)[1].split("```python\n", 1)[1]
+    exec(compile(example.split("```", 1)[0], "docs/python.md", "exec"), {})
+    out = capsys.readouterr().out
+    assert out.startswith("(21, 8) 10 ") and out.endswith(" ms\n"), out
