@@ -75,6 +75,28 @@ TEST(FiniteDifferencePerBlock, GradientOfAScalarFunction) {
   EXPECT_FALSE(MatchesPerBlock(gradient, fd, StateBlocks(kDims), {1}));
 }
 
+TEST(FiniteDifferencePerBlock, CancellationCountsTheRoundingOfTheLargestEntry) {
+  // (cos θ, sin θ)/r of θ = atan2(y, x) at θ = π/2: cos θ ≈ 6e-17 carries θ's rounding.
+  const auto polar = [](const Vector& v) {
+    const double theta = std::atan2(v(1), v(0)), r = std::hypot(v(0), v(1));
+    Vector out(2);
+    out << std::cos(theta) / r, std::sin(theta) / r;
+    return out;
+  };
+  Vector v(2);
+  v << 8.0 * std::cos(0.5 * kPi), 8.0;
+  // (x, y)/r²: ∂/∂x = (1/r² − 2x²/r⁴, −2xy/r⁴), ∂/∂y = (−2xy/r⁴, 1/r² − 2y²/r⁴).
+  const double r2 = v.squaredNorm();
+  Matrix exact(2, 2);
+  exact << 1.0 / r2 - 2.0 * v(0) * v(0) / (r2 * r2), -2.0 * v(0) * v(1) / (r2 * r2),
+      -2.0 * v(0) * v(1) / (r2 * r2), 1.0 / r2 - 2.0 * v(1) * v(1) / (r2 * r2);
+  const auto largest = CentralDifferences(polar, v, testing::Rounding::kOfLargestEntry);
+  const auto own = CentralDifferences(polar, v);
+  EXPECT_TRUE((largest.error.array() >= own.error.array()).all());
+  EXPECT_GT(largest.error(0, 0), 10.0 * own.error(0, 0));  // row 0 is ~1e-17, row 1 is 1/8
+  EXPECT_TRUE(MatchesPerBlock(exact, largest, {1, 1}, {1, 1}));
+}
+
 TEST(FiniteDifferencePerBlock, MismatchedPartitionFails) {
   const Vector x = Point();
   const auto fd = CentralDifferences(Field, x);
