@@ -68,7 +68,7 @@ target_link_libraries(_flinq PRIVATE flinq::experiments flinq::mpc)
 flinq_set_warnings(_flinq)
 set_target_properties(_flinq PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${package_dir})
 
-set(package_files __init__.py _flinq.pyi py.typed)
+set(package_files __init__.py builder.py _flinq.pyi py.typed)
 set(copied_files "")
 foreach(file IN LISTS package_files)
   add_custom_command(OUTPUT ${package_dir}/${file}
