@@ -1,8 +1,9 @@
 """flinq: Nash equilibria of N-player general-sum differential games (docs/python.md).
 
 A game is a scenario (docs/scenarios.md): a bundled one, a file, or a dict in the file's
-format, which `player` and the cost-term functions below help to write. Every game goes
-through the C++ loader, so a game built here is checked, and reported on, as a file is.
+format, which `player` and the cost-term functions of flinq.builder, exported here, help to
+write. Every game goes through the C++ loader, so a game built here is checked, and reported
+on, as a file is.
 """
 
 from __future__ import annotations
@@ -17,18 +18,19 @@ import numpy as np
 
 from . import _flinq
 from ._flinq import ScenarioError
+from .builder import (CAR_6D, DOUBLE_INTEGRATOR, LINEAR, POINT_MASS, UNICYCLE_4D, goal,
+                      lane_boundary, lane_center, linear_player, player, proximity, quadratic,
+                      quadratic_norm, route_progress, semiquadratic, semiquadratic_norm)
 
 __all__ = [
-    "Certificate", "Game", "IterationLog", "Plan", "PlanPlayer", "Planner", "PlayerCertificate",
-    "PlayerInfo", "PlayerResult", "Result", "ScenarioError", "bundled", "bundled_names",
-    "certify", "load", "solve",
-    "player", "quadratic", "semiquadratic", "quadratic_norm", "semiquadratic_norm", "goal",
-    "lane_center", "lane_boundary", "route_progress", "proximity",
-    "CAR_6D", "UNICYCLE_4D",
+    "Certificate", "ClosedLoop", "Game", "IterationLog", "Plan", "PlanPlayer", "Planner",
+    "PlayerCertificate", "PlayerInfo", "PlayerResult", "ReplanLog", "Result", "ScenarioError",
+    "bundled", "bundled_names", "certify", "closed_loop", "load", "solve",
+    "player", "linear_player", "quadratic", "semiquadratic", "quadratic_norm",
+    "semiquadratic_norm", "goal", "lane_center", "lane_boundary", "route_progress", "proximity",
+    "CAR_6D", "UNICYCLE_4D", "POINT_MASS", "DOUBLE_INTEGRATOR", "LINEAR",
 ]
 
-CAR_6D = "Car6D"
-UNICYCLE_4D = "Unicycle4D"
 
 #: Keyword options of `solve`: the scenario file's solver keys that `flinq solve` overrides.
 SOLVE_OPTIONS = ("eta0", "epsilon", "tolerance", "stationarity_tolerance", "max_iterations",
@@ -477,83 +479,89 @@ class Planner:
 
 
 
-# Building a game: each function returns a part of the scenario dict (docs/scenarios.md), so
-# that Game(name=..., dt=..., horizon=..., players=[player(...), ...]) is a scenario file.
+@dataclass(frozen=True, eq=False, repr=False)
+class ReplanLog:
+    """One entry per replan of a closed loop (entry 0 is the first, cold plan), as arrays."""
+    step: np.ndarray  #: the loop's step k at which it planned
+    time_s: np.ndarray  #: its absolute time t0 + k·dt
+    latency_s: np.ndarray  #: the replan's wall time
+    iterations: np.ndarray
+    status: tuple[str, ...]  #: as `Plan.status`
+    solve_status: tuple[str, ...]  #: as `Plan.solve_status`
+    stationarity: np.ndarray  #: max_i σ_i of the plan's iterate (NaN for a fallback)
+    deadline_met: np.ndarray  #: bool: latency_s within the budget
 
-def player(name: str, model: str, initial_state: Mapping[str, float],
-           costs: Sequence[Mapping[str, Any]], **keys: Any) -> dict[str, Any]:
-    """A player: its model ("Unicycle4D", "Car6D"), initial state by state name, cost terms,
-    and any other player key of the file format (inter_axle_length, min_speed, flat_costs)."""
-    return {"name": name, "model": model, "initial_state": dict(initial_state),
-            "costs": list(costs), **keys}
-
-
-def _term(kind: str, weight: float, name: Optional[str], start_time: Optional[float],
-          **keys: Any) -> dict[str, Any]:
-    term = {"kind": kind, "weight": weight, "name": name, "start_time": start_time, **keys}
-    return {key: value for key, value in term.items() if value is not None}
-
-
-def quadratic(weight: float, dims: Sequence[str],
-              nominal: Union[float, Sequence[float], None] = None, on: Optional[str] = None,
-              *, name: Optional[str] = None, start_time: Optional[float] = None) -> dict[str, Any]:
-    """½w Σ (v_d − n_d)² over state (or, with on="input", input) dims."""
-    return _term("quadratic", weight, name, start_time, dims=list(dims), nominal=nominal, on=on)
+    def __repr__(self) -> str:
+        return f"<flinq.ReplanLog of {len(self.step)} replans>"
 
 
-def semiquadratic(weight: float, dim: str, threshold: float, side: str, on: Optional[str] = None,
-                  *, name: Optional[str] = None,
-                  start_time: Optional[float] = None) -> dict[str, Any]:
-    """½w (v_d − τ)² beyond τ on `side` ("above" or "below")."""
-    return _term("semiquadratic", weight, name, start_time, dim=dim, threshold=threshold,
-                 side=side, on=on)
+@dataclass(frozen=True, eq=False)
+class ClosedLoop:
+    """What `closed_loop` returns: the executed run on the true dynamics. Arrays are read-only;
+    rows are the loop's steps k = 0 … M, at times t0 + k·dt."""
+    game: Game
+    solver: str
+    initial_state: np.ndarray  #: x0, (n,)
+    times: np.ndarray  #: t_k, (M+1,)
+    states: np.ndarray  #: the realized x_k, (M+1, n); a shorter prefix if the run aborted
+    controls: np.ndarray  #: the applied u_k, (M, m)
+    open_loop_states: np.ndarray  #: the first plan's x̂_k: the path without replans
+    replans: ReplanLog
+    #: J_i of the (x, u) game along the realized path at absolute times, (N,)
+    realized_costs: np.ndarray
+    minimum_distance: float  #: closest approach of any two players along it, m
+    #: max_k ‖p_k − p̂_k‖ of any player between the realized and the open-loop positions, m
+    open_loop_deviation: float
+    aborted: bool  #: the first plan failed, or a state left the model's domain
+    abort_reason: str
 
 
-def quadratic_norm(weight: float, dims: Sequence[str], nominal: Optional[float] = None, *,
-                   name: Optional[str] = None,
-                   start_time: Optional[float] = None) -> dict[str, Any]:
-    """½w (‖(v_a, v_b)‖ − n)² over two state dims."""
-    return _term("quadratic_norm", weight, name, start_time, dims=list(dims), nominal=nominal)
+def _count(argument: str, value: Any, low: int, high: Optional[int] = None) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < low \
+            or (high is not None and value > high):
+        bounds = f"{low} … {high}" if high is not None else f">= {low}"
+        raise ValueError(f"{argument} must be an integer {bounds}, got {value!r}")
+    return int(value)
 
 
-def semiquadratic_norm(weight: float, dims: Sequence[str], threshold: float, side: str, *,
-                       name: Optional[str] = None,
-                       start_time: Optional[float] = None) -> dict[str, Any]:
-    """½w (‖(v_a, v_b)‖ − τ)² beyond τ on `side`."""
-    return _term("semiquadratic_norm", weight, name, start_time, dims=list(dims),
-                 threshold=threshold, side=side)
+def _nonnegative(argument: str, value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.number)) \
+            or not math.isfinite(value) or value < 0:
+        raise ValueError(f"{argument} must be a finite number >= 0, got {value!r}")
+    return float(value)
 
 
-def goal(weight: float, position: Sequence[float], *, name: Optional[str] = None,
-         start_time: Optional[float] = None) -> dict[str, Any]:
-    """½w ‖p − g‖²; usually with start_time, as a final-time goal."""
-    return _term("goal", weight, name, start_time, position=list(position))
-
-
-def lane_center(weight: float, polyline: str, *, name: Optional[str] = None,
-                start_time: Optional[float] = None) -> dict[str, Any]:
-    """½w d² to the polyline named `polyline`."""
-    return _term("lane_center", weight, name, start_time, polyline=polyline)
-
-
-def lane_boundary(weight: float, polyline: str, offset: float, side: str, *,
-                  name: Optional[str] = None,
-                  start_time: Optional[float] = None) -> dict[str, Any]:
-    """½w (s − offset)² beyond the signed offset (right of travel positive) from a polyline."""
-    return _term("lane_boundary", weight, name, start_time, polyline=polyline, offset=offset,
-                 side=side)
-
-
-def route_progress(weight: float, polyline: str, speed: float,
-                   initial_arc_length: Optional[float] = None,
-                   initial_time: Optional[float] = None, *, name: Optional[str] = None,
-                   start_time: Optional[float] = None) -> dict[str, Any]:
-    """½w ‖p − γ(s0 + v̄(t − t0))‖²: keep up with a point moving along the route."""
-    return _term("route_progress", weight, name, start_time, polyline=polyline, speed=speed,
-                 initial_arc_length=initial_arc_length, initial_time=initial_time)
-
-
-def proximity(weight: float, other: str, threshold: float, *, name: Optional[str] = None,
-              start_time: Optional[float] = None) -> dict[str, Any]:
-    """½w (d0 − ‖p − p_other‖)² while closer than d0 = `threshold` to player `other`."""
-    return _term("proximity", weight, name, start_time, other=other, threshold=threshold)
+def closed_loop(game: Union[Game, str, os.PathLike, Mapping[str, Any]], solver: str = "flat", *,
+                x0: Optional[Sequence[float]] = None, duration: Optional[float] = None,
+                replan_every: int = 1, disturbance: float = 0.0, seed: int = 0,
+                horizon: str = "receding", time_reference: str = "absolute",
+                budget_ms: Optional[float] = None, first_budget_ms: Optional[float] = None,
+                **options: Any) -> ClosedLoop:
+    """One closed-loop run, as `flinq mpc` runs it (docs/mpc.md): plan at t0 from x0 (default:
+    the game's), then every step apply each player's feedback strategy of the current plan
+    to the state, step the true dynamics, add process noise of `disturbance` σ_w (seeded
+    with `seed`), and replan every `replan_every` steps from the noisy state, for `duration`
+    seconds (default: the game's K·dt). The planner's settings are `Planner`'s. Releases the
+    GIL; with no budget the run is `flinq mpc --duration D --replan-every R --disturbance W
+    --seed S`'s run 0, bit for bit."""
+    _check_options("closed_loop", options, PLANNER_OPTIONS)
+    game = _as_game(game)
+    if x0 is not None:
+        x0 = _state_vector("x0", x0, game)
+    replan_every = _count("replan_every", replan_every, 1, game.horizon - 1)
+    if duration is not None and not _nonnegative("duration", duration) > 0:
+        raise ValueError(f"duration must be a positive number of seconds or None, got {duration!r}")
+    fields = _flinq.closed_loop(
+        game._native, solver, horizon, time_reference,
+        _milliseconds_to_seconds("budget_ms", budget_ms),
+        _milliseconds_to_seconds("first_budget_ms", first_budget_ms), x0,
+        -1.0 if duration is None else float(duration),
+        replan_every, _nonnegative("disturbance", disturbance), _count("seed", seed, 0, 2**32 - 1),
+        **options)
+    replans = fields.pop("replans")
+    log = ReplanLog(**{key: _frozen(value) if isinstance(value, np.ndarray) else value
+                       for key, value in replans.items()})
+    arrays = {key: _frozen(fields.pop(key)) for key in (
+        "initial_state", "states", "controls", "open_loop_states", "realized_costs")}
+    times = _frozen(game.initial_time + game.dt * np.arange(arrays["states"].shape[0]))
+    return ClosedLoop(game=game, solver=solver, times=times, replans=log, **arrays, **fields)
