@@ -151,12 +151,12 @@ MonteCarloRow Solve(const ScenarioSource& game, const Scenario& scenario, Solver
 
 void MonteCarloOptions::Validate() const {
   FLINQ_THROW_UNLESS(std::isfinite(sigma) && sigma >= 0.0,
-                     "--perturb must be a finite number >= 0, got " << sigma);
-  FLINQ_THROW_UNLESS(samples >= 1, "--samples must be at least 1, got " << samples);
-  FLINQ_THROW_UNLESS(!solvers.empty(), "--solver must name at least one solver");
-  FLINQ_THROW_UNLESS(jobs >= 0, "--jobs must be >= 0, got " << jobs);
+                     "--perturb: must be a finite number >= 0, got " << sigma);
+  FLINQ_THROW_UNLESS(samples >= 1, "--samples: must be at least 1, got " << samples);
+  FLINQ_THROW_UNLESS(!solvers.empty(), "--solver: must name at least one solver");
+  FLINQ_THROW_UNLESS(jobs >= 0, "--jobs: must be >= 0, got " << jobs);
   FLINQ_THROW_UNLESS(shard_count >= 1 && shard_index >= 0 && shard_index < shard_count,
-                     "--shard must be I/N with 0 <= I < N");
+                     "--shard: must be I/N with 0 <= I < N");
 }
 
 ScenarioSource LoadScenarioSource(const std::string& name_or_path) {
@@ -196,7 +196,7 @@ std::vector<double> SpeedFloors(const ScenarioSource& game) {
 std::vector<Vector> SampleInitialStates(const ScenarioSource& game, double sigma, int samples,
                                         unsigned seed) {
   FLINQ_THROW_UNLESS(std::isfinite(sigma) && sigma >= 0.0,
-                     "--perturb must be a finite number >= 0, got " << sigma);
+                     "--perturb: must be a finite number >= 0, got " << sigma);
   const Vector& nominal = game.nominal.baseline->initial_state;
   const GameDims& dims = game.nominal.baseline->dims();
   const std::vector<double> floors = SpeedFloors(game);

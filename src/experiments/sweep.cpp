@@ -109,18 +109,18 @@ Json SceneJson(const Scenario& scenario) {
 }  // namespace
 
 void SweepOptions::Validate() const {
-  FLINQ_THROW_UNLESS(samples >= 1, "--samples must be at least 1, got " << samples);
+  FLINQ_THROW_UNLESS(samples >= 1, "--samples: must be at least 1, got " << samples);
   FLINQ_THROW_UNLESS(
       eta0_range.first > 0.0 && eta0_range.first <= eta0_range.second && eta0_range.second <= 1.0,
-      "--eta0 must be a range LO:HI with 0 < LO <= HI <= 1");
+      "--eta0: must be a range LO:HI with 0 < LO <= HI <= 1");
   FLINQ_THROW_UNLESS(epsilon_range.first > 0.0 && epsilon_range.first <= epsilon_range.second &&
                          std::isfinite(epsilon_range.second),
-                     "--epsilon must be a range LO:HI with 0 < LO <= HI");
-  FLINQ_THROW_UNLESS(!solvers.empty(), "--solver must name at least one solver");
-  FLINQ_THROW_UNLESS(jobs >= 0, "--jobs must be >= 0, got " << jobs);
-  FLINQ_THROW_UNLESS(std::isfinite(q_star) && q_star > 0.0, "--q-star must be positive");
+                     "--epsilon: must be a range LO:HI with 0 < LO <= HI");
+  FLINQ_THROW_UNLESS(!solvers.empty(), "--solver: must name at least one solver");
+  FLINQ_THROW_UNLESS(jobs >= 0, "--jobs: must be >= 0, got " << jobs);
+  FLINQ_THROW_UNLESS(std::isfinite(q_star) && q_star > 0.0, "--q-star: must be positive");
   FLINQ_THROW_UNLESS(shard_count >= 1 && shard_index >= 0 && shard_index < shard_count,
-                     "--shard must be I/N with 0 <= I < N");
+                     "--shard: must be I/N with 0 <= I < N");
   FLINQ_THROW_UNLESS(trajectory_stride >= 1, "trajectory stride must be at least 1");
 }
 

@@ -29,17 +29,17 @@ ReplanRecord RecordOf(const Plan& plan, bool record_plan) {
 }  // namespace
 
 void ClosedLoopOptions::Validate(int horizon) const {
-  FLINQ_THROW_UNLESS(std::isfinite(duration_s), "--duration must be finite");
+  FLINQ_THROW_UNLESS(std::isfinite(duration_s), "--duration: must be finite");
   FLINQ_THROW_UNLESS(replan_every >= 1 && replan_every < horizon,
-                     "--replan-every must be in 1 … " << horizon - 1 << " (the horizon K = "
+                     "--replan-every: must be in 1 … " << horizon - 1 << " (the horizon K = "
                                                       << horizon << "), got " << replan_every);
   FLINQ_THROW_UNLESS(std::isfinite(perturb_sigma) && perturb_sigma >= 0.0,
-                     "--perturb must be a finite number >= 0, got " << perturb_sigma);
+                     "--perturb: must be a finite number >= 0, got " << perturb_sigma);
   FLINQ_THROW_UNLESS(std::isfinite(disturbance_sigma) && disturbance_sigma >= 0.0,
-                     "--disturbance must be a finite number >= 0, got " << disturbance_sigma);
-  FLINQ_THROW_UNLESS(runs >= 1, "--runs must be >= 1, got " << runs);
-  FLINQ_THROW_UNLESS(jobs >= 0, "--jobs must be >= 0, got " << jobs);
-  FLINQ_THROW_UNLESS(record_plans >= 0, "--record-plans must be >= 0, got " << record_plans);
+                     "--disturbance: must be a finite number >= 0, got " << disturbance_sigma);
+  FLINQ_THROW_UNLESS(runs >= 1, "--runs: must be >= 1, got " << runs);
+  FLINQ_THROW_UNLESS(jobs >= 0, "--jobs: must be >= 0, got " << jobs);
+  FLINQ_THROW_UNLESS(record_plans >= 0, "--record-plans: must be >= 0, got " << record_plans);
 }
 
 ClosedLoopRun RunClosedLoop(const Scenario& scenario, const PlannerOptions& planner_options,
@@ -51,10 +51,10 @@ ClosedLoopRun RunClosedLoop(const Scenario& scenario, const PlannerOptions& plan
   const int steps = loop.duration_s < 0.0
                         ? game.horizon
                         : static_cast<int>(std::floor(loop.duration_s / dt + 1e-9));
-  FLINQ_THROW_UNLESS(steps >= 1, "--duration must cover at least one step of " << dt << " s");
+  FLINQ_THROW_UNLESS(steps >= 1, "--duration: must cover at least one step of " << dt << " s");
   FLINQ_THROW_UNLESS(
       planner_options.horizon_mode == HorizonMode::kReceding || steps <= game.horizon,
-      "--duration of a shrinking horizon must not exceed K·dt = " << game.horizon * dt << " s");
+      "--duration: must not exceed K·dt = " << game.horizon * dt << " s with --horizon shrinking");
   RecedingHorizonPlanner planner(scenario, planner_options, solver_options);
 
   ClosedLoopRun run;

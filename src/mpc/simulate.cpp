@@ -26,10 +26,10 @@ void Measure(const Scenario& scenario, const SavedSolve& saved, ExecutedPolicy& 
 
 void SimulationOptions::Validate() const {
   FLINQ_THROW_UNLESS(std::isfinite(perturb_sigma) && perturb_sigma >= 0.0,
-                     "--perturb must be a finite number >= 0, got " << perturb_sigma);
+                     "--perturb: must be a finite number >= 0, got " << perturb_sigma);
   FLINQ_THROW_UNLESS(std::isfinite(disturbance_sigma) && disturbance_sigma >= 0.0,
-                     "--disturbance must be a finite number >= 0, got " << disturbance_sigma);
-  FLINQ_THROW_UNLESS(runs >= 1, "--runs must be >= 1, got " << runs);
+                     "--disturbance: must be a finite number >= 0, got " << disturbance_sigma);
+  FLINQ_THROW_UNLESS(runs >= 1, "--runs: must be >= 1, got " << runs);
 }
 
 Simulation Simulate(const ScenarioSource& game, const SavedSolve& saved,

@@ -92,10 +92,10 @@ CASES
 # Monte Carlo over initial states: bad spreads and counts are refused, a small run writes its
 # rows and percentiles, and the report shows them.
 expect_exit 2 "a negative --perturb" "$flinq" sweep two_unicycles --perturb -1 -o "$work/mc"
-expect_output "--perturb must be a finite number >= 0" "the bad spread is named"
+expect_output "--perturb: must be a finite number >= 0" "the bad spread is named"
 expect_exit 2 "a non-finite --perturb" "$flinq" sweep two_unicycles --perturb nan -o "$work/mc"
 expect_exit 2 "--perturb with no samples" "$flinq" sweep two_unicycles --perturb 1 --samples 0
-expect_output "--samples must be at least 1" "the bad count is named"
+expect_output "--samples: must be at least 1" "the bad count is named"
 expect_exit 2 "--perturb with --eta0" "$flinq" sweep two_unicycles --perturb 1 --eta0 0.1:0.2
 expect_exit 0 "a Monte Carlo run" "$flinq" sweep two_unicycles --perturb 0.5 --samples 3 \
   --jobs 2 -o "$work/mc"
@@ -299,7 +299,7 @@ mpc|--budget-ms 0|--budget-ms: must be a positive number
 mpc|--solver fast|--solver: must be baseline or flat
 CASES
 expect_exit 2 "reproduce --samples 0" "$flinq" reproduce --samples 0 -o "$work/rp"
-expect_output "^error: --samples must be at least 1" "the bad count is named"
+expect_output "^error: --samples: must be at least 1" "the bad count is named"
 [ -e "$work/rp" ] && { echo "FAIL: reproduce wrote before it checked its flags"; failures=$((failures + 1)); }
 expect_exit 2 "a game that does not exist" "$flinq" solve nosuchgame
 expect_output "^error: nosuchgame: no such file, and not a bundled game" "the missing game is named"

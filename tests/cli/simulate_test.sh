@@ -42,11 +42,11 @@ json.dump(d, open(sys.argv[2], "w"))
 ' "$work/baseline.json" "$work/dims.json"
 expect 2 "error: .*players\[0\].strategy.alpha\[2\]: expected 2 numbers, got 3" "wrong dims" \
   "$flinq" simulate "$work/dims.json"
-expect 2 "error: --perturb must be a finite number >= 0, got -1" "a negative --perturb" \
+expect 2 "error: --perturb: must be a finite number >= 0, got -1" "a negative --perturb" \
   "$flinq" simulate "$work/baseline.json" --perturb -1
-expect 2 "error: --disturbance must be" "a negative --disturbance" \
+expect 2 "error: --disturbance: must be" "a negative --disturbance" \
   "$flinq" simulate "$work/baseline.json" --disturbance -0.5
-expect 2 "error: --runs must be >= 1, got 0" "--runs 0" \
+expect 2 "error: --runs: must be >= 1, got 0" "--runs 0" \
   "$flinq" simulate "$work/baseline.json" --runs 0
 expect 2 "error: .*scenario: \"two_unicycles\"" "--game of another game" \
   "$flinq" simulate "$work/baseline.json" --game overtaking
