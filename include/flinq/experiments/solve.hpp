@@ -18,7 +18,10 @@ const char* ToString(SolverKind kind);
 /// "baseline" or "flat"; throws InvalidArgument otherwise.
 SolverKind ParseSolverKind(const std::string& name);
 
-/// Overrides of a scenario's solver options, as given on the command line.
+/// Overrides of a scenario's resolved solver options, set by code: a sweep's (η0, ε) pair,
+/// the references' settings, the Python module's keywords and `flinq solve --paper-protocol`.
+/// The CLI's flags of the file's options are ScenarioOverrides instead (applied to the file's
+/// JSON, so that the loader checks them).
 struct OptionOverrides {
   std::optional<double> eta0, epsilon, tolerance, stationarity_tolerance, max_time_s;
   std::optional<int> max_iterations;
