@@ -199,6 +199,10 @@ target_link_libraries(flinq PRIVATE flinq::experiments flinq::report CLI11::CLI1
 target_link_libraries(flinq PRIVATE flinq::mpc)
 flinq_set_warnings(flinq)
 target_compile_definitions(flinq PRIVATE FLINQ_VERSION="${PROJECT_VERSION}")
+# The CLI's own code parses flags and prints what the libraries computed, once per command; at
+# -O3 CLI11's header-only code alone costs each of its files about 5 s of CPU (README's main
+# job). -O1 keeps the warnings that need the optimizer's analysis.
+target_compile_options(flinq PRIVATE $<$<CONFIG:Release>:-O1>)
 
 install(TARGETS flinq_core flinq_models flinq_costs flinq_lq flinq_lq_dense flinq_solver flinq_flat flinq_scenarios flinq_io flinq_experiments flinq_report
         EXPORT flinqTargets
