@@ -4,6 +4,7 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <utility>
 
 #include "flinq/core/check.hpp"
@@ -14,6 +15,8 @@ namespace {
 
 // Below this distance a direction (point to vertex, p to q) is undefined.
 constexpr double kMinDistance = 1e-9;
+// The start a term that depends on it sees when it is evaluated without one.
+constexpr double kNoStart = std::numeric_limits<double>::quiet_NaN();
 
 void CheckPosition(const std::string& name, const char* field, const PositionDims& position) {
   FLINQ_THROW_UNLESS(position.x >= 0 && position.y >= 0,
@@ -129,7 +132,8 @@ void LaneBoundaryCost::AddDerivatives(double /*t*/, const VectorCRef& v, VectorR
 
 RouteProgressCost::RouteProgressCost(std::string name, double weight,
                                      std::shared_ptr<const Polyline2> route, PositionDims position,
-                                     double speed, double initial_arc_length, double initial_time)
+                                     double speed, std::optional<double> initial_arc_length,
+                                     double initial_time)
     : CostTerm(std::move(name), weight),
       route_(std::move(route)),
       position_(position),
@@ -139,23 +143,38 @@ RouteProgressCost::RouteProgressCost(std::string name, double weight,
   CheckPolyline(this->name(), "route", route_);
   CheckPosition(this->name(), "position", position_);
   CheckFinite("speed", speed_);
-  CheckFinite("initial_arc_length", initial_arc_length_);
+  if (initial_arc_length_) CheckFinite("initial_arc_length", *initial_arc_length_);
   CheckFinite("initial_time", initial_time_);
 }
 
 int RouteProgressCost::required_dim() const { return RequiredDim(position_); }
 
-Point2 RouteProgressCost::TargetAt(double t) const {
-  return route_->PointAt(initial_arc_length_ + speed_ * (t - initial_time_));
+Point2 RouteProgressCost::TargetAt(double s0, double t) const {
+  return route_->PointAt(s0 + speed_ * (t - initial_time_));
+}
+
+double RouteProgressCost::StartParameter(const VectorCRef& x0) const {
+  return route_->Project(PositionOf(x0, position_)).arc_length;
 }
 
 double RouteProgressCost::Evaluate(double t, const VectorCRef& v) const {
-  return 0.5 * weight() * (PositionOf(v, position_) - TargetAt(t)).squaredNorm();
+  return EvaluateAtStart(initial_arc_length_.value_or(kNoStart), t, v);
 }
 
 void RouteProgressCost::AddDerivatives(double t, const VectorCRef& v, VectorRef grad,
                                        MatrixRef hess) const {
-  AddGradient(position_, weight() * (PositionOf(v, position_) - TargetAt(t)), grad);
+  AddDerivativesAtStart(initial_arc_length_.value_or(kNoStart), t, v, grad, hess);
+}
+
+double RouteProgressCost::EvaluateAtStart(double start, double t, const VectorCRef& v) const {
+  const double s0 = initial_arc_length_.value_or(start);
+  return 0.5 * weight() * (PositionOf(v, position_) - TargetAt(s0, t)).squaredNorm();
+}
+
+void RouteProgressCost::AddDerivativesAtStart(double start, double t, const VectorCRef& v,
+                                              VectorRef grad, MatrixRef hess) const {
+  const double s0 = initial_arc_length_.value_or(start);
+  AddGradient(position_, weight() * (PositionOf(v, position_) - TargetAt(s0, t)), grad);
   AddBlock(position_, position_, weight() * Eigen::Matrix2d::Identity(), hess);
 }
 
@@ -215,6 +234,15 @@ double FinalTimeCost::Evaluate(double t, const VectorCRef& v) const {
 void FinalTimeCost::AddDerivatives(double t, const VectorCRef& v, VectorRef grad,
                                    MatrixRef hess) const {
   if (Active(t)) term_->AddDerivatives(t, v, grad, hess);
+}
+
+double FinalTimeCost::EvaluateAtStart(double start, double t, const VectorCRef& v) const {
+  return Active(t) ? term_->EvaluateAtStart(start, t, v) : 0.0;
+}
+
+void FinalTimeCost::AddDerivativesAtStart(double start, double t, const VectorCRef& v,
+                                          VectorRef grad, MatrixRef hess) const {
+  if (Active(t)) term_->AddDerivativesAtStart(start, t, v, grad, hess);
 }
 
 }  // namespace flinq

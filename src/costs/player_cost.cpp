@@ -1,11 +1,28 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "flinq/costs/player_cost.hpp"
 
+#include <limits>
 #include <utility>
 
 #include "flinq/core/check.hpp"
 
 namespace flinq {
+namespace {
+
+// The start a term that depends on it sees without data (CostTerm::depends_on_start).
+constexpr double kNoStart = std::numeric_limits<double>::quiet_NaN();
+
+/// The start parameters of a PlayerCost's state terms (NaN for the terms that ignore it).
+struct PlayerCostData final : CostData {
+  std::vector<double> starts;
+};
+
+const double* StartsOf(CostData& data) {
+  // data comes from CreateData(); a checked cast would cost a lookup on every evaluation.
+  return static_cast<PlayerCostData&>(data).starts.data();
+}
+
+}  // namespace
 
 StageQuadratic::StageQuadratic(const GameDims& dims)
     : Q(Matrix::Zero(dims.nx(), dims.nx())), l(Vector::Zero(dims.nx())) {
@@ -39,6 +56,7 @@ PlayerCost& PlayerCost::AddStateTerm(std::shared_ptr<const CostTerm> term) {
   FLINQ_THROW_UNLESS(term->required_dim() <= dims_.nx(),
                      "state term '" << term->name() << "' reads " << term->required_dim()
                                     << " entries but the joint state has nx = " << dims_.nx());
+  depends_on_start_.push_back(term->depends_on_start() ? 1 : 0);
   state_terms_.push_back({std::move(term)});
   return *this;
 }
@@ -62,10 +80,46 @@ bool PlayerCost::ReadsInput(int j) const {
   return j >= 0 && j < dims_.num_players() && reads_input_[j] != 0;
 }
 
-double PlayerCost::StageCost(double t, const VectorCRef& x, const VectorCRef& u) const {
-  eigen_assert(x.size() == dims_.nx() && u.size() == dims_.nu());
+std::unique_ptr<CostData> PlayerCost::CreateData() const {
+  auto data = std::make_unique<PlayerCostData>();
+  data->starts.assign(state_terms_.size(), std::numeric_limits<double>::quiet_NaN());
+  return data;
+}
+
+void PlayerCost::Start(const VectorCRef& x0, CostData& data) const {
+  eigen_assert(x0.size() == dims_.nx());
+  auto& starts = static_cast<PlayerCostData&>(data).starts;
+  for (std::size_t e = 0; e < state_terms_.size(); ++e) {
+    if (depends_on_start_[e]) starts[e] = state_terms_[e].term->StartParameter(x0);
+  }
+}
+
+double PlayerCost::StateSum(double t, const VectorCRef& x, const double* starts) const {
   double total = 0.0;
-  for (const auto& entry : state_terms_) total += entry.term->Evaluate(t, x);
+  for (std::size_t e = 0; e < state_terms_.size(); ++e) {
+    const CostTerm& term = *state_terms_[e].term;
+    total += depends_on_start_[e] ? term.EvaluateAtStart(starts ? starts[e] : kNoStart, t, x)
+                                  : term.Evaluate(t, x);
+  }
+  return total;
+}
+
+void PlayerCost::AddStateDerivatives(double t, const VectorCRef& x, const double* starts,
+                                     VectorRef l, MatrixRef Q) const {
+  for (std::size_t e = 0; e < state_terms_.size(); ++e) {
+    const CostTerm& term = *state_terms_[e].term;
+    if (depends_on_start_[e]) {
+      term.AddDerivativesAtStart(starts ? starts[e] : kNoStart, t, x, l, Q);
+    } else {
+      term.AddDerivatives(t, x, l, Q);
+    }
+  }
+}
+
+double PlayerCost::Stage(double t, const VectorCRef& x, const VectorCRef& u,
+                         const double* starts) const {
+  eigen_assert(x.size() == dims_.nx() && u.size() == dims_.nu());
+  double total = StateSum(t, x, starts);
   for (const auto& entry : control_terms_) {
     const int j = entry.player;
     total += entry.term->Evaluate(t, u.segment(dims_.input_offset(j), dims_.input_dim(j)));
@@ -73,15 +127,8 @@ double PlayerCost::StageCost(double t, const VectorCRef& x, const VectorCRef& u)
   return total;
 }
 
-double PlayerCost::TerminalCost(double t, const VectorCRef& x) const {
-  eigen_assert(x.size() == dims_.nx());
-  double total = 0.0;
-  for (const auto& entry : state_terms_) total += entry.term->Evaluate(t, x);
-  return total;
-}
-
-void PlayerCost::QuadraticizeStage(double t, const VectorCRef& x, const VectorCRef& u,
-                                   StageQuadratic& out) const {
+void PlayerCost::Quadratic(double t, const VectorCRef& x, const VectorCRef& u,
+                           const double* starts, StageQuadratic& out) const {
   eigen_assert(x.size() == dims_.nx() && u.size() == dims_.nu());
   eigen_assert(static_cast<int>(out.R.size()) == dims_.num_players());
   // Blocks of players whose input is never read are left as they are: StageQuadratic(dims)
@@ -95,7 +142,7 @@ void PlayerCost::QuadraticizeStage(double t, const VectorCRef& x, const VectorCR
     // Terms depend on x or on one u_j, never on both, so the cross term is zero.
     out.H[j].setZero();
   }
-  for (const auto& entry : state_terms_) entry.term->AddDerivatives(t, x, out.l, out.Q);
+  AddStateDerivatives(t, x, starts, out.l, out.Q);
   for (const auto& entry : control_terms_) {
     const int j = entry.player;
     entry.term->AddDerivatives(t, u.segment(dims_.input_offset(j), dims_.input_dim(j)), out.r[j],
@@ -103,31 +150,52 @@ void PlayerCost::QuadraticizeStage(double t, const VectorCRef& x, const VectorCR
   }
 }
 
-void PlayerCost::QuadraticizeTerminal(double t, const VectorCRef& x, MatrixRef Q,
-                                      VectorRef l) const {
+void PlayerCost::Terminal(double t, const VectorCRef& x, const double* starts, MatrixRef Q,
+                          VectorRef l) const {
   eigen_assert(x.size() == dims_.nx() && Q.rows() == dims_.nx() && Q.cols() == dims_.nx() &&
                l.size() == dims_.nx());
   Q.setZero();
   l.setZero();
-  for (const auto& entry : state_terms_) entry.term->AddDerivatives(t, x, l, Q);
+  AddStateDerivatives(t, x, starts, l, Q);
 }
 
-double PlayerCost::StageCost(double t, const VectorCRef& x, const VectorCRef& u, CostData&) const {
-  return StageCost(t, x, u);
+double PlayerCost::StageCost(double t, const VectorCRef& x, const VectorCRef& u) const {
+  return Stage(t, x, u, nullptr);
 }
 
-double PlayerCost::TerminalCost(double t, const VectorCRef& x, CostData&) const {
-  return TerminalCost(t, x);
+double PlayerCost::TerminalCost(double t, const VectorCRef& x) const {
+  eigen_assert(x.size() == dims_.nx());
+  return StateSum(t, x, nullptr);
 }
 
 void PlayerCost::QuadraticizeStage(double t, const VectorCRef& x, const VectorCRef& u,
-                                   StageQuadratic& out, CostData&) const {
-  QuadraticizeStage(t, x, u, out);
+                                   StageQuadratic& out) const {
+  Quadratic(t, x, u, nullptr, out);
+}
+
+void PlayerCost::QuadraticizeTerminal(double t, const VectorCRef& x, MatrixRef Q,
+                                      VectorRef l) const {
+  Terminal(t, x, nullptr, Q, l);
+}
+
+double PlayerCost::StageCost(double t, const VectorCRef& x, const VectorCRef& u,
+                             CostData& data) const {
+  return Stage(t, x, u, StartsOf(data));
+}
+
+double PlayerCost::TerminalCost(double t, const VectorCRef& x, CostData& data) const {
+  eigen_assert(x.size() == dims_.nx());
+  return StateSum(t, x, StartsOf(data));
+}
+
+void PlayerCost::QuadraticizeStage(double t, const VectorCRef& x, const VectorCRef& u,
+                                   StageQuadratic& out, CostData& data) const {
+  Quadratic(t, x, u, StartsOf(data), out);
 }
 
 void PlayerCost::QuadraticizeTerminal(double t, const VectorCRef& x, MatrixRef Q, VectorRef l,
-                                      CostData&) const {
-  QuadraticizeTerminal(t, x, Q, l);
+                                      CostData& data) const {
+  Terminal(t, x, StartsOf(data), Q, l);
 }
 
 }  // namespace flinq

@@ -3,9 +3,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <filesystem>
 #include <fstream>
+#include <limits>
+#include <memory>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <random>
 #include <set>
@@ -124,14 +126,13 @@ Json NominalSummary(const Scenario& scenario, const MonteCarloRow& row) {
           {"max_iterations", options.max_iterations}};
 }
 
-MonteCarloRow Solve(const ScenarioSource& game, const Scenario& scenario, SolverKind kind,
-                    int index) {
-  const SolveOutcome outcome =
-      SolveScenario(scenario, kind, ResolveOptions(scenario, kind, OptionOverrides{}));
+MonteCarloRow SolveRow(const Scenario& nominal, ScenarioSolver& solver, SolverKind kind,
+                       const Vector& x0, int index) {
+  const SolveOutcome outcome = solver.Solve(x0);
   MonteCarloRow row;
   row.solver = kind;
   row.index = index;
-  row.initial_offset = scenario.baseline->initial_state - game.nominal.baseline->initial_state;
+  row.initial_offset = x0 - nominal.baseline->initial_state;
   row.status = outcome.results.status;
   row.iterations = outcome.results.iterations;
   row.solve_time_s = outcome.results.solve_time_s;
@@ -146,6 +147,44 @@ MonteCarloRow Solve(const ScenarioSource& game, const Scenario& scenario, Solver
   row.success = outcome.results.converged() && finite && row.costs.allFinite();
   return row;
 }
+
+/// The workers' solvers of the nominal game: a task takes a free one of its kind, made on
+/// first need, and gives it back, so that each worker builds each solver once.
+class SolverPool {
+ public:
+  SolverPool(const Scenario& scenario, const std::vector<SolverKind>& kinds)
+      : scenario_(scenario) {
+    for (SolverKind kind : kinds) {
+      options_[Slot(kind)] = ResolveOptions(scenario, kind, OptionOverrides{});
+    }
+  }
+
+  MonteCarloRow Solve(SolverKind kind, const Vector& x0, int index) {
+    std::unique_ptr<ScenarioSolver> solver;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      std::vector<std::unique_ptr<ScenarioSolver>>& free = free_[Slot(kind)];
+      if (!free.empty()) {
+        solver = std::move(free.back());
+        free.pop_back();
+      }
+    }
+    if (solver == nullptr) {
+      solver = std::make_unique<ScenarioSolver>(scenario_, kind, options_[Slot(kind)]);
+    }
+    MonteCarloRow row = SolveRow(scenario_, *solver, kind, x0, index);
+    std::lock_guard<std::mutex> lock(mutex_);
+    free_[Slot(kind)].push_back(std::move(solver));
+    return row;
+  }
+
+ private:
+  static int Slot(SolverKind kind) { return kind == SolverKind::kBaseline ? 0 : 1; }
+  const Scenario& scenario_;
+  IlqOptions options_[2];
+  std::mutex mutex_;
+  std::vector<std::unique_ptr<ScenarioSolver>> free_[2];
+};
 
 }  // namespace
 
@@ -258,8 +297,9 @@ MonteCarloResult RunMonteCarlo(const ScenarioSource& game, const MonteCarloOptio
                                const SweepProgress& progress, const std::atomic<bool>* stop) {
   options.Validate();
   MonteCarloResult result;
+  SolverPool solvers(game.nominal, options.solvers);
   for (SolverKind kind : options.solvers) {
-    result.nominal.push_back(Solve(game, game.nominal, kind, -1));
+    result.nominal.push_back(solvers.Solve(kind, game.nominal.baseline->initial_state, -1));
   }
   const std::vector<Vector> states =
       SampleInitialStates(game, options.sigma, options.samples, options.seed);
@@ -275,7 +315,7 @@ MonteCarloResult RunMonteCarlo(const ScenarioSource& game, const MonteCarloOptio
   }
   const auto solve = [&](int t) {
     const Task& task = tasks[t];
-    return Solve(game, WithInitialState(game, states[task.index]), task.solver, task.index);
+    return solvers.Solve(task.solver, states[task.index], task.index);
   };
   result.rows = detail::RunRows<MonteCarloRow>(static_cast<int>(tasks.size()), options.jobs, solve,
                                                progress, stop);

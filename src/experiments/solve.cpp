@@ -40,38 +40,59 @@ IlqOptions ResolveOptions(const Scenario& scenario, SolverKind kind,
   return options;
 }
 
-SolveOutcome SolveScenario(const Scenario& scenario, SolverKind kind, const IlqOptions& options,
-                           const SolveOutcome* warm_start) {
-  FLINQ_THROW_UNLESS(warm_start == nullptr || warm_start->solver == kind,
-                     "a warm start must come from the same solver");
-  SolveOutcome outcome;
-  outcome.solver = kind;
-  outcome.options = options;
+ScenarioSolver::ScenarioSolver(const Scenario& scenario, SolverKind kind,
+                               const IlqOptions& options)
+    : scenario_(scenario),
+      kind_(kind),
+      options_(options),
+      game_data_(scenario.baseline->CreateData()) {
   if (kind == SolverKind::kBaseline) {
-    IlqSolver solver(scenario.baseline, options);
-    outcome.results =
-        warm_start ? solver.Solve(warm_start->results.trajectory, warm_start->results.feedback)
-                   : solver.Solve();
-    outcome.nonlinear = outcome.results.trajectory;
+    baseline_ = std::make_unique<IlqSolver>(scenario.baseline, options);
   } else {
     FLINQ_THROW_UNLESS(scenario.flat.problem != nullptr, scenario.name
                                                              << ": the flat solver is unavailable: "
                                                              << scenario.flat_unavailable);
-    FlatIlqSolver solver(scenario.flat, options);
-    const FlatResults& flat =
-        warm_start ? solver.Solve(warm_start->results.trajectory, warm_start->results.feedback)
-                   : solver.Solve();
+    flat_ = std::make_unique<FlatIlqSolver>(scenario.flat, options);
+  }
+}
+
+ScenarioSolver::~ScenarioSolver() = default;
+
+SolveOutcome ScenarioSolver::Solve(const VectorCRef& x0, const SolveOutcome* warm_start) {
+  FLINQ_THROW_UNLESS(warm_start == nullptr || warm_start->solver == kind_,
+                     "a warm start must come from the same solver");
+  SolveOutcome outcome;
+  outcome.solver = kind_;
+  outcome.options = options_;
+  outcome.initial_state = x0;
+  if (baseline_) {
+    outcome.results = warm_start ? baseline_->Solve(x0, warm_start->results.trajectory,
+                                                    warm_start->results.feedback)
+                                 : baseline_->Solve(x0);
+    outcome.nonlinear = outcome.results.trajectory;
+  } else {
+    const FlatResults& flat = warm_start ? flat_->Solve(x0, warm_start->results.trajectory,
+                                                        warm_start->results.feedback)
+                                         : flat_->Solve(x0);
     outcome.results = flat.flat;
     outcome.nonlinear = flat.nonlinear;
   }
-  outcome.game_costs = TrajectoryCosts(*scenario.baseline, outcome.nonlinear);
-  outcome.minimum_distance = MinimumDistance(scenario, outcome.nonlinear.states);
-  const int players = static_cast<int>(scenario.players.size());
+  const GameProblem& game = *scenario_.baseline;
+  outcome.game_costs.resize(game.dims().num_players());
+  game.Start(x0, game_data_);
+  game.Costs(outcome.nonlinear, outcome.game_costs, game_data_);
+  outcome.minimum_distance = MinimumDistance(scenario_, outcome.nonlinear.states);
+  const int players = static_cast<int>(scenario_.players.size());
   outcome.max_lane_deviation.resize(players);
   for (int i = 0; i < players; ++i) {
-    outcome.max_lane_deviation(i) = MaxLaneDeviation(scenario, i, outcome.nonlinear.states);
+    outcome.max_lane_deviation(i) = MaxLaneDeviation(scenario_, i, outcome.nonlinear.states);
   }
   return outcome;
+}
+
+SolveOutcome SolveScenario(const Scenario& scenario, SolverKind kind, const IlqOptions& options,
+                           const SolveOutcome* warm_start) {
+  return ScenarioSolver(scenario, kind, options).Solve(scenario.baseline->initial_state, warm_start);
 }
 
 CertificateResults CertifyOutcome(const Scenario& scenario, const SolveOutcome& outcome,
@@ -115,15 +136,17 @@ double MaxLaneDeviation(const Scenario& scenario, int player, const Matrix& stat
   return farthest;
 }
 
-Vector TrajectoryCosts(const GameProblem& problem, const Trajectory& trajectory) {
+Vector TrajectoryCosts(const GameProblem& problem, const Trajectory& trajectory,
+                       const VectorCRef& x0) {
   Vector costs(problem.dims().num_players());
   GameData data = problem.CreateData();
+  problem.Start(x0, data);
   problem.Costs(trajectory, costs, data);
   return costs;
 }
 
-std::vector<TermCost> CostByTerm(const Scenario& scenario, int player,
-                                 const Trajectory& nonlinear) {
+std::vector<TermCost> CostByTerm(const Scenario& scenario, int player, const Trajectory& nonlinear,
+                                 const VectorCRef& x0) {
   const GameProblem& game = *scenario.baseline;
   const auto* cost = dynamic_cast<const PlayerCost*>(game.costs.at(player).get());
   if (cost == nullptr) return {};
@@ -133,8 +156,10 @@ std::vector<TermCost> CostByTerm(const Scenario& scenario, int player,
   // State terms count at every stage and at t_K, control terms at the stages (PlayerCost).
   for (const PlayerCost::StateEntry& entry : cost->state_terms()) {
     TermCost term{entry.term->name(), -1, 0.0};
-    for (int k = 0; k <= K; ++k)
-      term.value += entry.term->Evaluate(game.time(k), nonlinear.states.col(k));
+    const double start = entry.term->StartParameter(x0);
+    for (int k = 0; k <= K; ++k) {
+      term.value += entry.term->EvaluateAtStart(start, game.time(k), nonlinear.states.col(k));
+    }
     terms.push_back(std::move(term));
   }
   for (const PlayerCost::ControlEntry& entry : cost->control_terms()) {
@@ -179,9 +204,10 @@ nlohmann::json StrategyJson(const GameDims& d, int player, const IlqResults& r) 
   return {{"P", std::move(gains)}, {"alpha", Rows(alpha)}};
 }
 
-nlohmann::json CostTermsJson(const Scenario& scenario, int player, const Trajectory& nonlinear) {
+nlohmann::json CostTermsJson(const Scenario& scenario, int player, const SolveOutcome& outcome) {
   nlohmann::json terms = nlohmann::json::array();
-  for (const TermCost& term : CostByTerm(scenario, player, nonlinear)) {
+  for (const TermCost& term :
+       CostByTerm(scenario, player, outcome.nonlinear, outcome.initial_state)) {
     terms.push_back(
         {{"name", term.name},
          {"input_of", term.input_of < 0 ? nlohmann::json(nullptr)
@@ -288,7 +314,7 @@ std::string ResultJson(const Scenario& scenario, const SolveOutcome& outcome) {
         {"name", player.name},
         {"model", player.model},
         {"cost", Number(outcome.game_costs(i))},
-        {"cost_terms", CostTermsJson(scenario, i, outcome.nonlinear)},
+        {"cost_terms", CostTermsJson(scenario, i, outcome)},
         {"lane", player.lane.empty() ? nlohmann::json(nullptr) : nlohmann::json(player.lane)},
         {"max_lane_deviation", Number(outcome.max_lane_deviation(i))},
         {"stationarity", Number(r.stationarity(i))},

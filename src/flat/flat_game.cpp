@@ -51,9 +51,35 @@ FlatGame MakeTransformedFlatGame(const GameProblem& problem, bool drop_control_s
 }
 
 FlatIlqSolver::FlatIlqSolver(FlatGame game, IlqOptions options)
-    : game_(std::move(game)), solver_(game_.problem, std::move(options)) {
+    : game_(std::move(game)),
+      solver_(game_.problem, std::move(options)),
+      xi0_(game_.problem->initial_state) {
   const GameDims& d = game_.problem->dims();
   results_.nonlinear = Trajectory(d.nx(), d.nu(), game_.problem->horizon);
+}
+
+const Vector& FlatIlqSolver::FlatStart(const VectorCRef& x0) {
+  const int nx = game_.problem->dims().nx();
+  FLINQ_THROW_UNLESS(x0.size() == nx, "x0 has " << x0.size() << " entries, the game's state " << nx);
+  FLINQ_THROW_UNLESS(x0.allFinite(), "x0 is not finite");
+  game_.flat->ToFlatState(x0, xi0_);
+  if (!game_.flat->IsAdmissible(xi0_)) {
+    std::string reason;
+    game_.flat->IsAdmissible(xi0_, &reason);
+    FLINQ_THROW_UNLESS(false, "x0 is singular for the flat game: " << reason);
+  }
+  return xi0_;
+}
+
+const FlatResults& FlatIlqSolver::Solve(const VectorCRef& x0) {
+  results_.flat = solver_.Solve(FlatStart(x0));
+  return MapBack();
+}
+
+const FlatResults& FlatIlqSolver::Solve(const VectorCRef& x0, const Trajectory& initial,
+                                        const std::vector<Matrix>& feedback) {
+  results_.flat = solver_.Solve(FlatStart(x0), initial, feedback);
+  return MapBack();
 }
 
 const FlatResults& FlatIlqSolver::Solve() {

@@ -85,6 +85,12 @@ std::unique_ptr<CostData> TransformedCost::CreateData() const {
   return data;
 }
 
+void TransformedCost::Start(const VectorCRef& xi0, CostData& data) const {
+  TransformedCostData& w = Cast(data);
+  flat_->FromFlatState(xi0, w.x);
+  cost_->Start(w.x, *w.inner);
+}
+
 double TransformedCost::StageCost(double t, const VectorCRef& xi, const VectorCRef& z,
                                   CostData& data) const {
   TransformedCostData& w = Cast(data);

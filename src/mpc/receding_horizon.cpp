@@ -17,17 +17,25 @@ using Clock = std::chrono::steady_clock;
 /// rollout of the shifted plan from the measured state.
 constexpr double kMinimumSolveBudgetS = 1e-9;
 
-/// A cost evaluated at window_start + t: the receding game runs on its own grid t = k·dt,
-/// and the planner moves the window by setting *window_start before each solve.
+/// A cost of the planner's game: evaluated at window_start + t, since the receding game runs
+/// on its own grid t = k·dt and the planner moves the window by setting *window_start before
+/// each solve; and started at the scenario's start whatever state a replan starts from, since
+/// every plan is part of the one game that began there (docs/mpc.md).
 class WindowedCost final : public PlayerCostModel {
  public:
   WindowedCost(std::shared_ptr<const PlayerCostModel> inner,
-               std::shared_ptr<const double> window_start)
-      : inner_(std::move(inner)), window_start_(std::move(window_start)) {}
+               std::shared_ptr<const double> window_start,
+               std::shared_ptr<const Vector> game_start)
+      : inner_(std::move(inner)),
+        window_start_(std::move(window_start)),
+        game_start_(std::move(game_start)) {}
 
   const GameDims& dims() const override { return inner_->dims(); }
   bool ReadsInput(int j) const override { return inner_->ReadsInput(j); }
   std::unique_ptr<CostData> CreateData() const override { return inner_->CreateData(); }
+  void Start(const VectorCRef& /*x0*/, CostData& data) const override {
+    inner_->Start(*game_start_, data);
+  }
   double StageCost(double t, const VectorCRef& x, const VectorCRef& u,
                    CostData& data) const override {
     return inner_->StageCost(*window_start_ + t, x, u, data);
@@ -47,6 +55,7 @@ class WindowedCost final : public PlayerCostModel {
  private:
   std::shared_ptr<const PlayerCostModel> inner_;
   std::shared_ptr<const double> window_start_;
+  std::shared_ptr<const Vector> game_start_;
 };
 
 bool AllFinite(const IlqResults& r) {
@@ -135,7 +144,10 @@ RecedingHorizonPlanner::RecedingHorizonPlanner(const Scenario& scenario, Planner
 
   auto receding = std::make_shared<GameProblem>(*game_);
   receding->initial_time = 0.0;
-  for (auto& cost : receding->costs) cost = std::make_shared<WindowedCost>(cost, window_start_);
+  const auto game_start = std::make_shared<const Vector>(game_->initial_state);
+  for (auto& cost : receding->costs) {
+    cost = std::make_shared<WindowedCost>(cost, window_start_, game_start);
+  }
   receding_problem_ = receding;
   if (options_.horizon_mode == HorizonMode::kReceding) {
     first_solver_ = std::make_unique<IlqSolver>(receding_problem_, first_options_);
@@ -205,7 +217,8 @@ const Plan& RecedingHorizonPlanner::Replan(double t, const VectorCRef& x_measure
     }
     IlqSolver* solver = first ? first_solver_.get() : warm_solver_.get();
     if (shrinking) {
-      auto problem = std::make_shared<GameProblem>(*game_);
+      // The planner's costs, on the absolute clock: the window stays at 0.
+      auto problem = std::make_shared<GameProblem>(*receding_problem_);
       problem->horizon = horizon;
       problem->initial_time = t;
       shrinking_solver =

@@ -89,7 +89,8 @@ Vector RealizedCosts(const Scenario& scenario, const Trajectory& realized) {
   }
   GameProblem realized_game = *scenario.baseline;
   realized_game.horizon = realized.horizon();
-  return TrajectoryCosts(realized_game, realized);
+  // The planner's game, started at the scenario's start whatever the run's (docs/mpc.md).
+  return TrajectoryCosts(realized_game, realized, scenario.baseline->initial_state);
 }
 
 }  // namespace flinq::mpc

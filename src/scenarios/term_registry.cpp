@@ -284,16 +284,15 @@ TermFactory ReadRouteProgress(Reader& r, const Json& json, const std::string& pa
   const auto route = ReadPolylineRef(r, json, path, context);
   const auto speed = r.RequireNumber(json, path, "speed");
   const double initial_time = r.OptionalNumber(json, path, "initial_time", 0.0);
+  // Without one, the term starts at the projection of whatever start the game is solved from.
   std::optional<double> arc_length;
-  if (const Json* value = r.Field(json, path, "initial_arc_length", false)) {
-    arc_length = r.Number(*value, Join(path, "initial_arc_length"));
-  } else if (route) {
-    // The start's projection; positions are the same entries of x and ξ.
-    const Vector& x0 = context.player->x0;
-    arc_length = (*route)->Project(Point2(x0(0), x0(1))).arc_length;
+  const Json* given = r.Field(json, path, "initial_arc_length", false);
+  if (given != nullptr) {
+    arc_length = r.Number(*given, Join(path, "initial_arc_length"));
+    if (!arc_length) return {};
   }
-  if (!route || !speed || !arc_length) return {};
-  return [own, route = *route, speed = *speed, arc_length = *arc_length, initial_time](
+  if (!route || !speed) return {};
+  return [own, route = *route, speed = *speed, arc_length, initial_time](
              const std::string& name, double weight) {
     return std::make_shared<RouteProgressCost>(name, weight, route, own, speed, arc_length,
                                                initial_time);

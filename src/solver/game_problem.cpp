@@ -34,7 +34,12 @@ GameData GameProblem::CreateData() const {
   for (const auto& cost : costs) data.costs.push_back(cost->CreateData());
   data.dx = Vector::Zero(dims().nx());
   data.u = Vector::Zero(dims().nu());
+  Start(initial_state, data);
   return data;
+}
+
+void GameProblem::Start(const VectorCRef& x0, GameData& data) const {
+  for (int i = 0; i < dims().num_players(); ++i) costs[i]->Start(x0, *data.costs[i]);
 }
 
 bool GameProblem::Rollout(const VectorCRef& x0, const Trajectory& reference,

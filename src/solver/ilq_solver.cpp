@@ -84,6 +84,7 @@ void IlqSolver::SetInitialState(const VectorCRef& x0) {
                      "x0 has " << x0.size() << " entries, the game's state " << problem_->dims().nx());
   FLINQ_THROW_UNLESS(x0.allFinite(), "x0 is not finite");
   workspace_.x0 = x0;
+  problem_->Start(x0, workspace_.problem_data);
 }
 
 const IlqResults& IlqSolver::Solve() { return Solve(problem_->initial_state); }

@@ -190,6 +190,8 @@ const CertificateResults& NashCertifier::Certify(const Trajectory& solution,
                                  std::chrono::duration<double>(options_.max_time_s))
                   : Clock::time_point::max();
   Validate(solution, feedback);
+  // The game the solution solves is posed from its first state (IlqSolver::Solve).
+  problem_->Start(solution.states.col(0), workspace_.problem_data);
   solution_ = solution;
   feedback_ = feedback;
   results_ = CertificateResults{};

@@ -441,22 +441,54 @@ TEST(RouteProgressCost, TargetMovesAtTheNominalSpeed) {
       std::vector<Point2>{Point2(0, 0), Point2(4, 0), Point2(4, 4)});
   const double speed = 2.0, s0 = 1.0, t0 = 0.5;
   const RouteProgressCost term("progress", 3.0, route, PositionDims{}, speed, s0, t0);
-  EXPECT_NEAR((term.TargetAt(0.5) - Point2(1, 0)).norm(), 0.0, 1e-14);
-  EXPECT_NEAR((term.TargetAt(1.5) - Point2(3, 0)).norm(), 0.0, 1e-14);
-  EXPECT_NEAR((term.TargetAt(2.5) - Point2(4, 1)).norm(), 0.0, 1e-14);
-  EXPECT_NEAR((term.TargetAt(5.0) - Point2(4, 6)).norm(), 0.0, 1e-14);  // extrapolated
+  EXPECT_NEAR((term.TargetAt(s0, 0.5) - Point2(1, 0)).norm(), 0.0, 1e-14);
+  EXPECT_NEAR((term.TargetAt(s0, 1.5) - Point2(3, 0)).norm(), 0.0, 1e-14);
+  EXPECT_NEAR((term.TargetAt(s0, 2.5) - Point2(4, 1)).norm(), 0.0, 1e-14);
+  EXPECT_NEAR((term.TargetAt(s0, 5.0) - Point2(4, 6)).norm(), 0.0, 1e-14);  // extrapolated
   for (double t = 0.0; t < 4.0; t += 0.25) {
-    const double arc = route->Project(term.TargetAt(t)).arc_length;
+    const double arc = route->Project(term.TargetAt(s0, t)).arc_length;
     EXPECT_NEAR(arc, s0 + speed * (t - t0), 1e-12) << "t = " << t;
   }
   // Within one segment the target covers speed·Δt.
-  EXPECT_NEAR((term.TargetAt(1.4) - term.TargetAt(1.1)).norm(), speed * 0.3, 1e-12);
+  EXPECT_NEAR((term.TargetAt(s0, 1.4) - term.TargetAt(s0, 1.1)).norm(), speed * 0.3, 1e-12);
   const Vector p = (Vector(2) << 2.0, 1.0).finished();
   EXPECT_NEAR(term.Evaluate(1.5, p), 0.5 * 3.0 * (1.0 + 1.0), 1e-14);
   const Derivatives d = DerivativesOf(term, 1.5, p);
   EXPECT_NEAR(d.grad(0), 3.0 * -1.0, 1e-14);
   EXPECT_NEAR(d.grad(1), 3.0 * 1.0, 1e-14);
   EXPECT_TRUE(d.hess == 3.0 * Matrix::Identity(2, 2)) << d.hess;
+}
+
+// Without an initial arc length the term starts at the projection of the game's start: at a
+// start parameter it is the term given that arc length, and it has none of its own.
+TEST(RouteProgressCost, WithoutAnInitialArcLengthStartsAtTheStartsProjection) {
+  const auto route = std::make_shared<const Polyline2>(
+      std::vector<Point2>{Point2(0, 0), Point2(4, 0), Point2(4, 4)});
+  const RouteProgressCost from_start("progress", 3.0, route, PositionDims{}, 2.0, std::nullopt,
+                                     0.5);
+  const FinalTimeCost late(std::make_shared<RouteProgressCost>(from_start), 1.0);
+  const Vector x0 = (Vector(2) << 4.5, 2.0).finished();  // projects to s0 = 6
+  ASSERT_TRUE(from_start.depends_on_start());
+  ASSERT_TRUE(late.depends_on_start());
+  const double s0 = from_start.StartParameter(x0);
+  EXPECT_NEAR(s0, 6.0, 1e-14);
+  EXPECT_EQ(late.StartParameter(x0), s0);
+  const RouteProgressCost given("progress", 3.0, route, PositionDims{}, 2.0, s0, 0.5);
+  EXPECT_FALSE(given.depends_on_start());
+  const Vector p = (Vector(2) << 2.0, 1.0).finished();
+  for (const double t : {0.0, 1.5, 3.0}) {
+    EXPECT_EQ(from_start.EvaluateAtStart(s0, t, p), given.Evaluate(t, p)) << "t = " << t;
+    EXPECT_EQ(late.EvaluateAtStart(s0, t, p), t >= 1.0 ? given.Evaluate(t, p) : 0.0);
+    Vector grad = Vector::Zero(2), expected_grad = Vector::Zero(2);
+    Matrix hess = Matrix::Zero(2, 2), expected_hess = Matrix::Zero(2, 2);
+    from_start.AddDerivativesAtStart(s0, t, p, grad, hess);
+    given.AddDerivatives(t, p, expected_grad, expected_hess);
+    EXPECT_EQ(grad, expected_grad);
+    EXPECT_EQ(hess, expected_hess);
+    // A given arc length ignores the start.
+    EXPECT_EQ(given.EvaluateAtStart(s0 + 1.0, t, p), given.Evaluate(t, p));
+    EXPECT_TRUE(std::isnan(from_start.Evaluate(t, p)));
+  }
 }
 
 constexpr PositionDims kOther{0, 5};

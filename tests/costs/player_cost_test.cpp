@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <memory>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
@@ -256,6 +257,40 @@ TEST(PlayerCost, EvaluationDoesNotAllocate) {
   const std::size_t after = testing::AllocationCount();
   EXPECT_EQ(after, before);
   EXPECT_GT(sum, 0.0);
+}
+
+// A term that depends on the start reads it from the data that Start wrote: the cost started
+// at x0 is the cost whose term was given x0's projection, and a restart moves it.
+TEST(PlayerCost, StartFixesTheStartParametersInTheData) {
+  const auto route =
+      std::make_shared<const Polyline2>(std::vector<Point2>{Point2(-10, 0), Point2(10, 0)});
+  const auto progress = [&](std::optional<double> s0) {
+    PlayerCost cost(Dims());
+    cost.AddStateTerm(std::make_shared<RouteProgressCost>("progress", 2.0, route,
+                                                          PositionDims{0, 1}, 3.0, s0));
+    cost.AddStateTerm(std::make_shared<QuadraticCost>("speed", 1.0, std::vector<int>{3}));
+    return cost;
+  };
+  const PlayerCost from_start = progress(std::nullopt);
+  std::mt19937 rng(7);
+  const Vector x0 = UniformVector(rng, 10, -2.0, 2.0);
+  const Vector x = UniformVector(rng, 10, -2.0, 2.0), u = UniformVector(rng, 4, -1.0, 1.0);
+  auto data = from_start.CreateData();
+  from_start.Start(x0, *data);
+  const PlayerCost given = progress(x0(0) + 10.0);  // the projection's arc length
+  EXPECT_NEAR(from_start.StageCost(kT, x, u, *data), given.StageCost(kT, x, u), 1e-12);
+  EXPECT_NEAR(from_start.TerminalCost(kT, x, *data), given.TerminalCost(kT, x), 1e-12);
+  StageQuadratic q(Dims()), expected(Dims());
+  from_start.QuadraticizeStage(kT, x, u, q, *data);
+  given.QuadraticizeStage(kT, x, u, expected);
+  EXPECT_LT((q.l - expected.l).norm(), 1e-12);
+  Vector moved = x0;
+  moved(0) += 1.0;
+  const double before = from_start.StageCost(kT, x, u, *data);
+  from_start.Start(moved, *data);
+  EXPECT_GT(std::abs(from_start.StageCost(kT, x, u, *data) - before), 1e-6);
+  // Without data the term has no start.
+  EXPECT_TRUE(std::isnan(from_start.StageCost(kT, x, u)));
 }
 
 TEST(PlayerCost, RejectsInvalidTerms) {

@@ -190,6 +190,29 @@ TEST(MonteCarlo, IsDeterministicForASeedWithCompleteRows) {
   EXPECT_EQ(stats.successes, successes);
 }
 
+// The study solves one game from every start with reused solvers; its rows are those of each
+// sample's scenario parsed anew with the start written into the file and solved by a fresh
+// solver (how the study worked before). The roundabout's route progress terms start at the
+// start's projection, so a solver that kept the nominal start would give other costs.
+TEST(MonteCarlo, RowsAreThoseOfEachSamplesOwnScenario) {
+  const ScenarioSource game = LoadScenarioSource("roundabout");
+  MonteCarloOptions options = SmallRun();
+  options.sigma = 1.0;
+  options.samples = 3;
+  const MonteCarloResult result = RunMonteCarlo(game, options, nullptr, nullptr);
+  ASSERT_EQ(result.rows.size(), 6u);
+  const auto states = SampleInitialStates(game, options.sigma, options.samples, options.seed);
+  for (const MonteCarloRow& row : result.rows) {
+    const Scenario own = WithInitialState(game, states[row.index]);
+    const SolveOutcome outcome = SolveScenario(own, row.solver, ResolveOptions(own, row.solver, {}));
+    const std::string which = std::string(ToString(row.solver)) + " " + std::to_string(row.index);
+    EXPECT_EQ(row.status, outcome.results.status) << which;
+    EXPECT_EQ(row.iterations, outcome.results.iterations) << which;
+    EXPECT_EQ(row.costs, outcome.game_costs) << which;
+    EXPECT_EQ(row.minimum_distance, outcome.minimum_distance) << which;
+  }
+}
+
 TEST(MonteCarlo, SigmaZeroRowsEqualTheNominalSolve) {
   const ScenarioSource game = LoadScenarioSource("two_unicycles");
   MonteCarloOptions options = SmallRun();

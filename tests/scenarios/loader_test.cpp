@@ -297,8 +297,10 @@ TEST(ScenarioLoader, TermsReadThePlayersOwnDimsAndTheOthers) {
   const auto route =
       std::dynamic_pointer_cast<const RouteProgressCost>(StateTerm(car1, "route_progress"));
   ASSERT_NE(route, nullptr);
-  EXPECT_TRUE(route->TargetAt(0.0).isApprox(Point2(1, 0), 1e-12));
-  EXPECT_TRUE(route->TargetAt(1.0).isApprox(Point2(6, 0), 1e-12));
+  ASSERT_TRUE(route->depends_on_start());
+  const double s0 = route->StartParameter(x);
+  EXPECT_TRUE(route->TargetAt(s0, 0.0).isApprox(Point2(1, 0), 1e-12));
+  EXPECT_TRUE(route->TargetAt(s0, 1.0).isApprox(Point2(6, 0), 1e-12));
 
   // A goal with start_time counts from then on only.
   const auto goal = StateTerm(car1, "goal");
@@ -390,11 +392,15 @@ TEST(ScenarioLoader, BuildsTheTransformedFlatGame) {
   ASSERT_NE(s.flat.problem, nullptr) << s.flat_unavailable;
   const GameProblem& flat = *s.flat.problem;
   EXPECT_NEAR(flat.initial_state(3), 5 * std::sin(0.1), 1e-12);  // car1 vy = v sinθ
-  // The transformed costs take the same values at ξ0 as the costs at x0.
+  // The transformed costs take the same values at ξ0 as the costs at x0, both started there
+  // (car1's route progress starts at the projection of its start, which the transformed cost
+  // takes from λ(ξ0)).
   for (int i = 0; i < 3; ++i) {
     ASSERT_NE(std::dynamic_pointer_cast<const TransformedCost>(flat.costs[i]), nullptr);
     auto flat_data = flat.costs[i]->CreateData();
     auto data = s.baseline->costs[i]->CreateData();
+    flat.costs[i]->Start(flat.initial_state, *flat_data);
+    s.baseline->costs[i]->Start(s.baseline->initial_state, *data);
     EXPECT_NEAR(flat.costs[i]->TerminalCost(2.0, flat.initial_state, *flat_data),
                 s.baseline->costs[i]->TerminalCost(2.0, s.baseline->initial_state, *data), 1e-9);
   }

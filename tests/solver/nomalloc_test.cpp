@@ -7,6 +7,8 @@
 
 #include "flinq/flat/flat_game.hpp"
 #include "flinq/lq/dense_lq_game_solver.hpp"
+#include "flinq/models/car_6d.hpp"
+#include "flinq/scenarios/bundled.hpp"
 #include "flinq/solver/ilq_solver.hpp"
 #include "support/alloc_counter.hpp"
 #include "support/games.hpp"
@@ -97,6 +99,68 @@ TEST(NoAllocation, FlatSolverIterationsWithTransformedCosts) {
   for (std::size_t p = 2; p < counts.size(); ++p) {
     EXPECT_EQ(counts[p], counts[1]) << "iteration " << p << " allocated";
   }
+}
+
+// Starts around the game's own: positions and speeds moved, so that the route progress terms
+// (which start at the projection of x0) move too.
+std::vector<Vector> Starts(const Scenario& scenario) {
+  const GameDims& d = scenario.baseline->dims();
+  std::vector<Vector> starts;
+  for (int n = 0; n < 4; ++n) {
+    Vector x0 = scenario.baseline->initial_state;
+    for (int i = 0; i < d.num_players(); ++i) {
+      x0(d.state_offset(i)) += 0.7 * n - 0.3 * i;
+      x0(d.state_offset(i) + 1) += 0.2 * n;
+      x0(d.state_offset(i) + Car6D::kV) += 0.3 * n;
+    }
+    starts.push_back(x0);
+  }
+  return starts;
+}
+
+const Trajectory& Solution(const IlqResults& results) { return results.trajectory; }
+const Trajectory& Solution(const FlatResults& results) { return results.flat.trajectory; }
+
+// One solver serves several starts: from the entry of each solve after the first to its last
+// iteration nothing is allocated (only the results' message and copies after it), and each
+// result is a fresh solver's.
+template <typename Solver, typename Fresh>
+void ExpectStartsServedWithoutAllocating(Solver& solver, IlqSolver& inner,
+                                         const std::vector<Vector>& starts, Fresh fresh) {
+  std::vector<std::size_t> counts;
+  counts.reserve(1000);
+  inner.SetIterationCallback(
+      [&](const IterationRecord&, const Trajectory&) { counts.push_back(AllocationCount()); });
+  for (std::size_t n = 0; n < starts.size(); ++n) {
+    counts.clear();
+    const std::size_t before = AllocationCount();
+    const Trajectory solved = Solution(solver.Solve(starts[n]));
+    ASSERT_GE(counts.size(), 3u);
+    if (n > 0) {
+      EXPECT_EQ(counts.front(), before) << "start " << n << ": the setup allocated";
+      EXPECT_EQ(counts.back(), before) << "start " << n << ": an iteration allocated";
+    }
+    EXPECT_EQ(solved.states, fresh(starts[n]).states) << "start " << n;
+  }
+}
+
+TEST(NoAllocation, OneSolverServesManyStartsWithoutAllocating) {
+  if (!testing::AllocationCountingEnabled()) GTEST_SKIP() << "allocation counting unavailable";
+  // Three cars whose route progress terms start at their start's projection; the transform
+  // starts them through TransformedCost.
+  const Scenario scenario = LoadScenario(
+      "overtaking", {{"flat.formulation", std::string("transform"), "--formulation"}});
+  const std::vector<Vector> starts = Starts(scenario);
+  IlqOptions options = scenario.baseline_options;
+  options.max_iterations = 6;
+  IlqSolver baseline(scenario.baseline, options);
+  ExpectStartsServedWithoutAllocating(baseline, baseline, starts, [&](const Vector& x0) {
+    return IlqSolver(scenario.baseline, options).Solve(x0).trajectory;
+  });
+  FlatIlqSolver flat(scenario.flat, options);
+  ExpectStartsServedWithoutAllocating(flat, flat.solver(), starts, [&](const Vector& x0) {
+    return FlatIlqSolver(scenario.flat, options).Solve(x0).flat.trajectory;
+  });
 }
 
 template <typename Solver>

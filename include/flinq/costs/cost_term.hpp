@@ -34,6 +34,21 @@ class CostTerm {
   virtual void AddDerivatives(double t, const VectorCRef& v, VectorRef grad,
                               MatrixRef hess) const = 0;
 
+  /// True for a state term that depends on where the game starts (route progress whose
+  /// initial arc length is the start's projection). Such a term reads one number of the start,
+  /// StartParameter(x0), which PlayerCost::Start computes once per solve, through the
+  /// *AtStart methods; Evaluate and AddDerivatives give it no start (NaN). The defaults
+  /// ignore the start.
+  virtual bool depends_on_start() const { return false; }
+  virtual double StartParameter(const VectorCRef& /*x0*/) const { return 0.0; }
+  virtual double EvaluateAtStart(double /*start*/, double t, const VectorCRef& v) const {
+    return Evaluate(t, v);
+  }
+  virtual void AddDerivativesAtStart(double /*start*/, double t, const VectorCRef& v,
+                                     VectorRef grad, MatrixRef hess) const {
+    AddDerivatives(t, v, grad, hess);
+  }
+
  protected:
   /// Throws InvalidArgument on an empty name or a negative or non-finite weight.
   CostTerm(std::string name, double weight);

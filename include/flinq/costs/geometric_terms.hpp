@@ -3,6 +3,7 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 
 #include "flinq/costs/cost_term.hpp"
 #include "flinq/costs/polyline.hpp"
@@ -53,22 +54,33 @@ class LaneBoundaryCost final : public CostTerm {
 };
 
 /// ½w ‖p − γ(s0 + v̄(t − t0))‖² with γ the route's arc-length parametrization (paper eq.
-/// route_progress_cost): a target point that moves along the route at speed v̄.
+/// route_progress_cost): a target point that moves along the route at speed v̄. Without an
+/// initial arc length s0 is the projection of the game's start onto the route, so the term
+/// depends on the start (CostTerm::depends_on_start).
 class RouteProgressCost final : public CostTerm {
  public:
   RouteProgressCost(std::string name, double weight, std::shared_ptr<const Polyline2> route,
-                    PositionDims position, double speed, double initial_arc_length = 0.0,
-                    double initial_time = 0.0);
+                    PositionDims position, double speed,
+                    std::optional<double> initial_arc_length = 0.0, double initial_time = 0.0);
 
   int required_dim() const override;
   double Evaluate(double t, const VectorCRef& v) const override;
   void AddDerivatives(double t, const VectorCRef& v, VectorRef grad, MatrixRef hess) const override;
-  Point2 TargetAt(double t) const;
+  bool depends_on_start() const override { return !initial_arc_length_; }
+  /// s0: the arc length of the start's position projected onto the route.
+  double StartParameter(const VectorCRef& x0) const override;
+  double EvaluateAtStart(double start, double t, const VectorCRef& v) const override;
+  void AddDerivativesAtStart(double start, double t, const VectorCRef& v, VectorRef grad,
+                             MatrixRef hess) const override;
+  /// The target at time t for the initial arc length s0.
+  Point2 TargetAt(double s0, double t) const;
 
  private:
   std::shared_ptr<const Polyline2> route_;
   PositionDims position_;
-  double speed_, initial_arc_length_, initial_time_;
+  double speed_;
+  std::optional<double> initial_arc_length_;  // nullopt: the start's projection
+  double initial_time_;
 };
 
 /// ½w (d0 − δ)² when δ = ‖p − q‖ < d0, else 0, for two positions p and q of the joint state
@@ -96,6 +108,13 @@ class FinalTimeCost final : public CostTerm {
   int required_dim() const override { return term_->required_dim(); }
   double Evaluate(double t, const VectorCRef& v) const override;
   void AddDerivatives(double t, const VectorCRef& v, VectorRef grad, MatrixRef hess) const override;
+  bool depends_on_start() const override { return term_->depends_on_start(); }
+  double StartParameter(const VectorCRef& x0) const override {
+    return term_->StartParameter(x0);
+  }
+  double EvaluateAtStart(double start, double t, const VectorCRef& v) const override;
+  void AddDerivativesAtStart(double start, double t, const VectorCRef& v, VectorRef grad,
+                             MatrixRef hess) const override;
 
  private:
   bool Active(double t) const { return t >= start_time_ - 1e-9; }

@@ -12,7 +12,8 @@
 namespace flinq {
 
 /// Sum of state terms ℓ(t, x) and control terms ℓ(t, u_j). State terms are charged at every
-/// stage k = 0 … K−1 and at the terminal time t_K; control terms at the stages only.
+/// stage k = 0 … K−1 and at the terminal time t_K; control terms at the stages only. The
+/// start parameters of the state terms that depend on the start live in the data (Start).
 class PlayerCost final : public PlayerCostModel {
  public:
   explicit PlayerCost(GameDims dims);
@@ -34,9 +35,11 @@ class PlayerCost final : public PlayerCostModel {
 
   const GameDims& dims() const override { return dims_; }
   bool ReadsInput(int j) const override;
+  std::unique_ptr<CostData> CreateData() const override;
+  void Start(const VectorCRef& x0, CostData& data) const override;
 
-  // A sum of terms needs no scratch: these ignore `data`, and the overloads without it
-  // serve direct use.
+  // `data` holds the start parameters only; the overloads without it serve direct use and
+  // give the terms that depend on the start none (CostTerm::depends_on_start).
   double StageCost(double t, const VectorCRef& x, const VectorCRef& u,
                    CostData& data) const override;
   double TerminalCost(double t, const VectorCRef& x, CostData& data) const override;
@@ -51,8 +54,19 @@ class PlayerCost final : public PlayerCostModel {
   void QuadraticizeTerminal(double t, const VectorCRef& x, MatrixRef Q, VectorRef l) const;
 
  private:
+  /// The sums, with starts[e] the start parameter of state term e (null: none).
+  double StateSum(double t, const VectorCRef& x, const double* starts) const;
+  void AddStateDerivatives(double t, const VectorCRef& x, const double* starts, VectorRef l,
+                           MatrixRef Q) const;
+  double Stage(double t, const VectorCRef& x, const VectorCRef& u, const double* starts) const;
+  void Quadratic(double t, const VectorCRef& x, const VectorCRef& u, const double* starts,
+                 StageQuadratic& out) const;
+  void Terminal(double t, const VectorCRef& x, const double* starts, MatrixRef Q,
+                VectorRef l) const;
+
   GameDims dims_;
   std::vector<StateEntry> state_terms_;
+  std::vector<char> depends_on_start_;  // per state term, asked once
   std::vector<ControlEntry> control_terms_;
   std::vector<char> reads_input_;
 };

@@ -42,6 +42,10 @@ class PlayerCostModel {
   virtual bool ReadsInput(int j) const = 0;
   /// Scratch for the evaluation methods; the default holds nothing.
   virtual std::unique_ptr<CostData> CreateData() const { return std::make_unique<CostData>(); }
+  /// Fixes in `data` what the cost reads of the game's start x0 (route progress's initial arc
+  /// length when the term leaves it to the start); every evaluation on `data` then measures
+  /// from that start. GameProblem::Start calls it; the default reads nothing. No allocation.
+  virtual void Start(const VectorCRef& /*x0*/, CostData& /*data*/) const {}
 
   virtual double StageCost(double t, const VectorCRef& x, const VectorCRef& u,
                            CostData& data) const = 0;

@@ -37,9 +37,10 @@ struct MonteCarloOptions {
   void Validate() const;
 };
 
-/// A game's scenario text, from which the perturbed games are parsed, and the nominal game.
-/// Parsing each sample anew keeps every default that depends on the start (a route_progress
-/// term's initial_arc_length) consistent with it, as if the file had been written that way.
+/// A game's scenario text (read for the players' min_speed) and the nominal game, which every
+/// sample is solved on from its own start (ScenarioSolver): the defaults that depend on the
+/// start (a route_progress term's initial_arc_length) follow it, as if the file had been
+/// written with that start.
 struct ScenarioSource {
   std::string text, source;
   Scenario nominal;
@@ -58,8 +59,9 @@ std::vector<double> SpeedFloors(const ScenarioSource& game);
 std::vector<Vector> SampleInitialStates(const ScenarioSource& game, double sigma, int samples,
                                         unsigned seed);
 
-/// The game with initial state x0 (same size as the nominal one). Throws ScenarioError if
-/// the state is invalid for the scenario (e.g. singular for the flat model).
+/// The game with initial state x0 (same size as the nominal one), parsed anew from the text
+/// (the Python module's solve from x0). Throws ScenarioError if the state is invalid for the
+/// scenario (e.g. singular for the flat model).
 Scenario WithInitialState(const ScenarioSource& game, const Vector& x0);
 
 /// Linear interpolation between closest ranks (numpy's default): with the values sorted,
@@ -98,7 +100,7 @@ struct MonteCarloStatistics {
 MonteCarloStatistics Statistics(const MonteCarloResult& result, SolverKind kind);
 
 /// Solves the nominal game with each solver, then every sample of this shard with every
-/// solver on `options.jobs` threads. Setting `*stop` ends the run early, keeping finished runs.
+/// solver on `options.jobs` threads, each reusing its solvers from sample to sample. Setting `*stop` ends the run early, keeping finished runs.
 MonteCarloResult RunMonteCarlo(const ScenarioSource& game, const MonteCarloOptions& options,
                                const SweepProgress& progress, const std::atomic<bool>* stop);
 

@@ -2,12 +2,15 @@
 // One solve of a scenario by either algorithm, and its result as JSON.
 #pragma once
 
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "flinq/flat/flat_game.hpp"
 #include "flinq/scenarios/scenario.hpp"
 #include "flinq/solver/ilq_results.hpp"
+#include "flinq/solver/ilq_solver.hpp"
 #include "flinq/solver/nash_certificate.hpp"
 
 namespace flinq {
@@ -28,6 +31,7 @@ struct OptionOverrides {
 struct SolveOutcome {
   SolverKind solver{SolverKind::kBaseline};
   IlqOptions options;    ///< what the solve used
+  Vector initial_state;  ///< the x0 (in x) the game was solved from
   IlqResults results;    ///< in the solver's coordinates: (x, u) or (ξ, z)
   Trajectory nonlinear;  ///< (x, u) for both solvers
   /// J_i of the original (x, u) game at `nonlinear`, for both solvers. For the flat solver
@@ -44,9 +48,32 @@ struct SolveOutcome {
 /// The scenario's options for `kind` with the overrides applied (validated).
 IlqOptions ResolveOptions(const Scenario& scenario, SolverKind kind,
                           const OptionOverrides& overrides);
-/// Solves the scenario's game for `kind`, from zero inputs or warm-started from an earlier
-/// outcome of the same solver; throws InvalidArgument if the flat game is unavailable
-/// (Scenario::flat_unavailable says why).
+/// One algorithm on a scenario's game, solved from any number of starts: the game and the
+/// solver with its workspace are built once (the Monte Carlo study keeps one per worker).
+/// The scenario must outlive it.
+class ScenarioSolver {
+ public:
+  /// Throws InvalidArgument if the flat game is unavailable (Scenario::flat_unavailable says
+  /// why) or the options are invalid.
+  ScenarioSolver(const Scenario& scenario, SolverKind kind, const IlqOptions& options);
+  ~ScenarioSolver();
+
+  /// Solves the game from x0 (a state of the (x, u) game; the costs that depend on the start
+  /// measure from it), from zero inputs or warm-started from an earlier outcome of the same
+  /// solver. Throws InvalidArgument on a bad x0 (one singular for the flat game, naming the
+  /// player).
+  SolveOutcome Solve(const VectorCRef& x0, const SolveOutcome* warm_start = nullptr);
+
+ private:
+  const Scenario& scenario_;
+  SolverKind kind_;
+  IlqOptions options_;
+  std::unique_ptr<IlqSolver> baseline_;
+  std::unique_ptr<FlatIlqSolver> flat_;
+  GameData game_data_;  // the (x, u) game's, for its costs at the solution
+};
+
+/// Solves the scenario's game for `kind` from its own initial state (ScenarioSolver).
 SolveOutcome SolveScenario(const Scenario& scenario, SolverKind kind, const IlqOptions& options,
                            const SolveOutcome* warm_start = nullptr);
 
@@ -63,8 +90,10 @@ double MinimumDistance(const Scenario& scenario, const Matrix& states);
 /// Largest distance of player i's position from the centre line of its lane (the polyline
 /// of its first lane_center term) over all steps; NaN if it has no lane.
 double MaxLaneDeviation(const Scenario& scenario, int player, const Matrix& states);
-/// Every J_i of `problem` along a trajectory (stage costs plus the terminal cost).
-Vector TrajectoryCosts(const GameProblem& problem, const Trajectory& trajectory);
+/// Every J_i of `problem` along a trajectory (stage costs plus the terminal cost), its costs
+/// started at x0 (GameProblem::Start).
+Vector TrajectoryCosts(const GameProblem& problem, const Trajectory& trajectory,
+                       const VectorCRef& x0);
 
 /// One named term's share of J_i along a trajectory.
 struct TermCost {
@@ -72,9 +101,10 @@ struct TermCost {
   int input_of{-1};  ///< the player whose input a control term reads; −1 for a state term
   double value{0.0};
 };
-/// J_i of the original (x, u) game split by cost term (they sum to game_costs(i)); empty
-/// when player i's cost is not a PlayerCost of named terms.
-std::vector<TermCost> CostByTerm(const Scenario& scenario, int player, const Trajectory& nonlinear);
+/// J_i of the original (x, u) game started at x0 split by cost term (they sum to
+/// game_costs(i)); empty when player i's cost is not a PlayerCost of named terms.
+std::vector<TermCost> CostByTerm(const Scenario& scenario, int player, const Trajectory& nonlinear,
+                                 const VectorCRef& x0);
 
 /// The result file of `flinq solve -o`, documented in docs/results.md and
 /// schemas/result.schema.json: scenario, solver, status, timing, per-iteration log, every

@@ -42,17 +42,27 @@ class FlatIlqSolver {
  public:
   FlatIlqSolver(FlatGame game, IlqOptions options);
 
+  /// From the flat game's initial state.
   const FlatResults& Solve();
+  /// From ξ0 = ξ(x0), x0 a nonlinear state, as IlqSolver::Solve(ξ0): one solver serves any
+  /// number of starts, allocating nothing after the first. Throws InvalidArgument, naming the
+  /// player, where ξ0 is singular.
+  const FlatResults& Solve(const VectorCRef& x0);
   /// Warm start from a trajectory in (ξ, z) and its gains, as IlqSolver::Solve.
   const FlatResults& Solve(const Trajectory& initial, const std::vector<Matrix>& feedback);
+  const FlatResults& Solve(const VectorCRef& x0, const Trajectory& initial,
+                           const std::vector<Matrix>& feedback);
   const FlatGame& game() const { return game_; }
   IlqSolver& solver() { return solver_; }
 
  private:
   const FlatResults& MapBack();
+  /// ξ0 = ξ(x0), checked.
+  const Vector& FlatStart(const VectorCRef& x0);
   FlatGame game_;
   IlqSolver solver_;
   FlatResults results_;
+  Vector xi0_;
 };
 
 }  // namespace flinq

@@ -40,6 +40,8 @@ class TransformedCost final : public PlayerCostModel {
   const GameDims& dims() const override { return flat_->dims(); }
   bool ReadsInput(int j) const override { return reads_input_[j]; }
   std::unique_ptr<CostData> CreateData() const override;
+  /// Starts the x-space cost at x0 = λ(ξ0).
+  void Start(const VectorCRef& xi0, CostData& data) const override;
 
   double StageCost(double t, const VectorCRef& xi, const VectorCRef& z,
                    CostData& data) const override;

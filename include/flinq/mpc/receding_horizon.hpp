@@ -96,7 +96,8 @@ class RecedingHorizonPlanner {
   /// The warm start of the last replan, in the solver's coordinates (tests compare with it).
   const Trajectory& warm_start() const { return warm_.nominal; }
   const std::vector<Matrix>& warm_feedback() const { return warm_.feedback; }
-  /// The receding game the warm solver solves (costs on the planner's clock).
+  /// The receding game the warm solver solves (costs on the planner's clock, started at the
+  /// scenario's start).
   std::shared_ptr<const GameProblem> receding_problem() const { return receding_problem_; }
   /// The replans' solver options: max_time_s is budget_s less budget_margin_s().
   const IlqOptions& warm_options() const { return warm_options_; }

@@ -28,8 +28,9 @@ struct GameData {
 /// Immutable description of a game on the grid t_k = initial_time + k·dt, k = 0 … K, with
 /// the operations every algorithm performs on it. dt (and the integrator) belong to
 /// `dynamics`. `initial_state` is the default x0; every operation takes its x0 as an argument,
-/// so that one problem serves any number of starts. The operations write into caller storage
-/// and `data`, and allocate nothing.
+/// so that one problem serves any number of starts. Costs that depend on the start (a route's
+/// initial arc length left to the start) read it from `data`, where Start puts it. The
+/// operations write into caller storage and `data`, and allocate nothing.
 struct GameProblem {
   std::shared_ptr<const DiscreteDynamics> dynamics;
   std::vector<std::shared_ptr<const PlayerCostModel>> costs;  ///< one per player
@@ -44,7 +45,11 @@ struct GameProblem {
   double dt() const { return dynamics->dt(); }
   double time(int k) const { return initial_time + k * dt(); }
 
+  /// Scratch for the operations, its costs started at initial_state.
   GameData CreateData() const;
+  /// Starts every player's cost at x0 in `data` (PlayerCostModel::Start): the costs that
+  /// depend on the start measure from x0 until the next Start. No allocation.
+  void Start(const VectorCRef& x0, GameData& data) const;
 
   /// x_0 = x0, x_{k+1} = f(x_k, u_k) with u_k written by `control(k, x_k, u_k)` (u_k a
   /// Vector of size nu, x_k a column of out.states). True if every state and input is finite.

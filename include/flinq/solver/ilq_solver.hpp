@@ -53,7 +53,10 @@ class IlqSolver {
   IlqSolver(std::shared_ptr<const GameProblem> problem, IlqOptions options);
 
   /// Starts from zero inputs at x0 (the problem's initial_state when omitted). One solver
-  /// serves any number of initial states; after the first solve none allocates.
+  /// serves any number of initial states; after the first solve none allocates. Every solve,
+  /// cold or warm, poses the game from its x0: the costs that depend on the start are started
+  /// there (GameProblem::Start). A caller whose game has another reference start (a replan
+  /// of a game that began elsewhere) says so in its costs, as mpc::RecedingHorizonPlanner does.
   const IlqResults& Solve();
   const IlqResults& Solve(const VectorCRef& x0);
   /// Starts at x0 from the rollout of u_k = û_k − P_k (x_k − x̂_k) about a given trajectory

@@ -135,7 +135,8 @@ class NashCertifier {
   /// Validates problem and options (throws InvalidArgument).
   NashCertifier(std::shared_ptr<const GameProblem> problem, CertificateOptions options);
 
-  /// Certifies the trajectory (x̂, û) with the gains P_k. Throws InvalidArgument on wrong
+  /// Certifies the trajectory (x̂, û) with the gains P_k, for the game posed from x̂_0 (the
+  /// costs started there, as IlqSolver::Solve starts them). Throws InvalidArgument on wrong
   /// shapes, non-finite entries, or a trajectory that is not the rollout of its controls
   /// from its own initial state x̂_0.
   const CertificateResults& Certify(const Trajectory& solution,
