@@ -86,6 +86,7 @@ target_link_libraries(flinq_solver PUBLIC flinq::models flinq::costs flinq::lq)
 flinq_add_library(flat
   src/flat/transformed_cost.cpp
   src/flat/flat_game.cpp
+  src/flat/flat_state_distance.cpp
 )
 target_link_libraries(flinq_flat PUBLIC flinq::solver)
 

@@ -5,6 +5,7 @@
 #include <utility>
 
 #include "flinq/core/check.hpp"
+#include "flinq/flat/flat_state_distance.hpp"
 #include "flinq/flat/transformed_cost.hpp"
 #include "flinq/models/joint_dynamics.hpp"
 
@@ -25,6 +26,7 @@ FlatGame MakeFlatGame(std::shared_ptr<const FlatJointDynamics> flat,
   flat->ToFlatState(x0, problem->initial_state);
   problem->horizon = horizon;
   problem->initial_time = initial_time;
+  problem->state_distance = std::make_shared<FlatStateDistance>(flat);
   problem->Validate();
   std::string reason;
   FLINQ_THROW_UNLESS(flat->IsAdmissible(problem->initial_state, &reason),

@@ -88,15 +88,6 @@ bool FlatJointDynamics::IsAdmissible(const VectorCRef& xi, std::string* reason) 
   return true;
 }
 
-bool FlatJointDynamics::IsHeading(int dim) const {
-  const GameDims& d = dims();
-  for (int i = 0; i < num_players(); ++i) {
-    const int heading = players_[i]->dynamics().heading_index();
-    if (heading >= 0 && dim == d.state_offset(i) + heading) return true;
-  }
-  return false;
-}
-
 void FlatJointDynamics::ToFlatState(const VectorCRef& x, VectorRef xi) const {
   const GameDims& d = dims();
   for (int i = 0; i < num_players(); ++i) {

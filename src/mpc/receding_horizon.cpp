@@ -325,8 +325,12 @@ void RecedingHorizonPlanner::Accept(const IlqResults* results, bool first) {
 }
 
 void RecedingHorizonPlanner::MapStates(Plan& plan) {
+  if (options_.solver != SolverKind::kFlat) {
+    plan.states = plan.nominal.states;
+    return;
+  }
   for (int k = 0; k < plan.nominal.states.cols(); ++k) {
-    game_->dynamics->ToNonlinearState(plan.nominal.states.col(k), plan.states.col(k));
+    scenario_.flat.flat->FromFlatState(plan.nominal.states.col(k), plan.states.col(k));
   }
 }
 

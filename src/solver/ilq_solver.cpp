@@ -47,8 +47,8 @@ IlqWorkspace::IlqWorkspace(const GameProblem& problem, int max_log)
       best(current),
       best_feedback(strategy.P),
       x0(problem.initial_state),
-      x_trial(Vector::Zero(problem.dims().nx())),
-      x_reference(Vector::Zero(problem.dims().nx())),
+      distance_data(problem.state_distance ? problem.state_distance->CreateData() : nullptr),
+      state_difference(Vector::Zero(problem.dims().nx())),
       cost_history(Matrix::Zero(problem.dims().num_players(), max_log)),
       stationarity_history(cost_history),
       gradient_history(cost_history),
@@ -153,7 +153,9 @@ void IlqSolver::BuildLqGame(const Trajectory& trajectory, PhaseTimes& times) {
 }
 
 bool IlqSolver::WithinTrustRegion(const Trajectory& trial, const Trajectory& reference) {
-  if (!options_.trust_region_in_nonlinear_state) {
+  const StateDistance* distance =
+      options_.trust_region_in_nonlinear_state ? problem_->state_distance.get() : nullptr;
+  if (distance == nullptr) {
     double largest = 0.0;
     if (options_.trust_region_dims.empty()) {
       largest = (trial.states - reference.states).cwiseAbs().maxCoeff();
@@ -165,18 +167,16 @@ bool IlqSolver::WithinTrustRegion(const Trajectory& trial, const Trajectory& ref
     }
     return largest < options_.trust_region;
   }
-  const DiscreteDynamics& dynamics = *problem_->dynamics;
   const int nx = problem_->dims().nx();
   const bool all_dims = options_.trust_region_dims.empty();
   const int count = all_dims ? nx : static_cast<int>(options_.trust_region_dims.size());
+  Vector& difference = workspace_.state_difference;
   for (int k = 0; k <= problem_->horizon; ++k) {
-    dynamics.ToNonlinearState(trial.states.col(k), workspace_.x_trial);
-    dynamics.ToNonlinearState(reference.states.col(k), workspace_.x_reference);
+    distance->Difference(trial.states.col(k), reference.states.col(k), difference,
+                         *workspace_.distance_data);
     for (int c = 0; c < count; ++c) {
       const int d = all_dims ? c : options_.trust_region_dims[c];
-      double gap = workspace_.x_trial(d) - workspace_.x_reference(d);
-      if (dynamics.IsHeading(d)) gap = std::remainder(gap, 2.0 * kPi);
-      if (!(std::abs(gap) < options_.trust_region)) return false;
+      if (!(std::abs(difference(d)) < options_.trust_region)) return false;
     }
   }
   return true;

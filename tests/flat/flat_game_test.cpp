@@ -179,7 +179,7 @@ TEST(FlatIlqSolver, TrustRegionCanBeMeasuredInTheNonlinearState) {
       for (int k = 0; k < x.cols(); ++k) {
         for (int d = 0; d < x.rows(); ++d) {
           double gap = x(d, k) - previous(d, k);
-          if (flat.IsHeading(d)) gap = std::remainder(gap, 2.0 * kPi);
+          if (d == 2 || d == 6) gap = std::remainder(gap, 2.0 * kPi);  // the headings
           EXPECT_LT(std::abs(gap), 0.3) << "iteration " << record.iteration;
         }
       }
@@ -190,9 +190,29 @@ TEST(FlatIlqSolver, TrustRegionCanBeMeasuredInTheNonlinearState) {
   const FlatResults& r = solver.Solve();
   EXPECT_EQ(r.flat.status, SolveStatus::kConverged) << r.flat.message;
   EXPECT_GT(backtracks, 0);
-  EXPECT_TRUE(flat.IsHeading(2));
-  EXPECT_TRUE(flat.IsHeading(6));
-  EXPECT_FALSE(flat.IsHeading(3));
+}
+
+// The flat game's trust region distance is λ(a) − λ(b), its headings (entries 2 and 6 of two
+// unicycles) modulo 2π: headings 2π − 0.1 apart are 0.1 apart.
+TEST(FlatStateDistance, MeasuresInXWithHeadingsModulo2Pi) {
+  const FlatGame game = MakeTransformedFlatGame(*MakeTwoUnicycles(), false);
+  ASSERT_NE(game.problem->state_distance, nullptr);
+  const StateDistance& distance = *game.problem->state_distance;
+  auto data = distance.CreateData();
+  Vector xa(8), xb(8);
+  xa << 1.0, 2.0, kPi - 0.05, 3.0, -1.0, 0.5, 0.3, 2.0;
+  xb << 0.5, 2.5, -kPi + 0.05, 2.0, -1.5, 0.0, 0.1, 1.0;
+  Vector a(8), b(8), difference(8);
+  game.flat->ToFlatState(xa, a);
+  game.flat->ToFlatState(xb, b);
+  distance.Difference(a, b, difference, *data);
+  Vector expected = xa - xb;
+  expected(2) = -0.1;
+  EXPECT_TRUE(difference.isApprox(expected, 1e-12)) << difference.transpose();
+  EXPECT_NEAR(difference(6), 0.2, 1e-12);   // an unwrapped heading gap stays as it is
+  EXPECT_GT((difference - (a - b)).norm(), 0.5);  // not ξ's difference
+  distance.Difference(b, a, difference, *data);
+  EXPECT_NEAR(difference(2), 0.1, 1e-12);
 }
 
 TEST(FlatIlqSolver, SolvesCostsWrittenDirectlyOnXiAndZ) {

@@ -11,8 +11,8 @@
 
 namespace flinq {
 
-/// A game on the flat system: `problem` has the FlatJointDynamics `flat`, costs in (ξ, z)
-/// and initial state ξ0 = ξ(x0).
+/// A game on the flat system: `problem` has the FlatJointDynamics `flat`, costs in (ξ, z),
+/// initial state ξ0 = ξ(x0) and the FlatStateDistance of `flat` (a trust region in x).
 struct FlatGame {
   std::shared_ptr<const FlatJointDynamics> flat;
   std::shared_ptr<const GameProblem> problem;

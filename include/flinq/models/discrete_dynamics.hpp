@@ -40,11 +40,6 @@ class DiscreteDynamics {
   /// False where the model is undefined (e.g. a singular feedback linearization); `reason`
   /// names the player and the cause. The default accepts every finite state.
   virtual bool IsAdmissible(const VectorCRef& x, std::string* reason = nullptr) const;
-  /// The nonlinear state x that a solver state stands for (identity unless the solver works
-  /// in other coordinates, as the flat system does with x = λ(ξ)).
-  virtual void ToNonlinearState(const VectorCRef& state, VectorRef x) const { x = state; }
-  /// Whether entry `dim` of the nonlinear state is a heading angle (compared modulo 2π).
-  virtual bool IsHeading(int /*dim*/) const { return false; }
 
  protected:
   DiscreteDynamics(GameDims dims, double dt);

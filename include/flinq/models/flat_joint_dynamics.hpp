@@ -36,8 +36,6 @@ class FlatJointDynamics final : public DiscreteDynamics {
   JacobianSparsity sparsity() const override { return JacobianSparsity::PerPlayer(dims()); }
   /// False if any player's ξ_i is singular; `reason` names the player.
   bool IsAdmissible(const VectorCRef& xi, std::string* reason = nullptr) const override;
-  void ToNonlinearState(const VectorCRef& xi, VectorRef x) const override { FromFlatState(xi, x); }
-  bool IsHeading(int dim) const override;
 
   void ToFlatState(const VectorCRef& x, VectorRef xi) const;
   void FromFlatState(const VectorCRef& xi, VectorRef x) const;

@@ -12,6 +12,7 @@
 #include "flinq/costs/player_cost_model.hpp"
 #include "flinq/lq/lq_game.hpp"
 #include "flinq/models/discrete_dynamics.hpp"
+#include "flinq/solver/state_distance.hpp"
 
 namespace flinq {
 
@@ -37,6 +38,9 @@ struct GameProblem {
   Vector initial_state;
   int horizon{0};  ///< K, the number of steps
   double initial_time{0.0};
+  /// What a trust region measured in the problem's own distance
+  /// (IlqOptions::trust_region_in_nonlinear_state) measures; null: the states' difference.
+  std::shared_ptr<const StateDistance> state_distance;
 
   /// Throws InvalidArgument naming the field at fault: null dynamics or cost, a cost per
   /// player, matching dims, initial_state size and finiteness, horizon ≥ 1.

@@ -52,9 +52,10 @@ struct IlqOptions {
   double trust_region{10.0};  ///< ε: trial accepted iff ‖x_k − x̂_k‖∞ < ε ∀k
   /// State dims the trust region measures; empty means all.
   std::vector<int> trust_region_dims;
-  /// Measure the trust region on the nonlinear state x = λ(ξ) instead of the solver's state
-  /// (differs only for flat games; headings are compared modulo 2π). The reference code
-  /// measured it this way; the paper, and the default, measure it in ξ.
+  /// Measure the trust region with the problem's GameProblem::state_distance instead of the
+  /// difference of the solver's states: the flat game's measures the nonlinear state
+  /// x = λ(ξ), headings modulo 2π, as the reference code did; the paper, and the default,
+  /// measure ξ. Problems without a distance measure their states either way.
   bool trust_region_in_nonlinear_state{false};
   /// Added to the diagonal of each R_ii in the LQ step (a fixed Levenberg–Marquardt damping);
   /// the stationarity and second-order tests see the undamped game.

@@ -28,7 +28,9 @@ struct IlqWorkspace {
   Trajectory best;              // the iterate a time-limited solve returns
   std::vector<Matrix> best_feedback;
   Vector x0;                    // the initial state of the current solve
-  Vector x_trial, x_reference;  // nonlinear states for a trust region measured in x
+  // A trust region in the problem's distance: its scratch (null without one) and a ⊖ b.
+  std::unique_ptr<StateDistanceData> distance_data;
+  Vector state_difference;
   Matrix cost_history;          // N × (max_log): J_i after each iteration
   Matrix stationarity_history;  // N × (max_log): σ_i of each iterate
   Matrix gradient_history;      // N × (max_log): ‖∇_{u_i} J_i‖₂ of each iterate
