@@ -28,7 +28,9 @@ struct IlqWorkspace {
   Trajectory best;              // the iterate a time-limited solve returns
   std::vector<Matrix> best_feedback;
   Vector x0;                    // the initial state of the current solve
-  Vector x_trial, x_reference;  // nonlinear states for a trust region measured in x
+  // A trust region in the problem's distance: its scratch (null without one) and a ⊖ b.
+  std::unique_ptr<StateDistanceData> distance_data;
+  Vector state_difference;
   Matrix cost_history;          // N × (max_log): J_i after each iteration
   Matrix stationarity_history;  // N × (max_log): σ_i of each iterate
   Matrix gradient_history;      // N × (max_log): ‖∇_{u_i} J_i‖₂ of each iterate
@@ -54,7 +56,10 @@ class IlqSolver {
   IlqSolver(std::shared_ptr<const GameProblem> problem, IlqOptions options);
 
   /// Starts from zero inputs at x0 (the problem's initial_state when omitted). One solver
-  /// serves any number of initial states; after the first solve none allocates.
+  /// serves any number of initial states; after the first solve none allocates. Every solve,
+  /// cold or warm, poses the game from its x0: the costs that depend on the start are started
+  /// there (GameProblem::Start). A caller whose game has another reference start (a replan
+  /// of a game that began elsewhere) says so in its costs, as mpc::RecedingHorizonPlanner does.
   const IlqResults& Solve();
   const IlqResults& Solve(const VectorCRef& x0);
   /// Starts at x0 from the rollout of u_k = û_k − P_k (x_k − x̂_k) about a given trajectory
