@@ -61,7 +61,8 @@ const FileOption kFileOptions[] = {
     {"solver.step_decay", ValueKind::kNumber, "NUMBER",
      "factor in (0, 1) by which a backtrack shrinks the step"},
     {"solver.control_regularization", ValueKind::kNumber, "NUMBER",
-     ">= 0, added to each player's own input Hessian R_ii in the LQ step"},
+     ">= 0, added to each player's own input Hessian R_ii in the LQ step until the\n"
+     "solve first converges, then dropped (docs/algorithm.md, polishing)"},
     {"solver.adaptive_damping", ValueKind::kSwitch, "",
      "retry a singular LQ step with Levenberg-Marquardt damping instead of\n"
      "ending the solve (docs/algorithm.md)"},

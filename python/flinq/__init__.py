@@ -551,6 +551,13 @@ def closed_loop(game: Union[Game, str, os.PathLike, Mapping[str, Any]], solver: 
     replan_every = _count("replan_every", replan_every, 1, game.horizon - 1)
     if duration is not None and not _nonnegative("duration", duration) > 0:
         raise ValueError(f"duration must be a positive number of seconds or None, got {duration!r}")
+    if duration is not None:
+        steps = math.floor(duration / game.dt + 1e-9)
+        if steps < 1:
+            raise ValueError(f"duration must cover at least one step of {game.dt} s, got {duration!r}")
+        if horizon == "shrinking" and steps > game.horizon:
+            raise ValueError(f"duration must not exceed K·dt = {game.horizon * game.dt} s with "
+                             f"horizon='shrinking', got {duration!r}")
     fields = _flinq.closed_loop(
         game._native, solver, horizon, time_reference,
         _milliseconds_to_seconds("budget_ms", budget_ms),

@@ -71,6 +71,9 @@ PlayerCost& PlayerCost::AddControlTerm(int player, std::shared_ptr<const CostTer
                      "control term '" << term->name() << "' reads " << term->required_dim()
                                       << " entries but player " << player
                                       << "'s input has k = " << dims_.input_dim(player));
+  FLINQ_THROW_UNLESS(!term->depends_on_start(),
+                     "control term '" << term->name()
+                                      << "' depends on the start state, which inputs do not have");
   reads_input_[player] = 1;
   control_terms_.push_back({player, std::move(term)});
   return *this;

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "flinq/solver/game_builder.hpp"
 
+#include <algorithm>
 #include <utility>
 
 #include "flinq/core/check.hpp"
@@ -51,11 +52,20 @@ std::shared_ptr<GameProblem> GameBuilder::Build() const {
   const GameDims& dims = problem->dims();
   std::vector<std::shared_ptr<PlayerCost>> costs;
   for (int i = 0; i < dims.num_players(); ++i) costs.push_back(std::make_shared<PlayerCost>(dims));
+  const int n = dims.num_players();
   for (const Term& entry : terms_) {
-    if (entry.owner < 0) {
-      costs[entry.player]->AddStateTerm(entry.term);
-    } else {
-      costs[entry.player]->AddControlTerm(entry.owner, entry.term);
+    FLINQ_THROW_UNLESS(entry.player < n && entry.owner < n,
+                       "player " << std::max(entry.player, entry.owner)
+                                 << ": a handle of another builder, this game has " << n
+                                 << " players");
+    try {
+      if (entry.owner < 0) {
+        costs[entry.player]->AddStateTerm(entry.term);
+      } else {
+        costs[entry.player]->AddControlTerm(entry.owner, entry.term);
+      }
+    } catch (const InvalidArgument& error) {
+      FLINQ_THROW_UNLESS(false, "player " << entry.player << ": " << error.what());
     }
   }
   problem->costs.assign(costs.begin(), costs.end());

@@ -210,6 +210,7 @@ double IlqSolver::StallDamping() const {
 void IlqSolver::StartPolishing(int p) {
   IlqWorkspace& ws = workspace_;
   ws.polishing = true;
+  ws.damping = 0.0;
   ws.stall_origin = p;
 }
 
@@ -262,6 +263,7 @@ IlqSolver::Outcome IlqSolver::SolveLqGame(int p) {
   results_.phase_times.lq_solve_s += SecondsSince(start);
   if (status == LqSolveStatus::kSuccess) return {};
   std::ostringstream why;
+  if (ws.polishing) why << "converged with damped steps, then undamped: ";
   why << "the LQ game of iteration " << p + 1 << " is "
       << (status == LqSolveStatus::kSingular ? "singular" : "not finite") << " at step "
       << lq_solver_.failed_stage();

@@ -6,7 +6,7 @@ set(consume_package_args -DFLINQ_BUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${
 add_test(NAME package_install
          COMMAND ${CMAKE_COMMAND} ${consume_package_args} -DMODE=install
                  -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install
-                 -DPROGRAMS=crossing_unicycles,receding_horizon
+                 -DPROGRAMS=crossing_unicycles,receding_horizon,readme_library
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/consume_package.cmake)
 add_test(NAME package_build_tree
          COMMAND ${CMAKE_COMMAND} ${consume_package_args} -DMODE=build_tree

@@ -98,7 +98,17 @@ TEST(GameBuilder, RejectsBadPlayersAndTermsNamingThem) {
         game.AddStateTerm(a, std::make_shared<QuadraticCost>("far", 1.0, std::vector<int>{4}));
         game.Build();
       },
-      "far");
+      "player 0: state term 'far' reads 5 entries");
+  ExpectInvalid(
+      [&] {
+        GameBuilder small(dt, 10), large(dt, 10);
+        large.AddPlayer(unicycle, Vector::Zero(4));
+        const PlayerHandle second = large.AddPlayer(unicycle, Vector::Zero(4));
+        const PlayerHandle a = small.AddPlayer(unicycle, Vector::Zero(4));
+        small.AddControlTerm(a, second, std::make_shared<QuadraticCost>("u", 1.0, std::vector<int>{0}));
+        small.Build();
+      },
+      "player 1: a handle of another builder");
 }
 
 }  // namespace
