@@ -8,12 +8,17 @@ Prints the markdown table: deadline misses, latency percentiles over all replans
 
 Usage, from the repository root after building: python3 bench/closed_loop_study.py [RUNS]"""
 import json
+import os
 import subprocess
 import sys
 import tempfile
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "scripts"))
+from certificate_table import measured_at  # noqa: E402
+
 runs = sys.argv[1] if len(sys.argv) > 1 else "100"
-print(f"`python3 bench/closed_loop_study.py {runs}`: per row `./build/flinq mpc GAME --solver S "
+print(f"Measured at commit {measured_at()} by `python3 bench/closed_loop_study.py {runs}`: per row "
+      f"`./build/flinq mpc GAME --solver S "
       f"--runs {runs} --perturb 0.5 --budget-ms 20 --jobs 2 --seed 1`.")
 print()
 print("| game | solver | runs | replans | deadline misses | fallbacks | latency p50 / p99 / max (ms) "

@@ -3,8 +3,12 @@
 """The closed-loop table of docs/mpc.md: `flinq mpc` on every bundled game, each solver, both
 horizon modes, no noise, replanning every step. Run from the repository root after building:
 python3 bench/mpc_table.py [extra flinq mpc options]. Writes its JSON files to /tmp."""
-import json, subprocess, sys, statistics
+import json, os, subprocess, sys, statistics
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "scripts"))
+from certificate_table import measured_at  # noqa: E402
 args = sys.argv[1:]
+print(f"Measured at commit {measured_at()} by `python3 bench/mpc_table.py`.")
+print()
 print("| game | solver | horizon | replans | iterations mean / max | latency p50 / p99 / max (ms) | max distance from open loop (m) | min distance (m) |")
 print("|---|---|---|---|---|---|---|---|")
 for g in ["intersection","overtaking","roundabout","two_unicycles"]:
