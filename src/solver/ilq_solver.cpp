@@ -19,11 +19,8 @@ using Clock = std::chrono::steady_clock;
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr int kNonmonotoneMemory = 5;  // iterates the stationarity line search compares with
-// Adaptive damping of a singular LQ step climbs the ladder until the LQ game solves, then
-// falls a rung per iteration, to 0 below the first.
-constexpr double kMinDamping = DampingLadder::kFirst;
-constexpr double kMaxDamping = DampingLadder::kLast;
-constexpr double kDampingFactor = DampingLadder::kFactor;
+// Prefixes the end of a solve whose damped convergence the undamped steps did not confirm.
+constexpr const char* kPolishingFailed = "converged with damped steps, then undamped: ";
 
 double SecondsSince(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
@@ -216,8 +213,8 @@ void IlqSolver::StartPolishing(int p) {
 
 void IlqSolver::RelaxDamping() {
   IlqWorkspace& ws = workspace_;
-  ws.damping /= kDampingFactor;
-  if (ws.damping < kMinDamping) ws.damping = 0.0;
+  ws.damping /= DampingLadder::kFactor;
+  if (ws.damping < DampingLadder::kFirst) ws.damping = 0.0;
 }
 
 LqSolveStatus IlqSolver::SolveDamped(double damping) {
@@ -255,15 +252,17 @@ IlqSolver::Outcome IlqSolver::SolveLqGame(int p) {
   double damping = std::max(ws.damping, StallDamping());
   LqSolveStatus status = SolveDamped(damping);
   while (status != LqSolveStatus::kSuccess && options_.adaptive_damping &&
-         damping < kMaxDamping) {
-    damping = ws.damping = std::min(kMaxDamping, std::max(kMinDamping, damping * kDampingFactor));
+         damping < DampingLadder::kLast) {
+    // A singular step climbs the ladder until the LQ game solves (RelaxDamping descends it).
+    const double raised = std::max(DampingLadder::kFirst, damping * DampingLadder::kFactor);
+    damping = ws.damping = std::min(DampingLadder::kLast, raised);
     status = SolveDamped(damping);
   }
   results_.log[p].damping = damping;
   results_.phase_times.lq_solve_s += SecondsSince(start);
   if (status == LqSolveStatus::kSuccess) return {};
   std::ostringstream why;
-  if (ws.polishing) why << "converged with damped steps, then undamped: ";
+  if (ws.polishing) why << kPolishingFailed;
   why << "the LQ game of iteration " << p + 1 << " is "
       << (status == LqSolveStatus::kSingular ? "singular" : "not finite") << " at step "
       << lq_solver_.failed_stage();
@@ -352,7 +351,7 @@ IlqSolver::Outcome IlqSolver::Test(int p) const {
       !(workspace_.best_measure(p) <= options_.stall_decrease * workspace_.best_measure(p - window))) {
     std::ostringstream why;
     if (workspace_.polishing) {
-      why << "converged with damped steps, then undamped: ";
+      why << kPolishingFailed;
     } else if (workspace_.stall_level > 0) {
       why << "after " << workspace_.stall_level << " raises of the damping, ";
     }
