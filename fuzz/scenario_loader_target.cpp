@@ -17,6 +17,20 @@ constexpr const char* kSource = "<fuzz>";
 const char* const kTopLevelKeys[] = {"name",      "description", "dt",      "horizon", "integrator",
                                      "substeps",  "polylines",   "players", "solver",  "flat"};
 
+/// A key as a ScenarioError shows it: a problem is one line, so a newline, return
+/// or tab is escaped and any other control character becomes '?'.
+std::string Shown(const std::string& key) {
+  std::string shown;
+  for (const char c : key) {
+    if (c == '\n' || c == '\r' || c == '\t') {
+      shown += c == '\n' ? "\\n" : c == '\r' ? "\\r" : "\\t";
+    } else {
+      shown += (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) ? '?' : c;
+    }
+  }
+  return shown;
+}
+
 /// Whether `path` is "top level" or starts at one of the root object's keys or the file's
 /// top-level keys: the problem is located in the file, not a library's message passed through.
 bool IsJsonPath(const std::string& path, const nlohmann::json& root) {
@@ -24,7 +38,7 @@ bool IsJsonPath(const std::string& path, const nlohmann::json& root) {
   if (root.is_array()) return path.compare(0, 1, "[") == 0;  // only a too deep one gets a path
   if (!root.is_object()) return false;
   std::vector<std::string> keys(std::begin(kTopLevelKeys), std::end(kTopLevelKeys));
-  for (const auto& item : root.items()) keys.push_back(item.key());
+  for (const auto& item : root.items()) keys.push_back(Shown(item.key()));
   for (const std::string& key : keys) {
     if (path.compare(0, key.size(), key) != 0) continue;
     if (path.size() == key.size() || path[key.size()] == '.' || path[key.size()] == '[') {

@@ -1,13 +1,13 @@
 #!/usr/bin/env bash
 # The second half of CI (README's "# tests" line runs it after the plain gcc build and tests):
 # a clang build with AddressSanitizer + UndefinedBehaviorSanitizer that runs the whole test
-# suite again, then each libFuzzer target for a bounded time. Fails on any test failure,
+# suite again, then each libFuzzer target on a fixed, seeded set of inputs. Fails on any test failure,
 # sanitizer report, or fuzzer finding.
-# Usage: bash scripts/ci-sanitizers.sh [build dir, default build-san] [seconds per fuzzer, default 45]
+# Usage: bash scripts/ci-sanitizers.sh [build dir, default build-san] [seconds per fuzzer at most, default 90]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build-san}
-fuzz_seconds=${2:-45}
+fuzz_seconds=${2:-90}
 
 phase_start=$SECONDS
 phase() {
