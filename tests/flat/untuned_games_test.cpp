@@ -93,7 +93,7 @@ TEST_P(BundledTransformedGame, ConvergesToACertifiedSensibleEquilibrium) {
 
 INSTANTIATE_TEST_SUITE_P(Flat, UntunedGame,
                          ::testing::Values("intersection_2car", "highway_merge_3car",
-                                           "crossing_4car"));
+                                           "lane_swap_2car", "crossing_4car"));
 INSTANTIATE_TEST_SUITE_P(Flat, BundledTransformedGame,
                          ::testing::Values("intersection", "overtaking", "roundabout"));
 

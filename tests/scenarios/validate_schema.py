@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 # SPDX-License-Identifier: BSD-3-Clause
-"""Validates the bundled scenarios and the LQ test files against scenarios/schema.json, and
+"""Validates the bundled and untuned scenarios and the LQ test files against scenarios/schema.json, and
 checks that the schema rejects files the loader rejects (so that a schema accepting anything
 fails this test). Usage: validate_schema.py REPO_ROOT [FILE ...]; extra files must be valid."""
 import copy
@@ -17,8 +17,9 @@ def main() -> int:
     jsonschema.Draft202012Validator.check_schema(schema)
     validator = jsonschema.Draft202012Validator(schema)
 
-    files = sorted((root / "scenarios").glob("*.json")) + sorted(
-        (root / "tests/scenarios/data").glob("*.json")) + [pathlib.Path(f) for f in sys.argv[2:]]
+    files = [path for folder in ["scenarios", "scenarios/untuned", "tests/scenarios/data"]
+             for path in sorted((root / folder).glob("*.json"))] + [
+                 pathlib.Path(f) for f in sys.argv[2:]]
     files = [f for f in files if f.name != "schema.json"]
     failures = 0
     for path in files:
