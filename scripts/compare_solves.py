@@ -3,7 +3,10 @@
 same status and iteration count, and states and controls within a tolerance; the strategies'
 largest difference and that of the first iteration's trajectory change are printed too.
 
-    python3 scripts/compare_solves.py BEFORE_FLINQ AFTER_FLINQ [--tol 1e-9]
+    python3 scripts/compare_solves.py BEFORE_FLINQ AFTER_FLINQ [--tol 1e-9] [--games G ...]
+
+G is a bundled game's name or a scenario file (default: the four bundled games); --solvers
+likewise (default: both).
 
 Exit code 0 when every pair agrees, 1 otherwise. Used to check that a speed change to the
 LQ solve leaves results unchanged (docs/PERFORMANCE.md)."""
@@ -40,11 +43,13 @@ def main():
     parser.add_argument("before")
     parser.add_argument("after")
     parser.add_argument("--tol", type=float, default=1e-9)
+    parser.add_argument("--games", nargs="+", default=GAMES)
+    parser.add_argument("--solvers", nargs="+", default=SOLVERS)
     args = parser.parse_args()
     ok = True
     with tempfile.TemporaryDirectory() as tmp:
-        for game in GAMES:
-            for solver in SOLVERS:
+        for game in args.games:
+            for solver in args.solvers:
                 r0 = solve(args.before, game, solver, Path(tmp) / "before.json")
                 r1 = solve(args.after, game, solver, Path(tmp) / "after.json")
                 def diff(keys):
@@ -57,7 +62,7 @@ def main():
                 same = (r0["status"], r0["iterations"]) == (r1["status"], r1["iterations"])
                 good = same and trajectory <= args.tol
                 ok &= good
-                print(f"{game:14s} {solver:8s} {r0['status']:>10s}/{r1['status']:<10s} "
+                print(f"{Path(game).stem:14s} {solver:8s} {r0['status']:>10s}/{r1['status']:<10s} "
                       f"it. {r0['iterations']:4d}/{r1['iterations']:<4d} trajectory {trajectory:.1e} "
                       f"strategy {strategy:.1e} first step {first:.1e} {'ok' if good else 'DIFFERS'}")
     sys.exit(0 if ok else 1)
