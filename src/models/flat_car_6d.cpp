@@ -18,7 +18,7 @@ constexpr int kStateDim = 6, kInputDim = 2;
 constexpr int kNumJetVars = 6;
 constexpr int kNumFlatVars = kNumJetVars - kInputDim;
 using CarJet = Jet<kNumJetVars>;
-using CarDual = flat_model_internal::Dual<kNumJetVars>;
+using CarDual = flat_model_internal::Dual<kNumFlatVars>;
 constexpr std::array<const char*, kStateDim> kFlatNames = {"p_x", "p_y", "v_x",
                                                            "v_y", "a_x", "a_y"};
 // flat_map_scatter.hpp reads (v_x, v_y) at these indices.
@@ -132,36 +132,49 @@ bool FlatCar6D::IsSingular(const VectorCRef& xi, std::string* reason) const {
   return flat_model_internal::SpeedIsSingular(xi, kFlatNames, min_speed_, reason);
 }
 
-namespace {
-
-// λ's tail (θ, φ, v, a) and u = (ω, j) at (ξ, z), differentiated with D (Jet or Dual), into
-// `out` (all of it for Jet, the first-order members for Dual).
-template <typename D>
-void FillMaps(const VectorCRef& xi, const VectorCRef& z, double length, FlatMapDerivatives& out) {
+void FlatCar6D::MapDerivatives(const VectorCRef& xi, const VectorCRef& z,
+                               FlatMapDerivatives& out) const {
   flat_model_internal::CheckMapDerivativesArguments("FlatCar6D", xi, z, out, kStateDim, kInputDim);
-  const D vx = D::Variable(xi(FlatCar6D::kVx), 0);
-  const D vy = D::Variable(xi(FlatCar6D::kVy), 1);
-  const D ax = D::Variable(xi(FlatCar6D::kAx), 2);
-  const D ay = D::Variable(xi(FlatCar6D::kAy), 3);
-  const D z1 = D::Variable(z(0), 4);
-  const D z2 = D::Variable(z(1), 5);
-  std::array<D, kNumFlatVars> x_tail;
-  std::array<D, kInputDim> u;
+  const CarJet vx = CarJet::Variable(xi(kVx), 0);
+  const CarJet vy = CarJet::Variable(xi(kVy), 1);
+  const CarJet ax = CarJet::Variable(xi(kAx), 2);
+  const CarJet ay = CarJet::Variable(xi(kAy), 3);
+  const CarJet z1 = CarJet::Variable(z(0), 4);
+  const CarJet z2 = CarJet::Variable(z(1), 5);
+  std::array<CarJet, kNumFlatVars> x_tail;
+  std::array<CarJet, kInputDim> u;
+  const double length = inter_axle_length();
   Lambda(vx, vy, ax, ay, length, x_tail[0], x_tail[1], x_tail[2], x_tail[3]);
   ControlLaw(x_tail[0], x_tail[1], x_tail[2], x_tail[3], z1, z2, length, u[0], u[1]);
   flat_model_internal::Scatter<kNumFlatVars, kInputDim>(xi, x_tail, u, out);
 }
 
-}  // namespace
-
-void FlatCar6D::MapDerivatives(const VectorCRef& xi, const VectorCRef& z,
-                               FlatMapDerivatives& out) const {
-  FillMaps<CarJet>(xi, z, inter_axle_length(), out);
-}
-
+// λ as Lambda computes it (the same values), and u in algebraic forms of the trigonometric
+// terms, which need no sin or cos of the duals: cosθ = v_x/v, sinθ = v_y/v, tanφ = τ and
+// cos²φ = 1/(1 + τ²). u is affine in z, so ∂u/∂z = M⁻¹ comes from values.
 void FlatCar6D::MapJacobians(const VectorCRef& xi, const VectorCRef& z,
                              FlatMapDerivatives& out) const {
-  FillMaps<CarDual>(xi, z, inter_axle_length(), out);
+  flat_model_internal::CheckMapDerivativesArguments("FlatCar6D", xi, z, out, kStateDim, kInputDim);
+  const double length = inter_axle_length();
+  const CarDual vx = CarDual::Variable(xi(kVx), 0);
+  const CarDual vy = CarDual::Variable(xi(kVy), 1);
+  const CarDual ax = CarDual::Variable(xi(kAx), 2);
+  const CarDual ay = CarDual::Variable(xi(kAy), 3);
+  const CarDual speed_sq = vx * vx + vy * vy;
+  const CarDual v = sqrt(speed_sq);
+  const CarDual accel = (vx * ax + vy * ay) / v;
+  const CarDual tan_phi = length * (vx * ay - vy * ax) / (speed_sq * v);
+  const std::array<CarDual, kNumFlatVars> x_tail = {atan2(vy, vx), atan(tan_phi), v, accel};
+  const CarDual cos_theta = vx / v, sin_theta = vy / v;
+  CarDual m1, m2;
+  DriftTerm(cos_theta, sin_theta, tan_phi, v, accel, length, m1, m2);
+  const CarDual inverse_gain = length / (speed_sq * (1.0 + tan_phi * tan_phi));
+  const CarDual w1 = z(0) - m1, w2 = z(1) - m2;
+  const std::array<CarDual, kInputDim> u = {inverse_gain * (cos_theta * w2 - sin_theta * w1),
+                                            cos_theta * w1 + sin_theta * w2};
+  Eigen::Matrix2d du_dz;
+  du_dz << -inverse_gain.v * sin_theta.v, inverse_gain.v * cos_theta.v, cos_theta.v, sin_theta.v;
+  flat_model_internal::ScatterJacobians<kNumFlatVars, kInputDim>(xi, x_tail, u, du_dz, out);
 }
 
 }  // namespace flinq

@@ -2,7 +2,9 @@
 // First-order forward-mode differentiation for the flat models' maps: a value and its gradient
 // only, for FlatModel::MapJacobians. Jet<N> (flinq/core/jet.hpp) also carries the N × N
 // Hessian, whose outer products make it several times costlier than the Jacobian that a
-// Gauss–Newton quadraticization needs. Private to src/models (not installed).
+// Gauss–Newton quadraticization needs. The models differentiate in ξ's nonlinear entries
+// only (N = 2 or 4: one AVX register) and write ∂u/∂z = M⁻¹ from values, u being affine in z.
+// Private to src/models (not installed).
 #pragma once
 
 #include <Eigen/Core>
@@ -61,6 +63,19 @@ Dual<N> operator/(const Dual<N>& a, const Dual<N>& b) {
 template <int N>
 Dual<N> operator/(const Dual<N>& a, double b) {
   return Dual<N>{a.v / b, a.g / b};
+}
+template <int N>
+Dual<N> operator+(double a, const Dual<N>& b) {
+  return Dual<N>{a + b.v, b.g};
+}
+template <int N>
+Dual<N> operator-(double a, const Dual<N>& b) {
+  return Dual<N>{a - b.v, -b.g};
+}
+template <int N>
+Dual<N> operator/(double a, const Dual<N>& b) {
+  const double q = a / b.v;
+  return Dual<N>{q, (-q / b.v) * b.g};
 }
 
 template <int N>

@@ -57,34 +57,32 @@ bool SpeedIsSingular(const VectorCRef& xi, const std::array<const char*, N>& nam
   return true;
 }
 
-/// Writes λ, u and their first derivatives into `out` for a model with n = F + 2 states and
-/// K inputs: x_tail[p] is λ_{p+2} and u[q] is u_q, as jets or duals D whose variable j < F is
-/// ξ_{j+2} and whose last K variables are z. The positions ξ_0, ξ_1 enter only x_0, x_1,
-/// linearly, so the derivatives leave them out and their rows and columns are written here.
-template <int F, int K, typename D>
-void ScatterFirstOrder(const VectorCRef& xi, const std::array<D, F>& x_tail,
-                       const std::array<D, K>& u, FlatMapDerivatives& out) {
+/// Writes λ's positions and its identity rows: ξ_0, ξ_1 enter only x_0, x_1, linearly, so the
+/// derivatives leave them out.
+inline void ScatterPositions(const VectorCRef& xi, FlatMapDerivatives& out) {
   out.x.head<2>() = xi.head<2>();
   out.dx_dxi.setZero();
   out.dx_dxi(0, 0) = 1.0;
   out.dx_dxi(1, 1) = 1.0;
+  out.du_dxi.setZero();
+}
+
+/// Writes λ, u and their first and second derivatives into `out` for a model with n = F + 2
+/// states and K inputs: x_tail[p] is λ_{p+2} and u[q] is u_q, as jets whose variable j < F is
+/// ξ_{j+2} and whose last K variables are z.
+template <int F, int K>
+void Scatter(const VectorCRef& xi, const std::array<Jet<F + K>, F>& x_tail,
+             const std::array<Jet<F + K>, K>& u, FlatMapDerivatives& out) {
+  ScatterPositions(xi, out);
   for (int p = 0; p < F; ++p) {
     out.x(p + 2) = x_tail[p].v;
     out.dx_dxi.block<1, F>(p + 2, 2) = x_tail[p].g.template head<F>().transpose();
   }
-  out.du_dxi.setZero();
   for (int q = 0; q < K; ++q) {
     out.u(q) = u[q].v;
     out.du_dxi.block<1, F>(q, 2) = u[q].g.template head<F>().transpose();
     out.du_dz.row(q) = u[q].g.template tail<K>().transpose();
   }
-}
-
-/// ScatterFirstOrder, then the second derivatives carried by the jets.
-template <int F, int K>
-void Scatter(const VectorCRef& xi, const std::array<Jet<F + K>, F>& x_tail,
-             const std::array<Jet<F + K>, K>& u, FlatMapDerivatives& out) {
-  ScatterFirstOrder<F, K>(xi, x_tail, u, out);
   out.d2x_dxi2[0].setZero();
   out.d2x_dxi2[1].setZero();
   for (int p = 0; p < F; ++p) {
@@ -99,11 +97,22 @@ void Scatter(const VectorCRef& xi, const std::array<Jet<F + K>, F>& x_tail,
   }
 }
 
-/// The duals carry first derivatives only: x, u, ∂λ/∂ξ, ∂u/∂ξ and ∂u/∂z.
+/// The first-order members only (x, u, ∂λ/∂ξ, ∂u/∂ξ), from duals in ξ's F nonlinear entries,
+/// and ∂u/∂z given as values.
 template <int F, int K>
-void Scatter(const VectorCRef& xi, const std::array<Dual<F + K>, F>& x_tail,
-             const std::array<Dual<F + K>, K>& u, FlatMapDerivatives& out) {
-  ScatterFirstOrder<F, K>(xi, x_tail, u, out);
+void ScatterJacobians(const VectorCRef& xi, const std::array<Dual<F>, F>& x_tail,
+                      const std::array<Dual<F>, K>& u, const Eigen::Matrix<double, K, K>& du_dz,
+                      FlatMapDerivatives& out) {
+  ScatterPositions(xi, out);
+  for (int p = 0; p < F; ++p) {
+    out.x(p + 2) = x_tail[p].v;
+    out.dx_dxi.block<1, F>(p + 2, 2) = x_tail[p].g.transpose();
+  }
+  for (int q = 0; q < K; ++q) {
+    out.u(q) = u[q].v;
+    out.du_dxi.block<1, F>(q, 2) = u[q].g.transpose();
+  }
+  out.du_dz = du_dz;
 }
 
 }  // namespace flinq::flat_model_internal

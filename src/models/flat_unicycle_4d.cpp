@@ -17,7 +17,7 @@ constexpr int kStateDim = 4, kInputDim = 2;
 constexpr int kNumJetVars = 4;
 constexpr int kNumFlatVars = kNumJetVars - kInputDim;
 using UnicycleJet = Jet<kNumJetVars>;
-using UnicycleDual = flat_model_internal::Dual<kNumJetVars>;
+using UnicycleDual = flat_model_internal::Dual<kNumFlatVars>;
 constexpr std::array<const char*, kStateDim> kFlatNames = {"p_x", "p_y", "v_x", "v_y"};
 // flat_map_scatter.hpp reads (v_x, v_y) at these indices.
 static_assert(FlatUnicycle4D::kVx == flat_model_internal::kVx &&
@@ -89,35 +89,38 @@ bool FlatUnicycle4D::IsSingular(const VectorCRef& xi, std::string* reason) const
   return flat_model_internal::SpeedIsSingular(xi, kFlatNames, min_speed_, reason);
 }
 
-namespace {
-
-// λ's tail (θ, v) and u = (ω, a) at (ξ, z), differentiated with D (Jet or Dual), into `out`
-// (all of it for Jet, the first-order members for Dual).
-template <typename D>
-void FillMaps(const VectorCRef& xi, const VectorCRef& z, FlatMapDerivatives& out) {
+void FlatUnicycle4D::MapDerivatives(const VectorCRef& xi, const VectorCRef& z,
+                                    FlatMapDerivatives& out) const {
   flat_model_internal::CheckMapDerivativesArguments("FlatUnicycle4D", xi, z, out, kStateDim,
                                                     kInputDim);
-  const D vx = D::Variable(xi(FlatUnicycle4D::kVx), 0);
-  const D vy = D::Variable(xi(FlatUnicycle4D::kVy), 1);
-  const D z1 = D::Variable(z(0), 2);
-  const D z2 = D::Variable(z(1), 3);
-  std::array<D, kNumFlatVars> x_tail;
-  std::array<D, kInputDim> u;
+  const UnicycleJet vx = UnicycleJet::Variable(xi(kVx), 0);
+  const UnicycleJet vy = UnicycleJet::Variable(xi(kVy), 1);
+  const UnicycleJet z1 = UnicycleJet::Variable(z(0), 2);
+  const UnicycleJet z2 = UnicycleJet::Variable(z(1), 3);
+  std::array<UnicycleJet, kNumFlatVars> x_tail;
+  std::array<UnicycleJet, kInputDim> u;
   Lambda(vx, vy, x_tail[0], x_tail[1]);
   ControlLaw(x_tail[0], x_tail[1], z1, z2, u[0], u[1]);
   flat_model_internal::Scatter<kNumFlatVars, kInputDim>(xi, x_tail, u, out);
 }
 
-}  // namespace
-
-void FlatUnicycle4D::MapDerivatives(const VectorCRef& xi, const VectorCRef& z,
-                                    FlatMapDerivatives& out) const {
-  FillMaps<UnicycleJet>(xi, z, out);
-}
-
+// λ as Lambda computes it, and u with cosθ = v_x/v, sinθ = v_y/v instead of sin and cos of
+// the duals. u is affine in z, so ∂u/∂z = M⁻¹ comes from values.
 void FlatUnicycle4D::MapJacobians(const VectorCRef& xi, const VectorCRef& z,
                                   FlatMapDerivatives& out) const {
-  FillMaps<UnicycleDual>(xi, z, out);
+  flat_model_internal::CheckMapDerivativesArguments("FlatUnicycle4D", xi, z, out, kStateDim,
+                                                    kInputDim);
+  const UnicycleDual vx = UnicycleDual::Variable(xi(kVx), 0);
+  const UnicycleDual vy = UnicycleDual::Variable(xi(kVy), 1);
+  std::array<UnicycleDual, kNumFlatVars> x_tail;
+  Lambda(vx, vy, x_tail[0], x_tail[1]);
+  const UnicycleDual& v = x_tail[1];
+  const UnicycleDual cos_theta = vx / v, sin_theta = vy / v;
+  const std::array<UnicycleDual, kInputDim> u = {(cos_theta * z(1) - sin_theta * z(0)) / v,
+                                                 cos_theta * z(0) + sin_theta * z(1)};
+  Eigen::Matrix2d du_dz;
+  du_dz << -sin_theta.v / v.v, cos_theta.v / v.v, cos_theta.v, sin_theta.v;
+  flat_model_internal::ScatterJacobians<kNumFlatVars, kInputDim>(xi, x_tail, u, du_dz, out);
 }
 
 }  // namespace flinq

@@ -421,7 +421,7 @@ TEST_P(FlatModelTest, MapJacobiansAreTheFirstOrderPartOfMapDerivatives) {
     first.du_dxi.setConstant(nan);
     for (Matrix& h : first.d2u_dxi2) h.setConstant(nan);
     model_->MapJacobians(xi, z, first);
-    // The same templates in another derivative type: equal up to rounding.
+    // Algebraic forms of the same maps in another derivative type: equal up to rounding.
     EXPECT_LT(RelativeError(first.x, full.x), 1e-14);
     EXPECT_LT(RelativeError(first.u, full.u), 1e-14);
     EXPECT_LT(RelativeError(first.dx_dxi, full.dx_dxi), 1e-13);
