@@ -2,6 +2,8 @@
 #include "flinq/flat/transformed_cost.hpp"
 
 #include <algorithm>
+#include <cstdint>
+#include <cstring>
 #include <utility>
 #include <vector>
 
@@ -24,8 +26,6 @@ struct TransformedCostData final : CostData {
   // so its maps are not evaluated at all.
   std::vector<char> mapped;
   // Scratch, sized for the largest player (m tail entries, k inputs) and the joint state.
-  Matrix column_strip;  // nx × m: Q's tail columns times T (runtime-sized players)
-  Matrix row_strip;     // m × nx: Tᵀ times Q's tail rows (runtime-sized players)
   Matrix HJ;            // k × nx: H ∂λ/∂ξ
   Matrix RG;            // k × m: R G
   Matrix RM;            // k × k: R M⁻¹
@@ -38,11 +38,32 @@ TransformedCostData& Cast(CostData& data) { return static_cast<TransformedCostDa
 int TailDim(const GameDims& d, int j) { return d.state_dim(j) - kNumPositions; }
 int TailOffset(const GameDims& d, int j) { return d.state_offset(j) + kNumPositions; }
 
-/// Every entry zero, by one vectorized reduction (a NaN or ∞ counts as nonzero; entries below
-/// 1e-154 in magnitude as zero, their squares underflowing: an error far below rounding).
+/// n entries from `p` on are zero (±0; a NaN counts as nonzero): the OR of their bit
+/// patterns without the sign bit, one vector OR per four entries.
+bool AllZero(const double* p, Eigen::Index n) {
+  std::uint64_t bits = 0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    std::uint64_t entry;
+    std::memcpy(&entry, p + i, sizeof entry);
+    bits |= entry;
+  }
+  return (bits & ~(std::uint64_t{1} << 63)) == 0;
+}
+
+/// Every entry of a column-major block zero; a block of whole columns (outer stride = rows)
+/// is one contiguous run. Cheaper on these small blocks than a branch per entry or Eigen's
+/// reductions, which do not vectorize over a strided block.
 template <typename Derived>
-bool IsZero(const Eigen::MatrixBase<Derived>& block) {
-  return block.squaredNorm() == 0.0;
+bool IsZero(const Eigen::DenseBase<Derived>& block) {
+  static_assert(!Derived::IsRowMajor && Derived::InnerStrideAtCompileTime == 1);
+  const Eigen::Index rows = block.rows(), cols = block.cols();
+  const Eigen::Index stride = block.derived().outerStride();
+  const double* data = block.derived().data();
+  if (cols == 1 || stride == rows) return AllZero(data, rows * cols);
+  for (Eigen::Index c = 0; c < cols; ++c) {
+    if (!AllZero(data + c * stride, rows)) return false;
+  }
+  return true;
 }
 
 }  // namespace
@@ -75,8 +96,6 @@ std::unique_ptr<CostData> TransformedCost::CreateData() const {
     k = std::max(k, d.input_dim(j));
   }
   data->mapped.assign(d.num_players(), 0);
-  data->column_strip = Matrix::Zero(d.nx(), m);
-  data->row_strip = Matrix::Zero(m, d.nx());
   data->HJ = Matrix::Zero(k, d.nx());
   data->RG = Matrix::Zero(k, m);
   data->RM = Matrix::Zero(k, k);
@@ -121,34 +140,29 @@ bool ReachesBeyondPositions(const GameDims& d, int j, const MatrixCRef& Q, const
 }
 
 /// In place, Q ← J_jᵀ Q J_j and l ← J_jᵀ l (plus Σ_p l_p ∇²λ_p with `exact`) for J_j =
-/// diag(I, T) on player j's block: only Q's tail columns and rows of j change. With M = m
-/// known at compile time (a car, a unicycle) one row or column of Q at a time, T in
-/// registers, skipping the zero ones (most: the other players' rows are zero but for the
-/// positions that proximity terms couple); otherwise as two dense strips.
+/// diag(I, T) on player j's block: only Q's tail columns and rows of j change. One row of the
+/// tail columns at a time, with T held in registers (M = m known at compile time: a car, a
+/// unicycle), skipping the zero rows (most: the other players' rows are zero but for the
+/// positions that proximity terms couple); by Q's symmetry the tail rows outside the tail
+/// block are the transposes of the new tail columns, and the tail block is Tᵀ Q_tt T.
 template <int M>
 void TransformPlayerState(const GameDims& d, int j, const FlatMapDerivatives& maps, bool exact,
                           TransformedCostData& w, MatrixRef Q, VectorRef l) {
   const int o = TailOffset(d, j), m = TailDim(d, j);
-  const auto T = maps.dx_dxi.bottomRightCorner<M, M>(m, m);
-  if constexpr (M != Eigen::Dynamic) {
-    const Eigen::Matrix<double, M, M> T_fixed = T;
-    for (int row = 0; row < d.nx(); ++row) {
-      const Eigen::Matrix<double, 1, M> q = Q.block<1, M>(row, o);
-      if (IsZero(q)) continue;
-      Q.block<1, M>(row, o).noalias() = q * T_fixed;
+  const Eigen::Matrix<double, M, M> T = maps.dx_dxi.bottomRightCorner<M, M>(m, m);
+  for (int row = 0; row < d.nx(); ++row) {
+    if (row == o) {
+      auto tail_block = Q.block<M, M>(o, o, m, m);
+      const Eigen::Matrix<double, M, M> QT = tail_block * T;
+      tail_block.noalias() = T.transpose() * QT;
+      row += m - 1;
+      continue;
     }
-    for (int col = 0; col < d.nx(); ++col) {
-      const Eigen::Matrix<double, M, 1> q = Q.block<M, 1>(o, col);
-      if (IsZero(q)) continue;
-      Q.block<M, 1>(o, col).noalias() = T_fixed.transpose() * q;
-    }
-  } else {
-    auto columns = w.column_strip.leftCols(m);
-    columns.noalias() = Q.middleCols(o, m).lazyProduct(T);
-    Q.middleCols(o, m) = columns;
-    auto rows = w.row_strip.topRows(m);
-    rows.noalias() = T.transpose().lazyProduct(Q.middleRows(o, m));
-    Q.middleRows(o, m) = rows;
+    const Eigen::Matrix<double, 1, M> q = Q.block<1, M>(row, o, 1, m);
+    if ((q.array() == 0.0).all()) continue;
+    const Eigen::Matrix<double, 1, M> qT = q * T;
+    Q.block<1, M>(row, o, 1, m) = qT;
+    Q.block<M, 1>(o, row, m, 1) = qT.transpose();
   }
   auto l_tail = w.l_tail.head<M>(m);
   l_tail = l.segment<M>(o, m);
