@@ -26,6 +26,8 @@ struct TransformedCostData final : CostData {
   // so its maps are not evaluated at all.
   std::vector<char> mapped;
   // Scratch, sized for the largest player (m tail entries, k inputs) and the joint state.
+  Matrix column_strip;  // nx × m: Q's tail columns times T (runtime-sized players)
+  Matrix row_strip;     // m × nx: Tᵀ times Q's tail rows (runtime-sized players)
   Matrix HJ;            // k × nx: H ∂λ/∂ξ
   Matrix RG;            // k × m: R G
   Matrix RM;            // k × k: R M⁻¹
@@ -96,6 +98,8 @@ std::unique_ptr<CostData> TransformedCost::CreateData() const {
     k = std::max(k, d.input_dim(j));
   }
   data->mapped.assign(d.num_players(), 0);
+  data->column_strip = Matrix::Zero(d.nx(), m);
+  data->row_strip = Matrix::Zero(m, d.nx());
   data->HJ = Matrix::Zero(k, d.nx());
   data->RG = Matrix::Zero(k, m);
   data->RM = Matrix::Zero(k, k);
@@ -139,30 +143,60 @@ bool ReachesBeyondPositions(const GameDims& d, int j, const MatrixCRef& Q, const
   return false;
 }
 
+/// The fixed-size part of TransformPlayerState: Q's tail columns times T, four rows at a time
+/// (each a 4 × M product in registers), skipping the chunks that are zero (most: the other
+/// players' rows are zero but for the positions that proximity terms couple). By Q's symmetry
+/// the tail rows outside the tail block are the transposes of the new tail columns; the tail
+/// block, Q_tt T after this pass, becomes Tᵀ Q_tt T.
+template <int M>
+void TransformTailColumnsAndRows(int o, const Eigen::Matrix<double, M, M>& T, MatrixRef Q) {
+  constexpr int kChunk = 4;
+  const int nx = static_cast<int>(Q.rows());
+  const auto in_tail = [o](int row) { return row >= o && row < o + M; };
+  int row = 0;
+  for (; row + kChunk <= nx; row += kChunk) {
+    const Eigen::Matrix<double, kChunk, M> q = Q.block<kChunk, M>(row, o);
+    if (AllZero(q.data(), q.size())) continue;
+    const Eigen::Matrix<double, kChunk, M> qT = q * T;
+    Q.block<kChunk, M>(row, o) = qT;
+    if (row + kChunk <= o || row >= o + M) {
+      Q.block<M, kChunk>(o, row) = qT.transpose();
+    } else {
+      for (int i = 0; i < kChunk; ++i) {
+        if (!in_tail(row + i)) Q.block<M, 1>(o, row + i) = qT.row(i).transpose();
+      }
+    }
+  }
+  for (; row < nx; ++row) {
+    const Eigen::Matrix<double, 1, M> q = Q.block<1, M>(row, o);
+    if (AllZero(q.data(), q.size())) continue;
+    const Eigen::Matrix<double, 1, M> qT = q * T;
+    Q.block<1, M>(row, o) = qT;
+    if (!in_tail(row)) Q.block<M, 1>(o, row) = qT.transpose();
+  }
+  auto tail_block = Q.block<M, M>(o, o);
+  const Eigen::Matrix<double, M, M> QT = tail_block;
+  tail_block.noalias() = T.transpose() * QT;
+}
+
 /// In place, Q ← J_jᵀ Q J_j and l ← J_jᵀ l (plus Σ_p l_p ∇²λ_p with `exact`) for J_j =
-/// diag(I, T) on player j's block: only Q's tail columns and rows of j change. One row of the
-/// tail columns at a time, with T held in registers (M = m known at compile time: a car, a
-/// unicycle), skipping the zero rows (most: the other players' rows are zero but for the
-/// positions that proximity terms couple); by Q's symmetry the tail rows outside the tail
-/// block are the transposes of the new tail columns, and the tail block is Tᵀ Q_tt T.
+/// diag(I, T) on player j's block: only Q's tail columns and rows of j change. With M = m
+/// known at compile time (a car, a unicycle) by TransformTailColumnsAndRows; otherwise as two
+/// dense strips in the scratch.
 template <int M>
 void TransformPlayerState(const GameDims& d, int j, const FlatMapDerivatives& maps, bool exact,
                           TransformedCostData& w, MatrixRef Q, VectorRef l) {
   const int o = TailOffset(d, j), m = TailDim(d, j);
-  const Eigen::Matrix<double, M, M> T = maps.dx_dxi.bottomRightCorner<M, M>(m, m);
-  for (int row = 0; row < d.nx(); ++row) {
-    if (row == o) {
-      auto tail_block = Q.block<M, M>(o, o, m, m);
-      const Eigen::Matrix<double, M, M> QT = tail_block * T;
-      tail_block.noalias() = T.transpose() * QT;
-      row += m - 1;
-      continue;
-    }
-    const Eigen::Matrix<double, 1, M> q = Q.block<1, M>(row, o, 1, m);
-    if ((q.array() == 0.0).all()) continue;
-    const Eigen::Matrix<double, 1, M> qT = q * T;
-    Q.block<1, M>(row, o, 1, m) = qT;
-    Q.block<M, 1>(o, row, m, 1) = qT.transpose();
+  const auto T = maps.dx_dxi.bottomRightCorner<M, M>(m, m);
+  if constexpr (M != Eigen::Dynamic) {
+    TransformTailColumnsAndRows<M>(o, T, Q);
+  } else {
+    auto columns = w.column_strip.leftCols(m);
+    columns.noalias() = Q.middleCols(o, m).lazyProduct(T);
+    Q.middleCols(o, m) = columns;
+    auto rows = w.row_strip.topRows(m);
+    rows.noalias() = T.transpose().lazyProduct(Q.middleRows(o, m));
+    Q.middleRows(o, m) = rows;
   }
   auto l_tail = w.l_tail.head<M>(m);
   l_tail = l.segment<M>(o, m);
