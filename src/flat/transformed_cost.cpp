@@ -2,6 +2,8 @@
 #include "flinq/flat/transformed_cost.hpp"
 
 #include <algorithm>
+#include <cstdint>
+#include <cstring>
 #include <utility>
 #include <vector>
 
@@ -38,11 +40,32 @@ TransformedCostData& Cast(CostData& data) { return static_cast<TransformedCostDa
 int TailDim(const GameDims& d, int j) { return d.state_dim(j) - kNumPositions; }
 int TailOffset(const GameDims& d, int j) { return d.state_offset(j) + kNumPositions; }
 
-/// Every entry zero, by one vectorized reduction (a NaN or ∞ counts as nonzero; entries below
-/// 1e-154 in magnitude as zero, their squares underflowing: an error far below rounding).
+/// n entries from `p` on are zero (±0; a NaN counts as nonzero): the OR of their bit
+/// patterns without the sign bit, one vector OR per four entries.
+bool AllZero(const double* p, Eigen::Index n) {
+  std::uint64_t bits = 0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    std::uint64_t entry;
+    std::memcpy(&entry, p + i, sizeof entry);
+    bits |= entry;
+  }
+  return (bits & ~(std::uint64_t{1} << 63)) == 0;
+}
+
+/// Every entry of a column-major block zero; a block of whole columns (outer stride = rows)
+/// is one contiguous run. Cheaper on these small blocks than a branch per entry or Eigen's
+/// reductions, which do not vectorize over a strided block.
 template <typename Derived>
-bool IsZero(const Eigen::MatrixBase<Derived>& block) {
-  return block.squaredNorm() == 0.0;
+bool IsZero(const Eigen::DenseBase<Derived>& block) {
+  static_assert(!Derived::IsRowMajor && Derived::InnerStrideAtCompileTime == 1);
+  const Eigen::Index rows = block.rows(), cols = block.cols();
+  const Eigen::Index stride = block.derived().outerStride();
+  const double* data = block.derived().data();
+  if (cols == 1 || stride == rows) return AllZero(data, rows * cols);
+  for (Eigen::Index c = 0; c < cols; ++c) {
+    if (!AllZero(data + c * stride, rows)) return false;
+  }
+  return true;
 }
 
 }  // namespace
@@ -120,28 +143,53 @@ bool ReachesBeyondPositions(const GameDims& d, int j, const MatrixCRef& Q, const
   return false;
 }
 
+/// The fixed-size part of TransformPlayerState: Q's tail columns times T, four rows at a time
+/// (each a 4 × M product in registers), skipping the chunks that are zero (most: the other
+/// players' rows are zero but for the positions that proximity terms couple). By Q's symmetry
+/// the tail rows outside the tail block are the transposes of the new tail columns; the tail
+/// block, Q_tt T after this pass, becomes Tᵀ Q_tt T.
+template <int M>
+void TransformTailColumnsAndRows(int o, const Eigen::Matrix<double, M, M>& T, MatrixRef Q) {
+  constexpr int kChunk = 4;
+  const int nx = static_cast<int>(Q.rows());
+  const auto in_tail = [o](int row) { return row >= o && row < o + M; };
+  int row = 0;
+  for (; row + kChunk <= nx; row += kChunk) {
+    const Eigen::Matrix<double, kChunk, M> q = Q.block<kChunk, M>(row, o);
+    if (AllZero(q.data(), q.size())) continue;
+    const Eigen::Matrix<double, kChunk, M> qT = q * T;
+    Q.block<kChunk, M>(row, o) = qT;
+    if (row + kChunk <= o || row >= o + M) {
+      Q.block<M, kChunk>(o, row) = qT.transpose();
+    } else {
+      for (int i = 0; i < kChunk; ++i) {
+        if (!in_tail(row + i)) Q.block<M, 1>(o, row + i) = qT.row(i).transpose();
+      }
+    }
+  }
+  for (; row < nx; ++row) {
+    const Eigen::Matrix<double, 1, M> q = Q.block<1, M>(row, o);
+    if (AllZero(q.data(), q.size())) continue;
+    const Eigen::Matrix<double, 1, M> qT = q * T;
+    Q.block<1, M>(row, o) = qT;
+    if (!in_tail(row)) Q.block<M, 1>(o, row) = qT.transpose();
+  }
+  auto tail_block = Q.block<M, M>(o, o);
+  const Eigen::Matrix<double, M, M> QT = tail_block;
+  tail_block.noalias() = T.transpose() * QT;
+}
+
 /// In place, Q ← J_jᵀ Q J_j and l ← J_jᵀ l (plus Σ_p l_p ∇²λ_p with `exact`) for J_j =
 /// diag(I, T) on player j's block: only Q's tail columns and rows of j change. With M = m
-/// known at compile time (a car, a unicycle) one row or column of Q at a time, T in
-/// registers, skipping the zero ones (most: the other players' rows are zero but for the
-/// positions that proximity terms couple); otherwise as two dense strips.
+/// known at compile time (a car, a unicycle) by TransformTailColumnsAndRows; otherwise as two
+/// dense strips in the scratch.
 template <int M>
 void TransformPlayerState(const GameDims& d, int j, const FlatMapDerivatives& maps, bool exact,
                           TransformedCostData& w, MatrixRef Q, VectorRef l) {
   const int o = TailOffset(d, j), m = TailDim(d, j);
   const auto T = maps.dx_dxi.bottomRightCorner<M, M>(m, m);
   if constexpr (M != Eigen::Dynamic) {
-    const Eigen::Matrix<double, M, M> T_fixed = T;
-    for (int row = 0; row < d.nx(); ++row) {
-      const Eigen::Matrix<double, 1, M> q = Q.block<1, M>(row, o);
-      if (IsZero(q)) continue;
-      Q.block<1, M>(row, o).noalias() = q * T_fixed;
-    }
-    for (int col = 0; col < d.nx(); ++col) {
-      const Eigen::Matrix<double, M, 1> q = Q.block<M, 1>(o, col);
-      if (IsZero(q)) continue;
-      Q.block<M, 1>(o, col).noalias() = T_fixed.transpose() * q;
-    }
+    TransformTailColumnsAndRows<M>(o, T, Q);
   } else {
     auto columns = w.column_strip.leftCols(m);
     columns.noalias() = Q.middleCols(o, m).lazyProduct(T);
