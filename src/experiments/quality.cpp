@@ -21,8 +21,8 @@ QualityMetric ParseQualityMetric(const char* name) {
   return QualityMetric::kTimeAligned;
 }
 
-double Quality(const Matrix& run, const Matrix& reference, const GameDims& dims,
-               QualityMetric metric) {
+double Quality(const Matrix& run, const Matrix& reference,
+               const std::vector<PositionDims>& positions, QualityMetric metric) {
   FLINQ_THROW_UNLESS(run.rows() == reference.rows() && run.cols() == reference.cols(),
                      "quality: trajectories of different shapes");
   if (!run.allFinite() || !reference.allFinite()) return std::numeric_limits<double>::quiet_NaN();
@@ -30,22 +30,20 @@ double Quality(const Matrix& run, const Matrix& reference, const GameDims& dims,
   if (metric == QualityMetric::kTimeAligned) {
     for (int k = 0; k < run.cols(); ++k) {
       double squared = 0.0;
-      for (int i = 0; i < dims.num_players(); ++i) {
-        const int o = dims.state_offset(i);
-        squared += std::pow(run(o, k) - reference(o, k), 2) +
-                   std::pow(run(o + 1, k) - reference(o + 1, k), 2);
+      for (const PositionDims& p : positions) {
+        squared += std::pow(run(p.x, k) - reference(p.x, k), 2) +
+                   std::pow(run(p.y, k) - reference(p.y, k), 2);
       }
       q = std::max(q, std::sqrt(squared));
     }
     return q;
   }
-  for (int i = 0; i < dims.num_players(); ++i) {
-    const int o = dims.state_offset(i);
+  for (const PositionDims& p : positions) {
     for (int k = 0; k < reference.cols(); ++k) {
       double nearest = std::numeric_limits<double>::infinity();
       for (int j = 0; j < run.cols(); ++j) {
-        nearest = std::min(
-            nearest, std::hypot(run(o, j) - reference(o, k), run(o + 1, j) - reference(o + 1, k)));
+        nearest = std::min(nearest, std::hypot(run(p.x, j) - reference(p.x, k),
+                                               run(p.y, j) - reference(p.y, k)));
       }
       q = std::max(q, nearest);
     }

@@ -108,14 +108,15 @@ CertificateResults CertifyOutcome(const Scenario& scenario, const SolveOutcome& 
 }
 
 double MinimumDistance(const Scenario& scenario, const Matrix& states) {
-  const GameDims& d = scenario.baseline->dims();
+  const std::vector<PositionDims> positions = PlayerPositions(*scenario.baseline->dynamics);
   double closest = std::numeric_limits<double>::infinity();
-  for (int i = 0; i < d.num_players(); ++i) {
-    for (int j = i + 1; j < d.num_players(); ++j) {
-      const int oi = d.state_offset(i), oj = d.state_offset(j);
+  for (std::size_t i = 0; i < positions.size(); ++i) {
+    for (std::size_t j = i + 1; j < positions.size(); ++j) {
+      const PositionDims& p = positions[i];
+      const PositionDims& q = positions[j];
       for (int k = 0; k < states.cols(); ++k) {
-        closest = std::min(closest, std::hypot(states(oi, k) - states(oj, k),
-                                               states(oi + 1, k) - states(oj + 1, k)));
+        closest = std::min(closest, std::hypot(states(p.x, k) - states(q.x, k),
+                                               states(p.y, k) - states(q.y, k)));
       }
     }
   }
@@ -126,10 +127,11 @@ double MaxLaneDeviation(const Scenario& scenario, int player, const Matrix& stat
   const std::string& lane = scenario.players.at(player).lane;
   if (lane.empty()) return std::numeric_limits<double>::quiet_NaN();
   const Polyline2& line = *scenario.polylines.at(lane);
-  const int o = scenario.baseline->dims().state_offset(player);
+  // A lane_center term needs the player's position, so its model declares one.
+  const PositionDims p = scenario.baseline->dynamics->position(player).value();
   double farthest = 0.0;
   for (int k = 0; k < states.cols(); ++k) {
-    const double distance = line.Project(Point2(states(o, k), states(o + 1, k))).distance;
+    const double distance = line.Project(Point2(states(p.x, k), states(p.y, k))).distance;
     if (std::isnan(distance)) return distance;  // std::max would skip it
     farthest = std::max(farthest, distance);
   }

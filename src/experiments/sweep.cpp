@@ -226,6 +226,9 @@ SweepResult RunSweep(const Scenario& scenario, const SweepOptions& options,
     }
   }
   const GameDims& dims = scenario.baseline->dims();
+  const std::vector<PositionDims> positions = PlayerPositions(*scenario.baseline->dynamics);
+  // A player whose model has no position is drawn nowhere.
+  constexpr double kNoPosition = std::numeric_limits<double>::quiet_NaN();
   const int stride = options.trajectory_stride;
   const auto solve = [&](int t) {
     const Task& task = tasks[t];
@@ -245,15 +248,16 @@ SweepResult RunSweep(const Scenario& scenario, const SweepOptions& options,
     row.iterations = outcome.results.iterations;
     row.solve_time_s = outcome.results.solve_time_s;
     const Matrix& reference = result.references[task.solver_slot].nonlinear.states;
-    row.q = Quality(outcome.nonlinear.states, reference, dims, options.metric);
+    row.q = Quality(outcome.nonlinear.states, reference, positions, options.metric);
     row.success = outcome.results.converged() && std::isfinite(row.q) && row.q <= options.q_star;
     const Matrix& x = outcome.nonlinear.states;
     const int steps = static_cast<int>((x.cols() + stride - 1) / stride);
     row.positions.resize(2 * dims.num_players(), steps);
     for (int c = 0; c < steps; ++c) {
       for (int i = 0; i < dims.num_players(); ++i) {
-        row.positions(2 * i, c) = x(dims.state_offset(i), c * stride);
-        row.positions(2 * i + 1, c) = x(dims.state_offset(i) + 1, c * stride);
+        const std::optional<PositionDims> p = scenario.baseline->dynamics->position(i);
+        row.positions(2 * i, c) = p ? x(p->x, c * stride) : kNoPosition;
+        row.positions(2 * i + 1, c) = p ? x(p->y, c * stride) : kNoPosition;
       }
     }
     return row;

@@ -39,4 +39,14 @@ bool DiscreteDynamics::IsAdmissible(const VectorCRef& x, std::string* reason) co
   return false;
 }
 
+std::vector<PositionDims> PlayerPositions(const DiscreteDynamics& dynamics) {
+  std::vector<PositionDims> positions;
+  for (int i = 0; i < dynamics.dims().num_players(); ++i) {
+    if (const std::optional<PositionDims> position = dynamics.position(i)) {
+      positions.push_back(*position);
+    }
+  }
+  return positions;
+}
+
 }  // namespace flinq

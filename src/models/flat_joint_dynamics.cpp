@@ -126,6 +126,10 @@ void FlatJointDynamics::FlatInputs(const VectorCRef& x, const VectorCRef& u, Vec
   }
 }
 
+std::optional<PositionDims> FlatJointDynamics::position(int player) const {
+  return players_.at(player)->flat_position().Shifted(dims().state_offset(player));
+}
+
 std::shared_ptr<const FlatModel> MakeFlatModel(const ControlAffineDynamics& dynamics, int player) {
   if (dynamic_cast<const Unicycle4D*>(&dynamics)) return std::make_shared<FlatUnicycle4D>();
   if (const auto* car = dynamic_cast<const Car6D*>(&dynamics)) {

@@ -121,4 +121,10 @@ void JointDynamics::Linearize(const VectorCRef& x, const VectorCRef& u, MatrixRe
   }
 }
 
+std::optional<PositionDims> JointDynamics::position(int player) const {
+  const std::optional<PositionDims> own = players_.at(player)->position();
+  if (!own) return std::nullopt;
+  return own->Shifted(dims().state_offset(player));
+}
+
 }  // namespace flinq

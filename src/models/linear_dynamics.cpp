@@ -55,6 +55,16 @@ LinearDynamics LinearDynamics::Discrete(const Matrix& A, const Matrix& B, double
   return model;
 }
 
+LinearDynamics LinearDynamics::WithPosition(PositionDims position) const {
+  const auto is_state = [this](int index) { return index >= 0 && index < state_dim(); };
+  FLINQ_THROW_UNLESS(is_state(position.x) && is_state(position.y) && position.x != position.y,
+                     "LinearDynamics: position must be two distinct states of "
+                         << state_dim() << ", got (" << position.x << ", " << position.y << ")");
+  LinearDynamics model = *this;
+  model.position_ = position;
+  return model;
+}
+
 std::vector<std::string> LinearDynamics::state_names() const {
   return IndexedNames("x", state_dim());
 }

@@ -12,19 +12,19 @@ using namespace json_values;
 
 Json Milliseconds(double seconds) { return NumberOrNull(1e3 * seconds); }
 
-/// Per step of the plan, each player's [p_x, p_y] (its first two states), to the millimetre:
-/// the report draws them.
+/// Per step of the plan, each player's [p_x, p_y] (where its model says), to the millimetre:
+/// the report draws them. A player whose model has no position is [null, null].
 Json PlannedPositions(const Scenario& scenario, const Matrix& states) {
-  const GameDims& d = scenario.baseline->dims();
+  const DiscreteDynamics& dynamics = *scenario.baseline->dynamics;
   Json steps = Json::array();
   for (Eigen::Index k = 0; k < states.cols(); ++k) {
     Json players = Json::array();
-    for (int i = 0; i < d.num_players(); ++i) {
-      Json point = Json::array();
-      for (int c = 0; c < 2; ++c) {
-        point.push_back(NumberOrNull(std::round(1e3 * states(d.state_offset(i) + c, k)) / 1e3));
-      }
-      players.push_back(std::move(point));
+    for (int i = 0; i < dynamics.dims().num_players(); ++i) {
+      const std::optional<PositionDims> p = dynamics.position(i);
+      const auto millimetres = [&](int row) {
+        return p ? NumberOrNull(std::round(1e3 * states(row, k)) / 1e3) : Json(nullptr);
+      };
+      players.push_back(Json::array({millimetres(p ? p->x : 0), millimetres(p ? p->y : 0)}));
     }
     steps.push_back(std::move(players));
   }

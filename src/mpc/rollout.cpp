@@ -71,13 +71,11 @@ std::string Rollout(const DiscreteDynamics& dynamics, const ProcessNoise& noise,
 }
 
 double MaxPositionDeviation(const Scenario& scenario, const Matrix& a, const Matrix& b) {
-  const GameDims& d = scenario.baseline->dims();
   const Eigen::Index steps = std::min(a.cols(), b.cols());
   double worst = 0.0;
-  for (int i = 0; i < d.num_players(); ++i) {
-    const int o = d.state_offset(i);
+  for (const PositionDims& p : PlayerPositions(*scenario.baseline->dynamics)) {
     for (Eigen::Index k = 0; k < steps; ++k) {
-      worst = std::max(worst, std::hypot(a(o, k) - b(o, k), a(o + 1, k) - b(o + 1, k)));
+      worst = std::max(worst, std::hypot(a(p.x, k) - b(p.x, k), a(p.y, k) - b(p.y, k)));
     }
   }
   return worst;

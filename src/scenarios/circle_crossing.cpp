@@ -34,22 +34,21 @@ double StartAngle(const CircleCrossingConfig& config, int player) {
 }
 
 // The terms both formulations share: they read only positions, which sit at the same
-// offsets in x and in ξ.
-void AddPositionTerms(const CircleCrossingConfig& config, const GameDims& dims, int player,
-                      PlayerCost& cost) {
-  const int o = dims.state_offset(player);
+// entries in x and in ξ (FlatModel), so the x dynamics' positions serve both.
+void AddPositionTerms(const CircleCrossingConfig& config, const DiscreteDynamics& dynamics,
+                      int player, PlayerCost& cost) {
+  const PositionDims own = dynamics.position(player).value();
   const Eigen::Vector2d goal = CircleCrossingGoal(config, player);
   const double final_time = config.horizon * config.dt;
   cost.AddStateTerm(std::make_shared<FinalTimeCost>(
-      std::make_shared<QuadraticCost>("goal", config.goal_weight, std::vector<int>{o, o + 1},
+      std::make_shared<QuadraticCost>("goal", config.goal_weight, std::vector<int>{own.x, own.y},
                                       std::vector<double>{goal.x(), goal.y()}),
       final_time - config.goal_time));
   for (int other = 0; other < config.num_players; ++other) {
     if (other == player) continue;
-    const int q = dims.state_offset(other);
     cost.AddStateTerm(std::make_shared<ProximityCost>(
-        "proximity_" + std::to_string(other), config.proximity_weight, PositionDims{o, o + 1},
-        PositionDims{q, q + 1}, config.safety_distance));
+        "proximity_" + std::to_string(other), config.proximity_weight, own,
+        dynamics.position(other).value(), config.safety_distance));
   }
 }
 
@@ -125,7 +124,7 @@ Scenario MakeCircleCrossing(const CircleCrossingConfig& config) {
         config.speed;
 
     auto cost = std::make_shared<PlayerCost>(dims);
-    AddPositionTerms(config, dims, i, *cost);
+    AddPositionTerms(config, *dynamics, i, *cost);
     cost->AddStateTerm(std::make_shared<QuadraticCost>(
         "speed", config.speed_weight, std::vector<int>{o + Unicycle4D::kV}, config.speed));
     cost->AddControlTerm(i, std::make_shared<QuadraticCost>("turn_rate", config.turn_rate_weight,
@@ -136,7 +135,7 @@ Scenario MakeCircleCrossing(const CircleCrossingConfig& config) {
     costs.push_back(std::move(cost));
 
     auto flat_cost = std::make_shared<PlayerCost>(dims);
-    AddPositionTerms(config, dims, i, *flat_cost);
+    AddPositionTerms(config, *dynamics, i, *flat_cost);
     flat_cost->AddStateTerm(
         std::make_shared<QuadraticNormCost>("speed", config.speed_weight, o + FlatUnicycle4D::kVx,
                                             o + FlatUnicycle4D::kVy, config.speed));

@@ -32,7 +32,6 @@ std::optional<ModelSpec> ReadCar6D(Reader& r, const Json& player, const std::str
                    dynamics->input_names(),
                    {"px", "py", "vx", "vy", "ax", "ay"},
                    {"zx", "zy"},
-                   true,
                    min_speed};
 }
 
@@ -49,19 +48,17 @@ std::optional<ModelSpec> ReadUnicycle4D(Reader& r, const Json& player, const std
                    dynamics->input_names(),
                    {"px", "py", "vx", "vy"},
                    {"zx", "zy"},
-                   true,
                    min_speed};
 }
 
 // A linear model with no flat form: the baseline solver's LQ step is exact for it.
-ModelSpec LinearSpec(LinearDynamics dynamics, Names states, Names inputs, bool has_position) {
+ModelSpec LinearSpec(LinearDynamics dynamics, Names states, Names inputs) {
   return ModelSpec{std::make_shared<LinearDynamics>(std::move(dynamics)),
                    nullptr,
                    std::move(states),
                    std::move(inputs),
                    {},
                    {},
-                   has_position,
                    0.0};
 }
 
@@ -86,10 +83,10 @@ std::optional<ModelSpec> ReadLinear(Reader& r, const Json& player, const std::st
   for (int i = 0; i < A->rows(); ++i) states.push_back("x" + std::to_string(i));
   for (int j = 0; j < B->cols(); ++j) inputs.push_back("u" + std::to_string(j));
   if (*time == "continuous") {
-    return LinearSpec(LinearDynamics::Continuous(*A, *B), states, inputs, false);
+    return LinearSpec(LinearDynamics::Continuous(*A, *B), states, inputs);
   }
   if (!dt) return std::nullopt;  // a discrete map needs the file's dt, whose problem is reported
-  return LinearSpec(LinearDynamics::Discrete(*A, *B, *dt), states, inputs, false);
+  return LinearSpec(LinearDynamics::Discrete(*A, *B, *dt), states, inputs);
 }
 
 // p̈ = a on a line.
@@ -99,7 +96,7 @@ std::optional<ModelSpec> ReadDoubleIntegrator(Reader& /*r*/, const Json& /*playe
   Matrix A(2, 2), B(2, 1);
   A << 0, 1, 0, 0;
   B << 0, 1;
-  return LinearSpec(LinearDynamics::Continuous(A, B), {"p", "v"}, {"a"}, false);
+  return LinearSpec(LinearDynamics::Continuous(A, B), {"p", "v"}, {"a"});
 }
 
 // (p̈x, p̈y) = (ax, ay) in the plane, so position costs apply.
@@ -108,7 +105,8 @@ std::optional<ModelSpec> ReadPointMass(Reader& /*r*/, const Json& /*player*/,
   Matrix A = Matrix::Zero(4, 4), B = Matrix::Zero(4, 2);
   A(0, 2) = A(1, 3) = 1.0;
   B(2, 0) = B(3, 1) = 1.0;
-  return LinearSpec(LinearDynamics::Continuous(A, B), {"px", "py", "vx", "vy"}, {"ax", "ay"}, true);
+  return LinearSpec(LinearDynamics::Continuous(A, B).WithPosition(PositionDims{0, 1}),
+                    {"px", "py", "vx", "vy"}, {"ax", "ay"});
 }
 
 }  // namespace

@@ -28,8 +28,15 @@ struct ModelSpec {
   std::shared_ptr<const ControlAffineDynamics> dynamics;
   std::shared_ptr<const FlatModel> flat;  ///< null: the model has no feedback-linearized form
   Names states, inputs, flat_states, flat_inputs;
-  bool has_position{false};  ///< states 0 and 1 are the planar position (px, py)
-  double min_speed{0.0};     ///< m/s below which `flat` is singular
+  double min_speed{0.0};  ///< m/s below which `flat` is singular
+
+  /// The planar position in the player's x, or with `is_flat` in its ξ; nullopt when the
+  /// model (or its flat form) has none.
+  std::optional<PositionDims> position(bool is_flat) const {
+    if (!is_flat) return dynamics->position();
+    if (!flat) return std::nullopt;
+    return flat->flat_position();
+  }
 };
 
 struct ModelKind {
@@ -66,6 +73,13 @@ struct PlayerSpec {
   int offset{0};  // of its state in the joint state (the same in x and ξ)
   std::vector<ParsedTerm> costs, flat_costs;
   std::string lane;  // polyline of its first lane_center term, if any
+
+  /// Its model's position (ModelSpec::position) in the joint x or ξ.
+  std::optional<PositionDims> position(bool is_flat) const {
+    const std::optional<PositionDims> own = model ? model->position(is_flat) : std::nullopt;
+    if (!own) return std::nullopt;
+    return own->Shifted(offset);
+  }
 };
 
 /// What a term's reader needs to know about its player, its list and the rest of the file.
@@ -84,13 +98,14 @@ struct TermContext {
   const std::string& model_name() const { return player->model_name; }
   std::string state_word() const { return flat ? "flat state" : "state"; }
   std::string input_word() const { return flat ? "flat input" : "input"; }
-  PositionDims position() const { return {player->offset, player->offset + 1}; }
+  /// Only for kinds that read the position, which the loader checks the model has.
+  PositionDims position() const { return player->position(flat).value(); }
 };
 
 struct TermKind {
   const char* kind;
   Names keys;           ///< besides kTermKeys
-  bool reads_position;  ///< needs a player whose states start with (px, py)
+  bool reads_position;  ///< needs a player whose model has a position (px, py)
   /// Reads the kind's own keys; returns the factory of the term, or an empty one when a key
   /// is invalid (reported). Sets *on_input for a term on the player's input.
   TermFactory (*read)(Reader& r, const Json& term, const std::string& path,

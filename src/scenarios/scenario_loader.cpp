@@ -346,7 +346,7 @@ class ScenarioBuilder {
     }
 
     bool on_input = false;
-    if (entry.reads_position && !context.model().has_position) {
+    if (entry.reads_position && !context.player->position(context.flat)) {
       r_.Fail(Join(path, "kind"), Quote(*kind) + " reads the player's position (px, py), which " +
                                       WithArticle(context.model_name()) + " has not");
       return std::nullopt;
@@ -372,8 +372,11 @@ class ScenarioBuilder {
         if (costs[t]["kind"] != "proximity") continue;
         const PlayerSpec& player = players_[i];
         const PlayerSpec& other = players_[player_index_.at(costs[t]["other"].get<std::string>())];
-        const Vector& p = player.x0;
-        const Vector& q = other.x0;
+        // A proximity term was read, so both models have a position.
+        const PositionDims a = player.model->position(false).value();
+        const PositionDims b = other.model->position(false).value();
+        const Vector p{{player.x0(a.x), player.x0(a.y)}};
+        const Vector q{{other.x0(b.x), other.x0(b.y)}};
         if (std::hypot(p(0) - q(0), p(1) - q(1)) >= kMinStartDistance) continue;
         r_.Fail(Join(player.path, "initial_state"),
                 "starts at the position (" + FormatNumber(p(0)) + ", " + FormatNumber(p(1)) +

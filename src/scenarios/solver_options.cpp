@@ -111,15 +111,17 @@ IlqOptions ReadSolverOptions(Reader& r, const Json* section, const std::string& 
     if (dims == "positions") {
       for (const PlayerSpec& player : players) {
         if (!player.model) continue;
-        if (!player.model->has_position) {
+        // Positions in x; a flat model's ξ has them at the same entries (FlatModel).
+        const std::optional<PositionDims> position = player.position(false);
+        if (!position) {
           r.Fail(Join(path, "trust_region_dims"),
                  "\"positions\" needs every player's px, py, but " + Quote(player.name) + " (" +
                      player.path + ") is " + WithArticle(player.model_name) +
                      ", which has none (use \"all\")");
           break;
         }
-        options.trust_region_dims.push_back(player.offset);
-        options.trust_region_dims.push_back(player.offset + 1);
+        options.trust_region_dims.push_back(position->x);
+        options.trust_region_dims.push_back(position->y);
       }
     }
   }

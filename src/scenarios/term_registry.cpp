@@ -305,14 +305,15 @@ TermFactory ReadProximity(Reader& r, const Json& json, const std::string& path,
   const PlayerSpec* player = ReadOtherPlayer(
       r, json, path, context, "proximity to oneself: \"other\" must name another player");
   const auto threshold = r.RequireNumber(json, path, "threshold", Bound::kPositive);
-  if (player != nullptr && !player->model->has_position) {
+  const std::optional<PositionDims> other =
+      player != nullptr ? player->position(context.flat) : std::nullopt;
+  if (player != nullptr && !other) {
     r.Fail(Join(path, "other"), Quote(player->name) + " is a " + player->model_name +
                                     ", which has no position (px, py)");
     return {};
   }
   if (player == nullptr || !threshold) return {};
-  const PositionDims other{player->offset, player->offset + 1};
-  return [own, other, threshold = *threshold](const std::string& name, double weight) {
+  return [own, other = *other, threshold = *threshold](const std::string& name, double weight) {
     return std::make_shared<ProximityCost>(name, weight, own, other, threshold);
   };
 }

@@ -309,7 +309,7 @@ TEST(LaneCenterCost, MatchesFiniteDifferences) {
 
 TEST(LaneCenterCost, ValueGradientAndHessianConventions) {
   const auto lane = MakeLane();
-  const LaneCenterCost term("lane centre", 2.0, lane, PositionDims{});
+  const LaneCenterCost term("lane centre", 2.0, lane, PositionDims{0, 1});
   const Vector interior = (Vector(2) << 2.0, -1.5).finished();
   EXPECT_DOUBLE_EQ(term.Evaluate(0.0, interior), 0.5 * 2.0 * 1.5 * 1.5);
   Derivatives d = DerivativesOf(term, 0.0, interior);
@@ -420,7 +420,7 @@ TEST(LaneBoundaryCost, JustBeyondTheOffset) {
 
 TEST(LaneBoundaryCost, GradientPointsAwayFromTheLane) {
   const auto lane = MakeLane();
-  const LaneBoundaryCost right("right boundary", 1.0, lane, PositionDims{}, 1.0, Side::kAbove);
+  const LaneBoundaryCost right("right boundary", 1.0, lane, PositionDims{0, 1}, 1.0, Side::kAbove);
   const Derivatives d = DerivativesOf(right, 0.0, (Vector(2) << 2.0, -3.0).finished());
   EXPECT_NEAR(d.grad(0), 0.0, 1e-14);
   EXPECT_NEAR(d.grad(1), -2.0, 1e-14);  // s grows towards −y; s − τ = 2
@@ -440,7 +440,7 @@ TEST(RouteProgressCost, TargetMovesAtTheNominalSpeed) {
   const auto route = std::make_shared<const Polyline2>(
       std::vector<Point2>{Point2(0, 0), Point2(4, 0), Point2(4, 4)});
   const double speed = 2.0, s0 = 1.0, t0 = 0.5;
-  const RouteProgressCost term("progress", 3.0, route, PositionDims{}, speed, s0, t0);
+  const RouteProgressCost term("progress", 3.0, route, PositionDims{0, 1}, speed, s0, t0);
   EXPECT_NEAR((term.TargetAt(s0, 0.5) - Point2(1, 0)).norm(), 0.0, 1e-14);
   EXPECT_NEAR((term.TargetAt(s0, 1.5) - Point2(3, 0)).norm(), 0.0, 1e-14);
   EXPECT_NEAR((term.TargetAt(s0, 2.5) - Point2(4, 1)).norm(), 0.0, 1e-14);
@@ -464,7 +464,7 @@ TEST(RouteProgressCost, TargetMovesAtTheNominalSpeed) {
 TEST(RouteProgressCost, WithoutAnInitialArcLengthStartsAtTheStartsProjection) {
   const auto route = std::make_shared<const Polyline2>(
       std::vector<Point2>{Point2(0, 0), Point2(4, 0), Point2(4, 4)});
-  const RouteProgressCost from_start("progress", 3.0, route, PositionDims{}, 2.0, std::nullopt,
+  const RouteProgressCost from_start("progress", 3.0, route, PositionDims{0, 1}, 2.0, std::nullopt,
                                      0.5);
   const FinalTimeCost late(std::make_shared<RouteProgressCost>(from_start), 1.0);
   const Vector x0 = (Vector(2) << 4.5, 2.0).finished();  // projects to s0 = 6
@@ -473,7 +473,7 @@ TEST(RouteProgressCost, WithoutAnInitialArcLengthStartsAtTheStartsProjection) {
   const double s0 = from_start.StartParameter(x0);
   EXPECT_NEAR(s0, 6.0, 1e-14);
   EXPECT_EQ(late.StartParameter(x0), s0);
-  const RouteProgressCost given("progress", 3.0, route, PositionDims{}, 2.0, s0, 0.5);
+  const RouteProgressCost given("progress", 3.0, route, PositionDims{0, 1}, 2.0, s0, 0.5);
   EXPECT_FALSE(given.depends_on_start());
   const Vector p = (Vector(2) << 2.0, 1.0).finished();
   for (const double t : {0.0, 1.5, 3.0}) {
@@ -600,7 +600,7 @@ TEST(CostTermValidation, Weight) {
   ExpectInvalid([] { QuadraticCost("effort", kNan, {0}); }, "'effort': weight");
   ExpectInvalid([] { QuadraticCost("effort", std::numeric_limits<double>::infinity(), {0}); },
                 "weight must be non-negative and finite");
-  ExpectInvalid([] { LaneCenterCost("lane", -0.5, MakeLane(), PositionDims{}); }, "'lane'");
+  ExpectInvalid([] { LaneCenterCost("lane", -0.5, MakeLane(), PositionDims{0, 1}); }, "'lane'");
   EXPECT_NO_THROW(QuadraticCost("free", 0.0, {0}));
 }
 
@@ -636,11 +636,11 @@ TEST(CostTermValidation, BasicTerms) {
 }
 
 TEST(CostTermValidation, GeometricTerms) {
-  ExpectInvalid([] { LaneCenterCost("lane", 1.0, nullptr, PositionDims{}); }, "'lane': lane");
-  ExpectInvalid([] { LaneBoundaryCost("edge", 1.0, nullptr, PositionDims{}, 1.0, Side::kAbove); },
+  ExpectInvalid([] { LaneCenterCost("lane", 1.0, nullptr, PositionDims{0, 1}); }, "'lane': lane");
+  ExpectInvalid([] { LaneBoundaryCost("edge", 1.0, nullptr, PositionDims{0, 1}, 1.0, Side::kAbove); },
                 "'edge': lane");
   ExpectInvalid(
-      [] { LaneBoundaryCost("edge", 1.0, MakeLane(), PositionDims{}, kNan, Side::kAbove); },
+      [] { LaneBoundaryCost("edge", 1.0, MakeLane(), PositionDims{0, 1}, kNan, Side::kAbove); },
       "'edge': offset");
   ExpectInvalid(
       [] {
@@ -652,13 +652,13 @@ TEST(CostTermValidation, GeometricTerms) {
         LaneCenterCost("lane", 1.0, MakeLane(), PositionDims{-1, 1});
       },
       "'lane': position");
-  ExpectInvalid([] { RouteProgressCost("route", 1.0, nullptr, PositionDims{}, 1.0); },
+  ExpectInvalid([] { RouteProgressCost("route", 1.0, nullptr, PositionDims{0, 1}, 1.0); },
                 "'route': route");
-  ExpectInvalid([] { RouteProgressCost("route", 1.0, MakeLane(), PositionDims{}, kNan); },
+  ExpectInvalid([] { RouteProgressCost("route", 1.0, MakeLane(), PositionDims{0, 1}, kNan); },
                 "'route': speed");
-  ExpectInvalid([] { RouteProgressCost("route", 1.0, MakeLane(), PositionDims{}, 1.0, kNan); },
+  ExpectInvalid([] { RouteProgressCost("route", 1.0, MakeLane(), PositionDims{0, 1}, 1.0, kNan); },
                 "'route': initial_arc_length");
-  ExpectInvalid([] { RouteProgressCost("route", 1.0, MakeLane(), PositionDims{}, 1.0, 0.0, kNan); },
+  ExpectInvalid([] { RouteProgressCost("route", 1.0, MakeLane(), PositionDims{0, 1}, 1.0, 0.0, kNan); },
                 "'route': initial_time");
   for (const double bad : {0.0, -1.0, kNan, std::numeric_limits<double>::infinity()}) {
     ExpectInvalid(

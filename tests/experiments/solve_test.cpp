@@ -5,10 +5,13 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
+#include "flinq/models/joint_dynamics.hpp"
+#include "flinq/models/linear_dynamics.hpp"
 #include "flinq/scenarios/bundled.hpp"
 
 namespace flinq {
@@ -179,6 +182,30 @@ TEST(ResultJson, LaneDeviationIsTheDistanceFromTheLaneCentre) {
   }
   EXPECT_GT(largest, 0.1);  // the overtaking car leaves its lane
   EXPECT_NEAR(json.at("max_lane_deviation").get<double>(), largest, 1e-12);
+}
+
+// Two point masses whose states are (v_x, v_y, p_x, p_y): distances and lane deviations read
+// the positions the model declares, not the first two states.
+TEST(ResultJson, DistancesReadThePositionsEachModelDeclares) {
+  const Matrix A = Matrix::Zero(4, 4), B = Matrix::Identity(4, 2);
+  const auto model = std::make_shared<LinearDynamics>(
+      LinearDynamics::Continuous(A, B).WithPosition(PositionDims{2, 3}));
+  Scenario scenario;
+  auto game = std::make_shared<GameProblem>();
+  game->dynamics = std::make_shared<JointDynamics>(
+      std::vector<std::shared_ptr<const ControlAffineDynamics>>{model, model},
+      Discretization{0.1, Integrator::kEuler, 1});
+  scenario.baseline = game;
+  scenario.players.resize(2);
+  scenario.players[1].lane = "x axis";
+  scenario.polylines["x axis"] =
+      std::make_shared<Polyline2>(std::vector<Point2>{Point2(-10, 0), Point2(10, 0)});
+  Matrix states(8, 2);
+  // player 0: v, then p           player 1: v, then p
+  states.col(0) << 9, 9, 0.0, 0.0, 9, -9, 3.0, 4.0;
+  states.col(1) << 7, 1, 1.0, 0.0, 5, -5, 2.0, 0.5;
+  EXPECT_DOUBLE_EQ(MinimumDistance(scenario, states), std::hypot(1.0, 0.5));
+  EXPECT_DOUBLE_EQ(MaxLaneDeviation(scenario, 1, states), 4.0);
 }
 
 TEST(SolveScenario, OverridesReachTheSolverAndAreValidated) {

@@ -17,28 +17,28 @@ namespace flinq {
 namespace {
 
 TEST(Quality, TimeAlignedIsTheLargestStackedPositionDistance) {
-  const GameDims dims({4, 4}, {2, 2});
+  const std::vector<PositionDims> positions = {{0, 1}, {4, 5}};
   Matrix reference = Matrix::Zero(8, 3), run = Matrix::Zero(8, 3);
   run(0, 1) = 3.0;  // player 0 is 3 m off in x at step 1 …
   run(5, 1) = 4.0;  // … while player 1 is 4 m off in y: together 5 m
   run(4, 2) = 2.0;
   run(2, 2) = 100.0;  // headings and speeds do not count
-  EXPECT_DOUBLE_EQ(Quality(run, reference, dims, QualityMetric::kTimeAligned), 5.0);
+  EXPECT_DOUBLE_EQ(Quality(run, reference, positions, QualityMetric::kTimeAligned), 5.0);
 }
 
 TEST(Quality, PathVariantIgnoresTiming) {
-  const GameDims dims({4}, {2});
+  const std::vector<PositionDims> positions = {{0, 1}};
   Matrix reference = Matrix::Zero(4, 4), run = Matrix::Zero(4, 4);
   for (int k = 0; k < 4; ++k) reference(0, k) = k;  // 0, 1, 2, 3 along x
   // The run follows the same path twice as fast and then waits: the same path …
   run.row(0) << 0.0, 2.0, 3.0, 3.0;
-  EXPECT_DOUBLE_EQ(Quality(run, reference, dims, QualityMetric::kPath), 1.0);
-  EXPECT_DOUBLE_EQ(Quality(run, reference, dims, QualityMetric::kTimeAligned), 1.0);
+  EXPECT_DOUBLE_EQ(Quality(run, reference, positions, QualityMetric::kPath), 1.0);
+  EXPECT_DOUBLE_EQ(Quality(run, reference, positions, QualityMetric::kTimeAligned), 1.0);
   // … but a run that stops short is as far from the path's end as it stopped.
   run.row(0) << 0.0, 0.5, 1.0, 1.0;
-  EXPECT_DOUBLE_EQ(Quality(run, reference, dims, QualityMetric::kPath), 2.0);
+  EXPECT_DOUBLE_EQ(Quality(run, reference, positions, QualityMetric::kPath), 2.0);
   run(1, 2) = std::nan("");
-  EXPECT_TRUE(std::isnan(Quality(run, reference, dims, QualityMetric::kPath)));
+  EXPECT_TRUE(std::isnan(Quality(run, reference, positions, QualityMetric::kPath)));
 }
 
 SweepOptions SmallSweep() {

@@ -15,6 +15,7 @@
 #include "flinq/models/linear_dynamics.hpp"
 #include "flinq/models/unicycle_4d.hpp"
 #include "support/alloc_counter.hpp"
+#include "support/expect_invalid.hpp"
 #include "support/finite_difference.hpp"
 #include "support/random.hpp"
 #include "support/sparsity.hpp"
@@ -23,6 +24,7 @@ namespace flinq {
 namespace {
 
 using testing::CentralDifferences;
+using testing::ExpectInvalid;
 using testing::InputBlocks;
 using testing::MatchesPerBlock;
 using testing::StateBlocks;
@@ -50,6 +52,28 @@ class JointDynamicsTest : public ::testing::Test {
  protected:
   JointDynamics dynamics_{CarsAndUnicycle(), Discretization{0.1, Integrator::kRk4, 2}};
 };
+
+TEST_F(JointDynamicsTest, PositionsAreEachModelsOwnInTheJointState) {
+  Matrix A = Matrix::Zero(4, 4), B = Matrix::Identity(4, 2);
+  const auto velocities_first = std::make_shared<LinearDynamics>(
+      LinearDynamics::Continuous(A, B).WithPosition(PositionDims{2, 3}));
+  const JointDynamics joint({std::make_shared<Unicycle4D>(), velocities_first,
+                             std::make_shared<LinearDynamics>(LinearDynamics::Continuous(A, B))},
+                            Discretization{0.1, Integrator::kEuler, 1});
+  ASSERT_TRUE(joint.position(0) && joint.position(1));
+  EXPECT_EQ(joint.position(0)->x, Unicycle4D::kPx);
+  EXPECT_EQ(joint.position(0)->y, Unicycle4D::kPy);
+  EXPECT_EQ(joint.position(1)->x, 4 + 2);
+  EXPECT_EQ(joint.position(1)->y, 4 + 3);
+  EXPECT_FALSE(joint.position(2));
+  const std::vector<PositionDims> all = PlayerPositions(joint);
+  ASSERT_EQ(all.size(), 2u);
+  EXPECT_EQ(all[1].x, 6);
+  ExpectInvalid([&] { LinearDynamics::Continuous(A, B).WithPosition(PositionDims{1, 1}); },
+                "position must be two distinct states of 4, got (1, 1)");
+  ExpectInvalid([&] { LinearDynamics::Continuous(A, B).WithPosition(PositionDims{3, 4}); },
+                "got (3, 4)");
+}
 
 TEST_F(JointDynamicsTest, StacksPlayerDimensions) {
   const GameDims& dims = dynamics_.dims();

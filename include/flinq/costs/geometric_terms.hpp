@@ -5,16 +5,11 @@
 #include <memory>
 #include <optional>
 
+#include "flinq/core/position_dims.hpp"
 #include "flinq/costs/cost_term.hpp"
 #include "flinq/costs/polyline.hpp"
 
 namespace flinq {
-
-/// Indices of a position (p_x, p_y) in the vector a term reads.
-struct PositionDims {
-  int x{0};
-  int y{1};
-};
 
 /// ½w d² with d the distance from the position to the polyline. Its gradient is
 /// w(p − closest) everywhere; the Hessian is w·nnᵀ (n the segment normal) against a segment

@@ -2,7 +2,9 @@
 // The quality metric q: how far a run's trajectory is from the reference equilibrium.
 #pragma once
 
-#include "flinq/core/game_dims.hpp"
+#include <vector>
+
+#include "flinq/core/position_dims.hpp"
 #include "flinq/core/types.hpp"
 
 namespace flinq {
@@ -19,9 +21,9 @@ const char* ToString(QualityMetric metric);
 /// "time_aligned" or "path"; throws InvalidArgument otherwise.
 QualityMetric ParseQualityMetric(const char* name);
 
-/// q between two state trajectories (nx × (K+1), players' positions at offsets 0 and 1 of
-/// each player's state). NaN if either is not finite.
-double Quality(const Matrix& run, const Matrix& reference, const GameDims& dims,
-               QualityMetric metric);
+/// q between two state trajectories (nx × (K+1)), measured on the players' `positions`
+/// (PlayerPositions of the game's dynamics). NaN if either is not finite.
+double Quality(const Matrix& run, const Matrix& reference,
+               const std::vector<PositionDims>& positions, QualityMetric metric);
 
 }  // namespace flinq

@@ -88,7 +88,8 @@ CertificateResults CertifyOutcome(const Scenario& scenario, const SolveOutcome& 
                                   const CertificateOptions& options = CertificateOptions{},
                                   NashCertifier::ProgressCallback progress = {});
 
-/// Smallest distance between two players' positions over all steps (∞ for one player).
+/// Smallest distance between two players' positions over all steps (∞ for fewer than two
+/// players whose models declare a position).
 double MinimumDistance(const Scenario& scenario, const Matrix& states);
 /// Largest distance of player i's position from the centre line of its lane (the polyline
 /// of its first lane_center term) over all steps; NaN if it has no lane.

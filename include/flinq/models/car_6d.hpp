@@ -19,6 +19,7 @@ class Car6D final : public ControlAffineDynamics {
   double inter_axle_length() const { return length_; }
   std::string name() const override { return "Car6D"; }
   int heading_index() const override { return kTheta; }
+  std::optional<PositionDims> position() const override { return PositionDims{kPx, kPy}; }
   std::vector<std::string> state_names() const override;
   std::vector<std::string> input_names() const override;
   void Drift(const VectorCRef& x, VectorRef f) const override;

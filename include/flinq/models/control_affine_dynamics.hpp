@@ -2,9 +2,11 @@
 // Interface of a single player's continuous-time control-affine model ẋ = f(x) + g(x)u.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "flinq/core/position_dims.hpp"
 #include "flinq/core/types.hpp"
 
 namespace flinq {
@@ -23,6 +25,9 @@ class ControlAffineDynamics {
   virtual std::vector<std::string> input_names() const = 0;
   /// Index of the heading angle in x (compared modulo 2π), or −1 if there is none.
   virtual int heading_index() const { return -1; }
+  /// Indices of the planar position (p_x, p_y) in x, or nullopt for a model without one:
+  /// what distances, lanes and proximity costs read.
+  virtual std::optional<PositionDims> position() const { return std::nullopt; }
 
   /// Drift f(x).
   virtual void Drift(const VectorCRef& x, VectorRef f) const = 0;

@@ -3,10 +3,13 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "flinq/core/game_dims.hpp"
 #include "flinq/core/jacobian_sparsity.hpp"
+#include "flinq/core/position_dims.hpp"
 #include "flinq/core/types.hpp"
 
 namespace flinq {
@@ -40,6 +43,9 @@ class DiscreteDynamics {
   /// False where the model is undefined (e.g. a singular feedback linearization); `reason`
   /// names the player and the cause. The default accepts every finite state.
   virtual bool IsAdmissible(const VectorCRef& x, std::string* reason = nullptr) const;
+  /// Indices in the joint state of player i's planar position, or nullopt when its model
+  /// declares none. The default knows no players' models.
+  virtual std::optional<PositionDims> position(int /*player*/) const { return std::nullopt; }
 
  protected:
   DiscreteDynamics(GameDims dims, double dt);
@@ -48,5 +54,8 @@ class DiscreteDynamics {
   GameDims dims_;
   double dt_{0.0};
 };
+
+/// The joint-state positions of the players whose models declare one, in player order.
+std::vector<PositionDims> PlayerPositions(const DiscreteDynamics& dynamics);
 
 }  // namespace flinq

@@ -36,6 +36,8 @@ class FlatJointDynamics final : public DiscreteDynamics {
   JacobianSparsity sparsity() const override { return JacobianSparsity::PerPlayer(dims()); }
   /// False if any player's ξ_i is singular; `reason` names the player.
   bool IsAdmissible(const VectorCRef& xi, std::string* reason = nullptr) const override;
+  /// Player i's position in the joint ξ (where x has it too, as λ is the identity on it).
+  std::optional<PositionDims> position(int player) const override;
 
   void ToFlatState(const VectorCRef& x, VectorRef xi) const;
   void FromFlatState(const VectorCRef& xi, VectorRef x) const;

@@ -46,6 +46,8 @@ class FlatModel {
   virtual std::string name() const = 0;
   int state_dim() const { return dynamics().state_dim(); }
   int input_dim() const { return dynamics().input_dim(); }
+  /// Indices of (p_x, p_y) in ξ, which starts with them by definition.
+  PositionDims flat_position() const { return PositionDims{0, 1}; }
   /// r, the length of each output's integrator chain (ξ has 2r entries).
   virtual int relative_degree() const = 0;
 

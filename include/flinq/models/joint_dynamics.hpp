@@ -33,6 +33,8 @@ class JointDynamics final : public DiscreteDynamics {
   /// True when every player is a LinearDynamics.
   bool is_linear() const override { return all_linear_; }
   JacobianSparsity sparsity() const override { return JacobianSparsity::PerPlayer(dims()); }
+  /// Player i's model's position, shifted to the joint state.
+  std::optional<PositionDims> position(int player) const override;
 
  private:
   std::vector<std::shared_ptr<const ControlAffineDynamics>> players_;

@@ -16,6 +16,9 @@ class LinearDynamics final : public ControlAffineDynamics {
   static LinearDynamics Continuous(const Matrix& A, const Matrix& B);
   /// Throws as Continuous, and unless dt is positive and finite.
   static LinearDynamics Discrete(const Matrix& A, const Matrix& B, double dt);
+  /// This model with its states `position` declared the planar position (a point mass's
+  /// p_x, p_y). Throws InvalidArgument unless they are two distinct states.
+  LinearDynamics WithPosition(PositionDims position) const;
 
   const Matrix& A() const { return A_; }  ///< continuous-time A
   const Matrix& B() const { return B_; }  ///< continuous-time B
@@ -24,6 +27,7 @@ class LinearDynamics final : public ControlAffineDynamics {
   const Matrix& discrete_A() const { return Ad_; }
   const Matrix& discrete_B() const { return Bd_; }
   std::string name() const override { return "Linear"; }
+  std::optional<PositionDims> position() const override { return position_; }
   std::vector<std::string> state_names() const override;
   std::vector<std::string> input_names() const override;
   void Drift(const VectorCRef& x, VectorRef f) const override;
@@ -37,6 +41,7 @@ class LinearDynamics final : public ControlAffineDynamics {
   Matrix A_, B_;
   Matrix Ad_, Bd_;
   double discrete_dt_{0.0};
+  std::optional<PositionDims> position_;
 };
 
 }  // namespace flinq

@@ -38,7 +38,7 @@ std::string Rollout(const DiscreteDynamics& dynamics, const ProcessNoise& noise,
                     Trajectory& realized);
 
 /// max over players and the steps both have of ‖p_k − p̂_k‖ between the positions (p_x, p_y,
-/// the first two states of each player) of two state trajectories of the scenario, m.
+/// where each player's model has them) of two state trajectories of the scenario, m.
 double MaxPositionDeviation(const Scenario& scenario, const Matrix& a, const Matrix& b);
 
 /// J_i = Σ_{k<M} ℓ_i(t_k, x_k, u_k) + ℓ_i^K(t_M, x_M) of the scenario's (x, u) game along a
