@@ -89,6 +89,7 @@ flinq_add_library(flat
   src/flat/transformed_cost.cpp
   src/flat/flat_game.cpp
   src/flat/flat_state_distance.cpp
+  src/flat/flat_models.cpp
 )
 target_link_libraries(flinq_flat PUBLIC flinq::solver)
 

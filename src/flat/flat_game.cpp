@@ -5,6 +5,7 @@
 #include <utility>
 
 #include "flinq/core/check.hpp"
+#include "flinq/flat/flat_models.hpp"
 #include "flinq/flat/flat_state_distance.hpp"
 #include "flinq/flat/transformed_cost.hpp"
 #include "flinq/models/joint_dynamics.hpp"

@@ -5,8 +5,6 @@
 #include <utility>
 
 #include "flinq/core/check.hpp"
-#include "flinq/models/flat_car_6d.hpp"
-#include "flinq/models/flat_unicycle_4d.hpp"
 
 namespace flinq {
 namespace {
@@ -128,17 +126,6 @@ void FlatJointDynamics::FlatInputs(const VectorCRef& x, const VectorCRef& u, Vec
 
 std::optional<PositionDims> FlatJointDynamics::position(int player) const {
   return players_.at(player)->flat_position().Shifted(dims().state_offset(player));
-}
-
-std::shared_ptr<const FlatModel> MakeFlatModel(const ControlAffineDynamics& dynamics, int player) {
-  if (dynamic_cast<const Unicycle4D*>(&dynamics)) return std::make_shared<FlatUnicycle4D>();
-  if (const auto* car = dynamic_cast<const Car6D*>(&dynamics)) {
-    return std::make_shared<FlatCar6D>(car->inter_axle_length());
-  }
-  FLINQ_THROW_UNLESS(false, "player " << player << ": model " << dynamics.name()
-                                      << " has no feedback linearization in flinq (flat models "
-                                         "exist for Unicycle4D and Car6D)");
-  return nullptr;
 }
 
 }  // namespace flinq

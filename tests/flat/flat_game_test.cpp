@@ -8,14 +8,20 @@
 
 #include <cmath>
 #include <functional>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "flinq/core/check.hpp"
+#include "flinq/flat/flat_models.hpp"
 #include "flinq/costs/basic_terms.hpp"
 #include "flinq/costs/geometric_terms.hpp"
 #include "flinq/costs/player_cost.hpp"
 #include "flinq/models/flat_car_6d.hpp"
 #include "flinq/models/joint_dynamics.hpp"
 #include "flinq/models/linear_dynamics.hpp"
+#include "flinq/models/unicycle_4d.hpp"
 #include "flinq/scenarios/two_unicycles.hpp"
 #include "support/expect_invalid.hpp"
 namespace flinq {
@@ -42,6 +48,60 @@ TEST(FlatGame, RejectsSingularInitialStatesAndNonFlatModels) {
   const std::string message = ThrownMessage([&] { MakeTransformedFlatGame(*not_flat, false); });
   EXPECT_NE(message.find("player 0"), std::string::npos) << message;
   EXPECT_NE(message.find("Linear"), std::string::npos) << message;
+}
+
+/// A unicycle that declares `counterpart` as its feedback linearization.
+class DeclaringUnicycle final : public ControlAffineDynamics {
+ public:
+  explicit DeclaringUnicycle(FlatCounterpart counterpart)
+      : ControlAffineDynamics(4, 2), counterpart_(std::move(counterpart)) {}
+  std::string name() const override { return "DeclaringUnicycle"; }
+  std::vector<std::string> state_names() const override { return unicycle_.state_names(); }
+  std::vector<std::string> input_names() const override { return unicycle_.input_names(); }
+  std::optional<FlatCounterpart> flat_counterpart() const override { return counterpart_; }
+  void Drift(const VectorCRef& x, VectorRef f) const override { unicycle_.Drift(x, f); }
+  void InputMatrix(const VectorCRef& x, MatrixRef g) const override { unicycle_.InputMatrix(x, g); }
+  void Evaluate(const VectorCRef& x, const VectorCRef& u, VectorRef xdot) const override {
+    unicycle_.Evaluate(x, u, xdot);
+  }
+  void Linearize(const VectorCRef& x, const VectorCRef& u, MatrixRef fx,
+                 MatrixRef fu) const override {
+    unicycle_.Linearize(x, u, fx, fu);
+  }
+
+ private:
+  Unicycle4D unicycle_;
+  FlatCounterpart counterpart_;
+};
+
+TEST(MakeFlatModel, BuildsTheCounterpartTheModelDeclares) {
+  const auto car = std::dynamic_pointer_cast<const FlatCar6D>(MakeFlatModel(Car6D(2.5), 0));
+  ASSERT_NE(car, nullptr);
+  EXPECT_EQ(car->inter_axle_length(), 2.5);
+  EXPECT_EQ(MakeFlatModel(Unicycle4D(), 0)->name(), "FlatUnicycle4D");
+  // Any model may name a flat model; the flat layer does not ask what type it is.
+  EXPECT_EQ(MakeFlatModel(DeclaringUnicycle({"FlatUnicycle4D", {}}), 0)->name(), "FlatUnicycle4D");
+  EXPECT_EQ(MakeFlatModel(DeclaringUnicycle({"FlatCar6D", {{"inter_axle_length", 3.0}}}), 0)
+                ->dynamics()
+                .name(),
+            "Car6D");
+
+  const std::string none = ThrownMessage([] {
+    MakeFlatModel(LinearDynamics::Continuous(Matrix::Identity(2, 2), Matrix::Identity(2, 2)), 3);
+  });
+  EXPECT_NE(none.find("player 3: model Linear has no feedback linearization"), std::string::npos)
+      << none;
+  const std::string unknown =
+      ThrownMessage([] { MakeFlatModel(DeclaringUnicycle({"FlatBoat", {}}), 1); });
+  EXPECT_NE(unknown.find("player 1: model DeclaringUnicycle names the flat model FlatBoat, which "
+                         "flinq does not have"),
+            std::string::npos)
+      << unknown;
+  const std::string missing =
+      ThrownMessage([] { MakeFlatModel(DeclaringUnicycle({"FlatCar6D", {}}), 2); });
+  EXPECT_NE(missing.find("player 2: FlatCar6D needs the parameter inter_axle_length"),
+            std::string::npos)
+      << missing;
 }
 
 /// Max over players and steps of the distance between two position trajectories.

@@ -10,7 +10,6 @@
 #include "flinq/core/check.hpp"
 #include "flinq/models/flat_car_6d.hpp"
 #include "flinq/models/flat_unicycle_4d.hpp"
-#include "flinq/models/linear_dynamics.hpp"
 #include "support/random.hpp"
 #include "support/sparsity.hpp"
 
@@ -114,17 +113,7 @@ TEST(FlatJointDynamics, NamesTheSingularPlayer) {
   EXPECT_TRUE(flat->IsAdmissible(Vector::Ones(10)));
 }
 
-TEST(FlatJointDynamics, RefusesModelsWithoutAFeedbackLinearization) {
-  const LinearDynamics linear =
-      LinearDynamics::Continuous(Matrix::Identity(2, 2), Matrix::Identity(2, 2));
-  try {
-    MakeFlatModel(linear, 3);
-    ADD_FAILURE() << "expected InvalidArgument";
-  } catch (const InvalidArgument& e) {
-    EXPECT_NE(std::string(e.what()).find("player 3"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("no feedback linearization"), std::string::npos);
-  }
-  EXPECT_EQ(MakeFlatModel(Car6D(2.5), 0)->name(), "FlatCar6D");
+TEST(FlatJointDynamics, RefusesAnEmptyListOrABadStep) {
   EXPECT_THROW(FlatJointDynamics({}, 0.1), InvalidArgument);
   EXPECT_THROW(FlatJointDynamics({std::make_shared<FlatUnicycle4D>()}, 0.0), InvalidArgument);
 }

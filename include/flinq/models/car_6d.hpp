@@ -20,6 +20,9 @@ class Car6D final : public ControlAffineDynamics {
   std::string name() const override { return "Car6D"; }
   int heading_index() const override { return kTheta; }
   std::optional<PositionDims> position() const override { return PositionDims{kPx, kPy}; }
+  std::optional<FlatCounterpart> flat_counterpart() const override {
+    return FlatCounterpart{"FlatCar6D", {{"inter_axle_length", length_}}};
+  }
   std::vector<std::string> state_names() const override;
   std::vector<std::string> input_names() const override;
   void Drift(const VectorCRef& x, VectorRef f) const override;

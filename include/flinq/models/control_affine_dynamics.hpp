@@ -2,6 +2,7 @@
 // Interface of a single player's continuous-time control-affine model ẋ = f(x) + g(x)u.
 #pragma once
 
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -10,6 +11,14 @@
 #include "flinq/core/types.hpp"
 
 namespace flinq {
+
+/// A model's feedback linearization as the model states it: which flat model, by name, with
+/// which of its parameters. The flat layer builds it (MakeFlatModel), so that models need not
+/// know the flat models.
+struct FlatCounterpart {
+  std::string model;                         ///< the flat model's name(), e.g. "FlatCar6D"
+  std::map<std::string, double> parameters;  ///< by name, e.g. inter_axle_length
+};
 
 /// One player's dynamics ẋ = f(x) + g(x)u with analytic Jacobians. Immutable after
 /// construction; every method writes into caller-owned storage and allocates nothing.
@@ -28,6 +37,8 @@ class ControlAffineDynamics {
   /// Indices of the planar position (p_x, p_y) in x, or nullopt for a model without one:
   /// what distances, lanes and proximity costs read.
   virtual std::optional<PositionDims> position() const { return std::nullopt; }
+  /// Its feedback linearization, or nullopt for a model that flinq cannot linearize.
+  virtual std::optional<FlatCounterpart> flat_counterpart() const { return std::nullopt; }
 
   /// Drift f(x).
   virtual void Drift(const VectorCRef& x, VectorRef f) const = 0;

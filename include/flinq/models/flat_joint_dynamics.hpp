@@ -51,9 +51,4 @@ class FlatJointDynamics final : public DiscreteDynamics {
   Matrix A_, B_;
 };
 
-/// The flat model of a nonlinear one: FlatUnicycle4D for Unicycle4D, FlatCar6D for Car6D
-/// (same inter-axle length). Throws InvalidArgument, naming `player` and the model, for
-/// dynamics that flinq cannot feedback-linearize.
-std::shared_ptr<const FlatModel> MakeFlatModel(const ControlAffineDynamics& dynamics, int player);
-
 }  // namespace flinq

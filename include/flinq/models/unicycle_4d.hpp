@@ -17,6 +17,9 @@ class Unicycle4D final : public ControlAffineDynamics {
   std::string name() const override { return "Unicycle4D"; }
   int heading_index() const override { return kTheta; }
   std::optional<PositionDims> position() const override { return PositionDims{kPx, kPy}; }
+  std::optional<FlatCounterpart> flat_counterpart() const override {
+    return FlatCounterpart{"FlatUnicycle4D", {}};
+  }
   std::vector<std::string> state_names() const override;
   std::vector<std::string> input_names() const override;
   void Drift(const VectorCRef& x, VectorRef f) const override;
