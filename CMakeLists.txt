@@ -134,7 +134,7 @@ flinq_add_library(experiments
   src/experiments/quality.cpp
   src/experiments/sweep.cpp
   src/experiments/monte_carlo.cpp
-  src/experiments/sweep_io.cpp
+  src/experiments/campaign.cpp
 )
 find_package(Threads REQUIRED)
 target_link_libraries(flinq_experiments PRIVATE Threads::Threads)

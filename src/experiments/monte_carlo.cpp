@@ -10,18 +10,18 @@
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <random>
-#include <set>
 #include <sstream>
 
 #include "flinq/io/csv.hpp"
 #include "flinq/scenarios/bundled.hpp"
-#include "sweep_io.hpp"
+#include "campaign.hpp"
 
 namespace flinq {
 namespace {
 
 using detail::Json;
 using detail::ReadJson;
+using detail::RowSummary;
 using detail::WriteText;
 
 /// The loader's default min_speed (docs/scenarios.md), for players whose file omits it.
@@ -52,13 +52,6 @@ Json ParseText(const ScenarioSource& game) {
 
 Json NumberOrNull(double value) { return std::isfinite(value) ? Json(value) : Json(); }
 
-/// The subset of a row that the summary needs, so that merged CSV rows serve too.
-struct RowSummary {
-  std::string solver, status;
-  bool success;
-  double solve_time_s;
-};
-
 MonteCarloStatistics Accumulate(const std::vector<RowSummary>& rows, const std::string& solver) {
   MonteCarloStatistics stats;
   std::vector<double> times;
@@ -84,6 +77,21 @@ Json SolverSummary(const std::vector<RowSummary>& rows, const std::string& solve
   summary["time_p99_s"] = NumberOrNull(stats.time_p99_s);
   summary["statuses"] = stats.statuses;
   return summary;
+}
+
+RowSummary Summarize(const MonteCarloRow& row) {
+  return {ToString(row.solver), ToString(row.status), row.success, row.solve_time_s};
+}
+
+/// The study of `players` players' perturbed starts.
+detail::Study MonteCarloStudy(int players) {
+  return {"monte_carlo.csv",
+          "monte_carlo.json",
+          csv::MonteCarloColumns(players),
+          {"solver", "index", "status", "solve_time_s", "success"},
+          {"game", "samples", "seed", "sigma", "spread", "players"},
+          "nominal",
+          SolverSummary};
 }
 
 /// One line of monte_carlo.csv, its fields in the order of csv::MonteCarloColumns().
@@ -276,9 +284,7 @@ Scenario WithInitialState(const ScenarioSource& game, const Vector& x0) {
 
 MonteCarloStatistics Statistics(const MonteCarloResult& result, SolverKind kind) {
   std::vector<RowSummary> rows;
-  for (const MonteCarloRow& row : result.rows) {
-    rows.push_back({ToString(row.solver), ToString(row.status), row.success, row.solve_time_s});
-  }
+  for (const MonteCarloRow& row : result.rows) rows.push_back(Summarize(row));
   return Accumulate(rows, ToString(kind));
 }
 
@@ -302,13 +308,11 @@ MonteCarloResult RunMonteCarlo(const ScenarioSource& game, const MonteCarloOptio
     if (!InShard(n, options.shard_index, options.shard_count)) continue;
     for (SolverKind kind : options.solvers) tasks.push_back({n, kind});
   }
-  const auto solve = [&](int t) {
-    const Task& task = tasks[t];
+  const auto solve = [&](const Task& task) {
     return solvers.Solve(task.solver, states[task.index], task.index);
   };
-  result.rows = detail::RunRows<MonteCarloRow>(static_cast<int>(tasks.size()), options.jobs, solve,
-                                               progress, stop);
-  result.interrupted = result.rows.size() < tasks.size();
+  result.rows = detail::RunRows<MonteCarloRow, Task>(tasks, options.jobs, solve, progress, stop,
+                                                     result.interrupted);
   return result;
 }
 
@@ -316,73 +320,38 @@ void WriteMonteCarlo(const std::string& directory, const ScenarioSource& game,
                      const MonteCarloOptions& options, const MonteCarloResult& result) {
   const Scenario& scenario = game.nominal;
   WriteScene(directory, scenario);
-  const int players = scenario.baseline->dims().num_players();
-  std::string csv = csv::HeaderLine(csv::MonteCarloColumns(players)) + "\n";
+  std::string lines;
   std::vector<RowSummary> summaries;
   for (const MonteCarloRow& row : result.rows) {
-    csv += CsvRow(scenario, row);
-    summaries.push_back(
-        {ToString(row.solver), ToString(row.status), row.success, row.solve_time_s});
+    lines += CsvRow(scenario, row);
+    summaries.push_back(Summarize(row));
   }
-  WriteText(directory + "/monte_carlo.csv", csv);
   Json names = Json::array();
   for (const ScenarioPlayer& player : scenario.players) names.push_back(player.name);
-  Json summary = {{"game", scenario.name},
-                  {"samples", options.samples},
-                  {"seed", options.seed},
-                  {"sigma", options.sigma},
-                  {"spread",
-                   {{"position_m", options.sigma * PerturbationScale::kPositionM},
-                    {"heading_rad", options.sigma * PerturbationScale::kHeadingRad},
-                    {"speed_mps", options.sigma * PerturbationScale::kSpeedMps},
-                    {"speed_floor_mps", SpeedFloors(game)}}},
-                  {"players", names},
-                  {"shard", {options.shard_index, options.shard_count}},
-                  {"interrupted", result.interrupted}};
-  for (std::size_t s = 0; s < options.solvers.size(); ++s) {
-    const std::string name = ToString(options.solvers[s]);
-    Json solver = SolverSummary(summaries, name, options.samples);
-    solver["nominal"] = NominalSummary(scenario, result.nominal[s]);
-    summary["solvers"][name] = solver;
-  }
-  WriteText(directory + "/monte_carlo.json", summary.dump(2) + "\n");
+  const Json summary = {{"game", scenario.name},
+                        {"samples", options.samples},
+                        {"seed", options.seed},
+                        {"sigma", options.sigma},
+                        {"spread",
+                         {{"position_m", options.sigma * PerturbationScale::kPositionM},
+                          {"heading_rad", options.sigma * PerturbationScale::kHeadingRad},
+                          {"speed_mps", options.sigma * PerturbationScale::kSpeedMps},
+                          {"speed_floor_mps", SpeedFloors(game)}}},
+                        {"players", names},
+                        {"shard", {options.shard_index, options.shard_count}},
+                        {"interrupted", result.interrupted}};
+  std::vector<Json> nominal;
+  for (const MonteCarloRow& row : result.nominal) nominal.push_back(NominalSummary(scenario, row));
+  detail::WriteStudy(directory, MonteCarloStudy(scenario.baseline->dims().num_players()), lines,
+                     summaries, summary, options.solvers, nominal, options.samples);
 }
 
 void MergeMonteCarlo(const std::vector<std::string>& directories, const std::string& output) {
   FLINQ_THROW_UNLESS(!directories.empty(), "merge: no shard directories given");
-  const std::string& first = directories.front();
-  Json summary = ReadJson(first + "/monte_carlo.json");
-  const std::string header =
-      csv::HeaderLine(csv::MonteCarloColumns(static_cast<int>(summary.at("players").size())));
-  std::string csv;
-  std::vector<RowSummary> rows;
-  std::set<std::string> seen;
-  bool interrupted = false;
-  for (const std::string& dir : directories) {
-    const Json shard =
-        detail::ReadShardSummary(dir, "monte_carlo.json", summary, first,
-                                 {"game", "samples", "seed", "sigma", "spread", "players"});
-    interrupted = interrupted || shard.at("interrupted").get<bool>();
-    const csv::Table table = csv::ReadTable(dir + "/monte_carlo.csv");
-    FLINQ_THROW_UNLESS(csv::HeaderLine(table.header) == header,
-                       dir << "/monte_carlo.csv: unexpected header");
-    csv::ForEachRow(
-        table, {"solver", "index", "status", "solve_time_s", "success"},
-        [&](const csv::Row& row) {
-          // Shards of one run never overlap; a rerun may.
-          if (!seen.insert(row.Field("solver") + "/" + row.Field("index")).second) return;
-          csv += csv::HeaderLine(row.fields()) + "\n";
-          rows.push_back({row.Field("solver"), row.Field("status"), row.Flag("success"),
-                          row.Number("solve_time_s")});
-        });
-  }
-  std::filesystem::create_directories(output);
-  WriteText(output + "/monte_carlo.csv", header + "\n" + csv);
-  detail::MergeSolverSummaries(
-      summary, interrupted, "nominal",
-      [&](const std::string& name, int samples) { return SolverSummary(rows, name, samples); });
-  detail::CopyFromShard(first, output, "scene.json");
-  WriteText(output + "/monte_carlo.json", summary.dump(2) + "\n");
+  // The columns depend on the number of players, which the first shard's summary lists.
+  const int players =
+      static_cast<int>(ReadJson(directories.front() + "/monte_carlo.json").at("players").size());
+  detail::MergeStudy(directories, output, MonteCarloStudy(players));
 }
 
 }  // namespace flinq

@@ -10,27 +10,20 @@
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <random>
-#include <set>
 #include <sstream>
 #include <thread>
 
 #include "flinq/experiments/monte_carlo.hpp"
 #include "flinq/io/csv.hpp"
-#include "sweep_io.hpp"
+#include "campaign.hpp"
 
 namespace flinq {
 namespace {
 
 using detail::Json;
 using detail::ReadJson;
+using detail::RowSummary;
 using detail::WriteText;
-
-/// The subset of a row that the summary needs, so that merged CSV rows serve too.
-struct RowSummary {
-  std::string solver;
-  bool success;
-  double solve_time_s;
-};
 
 SuccessStatistics Accumulate(const std::vector<RowSummary>& rows, const std::string& solver) {
   SuccessStatistics stats;
@@ -64,6 +57,23 @@ Json SolverSummary(const std::vector<RowSummary>& rows, const std::string& solve
   summary["time_mean_s"] = any ? Json(stats.time_mean_s) : Json();
   summary["time_std_s"] = any ? Json(stats.time_std_s) : Json();
   return summary;
+}
+
+RowSummary Summarize(const SweepRow& row) {
+  return {ToString(row.solver), ToString(row.status), row.success, row.solve_time_s};
+}
+
+const detail::Study& SweepStudy() {
+  // Never destroyed, as static storage must be trivially destructible.
+  static const auto* const study = new detail::Study{
+      "sweep.csv",
+      "summary.json",
+      csv::SweepColumns(),
+      csv::SweepColumns(),
+      {"game", "samples", "seed", "eta0_range", "epsilon_range", "q_star", "metric"},
+      "reference",
+      SolverSummary};
+  return *study;
 }
 
 Json ReferenceSummary(const SolveOutcome& reference) {
@@ -157,9 +167,7 @@ IlqOptions ReferenceOptions(const Scenario& scenario, SolverKind kind) {
 
 SuccessStatistics Statistics(const SweepResult& result, SolverKind kind) {
   std::vector<RowSummary> rows;
-  for (const SweepRow& row : result.rows) {
-    rows.push_back({ToString(row.solver), row.success, row.solve_time_s});
-  }
+  for (const SweepRow& row : result.rows) rows.push_back(Summarize(row));
   return Accumulate(rows, ToString(kind));
 }
 
@@ -230,8 +238,7 @@ SweepResult RunSweep(const Scenario& scenario, const SweepOptions& options,
   // A player whose model has no position is drawn nowhere.
   constexpr double kNoPosition = std::numeric_limits<double>::quiet_NaN();
   const int stride = options.trajectory_stride;
-  const auto solve = [&](int t) {
-    const Task& task = tasks[t];
+  const auto solve = [&](const Task& task) {
     const SolverKind kind = options.solvers[task.solver_slot];
     OptionOverrides overrides;
     overrides.eta0 = pairs[task.index].first;
@@ -262,21 +269,19 @@ SweepResult RunSweep(const Scenario& scenario, const SweepOptions& options,
     }
     return row;
   };
-  result.rows = detail::RunRows<SweepRow>(static_cast<int>(tasks.size()), options.jobs, solve,
-                                          progress, stop);
-  result.interrupted = result.rows.size() < tasks.size();
+  result.rows = detail::RunRows<SweepRow, Task>(tasks, options.jobs, solve, progress, stop,
+                                                result.interrupted);
   return result;
 }
 
 void WriteSweep(const std::string& directory, const Scenario& scenario, const SweepOptions& options,
                 const SweepResult& result) {
-  std::filesystem::create_directories(directory);
-  std::string csv = csv::HeaderLine(csv::SweepColumns()) + "\n";
+  std::string lines;
   std::vector<RowSummary> summaries;
   std::map<std::string, Json> trajectories;
   for (const SweepRow& row : result.rows) {
-    csv += CsvRow(scenario.name, row);
-    summaries.push_back({ToString(row.solver), row.success, row.solve_time_s});
+    lines += CsvRow(scenario.name, row);
+    summaries.push_back(Summarize(row));
     if (!row.positions.allFinite()) continue;
     Json positions = Json::array();
     for (int c = 0; c < row.positions.cols(); ++c) {
@@ -288,29 +293,30 @@ void WriteSweep(const std::string& directory, const Scenario& scenario, const Sw
     }
     trajectories[ToString(row.solver)].push_back({{"index", row.index}, {"positions", positions}});
   }
-  WriteText(directory + "/sweep.csv", csv);
-  Json summary = {{"game", scenario.name},
-                  {"samples", options.samples},
-                  {"seed", options.seed},
-                  {"eta0_range", {options.eta0_range.first, options.eta0_range.second}},
-                  {"epsilon_range", {options.epsilon_range.first, options.epsilon_range.second}},
-                  {"q_star", options.q_star},
-                  {"metric", ToString(options.metric)},
-                  {"protocol", options.paper_protocol ? "paper" : "stationarity"},
-                  {"shard", {options.shard_index, options.shard_count}},
-                  {"interrupted", result.interrupted}};
+  const Json summary = {{"game", scenario.name},
+                        {"samples", options.samples},
+                        {"seed", options.seed},
+                        {"eta0_range", {options.eta0_range.first, options.eta0_range.second}},
+                        {"epsilon_range", {options.epsilon_range.first, options.epsilon_range.second}},
+                        {"q_star", options.q_star},
+                        {"metric", ToString(options.metric)},
+                        {"protocol", options.paper_protocol ? "paper" : "stationarity"},
+                        {"shard", {options.shard_index, options.shard_count}},
+                        {"interrupted", result.interrupted}};
+  std::vector<Json> references;
+  for (const SolveOutcome& reference : result.references) {
+    references.push_back(ReferenceSummary(reference));
+  }
+  detail::WriteStudy(directory, SweepStudy(), lines, summaries, summary, options.solvers,
+                     references, options.samples);
   for (std::size_t s = 0; s < options.solvers.size(); ++s) {
     const std::string name = ToString(options.solvers[s]);
-    Json solver = SolverSummary(summaries, name, options.samples);
-    solver["reference"] = ReferenceSummary(result.references[s]);
-    summary["solvers"][name] = solver;
     WriteText(directory + "/reference_" + name + ".json",
               ResultJson(scenario, result.references[s]));
     Json runs = {{"stride", options.trajectory_stride},
                  {"runs", trajectories.count(name) ? trajectories[name] : Json::array()}};
     WriteText(directory + "/trajectories_" + name + ".json", runs.dump() + "\n");
   }
-  WriteText(directory + "/summary.json", summary.dump(2) + "\n");
   WriteScene(directory, scenario);
 }
 
@@ -322,46 +328,22 @@ void WriteScene(const std::string& directory, const Scenario& scenario) {
 namespace {
 
 void MergePairSweeps(const std::vector<std::string>& directories, const std::string& output) {
-  const std::string& first = directories.front();
-  Json summary = ReadJson(first + "/summary.json");
-  std::string csv = csv::HeaderLine(csv::SweepColumns()) + "\n";
-  std::vector<RowSummary> rows;
+  // The runs' trajectories, by solver, and their stride, beside the campaign's files.
   std::map<std::string, Json> runs;
-  std::set<std::string> seen;
-  bool interrupted = false;
-  for (const std::string& dir : directories) {
-    const Json shard = detail::ReadShardSummary(
-        dir, "summary.json", summary, first,
-        {"game", "samples", "seed", "eta0_range", "epsilon_range", "q_star", "metric"});
-    interrupted = interrupted || shard.at("interrupted").get<bool>();
-    const csv::Table table = csv::ReadTable(dir + "/sweep.csv");
-    FLINQ_THROW_UNLESS(table.header == csv::SweepColumns(), dir << "/sweep.csv: unexpected header");
-    csv::ForEachRow(table, csv::SweepColumns(), [&](const csv::Row& row) {
-      // Shards of one sweep never overlap; a rerun may.
-      if (!seen.insert(row.Field("solver") + "/" + row.Field("index")).second) return;
-      csv += csv::HeaderLine(row.fields()) + "\n";
-      rows.push_back({row.Field("solver"), row.Flag("success"), row.Number("solve_time_s")});
-    });
-    for (const auto& [name, solver] : shard.at("solvers").items()) {
-      const Json traj = ReadJson(dir + "/trajectories_" + name + ".json");
-      for (const Json& run : traj.at("runs")) runs[name].push_back(run);
-      summary["stride"] = traj.at("stride");
-    }
-  }
-  std::filesystem::create_directories(output);
-  WriteText(output + "/sweep.csv", csv);
-  detail::MergeSolverSummaries(
-      summary, interrupted, "reference",
-      [&](const std::string& name, int samples) { return SolverSummary(rows, name, samples); });
+  Json stride;
+  const Json summary = detail::MergeStudy(
+      directories, output, SweepStudy(), [&](const std::string& dir, const Json& shard) {
+        for (const auto& [name, solver] : shard.at("solvers").items()) {
+          const Json traj = ReadJson(dir + "/trajectories_" + name + ".json");
+          for (const Json& run : traj.at("runs")) runs[name].push_back(run);
+          stride = traj.at("stride");
+        }
+      });
   for (const auto& [name, solver] : summary.at("solvers").items()) {
-    const Json traj = {{"stride", summary.at("stride")},
-                       {"runs", runs.count(name) ? runs[name] : Json::array()}};
+    const Json traj = {{"stride", stride}, {"runs", runs.count(name) ? runs[name] : Json::array()}};
     WriteText(output + "/trajectories_" + name + ".json", traj.dump() + "\n");
-    detail::CopyFromShard(first, output, "reference_" + name + ".json");
+    detail::CopyFromShard(directories.front(), output, "reference_" + name + ".json");
   }
-  summary.erase("stride");
-  detail::CopyFromShard(first, output, "scene.json");
-  WriteText(output + "/summary.json", summary.dump(2) + "\n");
 }
 
 }  // namespace
