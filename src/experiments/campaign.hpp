@@ -28,15 +28,14 @@ struct RowSummary {
 
 /// What a study's directory holds besides its rows' lines.
 struct Study {
-  std::string csv;                       ///< the rows' file, e.g. "sweep.csv"
-  std::string summary;                   ///< the summary's file, e.g. "summary.json"
-  std::vector<std::string> header;       ///< the CSV's columns
-  std::vector<std::string> merged;       ///< the columns a merge reads (RowSummary's)
-  std::vector<const char*> shard_keys;   ///< summary keys that make shards parts of one run
-  const char* kept;                      ///< each solver's entry alike in every shard
+  std::string csv;                      ///< the rows' file, e.g. "sweep.csv"
+  std::string summary;                  ///< the summary's file, e.g. "summary.json"
+  std::vector<std::string> header;      ///< the CSV's columns
+  std::vector<std::string> merged;      ///< the columns a merge reads (RowSummary's)
+  std::vector<const char*> shard_keys;  ///< summary keys that make shards parts of one run
+  const char* kept;                     ///< each solver's entry alike in every shard
   /// A solver's entry in the summary, from the rows' summaries.
-  std::function<Json(const std::vector<RowSummary>& rows, const std::string& solver,
-                     int samples)>
+  std::function<Json(const std::vector<RowSummary>& rows, const std::string& solver, int samples)>
       solver_summary;
 };
 
@@ -63,8 +62,7 @@ std::vector<Row> RunRows(const std::vector<Task>& tasks, int jobs,
 /// each solver's entry from `rows`, holding `kept[s]` as its study.kept.
 void WriteStudy(const std::string& directory, const Study& study, const std::string& lines,
                 const std::vector<RowSummary>& rows, Json summary,
-                const std::vector<SolverKind>& solvers, const std::vector<Json>& kept,
-                int samples);
+                const std::vector<SolverKind>& solvers, const std::vector<Json>& kept, int samples);
 
 /// Merges the shard directories of one run of `study` into `output`: the CSV's rows (each
 /// solver's index once), the summary (each solver's entry recomputed, one shard,

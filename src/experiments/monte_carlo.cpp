@@ -12,9 +12,9 @@
 #include <random>
 #include <sstream>
 
+#include "campaign.hpp"
 #include "flinq/io/csv.hpp"
 #include "flinq/scenarios/bundled.hpp"
-#include "campaign.hpp"
 
 namespace flinq {
 namespace {
@@ -328,18 +328,18 @@ void WriteMonteCarlo(const std::string& directory, const ScenarioSource& game,
   }
   Json names = Json::array();
   for (const ScenarioPlayer& player : scenario.players) names.push_back(player.name);
-  const Json summary = {{"game", scenario.name},
-                        {"samples", options.samples},
-                        {"seed", options.seed},
-                        {"sigma", options.sigma},
-                        {"spread",
-                         {{"position_m", options.sigma * PerturbationScale::kPositionM},
-                          {"heading_rad", options.sigma * PerturbationScale::kHeadingRad},
-                          {"speed_mps", options.sigma * PerturbationScale::kSpeedMps},
-                          {"speed_floor_mps", SpeedFloors(game)}}},
-                        {"players", names},
-                        {"shard", {options.shard_index, options.shard_count}},
-                        {"interrupted", result.interrupted}};
+  Json summary = {{"game", scenario.name},
+                  {"samples", options.samples},
+                  {"seed", options.seed},
+                  {"sigma", options.sigma},
+                  {"spread",
+                   {{"position_m", options.sigma * PerturbationScale::kPositionM},
+                    {"heading_rad", options.sigma * PerturbationScale::kHeadingRad},
+                    {"speed_mps", options.sigma * PerturbationScale::kSpeedMps},
+                    {"speed_floor_mps", SpeedFloors(game)}}},
+                  {"players", names},
+                  {"shard", {options.shard_index, options.shard_count}},
+                  {"interrupted", result.interrupted}};
   std::vector<Json> nominal;
   for (const MonteCarloRow& row : result.nominal) nominal.push_back(NominalSummary(scenario, row));
   detail::WriteStudy(directory, MonteCarloStudy(scenario.baseline->dims().num_players()), lines,

@@ -42,8 +42,8 @@ double Quality(const Matrix& run, const Matrix& reference,
     for (int k = 0; k < reference.cols(); ++k) {
       double nearest = std::numeric_limits<double>::infinity();
       for (int j = 0; j < run.cols(); ++j) {
-        nearest = std::min(nearest, std::hypot(run(p.x, j) - reference(p.x, k),
-                                               run(p.y, j) - reference(p.y, k)));
+        nearest = std::min(
+            nearest, std::hypot(run(p.x, j) - reference(p.x, k), run(p.y, j) - reference(p.y, k)));
       }
       q = std::max(q, nearest);
     }

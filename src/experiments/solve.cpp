@@ -115,8 +115,8 @@ double MinimumDistance(const Scenario& scenario, const Matrix& states) {
       const PositionDims& p = positions[i];
       const PositionDims& q = positions[j];
       for (int k = 0; k < states.cols(); ++k) {
-        closest = std::min(closest, std::hypot(states(p.x, k) - states(q.x, k),
-                                               states(p.y, k) - states(q.y, k)));
+        closest = std::min(
+            closest, std::hypot(states(p.x, k) - states(q.x, k), states(p.y, k) - states(q.y, k)));
       }
     }
   }

@@ -13,9 +13,9 @@
 #include <sstream>
 #include <thread>
 
+#include "campaign.hpp"
 #include "flinq/experiments/monte_carlo.hpp"
 #include "flinq/io/csv.hpp"
-#include "campaign.hpp"
 
 namespace flinq {
 namespace {
@@ -235,7 +235,7 @@ SweepResult RunSweep(const Scenario& scenario, const SweepOptions& options,
   }
   const GameDims& dims = scenario.baseline->dims();
   const std::vector<PositionDims> positions = PlayerPositions(*scenario.baseline->dynamics);
-  // A player whose model has no position is drawn nowhere.
+  // A player whose model has no position has NaN there, so WriteSweep draws no such run.
   constexpr double kNoPosition = std::numeric_limits<double>::quiet_NaN();
   const int stride = options.trajectory_stride;
   const auto solve = [&](const Task& task) {
@@ -293,16 +293,16 @@ void WriteSweep(const std::string& directory, const Scenario& scenario, const Sw
     }
     trajectories[ToString(row.solver)].push_back({{"index", row.index}, {"positions", positions}});
   }
-  const Json summary = {{"game", scenario.name},
-                        {"samples", options.samples},
-                        {"seed", options.seed},
-                        {"eta0_range", {options.eta0_range.first, options.eta0_range.second}},
-                        {"epsilon_range", {options.epsilon_range.first, options.epsilon_range.second}},
-                        {"q_star", options.q_star},
-                        {"metric", ToString(options.metric)},
-                        {"protocol", options.paper_protocol ? "paper" : "stationarity"},
-                        {"shard", {options.shard_index, options.shard_count}},
-                        {"interrupted", result.interrupted}};
+  Json summary = {{"game", scenario.name},
+                  {"samples", options.samples},
+                  {"seed", options.seed},
+                  {"eta0_range", {options.eta0_range.first, options.eta0_range.second}},
+                  {"epsilon_range", {options.epsilon_range.first, options.epsilon_range.second}},
+                  {"q_star", options.q_star},
+                  {"metric", ToString(options.metric)},
+                  {"protocol", options.paper_protocol ? "paper" : "stationarity"},
+                  {"shard", {options.shard_index, options.shard_count}},
+                  {"interrupted", result.interrupted}};
   std::vector<Json> references;
   for (const SolveOutcome& reference : result.references) {
     references.push_back(ReferenceSummary(reference));

@@ -26,9 +26,8 @@ struct FlatModelKind {
 
 constexpr FlatModelKind kFlatModelKinds[] = {
     {"FlatUnicycle4D",
-     [](const FlatCounterpart& /*counterpart*/, int /*player*/) -> std::shared_ptr<const FlatModel> {
-       return std::make_shared<FlatUnicycle4D>();
-     }},
+     [](const FlatCounterpart& /*counterpart*/, int /*player*/)
+         -> std::shared_ptr<const FlatModel> { return std::make_shared<FlatUnicycle4D>(); }},
     {"FlatCar6D",
      [](const FlatCounterpart& counterpart, int player) -> std::shared_ptr<const FlatModel> {
        return std::make_shared<FlatCar6D>(Parameter(counterpart, "inter_axle_length", player));

@@ -637,10 +637,15 @@ TEST(CostTermValidation, BasicTerms) {
 
 TEST(CostTermValidation, GeometricTerms) {
   ExpectInvalid([] { LaneCenterCost("lane", 1.0, nullptr, PositionDims{0, 1}); }, "'lane': lane");
-  ExpectInvalid([] { LaneBoundaryCost("edge", 1.0, nullptr, PositionDims{0, 1}, 1.0, Side::kAbove); },
-                "'edge': lane");
   ExpectInvalid(
-      [] { LaneBoundaryCost("edge", 1.0, MakeLane(), PositionDims{0, 1}, kNan, Side::kAbove); },
+      [] {
+        LaneBoundaryCost("edge", 1.0, nullptr, PositionDims{0, 1}, 1.0, Side::kAbove);
+      },
+      "'edge': lane");
+  ExpectInvalid(
+      [] {
+        LaneBoundaryCost("edge", 1.0, MakeLane(), PositionDims{0, 1}, kNan, Side::kAbove);
+      },
       "'edge': offset");
   ExpectInvalid(
       [] {
@@ -652,14 +657,26 @@ TEST(CostTermValidation, GeometricTerms) {
         LaneCenterCost("lane", 1.0, MakeLane(), PositionDims{-1, 1});
       },
       "'lane': position");
-  ExpectInvalid([] { RouteProgressCost("route", 1.0, nullptr, PositionDims{0, 1}, 1.0); },
-                "'route': route");
-  ExpectInvalid([] { RouteProgressCost("route", 1.0, MakeLane(), PositionDims{0, 1}, kNan); },
-                "'route': speed");
-  ExpectInvalid([] { RouteProgressCost("route", 1.0, MakeLane(), PositionDims{0, 1}, 1.0, kNan); },
-                "'route': initial_arc_length");
-  ExpectInvalid([] { RouteProgressCost("route", 1.0, MakeLane(), PositionDims{0, 1}, 1.0, 0.0, kNan); },
-                "'route': initial_time");
+  ExpectInvalid(
+      [] {
+        RouteProgressCost("route", 1.0, nullptr, PositionDims{0, 1}, 1.0);
+      },
+      "'route': route");
+  ExpectInvalid(
+      [] {
+        RouteProgressCost("route", 1.0, MakeLane(), PositionDims{0, 1}, kNan);
+      },
+      "'route': speed");
+  ExpectInvalid(
+      [] {
+        RouteProgressCost("route", 1.0, MakeLane(), PositionDims{0, 1}, 1.0, kNan);
+      },
+      "'route': initial_arc_length");
+  ExpectInvalid(
+      [] {
+        RouteProgressCost("route", 1.0, MakeLane(), PositionDims{0, 1}, 1.0, 0.0, kNan);
+      },
+      "'route': initial_time");
   for (const double bad : {0.0, -1.0, kNan, std::numeric_limits<double>::infinity()}) {
     ExpectInvalid(
         [bad] {

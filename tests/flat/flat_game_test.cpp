@@ -14,10 +14,10 @@
 #include <vector>
 
 #include "flinq/core/check.hpp"
-#include "flinq/flat/flat_models.hpp"
 #include "flinq/costs/basic_terms.hpp"
 #include "flinq/costs/geometric_terms.hpp"
 #include "flinq/costs/player_cost.hpp"
+#include "flinq/flat/flat_models.hpp"
 #include "flinq/models/flat_car_6d.hpp"
 #include "flinq/models/joint_dynamics.hpp"
 #include "flinq/models/linear_dynamics.hpp"
@@ -91,14 +91,16 @@ TEST(MakeFlatModel, BuildsTheCounterpartTheModelDeclares) {
   });
   EXPECT_NE(none.find("player 3: model Linear has no feedback linearization"), std::string::npos)
       << none;
-  const std::string unknown =
-      ThrownMessage([] { MakeFlatModel(DeclaringUnicycle({"FlatBoat", {}}), 1); });
+  const std::string unknown = ThrownMessage([] {
+    MakeFlatModel(DeclaringUnicycle({"FlatBoat", {}}), 1);
+  });
   EXPECT_NE(unknown.find("player 1: model DeclaringUnicycle names the flat model FlatBoat, which "
                          "flinq does not have"),
             std::string::npos)
       << unknown;
-  const std::string missing =
-      ThrownMessage([] { MakeFlatModel(DeclaringUnicycle({"FlatCar6D", {}}), 2); });
+  const std::string missing = ThrownMessage([] {
+    MakeFlatModel(DeclaringUnicycle({"FlatCar6D", {}}), 2);
+  });
   EXPECT_NE(missing.find("player 2: FlatCar6D needs the parameter inter_axle_length"),
             std::string::npos)
       << missing;

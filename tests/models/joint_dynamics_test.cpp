@@ -69,10 +69,16 @@ TEST_F(JointDynamicsTest, PositionsAreEachModelsOwnInTheJointState) {
   const std::vector<PositionDims> all = PlayerPositions(joint);
   ASSERT_EQ(all.size(), 2u);
   EXPECT_EQ(all[1].x, 6);
-  ExpectInvalid([&] { LinearDynamics::Continuous(A, B).WithPosition(PositionDims{1, 1}); },
-                "position must be two distinct states of 4, got (1, 1)");
-  ExpectInvalid([&] { LinearDynamics::Continuous(A, B).WithPosition(PositionDims{3, 4}); },
-                "got (3, 4)");
+  ExpectInvalid(
+      [&] {
+        LinearDynamics::Continuous(A, B).WithPosition(PositionDims{1, 1});
+      },
+      "position must be two distinct states of 4, got (1, 1)");
+  ExpectInvalid(
+      [&] {
+        LinearDynamics::Continuous(A, B).WithPosition(PositionDims{3, 4});
+      },
+      "got (3, 4)");
 }
 
 TEST_F(JointDynamicsTest, StacksPlayerDimensions) {
