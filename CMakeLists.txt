@@ -89,6 +89,7 @@ flinq_add_library(flat
   src/flat/transformed_cost.cpp
   src/flat/flat_game.cpp
   src/flat/flat_state_distance.cpp
+  src/flat/flat_models.cpp
 )
 target_link_libraries(flinq_flat PUBLIC flinq::solver)
 
@@ -133,7 +134,7 @@ flinq_add_library(experiments
   src/experiments/quality.cpp
   src/experiments/sweep.cpp
   src/experiments/monte_carlo.cpp
-  src/experiments/sweep_io.cpp
+  src/experiments/campaign.cpp
 )
 find_package(Threads REQUIRED)
 target_link_libraries(flinq_experiments PRIVATE Threads::Threads)

@@ -36,6 +36,8 @@ class FlatJointDynamics final : public DiscreteDynamics {
   JacobianSparsity sparsity() const override { return JacobianSparsity::PerPlayer(dims()); }
   /// False if any player's ξ_i is singular; `reason` names the player.
   bool IsAdmissible(const VectorCRef& xi, std::string* reason = nullptr) const override;
+  /// Player i's position in the joint ξ (where x has it too, as λ is the identity on it).
+  std::optional<PositionDims> position(int player) const override;
 
   void ToFlatState(const VectorCRef& x, VectorRef xi) const;
   void FromFlatState(const VectorCRef& xi, VectorRef x) const;
@@ -48,10 +50,5 @@ class FlatJointDynamics final : public DiscreteDynamics {
   std::vector<std::shared_ptr<const FlatModel>> players_;
   Matrix A_, B_;
 };
-
-/// The flat model of a nonlinear one: FlatUnicycle4D for Unicycle4D, FlatCar6D for Car6D
-/// (same inter-axle length). Throws InvalidArgument, naming `player` and the model, for
-/// dynamics that flinq cannot feedback-linearize.
-std::shared_ptr<const FlatModel> MakeFlatModel(const ControlAffineDynamics& dynamics, int player);
 
 }  // namespace flinq
