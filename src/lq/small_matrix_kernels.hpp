@@ -58,11 +58,18 @@ void StorePacket(double* p, Packet v) {
 /// Rows [i, i + kCount·size of Packet) of kCols adjacent columns of C (c, with C's column
 /// stride), b the first of those columns of B: kCount·kCols registers accumulate the sum over
 /// k, each load of A shared by the kCols columns and each broadcast b[k] by the kCount packets.
+/// Inlined into its caller's column loop so that the accumulators stay in registers (a call
+/// per column pair cost as much as its arithmetic, docs/PERFORMANCE.md).
 template <class Packet, int kCount, int kCols>
-void MultiplyRows(int i, double* c, int c_stride, const ConstBlock& A, const double* b,
-                  int b_stride, double alpha, bool accumulate) {
+__attribute__((always_inline)) inline void MultiplyRows(int i, double* c, int c_stride,
+                                                        const ConstBlock& A, const double* b,
+                                                        int b_stride, double alpha,
+                                                        bool accumulate) {
   constexpr int kWidth = sizeof(Packet) / sizeof(double);
-  Packet sum[kCols][kCount] = {};
+  Packet sum[kCols][kCount];
+  for (int q = 0; q < kCols; ++q) {
+    for (int p = 0; p < kCount; ++p) sum[q][p] = Packet{};
+  }
   const double* a = A.data + i;
   for (int k = 0; k < A.cols; ++k, a += A.stride) {
     Packet column[kCount];
@@ -81,49 +88,50 @@ void MultiplyRows(int i, double* c, int c_stride, const ConstBlock& A, const dou
   }
 }
 
-/// kCols adjacent columns of C = alpha·A·B (or += when `accumulate`), all rows.
-template <int kCols>
-void MultiplyColumns(double* c, int c_stride, int rows, const ConstBlock& A, const double* b,
-                     int b_stride, double alpha, bool accumulate) {
-  int i = 0;
-  for (; i + 16 <= rows; i += 16) {
-    MultiplyRows<Double4, 4, kCols>(i, c, c_stride, A, b, b_stride, alpha, accumulate);
+/// Rows [i, i + kCount·size of Packet) of every column of C = alpha·A·B (or +=), two columns
+/// per pass.
+template <class Packet, int kCount>
+void MultiplyRowBlock(int i, const MutableBlock& C, const ConstBlock& A, const ConstBlock& B,
+                      double alpha, bool accumulate) {
+  int j = 0;
+  for (; j + 2 <= C.cols; j += 2) {
+    MultiplyRows<Packet, kCount, 2>(i, C.data + static_cast<std::ptrdiff_t>(j) * C.stride,
+                                    C.stride, A, B.data + static_cast<std::ptrdiff_t>(j) * B.stride,
+                                    B.stride, alpha, accumulate);
   }
-  if (i + 8 <= rows) {
-    MultiplyRows<Double4, 2, kCols>(i, c, c_stride, A, b, b_stride, alpha, accumulate);
-    i += 8;
-  }
-  if (i + 4 <= rows) {
-    MultiplyRows<Double4, 1, kCols>(i, c, c_stride, A, b, b_stride, alpha, accumulate);
-    i += 4;
-  }
-  if (i + 2 <= rows) {
-    MultiplyRows<Double2, 1, kCols>(i, c, c_stride, A, b, b_stride, alpha, accumulate);
-    i += 2;
-  }
-  for (; i < rows; ++i) {
-    for (int q = 0; q < kCols; ++q) {
-      double sum = 0.0;
-      const double* a = A.data + i;
-      for (int k = 0; k < A.cols; ++k, a += A.stride) sum += *a * b[k + q * b_stride];
-      double& out = c[i + static_cast<std::ptrdiff_t>(q) * c_stride];
-      out = accumulate ? out + alpha * sum : alpha * sum;
-    }
+  if (j < C.cols) {
+    MultiplyRows<Packet, kCount, 1>(i, C.data + static_cast<std::ptrdiff_t>(j) * C.stride,
+                                    C.stride, A, B.data + static_cast<std::ptrdiff_t>(j) * B.stride,
+                                    B.stride, alpha, accumulate);
   }
 }
 
-/// C = alpha·A·B, or C += alpha·A·B when `accumulate`. C must not overlap A or B.
+/// C = alpha·A·B, or C += alpha·A·B when `accumulate`. C must not overlap A or B. Row blocks
+/// of 16, 8, 4, 2 outside, columns inside: the dispatch is paid once per row block.
 inline void Multiply(MutableBlock C, ConstBlock A, ConstBlock B, double alpha, bool accumulate) {
-  int j = 0;
-  for (; j + 2 <= C.cols; j += 2) {
-    MultiplyColumns<2>(C.data + static_cast<std::ptrdiff_t>(j) * C.stride, C.stride, C.rows, A,
-                       B.data + static_cast<std::ptrdiff_t>(j) * B.stride, B.stride, alpha,
-                       accumulate);
+  int i = 0;
+  for (; i + 16 <= C.rows; i += 16) MultiplyRowBlock<Double4, 4>(i, C, A, B, alpha, accumulate);
+  if (i + 8 <= C.rows) {
+    MultiplyRowBlock<Double4, 2>(i, C, A, B, alpha, accumulate);
+    i += 8;
   }
-  if (j < C.cols) {
-    MultiplyColumns<1>(C.data + static_cast<std::ptrdiff_t>(j) * C.stride, C.stride, C.rows, A,
-                       B.data + static_cast<std::ptrdiff_t>(j) * B.stride, B.stride, alpha,
-                       accumulate);
+  if (i + 4 <= C.rows) {
+    MultiplyRowBlock<Double4, 1>(i, C, A, B, alpha, accumulate);
+    i += 4;
+  }
+  if (i + 2 <= C.rows) {
+    MultiplyRowBlock<Double2, 1>(i, C, A, B, alpha, accumulate);
+    i += 2;
+  }
+  for (; i < C.rows; ++i) {
+    for (int j = 0; j < C.cols; ++j) {
+      double sum = 0.0;
+      const double* a = A.data + i;
+      const double* b = B.data + static_cast<std::ptrdiff_t>(j) * B.stride;
+      for (int k = 0; k < A.cols; ++k, a += A.stride) sum += *a * b[k];
+      double& out = C.data[i + static_cast<std::ptrdiff_t>(j) * C.stride];
+      out = accumulate ? out + alpha * sum : alpha * sum;
+    }
   }
 }
 

@@ -16,21 +16,29 @@
 
 namespace flinq::detail {
 
-/// Rows [i, i + kCount·width) of C's column c = Σ_t m_t·D(:, r_t), the sum over column c's
-/// pattern entries (r_t, m_t): kCount registers accumulate, each nonzero is one broadcast.
+/// Rows [i, i + kCount·width) of every column of C = alpha·D·M (or +=): column c's sum over
+/// its pattern entries (r_t, m_t) of m_t·D(:, r_t) in kCount registers, each nonzero one
+/// broadcast. Columns inside, so the row dispatch is paid once per row block, not per column.
 template <class Packet, int kCount>
-void SparseColumnRows(int i, double* c, const ConstBlock& D, const int* rows, const double* m,
-                      int count, double alpha, bool accumulate) {
+void SparseRowBlock(int i, const MutableBlock& C, const ConstBlock& D,
+                    const flinq::ColumnPattern& pattern, const double* values, double alpha,
+                    bool accumulate) {
   constexpr int kWidth = sizeof(Packet) / sizeof(double);
-  Packet sum[kCount] = {};
-  for (int t = 0; t < count; ++t) {
-    const double* d = D.data + i + static_cast<std::ptrdiff_t>(rows[t]) * D.stride;
-    const double scale = m[t];
-    for (int p = 0; p < kCount; ++p) sum[p] += LoadPacket<Packet>(d + p * kWidth) * scale;
-  }
-  for (int p = 0; p < kCount; ++p) {
-    double* out = c + i + p * kWidth;
-    StorePacket(out, accumulate ? LoadPacket<Packet>(out) + alpha * sum[p] : alpha * sum[p]);
+  const int* rows = pattern.rows();
+  const double* column_base = D.data + i;
+  for (int j = 0; j < C.cols; ++j) {
+    Packet sum[kCount];
+    for (int p = 0; p < kCount; ++p) sum[p] = Packet{};
+    for (int t = pattern.begin(j); t < pattern.end(j); ++t) {
+      const double* d = column_base + static_cast<std::ptrdiff_t>(rows[t]) * D.stride;
+      const double scale = values[t];
+      for (int p = 0; p < kCount; ++p) sum[p] += LoadPacket<Packet>(d + p * kWidth) * scale;
+    }
+    double* c = C.data + i + static_cast<std::ptrdiff_t>(j) * C.stride;
+    for (int p = 0; p < kCount; ++p) {
+      double* out = c + p * kWidth;
+      StorePacket(out, accumulate ? LoadPacket<Packet>(out) + alpha * sum[p] : alpha * sum[p]);
+    }
   }
 }
 
@@ -38,32 +46,30 @@ void SparseColumnRows(int i, double* c, const ConstBlock& D, const int* rows, co
 /// are `pattern`'s, their values in `values` (ColumnPattern::Gather). C must not overlap D.
 inline void MultiplyBySparse(MutableBlock C, ConstBlock D, const flinq::ColumnPattern& pattern,
                              const double* values, double alpha, bool accumulate) {
-  for (int j = 0; j < C.cols; ++j) {
-    double* c = C.data + static_cast<std::ptrdiff_t>(j) * C.stride;
-    const int* rows = pattern.rows() + pattern.begin(j);
-    const double* m = values + pattern.begin(j);
-    const int count = pattern.end(j) - pattern.begin(j);
-    int i = 0;
-    for (; i + 16 <= C.rows; i += 16) {
-      SparseColumnRows<Double4, 4>(i, c, D, rows, m, count, alpha, accumulate);
-    }
-    if (i + 8 <= C.rows) {
-      SparseColumnRows<Double4, 2>(i, c, D, rows, m, count, alpha, accumulate);
-      i += 8;
-    }
-    if (i + 4 <= C.rows) {
-      SparseColumnRows<Double4, 1>(i, c, D, rows, m, count, alpha, accumulate);
-      i += 4;
-    }
-    if (i + 2 <= C.rows) {
-      SparseColumnRows<Double2, 1>(i, c, D, rows, m, count, alpha, accumulate);
-      i += 2;
-    }
-    if (i < C.rows) {
+  int i = 0;
+  for (; i + 16 <= C.rows; i += 16) {
+    SparseRowBlock<Double4, 4>(i, C, D, pattern, values, alpha, accumulate);
+  }
+  if (i + 8 <= C.rows) {
+    SparseRowBlock<Double4, 2>(i, C, D, pattern, values, alpha, accumulate);
+    i += 8;
+  }
+  if (i + 4 <= C.rows) {
+    SparseRowBlock<Double4, 1>(i, C, D, pattern, values, alpha, accumulate);
+    i += 4;
+  }
+  if (i + 2 <= C.rows) {
+    SparseRowBlock<Double2, 1>(i, C, D, pattern, values, alpha, accumulate);
+    i += 2;
+  }
+  if (i < C.rows) {
+    const int* rows = pattern.rows();
+    for (int j = 0; j < C.cols; ++j) {
       double sum = 0.0;
-      for (int t = 0; t < count; ++t)
-        sum += D.data[i + static_cast<std::ptrdiff_t>(rows[t]) * D.stride] * m[t];
-      c[i] = accumulate ? c[i] + alpha * sum : alpha * sum;
+      for (int t = pattern.begin(j); t < pattern.end(j); ++t)
+        sum += D.data[i + static_cast<std::ptrdiff_t>(rows[t]) * D.stride] * values[t];
+      double& out = C.data[i + static_cast<std::ptrdiff_t>(j) * C.stride];
+      out = accumulate ? out + alpha * sum : alpha * sum;
     }
   }
 }
