@@ -136,11 +136,19 @@ inline void Multiply(MutableBlock C, ConstBlock A, ConstBlock B, double alpha, b
 }
 
 /// Whether all n entries from p are finite (x·0 is NaN exactly when x is not), and whether
-/// all are zero (Σ|x| is 0 exactly then, NaN counting as nonzero); both vectorize.
+/// all are zero (Σ|x| is 0 exactly then, NaN counting as nonzero). Four packets accumulate
+/// independently: a single running sum is a serial chain the compiler may not reorder.
 inline bool AllFinite(const double* p, std::ptrdiff_t n) {
-  double nan_if_not_finite = 0.0;
-  for (std::ptrdiff_t t = 0; t < n; ++t) nan_if_not_finite += p[t] * 0.0;
-  return nan_if_not_finite == 0.0;
+  Double4 nan_if_not_finite[4] = {};
+  std::ptrdiff_t t = 0;
+  for (; t + 16 <= n; t += 16) {
+    for (int q = 0; q < 4; ++q) nan_if_not_finite[q] += LoadPacket<Double4>(p + t + 4 * q) * 0.0;
+  }
+  double rest = 0.0;
+  for (; t < n; ++t) rest += p[t] * 0.0;
+  const Double4 all = (nan_if_not_finite[0] + nan_if_not_finite[1]) +
+                      (nan_if_not_finite[2] + nan_if_not_finite[3]);
+  return rest == 0.0 && all[0] == 0.0 && all[1] == 0.0 && all[2] == 0.0 && all[3] == 0.0;
 }
 inline bool AllZero(const double* p, std::ptrdiff_t n) {
   double sum = 0.0;
@@ -199,8 +207,11 @@ inline void Transpose(MutableBlock C, ConstBlock A) {
     for (int i = 0; i < rows4; i += 4)
       Tile::Load(&at(A, j, i), A.stride).StoreTransposed(&at(C, i, j), C.stride);
   }
-  for (int j = 0; j < C.cols; ++j) {
-    for (int i = j < cols4 ? rows4 : 0; i < C.rows; ++i) at(C, i, j) = at(A, j, i);
+  for (int j = 0; rows4 < C.rows && j < cols4; ++j) {
+    for (int i = rows4; i < C.rows; ++i) at(C, i, j) = at(A, j, i);
+  }
+  for (int j = cols4; j < C.cols; ++j) {
+    for (int i = 0; i < C.rows; ++i) at(C, i, j) = at(A, j, i);
   }
 }
 
@@ -225,8 +236,8 @@ inline bool SymmetricSum(Matrix& Z, const Matrix& Q, const Matrix& Y) {
     }
   }
   double rest = 0.0;
-  for (int c = 0; c < n; ++c) {
-    for (int r = std::max(c, n4); r < n; ++r) {
+  for (int r = n4; r < n; ++r) {
+    for (int c = 0; c <= r; ++c) {
       const double value = entry(r, c);
       Z(r, c) = value;
       Z(c, r) = value;
