@@ -66,16 +66,24 @@ void LqGameSolver::FindPatterns(const LqGame& game) {
   const JacobianSparsity& sparsity = game.sparsity;
   a_pattern_.Clear();
   b_pattern_.Clear();
+  int offset = 0;
+  for (int size : sparsity.a_blocks) {
+    a_pattern_.Allow(offset, offset, size, size);
+    offset += size;
+  }
+  for (int j = 0; j < dims_.num_players(); ++j) {
+    b_pattern_.Allow(sparsity.b_row_offset[j], dims_.input_offset(j), sparsity.b_row_count[j],
+                     dims_.input_dim(j));
+  }
   for (const LqStage& stage : game.stages) {
-    int offset = 0;
-    for (int size : sparsity.a_blocks) {
-      a_pattern_.AddNonzeros(stage.A, offset, offset, size, size);
-      offset += size;
-    }
-    for (int j = 0; j < dims_.num_players(); ++j) {
-      b_pattern_.AddNonzeros(stage.B, sparsity.b_row_offset[j], dims_.input_offset(j),
-                             sparsity.b_row_count[j], dims_.input_dim(j));
-    }
+    FLINQ_THROW_UNLESS(stage.A.rows() == dims_.nx() && stage.A.cols() == dims_.nx() &&
+                           stage.B.rows() == dims_.nx() && stage.B.cols() == dims_.nu(),
+                       "LQ stage A is " << stage.A.rows() << " x " << stage.A.cols() << " and B "
+                                        << stage.B.rows() << " x " << stage.B.cols()
+                                        << ", expected nx x nx and nx x nu with nx = "
+                                        << dims_.nx() << ", nu = " << dims_.nu());
+    a_pattern_.AddNonzeros(stage.A);
+    b_pattern_.AddNonzeros(stage.B);
   }
   a_pattern_.Compress();
   b_pattern_.Compress();

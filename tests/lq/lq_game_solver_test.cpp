@@ -408,6 +408,21 @@ TYPED_TEST(LqSolverTest, RejectsInvalidSparsity) {
   EXPECT_THROW(solver.Solve(game, strategy), InvalidArgument);
 }
 
+// The fast solver reads A and B as whole column-major arrays when it finds their patterns.
+TEST(LqGameSolverTest, RejectsMissizedStageMatrices) {
+  const GameDims dims({2}, {1});
+  LqGameSolver solver(dims, 3);
+  FeedbackStrategy strategy(2, 1, 3);
+  LqGame game(dims, 3);
+  game.stages[1].B = Matrix::Zero(2, 2);
+  try {
+    solver.Solve(game, strategy);
+    ADD_FAILURE() << "a 2 x 2 B for nu = 1 was accepted";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("B 2 x 2"), std::string::npos) << e.what();
+  }
+}
+
 TYPED_TEST(LqSolverTest, RejectsMismatchedDimensions) {
   const GameDims dims({2}, {1});
   TypeParam solver(dims, 5);

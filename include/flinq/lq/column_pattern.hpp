@@ -20,27 +20,37 @@ class ColumnPattern {
       : rows_(rows),
         cols_(cols),
         mask_(static_cast<std::size_t>(rows) * cols, 0.0),
+        allowed_(static_cast<std::size_t>(rows) * cols, 0),
         start_(cols + 1, 0),
         row_index_(static_cast<std::size_t>(rows) * cols, 0) {}
 
-  /// Forgets every entry.
-  void Clear() { std::fill(mask_.begin(), mask_.end(), 0.0); }
-  /// Adds the nonzero entries of m's block (r0, c0, rows, cols); m is rows_ × cols_.
-  void AddNonzeros(const Matrix& m, int r0, int c0, int rows, int cols) {
+  /// Forgets every entry and every allowed block.
+  void Clear() {
+    std::fill(mask_.begin(), mask_.end(), 0.0);
+    std::fill(allowed_.begin(), allowed_.end(), 0);
+  }
+  /// Lets the block (r0, c0, rows, cols) hold entries; entries outside the allowed blocks
+  /// never enter the pattern.
+  void Allow(int r0, int c0, int rows, int cols) {
     for (int c = c0; c < c0 + cols; ++c) {
-      const double* column = m.data() + static_cast<std::ptrdiff_t>(c) * m.rows();
-      double* mask = mask_.data() + static_cast<std::ptrdiff_t>(c) * rows_;
-      for (int r = r0; r < r0 + rows; ++r) mask[r] += std::abs(column[r]);
+      std::fill_n(allowed_.begin() + static_cast<std::ptrdiff_t>(c) * rows_ + r0, rows, 1);
     }
   }
-  /// Compresses the entries added since Clear into the column lists.
+  /// Adds the nonzero entries of m (rows_ × cols_). The whole matrix at once, which
+  /// vectorizes; Compress drops what lies outside the allowed blocks.
+  void AddNonzeros(const Matrix& m) {
+    const double* entry = m.data();
+    double* mask = mask_.data();
+    for (std::size_t t = 0; t < mask_.size(); ++t) mask[t] += std::abs(entry[t]);
+  }
+  /// Compresses the allowed entries added since Clear into the column lists.
   void Compress() {
     int count = 0;
     for (int c = 0; c < cols_; ++c) {
       start_[c] = count;
-      const double* mask = mask_.data() + static_cast<std::ptrdiff_t>(c) * rows_;
+      const std::ptrdiff_t column = static_cast<std::ptrdiff_t>(c) * rows_;
       for (int r = 0; r < rows_; ++r) {
-        if (mask[r] != 0.0) row_index_[count++] = r;
+        if (allowed_[column + r] && mask_[column + r] != 0.0) row_index_[count++] = r;
       }
     }
     start_[cols_] = count;
@@ -64,6 +74,7 @@ class ColumnPattern {
   int rows_{0}, cols_{0};
   // Column-major Σ over the stages of |entry|: nonzero (or NaN) where some entry is.
   std::vector<double> mask_;
+  std::vector<char> allowed_;  // column-major: inside an allowed block
   std::vector<int> start_, row_index_;
 };
 
