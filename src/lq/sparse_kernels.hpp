@@ -75,18 +75,41 @@ inline void MultiplyBySparse(MutableBlock C, ConstBlock D, const flinq::ColumnPa
 }
 
 /// C = Mᵀ·D for the columns [c0, c0 + C.rows) of an M whose nonzeros are `pattern`'s, their
-/// values in `values`: C(q, j) = Σ over column c0 + q's entries (r, m) of m·D(r, j).
+/// values in `values`: C(q, j) = Σ over column c0 + q's entries (r, m) of m·D(r, j), summed
+/// in the pattern's order. Four (then two) columns of C at a time accumulate in one register
+/// from D(r, j …) gathered along row r: a dot product per entry of C paid a loop set-up
+/// for its 2–3 terms (10 % of the flat intersection's LQ solve for W_i).
 inline void MultiplyTransposedSparse(MutableBlock C, const flinq::ColumnPattern& pattern,
                                      const double* values, int c0, ConstBlock D) {
   const int* rows = pattern.rows();
-  for (int j = 0; j < C.cols; ++j) {
-    const double* d = D.data + static_cast<std::ptrdiff_t>(j) * D.stride;
-    double* c = C.data + static_cast<std::ptrdiff_t>(j) * C.stride;
-    for (int q = 0; q < C.rows; ++q) {
+  const std::ptrdiff_t ds = D.stride, cs = C.stride;
+  for (int q = 0; q < C.rows; ++q) {
+    const int begin = pattern.begin(c0 + q), end = pattern.end(c0 + q);
+    double* c = C.data + q;
+    int j = 0;
+    for (; j + 4 <= C.cols; j += 4) {
+      Double4 sum = {};
+      for (int t = begin; t < end; ++t) {
+        const double* d = D.data + rows[t] + j * ds;
+        sum += Double4{d[0], d[ds], d[2 * ds], d[3 * ds]} * values[t];
+      }
+      for (int l = 0; l < 4; ++l) c[(j + l) * cs] = sum[l];
+    }
+    if (j + 2 <= C.cols) {
+      Double2 sum = {};
+      for (int t = begin; t < end; ++t) {
+        const double* d = D.data + rows[t] + j * ds;
+        sum += Double2{d[0], d[ds]} * values[t];
+      }
+      c[j * cs] = sum[0];
+      c[(j + 1) * cs] = sum[1];
+      j += 2;
+    }
+    for (; j < C.cols; ++j) {
+      const double* d = D.data + j * ds;
       double sum = 0.0;
-      for (int t = pattern.begin(c0 + q); t < pattern.end(c0 + q); ++t)
-        sum += values[t] * d[rows[t]];
-      c[q] = sum;
+      for (int t = begin; t < end; ++t) sum += values[t] * d[rows[t]];
+      c[j * cs] = sum;
     }
   }
 }
