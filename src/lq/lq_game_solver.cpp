@@ -120,15 +120,16 @@ void LqGameSolver::BuildStageSystem(const LqGame& game, int k) {
     for (int j = 0; j < n; ++j) {
       if (!game.reads_input[i][j]) continue;
       const int oj = dims_.input_offset(j), mj = dims_.input_dim(j);
-      W.block(oj, oj, mj, mj) += cost.R[j];
+      detail::CopyBlock(MutableView(W.block(oj, oj, mj, mj)), View(cost.R[j]), true);
       if (cross_terms_[i * n + j]) Gt.middleCols(oj, mj) += cost.H[j].transpose();
     }
 
     // Player i's first-order condition is block row i of S·[P α] = Y: row i of W_i times P
     // equals row i of G_i, and B_iᵀζ_i + r_ii for α. Xt_ holds Yᵀ.
     const int oi = dims_.input_offset(i), mi = dims_.input_dim(i);
-    S_.middleRows(oi, mi) = W.middleRows(oi, mi);
-    Xt_.block(0, oi, nx, mi) = Gt.middleCols(oi, mi);
+    detail::CopyBlock(MutableView(S_.middleRows(oi, mi)), View(W.middleRows(oi, mi)), false);
+    detail::CopyBlock(MutableView(Xt_.block(0, oi, nx, mi)), View(Gt.middleCols(oi, mi)),
+                      false);
     auto y_alpha = input_tmp_.segment(oi, mi);
     detail::MultiplyTransposedSparse(MutableView(y_alpha), b_pattern_, b, oi, View(zeta_[i]));
     Xt_.block(nx, oi, 1, mi) = (y_alpha + cost.r[i]).transpose();

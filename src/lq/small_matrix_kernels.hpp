@@ -106,6 +106,16 @@ void MultiplyRowBlock(int i, const MutableBlock& C, const ConstBlock& A, const C
   }
 }
 
+/// C = A, or C += A when `accumulate`, column by column: Eigen's assignment of dynamic-size
+/// blocks costs more in set-up than copying these 2-row to 16-row blocks.
+inline void CopyBlock(MutableBlock C, ConstBlock A, bool accumulate) {
+  for (int j = 0; j < C.cols; ++j) {
+    double* c = C.data + static_cast<std::ptrdiff_t>(j) * C.stride;
+    const double* a = A.data + static_cast<std::ptrdiff_t>(j) * A.stride;
+    for (int i = 0; i < C.rows; ++i) c[i] = accumulate ? c[i] + a[i] : a[i];
+  }
+}
+
 /// C = alpha·A·B, or C += alpha·A·B when `accumulate`. C must not overlap A or B. Row blocks
 /// of 16, 8, 4, 2 outside, columns inside: the dispatch is paid once per row block.
 inline void Multiply(MutableBlock C, ConstBlock A, ConstBlock B, double alpha, bool accumulate) {
