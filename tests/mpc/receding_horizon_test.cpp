@@ -156,6 +156,25 @@ TEST(RecedingHorizon, AFailedReplanFallsBackToTheShiftedPreviousPlan) {
   EXPECT_TRUE(u.allFinite());
 }
 
+// A solve whose every trial step crossed a singular state (`singular`) returns its last
+// accepted iterate, which is finite and admissible: a first plan uses it, not_converged,
+// instead of aborting the run. The start is run 94 of `flinq mpc intersection --runs 100
+// --perturb 0.5 --seed 1`, whose cold flat solve ends so after 22 iterations.
+TEST(RecedingHorizon, ASingularFirstSolveIsUsedAsNotConverged) {
+  const ScenarioSource source = LoadScenarioSource("intersection");
+  const Vector x0 = SampleInitialStates(source, 0.5, 95, 1).back();
+  PlannerOptions planner;
+  planner.solver = SolverKind::kFlat;
+  RecedingHorizonPlanner rh(source.nominal, planner, Options(source.nominal, planner.solver));
+  const Plan& plan = rh.Replan(0.0, x0);
+  ASSERT_EQ(plan.solve_status, SolveStatus::kSingular);
+  EXPECT_EQ(plan.status, PlanStatus::kNotConverged);
+  EXPECT_TRUE(plan.states.allFinite());
+  Vector u(source.nominal.baseline->dims().nu());
+  rh.Control(0.0, x0, u);
+  EXPECT_TRUE(u.allFinite());
+}
+
 // A budget far below one iteration ends the replan with the best iterate, saying so, and
 // records the missed deadline.
 TEST(RecedingHorizon, ABudgetTooShortReturnsTheBestIterate) {
