@@ -459,7 +459,7 @@ class Planner:
     @property
     def budget_margin_s(self) -> float:
         """The part of the next replan's budget kept free for its time outside the solver's
-        iterations, the longest recently measured (at most half the budget)."""
+        iterations, the longest recently measured (at most a quarter of the budget)."""
         return self._native.budget_margin_s()
 
     def plan(self, t: float, x_measured: Sequence[float]) -> Plan:

@@ -252,23 +252,26 @@ const Plan& RecedingHorizonPlanner::Replan(double t, const VectorCRef& x_measure
 
 void RecedingHorizonPlanner::PredictNextReplan(const IlqResults& solved, double latency_s) {
   // The solver starts no iteration that would end past max_time_s, were it as long as the
-  // longest so far, or as the expected one: the next replan expects the longest iteration
-  // measured in recent solves (its first iteration has no history of its own), and its budget
-  // keeps free the replan's time outside the solver's iterations (the shift, the initial
-  // rollout, the convergence checks after the last iteration, the copy into the plan), the
-  // longest recently measured. Both are at most half the budget, so that a slow solve cannot
-  // leave the replans no iteration.
+  // longest so far in its solve; its first iteration has none before it, so the next replan
+  // expects it to be as long as the longest of recent solves. Its budget keeps free the
+  // replan's time outside the solver's iterations (the shift, the initial rollout, the
+  // convergence checks after the last iteration, the copy into the plan), the longest
+  // recently measured. Each is at most a quarter of the budget, so that a slow solve (a
+  // loaded machine) cannot leave the replans less than half of it.
   double longest_iteration = 0.0;
   for (std::size_t p = 1; p < solved.log.size(); ++p) {
-    longest_iteration = std::max(longest_iteration, solved.log[p].time_s - solved.log[p - 1].time_s);
+    longest_iteration =
+        std::max(longest_iteration, solved.log[p].time_s - solved.log[p - 1].time_s);
   }
-  const double iterating = solved.log.size() > 1 ? solved.log.back().time_s - solved.log[0].time_s : 0.0;
-  const double cap = 0.5 * options_.budget_s;
+  const double iterating =
+      solved.log.size() > 1 ? solved.log.back().time_s - solved.log[0].time_s : 0.0;
+  const double cap = 0.25 * options_.budget_s;
   expected_iteration_s_ =
       std::min(cap, std::max(longest_iteration, kPredictionDecay * expected_iteration_s_));
   budget_reserve_s_ =
       std::min(cap, std::max(latency_s - iterating, kPredictionDecay * budget_reserve_s_));
-  const double solve_budget = std::max(options_.budget_s - budget_reserve_s_, kMinimumSolveBudgetS);
+  const double solve_budget =
+      std::max(options_.budget_s - budget_reserve_s_, kMinimumSolveBudgetS);
   warm_options_.max_time_s = solve_budget;
   warm_options_.expected_iteration_s = expected_iteration_s_;
   if (warm_solver_ != nullptr) warm_solver_->SetTimeBudget(solve_budget, expected_iteration_s_);

@@ -100,10 +100,11 @@ class RecedingHorizonPlanner {
   /// scenario's start).
   std::shared_ptr<const GameProblem> receding_problem() const { return receding_problem_; }
   /// The next replan's solver options: max_time_s is budget_s less budget_margin_s(), and
-  /// expected_iteration_s the longest iteration of recent solves (docs/mpc.md, "The budget").
+  /// expected_iteration_s (its first iteration's) the longest iteration of recent solves
+  /// (docs/mpc.md, "The budget").
   const IlqOptions& warm_options() const { return warm_options_; }
   /// The part of the next replan's budget kept free for its time outside the solver's
-  /// iterations, the longest recently measured (s), at most half the budget.
+  /// iterations, the longest recently measured (s), at most a quarter of the budget.
   double budget_margin_s() const { return budget_reserve_s_; }
   /// The solver's state ξ = ξ(x) (flat) or x itself.
   void ToSolverState(const VectorCRef& x, VectorRef state) const;

@@ -89,9 +89,9 @@ struct IlqOptions {
   /// Wall-clock budget: the solve stops with kTimeLimit before an iteration as long as the
   /// longest so far would end past it (the clock is read between iterations only).
   double max_time_s{std::numeric_limits<double>::infinity()};
-  /// The time the budget keeps for each iteration before it starts, at least: the longest
-  /// iteration so far can only raise it. A caller that timed earlier solves (a receding-horizon
-  /// planner) predicts the first iteration with it, which has no history in its own solve.
+  /// The time the budget keeps for the first iteration before it starts (later ones keep the
+  /// longest so far): a caller that timed earlier solves (a receding-horizon planner) predicts
+  /// with it the one iteration that has no measured one before it in its own solve.
   double expected_iteration_s{0.0};
 
   /// Switches to the paper's protocol: fixed η0, the trajectory-change test, no stall
