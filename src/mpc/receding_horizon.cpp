@@ -145,6 +145,7 @@ RecedingHorizonPlanner::RecedingHorizonPlanner(const Scenario& scenario, Planner
     FLINQ_THROW_UNLESS(scenario.flat.problem != nullptr,
                        "the flat game is unavailable: " << scenario.flat_unavailable);
     game_ = scenario.flat.problem;
+    flat_hold_ = std::make_unique<FlatInputHold>(*scenario.flat.flat);
   } else {
     game_ = scenario.baseline;
   }
@@ -361,7 +362,7 @@ void RecedingHorizonPlanner::Control(double t, const VectorCRef& x, VectorRef u)
   dz_ = plan_.nominal.controls.col(k);
   dz_.noalias() -= plan_.feedback[k] * scratch_;
   if (options_.solver == SolverKind::kFlat) {
-    scenario_.flat.flat->LinearizingControls(state_, dz_, u);
+    flat_hold_->Input(state_, dz_, u);
   } else {
     u = dz_;
   }

@@ -19,6 +19,20 @@ double Scale(const std::string& state) {
 
 }  // namespace
 
+FlatInputHold::FlatInputHold(const FlatJointDynamics& flat)
+    : flat_(flat),
+      data_(flat.CreateData()),
+      xi_next_(Vector::Zero(flat.dims().nx())),
+      u_end_(Vector::Zero(flat.dims().nu())) {}
+
+void FlatInputHold::Input(const VectorCRef& xi, const VectorCRef& z, VectorRef u) {
+  flat_.LinearizingControls(xi, z, u);
+  flat_.Step(xi, z, xi_next_, *data_);
+  if (!xi_next_.allFinite() || !flat_.IsAdmissible(xi_next_)) return;
+  flat_.LinearizingControls(xi_next_, z, u_end_);
+  u = 0.5 * (u + u_end_);
+}
+
 Vector ProcessNoiseScales(const Scenario& scenario) {
   const GameDims& d = scenario.baseline->dims();
   Vector scales = Vector::Zero(d.nx());

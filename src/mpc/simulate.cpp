@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 
 #include "flinq/core/check.hpp"
 
@@ -55,8 +56,10 @@ Simulation Simulate(const ScenarioSource& game, const SavedSolve& saved,
                                      : std::numeric_limits<double>::infinity();
 
   // On the true dynamics: the feedback measures x_k and plays the strategy in the solver's
-  // coordinates (flat: ξ = ξ(x), z from the strategy, u = u(x, z) held over the step).
+  // coordinates (flat: ξ = ξ(x), z from the strategy, u over the step from FlatInputHold).
   Vector s(solved.dims().nx()), v(solved.dims().nu());
+  std::unique_ptr<FlatInputHold> hold;
+  if (flat) hold = std::make_unique<FlatInputHold>(*scenario.flat.flat);
   const StepControl feedback = [&](int k, const VectorCRef& x, VectorRef u, std::string& reason) {
     if (!flat) {
       Strategy(saved, k, x, u);
@@ -68,7 +71,7 @@ Simulation Simulate(const ScenarioSource& game, const SavedSolve& saved,
       return false;
     }
     Strategy(saved, k, s, v);
-    scenario.flat.flat->LinearizingControls(s, v, u);
+    hold->Input(s, v, u);
     return true;
   };
   const StepControl open_loop = [&](int k, const VectorCRef&, VectorRef u, std::string&) {

@@ -274,5 +274,33 @@ TEST(ClosedLoop, SeededNoiseIsReproducibleAndChangesTheRun) {
   EXPECT_EQ(static_cast<int>(a.replans.size()), (scenario.baseline->horizon + 4) / 5);
 }
 
+// The true dynamics hold u over a step where the flat model holds z: the mean of the
+// linearizing input at the step's start and predicted end keeps the closed loop of a single
+// flat plan within 2 cm of it on intersection (the start's input alone: 0.164 m).
+TEST(ClosedLoop, TheFlatInputHoldFollowsTheFlatPlan) {
+  const Scenario scenario = LoadScenario("intersection");
+  PlannerOptions planner;
+  planner.horizon_mode = HorizonMode::kShrinking;
+  ClosedLoopOptions loop;
+  loop.replan_every = scenario.baseline->horizon - 1;
+  const ClosedLoopRun run = RunClosedLoop(scenario, planner, Options(scenario, planner.solver),
+                                          loop, scenario.baseline->initial_state);
+  ASSERT_FALSE(run.aborted) << run.abort_reason;
+  EXPECT_LT(run.open_loop_deviation, 0.02);
+}
+
+// Run 45 of `flinq mpc roundabout --solver flat --runs 100 --perturb 0.5 --seed 1` starts car2
+// slow; holding the start's linearizing input over its first step took its steering past
+// −π/2 and the run diverged. With the mean input it ends.
+TEST(ClosedLoop, AFlatRunStartedSlowDoesNotDiverge) {
+  const ScenarioSource source = LoadScenarioSource("roundabout");
+  const Vector x0 = SampleInitialStates(source, 0.5, 46, 1).back();
+  const PlannerOptions planner;
+  const ClosedLoopRun run = RunClosedLoop(source.nominal, planner,
+                                          Options(source.nominal, planner.solver),
+                                          ClosedLoopOptions{}, x0);
+  EXPECT_FALSE(run.aborted) << run.abort_reason;
+}
+
 }  // namespace
 }  // namespace flinq::mpc

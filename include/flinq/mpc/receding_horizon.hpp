@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "flinq/experiments/solve.hpp"
+#include "flinq/mpc/rollout.hpp"
 #include "flinq/scenarios/scenario.hpp"
 #include "flinq/solver/ilq_solver.hpp"
 
@@ -58,7 +59,8 @@ struct PlannerOptions {
 
 /// One plan: the equilibrium of the horizon starting at step `start_step`. Strategies are
 /// in the solver's coordinates: u_k = û_k − P_k (x_k − x̂_k) for the baseline,
-/// z_k = ẑ_k − P_k (ξ(x_k) − ξ̂_k), u_k = u(x_k, z_k) for the flat solver.
+/// z_k = ẑ_k − P_k (ξ(x_k) − ξ̂_k) for the flat solver, whose u_k over the step is
+/// FlatInputHold's.
 struct Plan {
   int start_step{0};     ///< s: steps since the planner's first plan
   double start_time{0};  ///< absolute time of step 0 of the plan
@@ -89,7 +91,8 @@ class RecedingHorizonPlanner {
   /// warm-started from the previous plan shifted by the elapsed steps.
   const Plan& Replan(double t, const VectorCRef& x_measured);
   /// Every player's input at absolute time t (within the current plan) and state x, from the
-  /// current plan's feedback strategies. Does not allocate.
+  /// current plan's feedback strategies (flat: FlatInputHold's input for the step from x).
+  /// Does not allocate.
   void Control(double t, const VectorCRef& x, VectorRef u);
 
   const Plan& plan() const { return plan_; }
@@ -129,6 +132,7 @@ class RecedingHorizonPlanner {
   std::shared_ptr<const GameProblem> receding_problem_;
   std::unique_ptr<IlqSolver> first_solver_, warm_solver_;
   std::unique_ptr<DiscreteDynamicsData> dynamics_data_;
+  std::unique_ptr<FlatInputHold> flat_hold_;  ///< the flat solver's input over a step
   bool started_{false};
   double initial_time_{0.0};
   double budget_reserve_s_{0.0};

@@ -5,9 +5,11 @@
 #pragma once
 
 #include <functional>
+#include <memory>
 #include <string>
 
 #include "flinq/models/discrete_dynamics.hpp"
+#include "flinq/models/flat_joint_dynamics.hpp"
 #include "flinq/scenarios/scenario.hpp"
 
 namespace flinq::mpc {
@@ -36,6 +38,23 @@ using StepControl =
 std::string Rollout(const DiscreteDynamics& dynamics, const ProcessNoise& noise,
                     const VectorCRef& x0, int steps, const StepControl& control,
                     Trajectory& realized);
+
+/// The input u that a flat strategy's z_k applies over one step of the true dynamics, which
+/// hold u where the flat model holds z: the mean of the linearizing inputs at the step's start,
+/// u(ξ_k, z_k), and at its end as the flat model predicts it, u(ξ⁺, z_k) with ξ⁺ its step from
+/// ξ_k: the trapezoid rule for the mean of the continuous linearizing input over the step. Where
+/// ξ⁺ is singular for the flat model, u(ξ_k, z_k) alone (docs/mpc.md, "The loop"). Allocates
+/// nothing after construction.
+class FlatInputHold {
+ public:
+  explicit FlatInputHold(const FlatJointDynamics& flat);
+  void Input(const VectorCRef& xi, const VectorCRef& z, VectorRef u);
+
+ private:
+  const FlatJointDynamics& flat_;
+  std::unique_ptr<DiscreteDynamicsData> data_;
+  Vector xi_next_, u_end_;
+};
 
 /// max over players and the steps both have of ‖p_k − p̂_k‖ between the positions (p_x, p_y,
 /// the first two states of each player) of two state trajectories of the scenario, m.
