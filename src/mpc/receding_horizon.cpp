@@ -253,8 +253,9 @@ const Plan& RecedingHorizonPlanner::Replan(double t, const VectorCRef& x_measure
 
 void RecedingHorizonPlanner::PredictNextReplan(const IlqResults& solved, double latency_s) {
   // The solver starts no iteration that would end past max_time_s, were it as long as the
-  // longest so far in its solve; its first iteration has none before it, so the next replan
-  // expects it to be as long as the longest of recent solves. Its budget keeps free the
+  // longest so far in its solve or as expected_iteration_s: the next replan expects the longest
+  // iteration of recent solves (its first iteration has none before it in its own solve, and a
+  // later one may be the first to climb the damping ladder). Its budget keeps free the
   // replan's time outside the solver's iterations (the shift, the initial rollout, the
   // convergence checks after the last iteration, the copy into the plan), the longest
   // recently measured. Each is at most a quarter of the budget, so that a slow solve (a

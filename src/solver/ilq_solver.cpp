@@ -439,16 +439,15 @@ void IlqSolver::Run(Clock::time_point start) {
   if (outcome.done) results_.failed_iteration = 0;
   double step_start = options_.initial_step;
   bool lq_game_built = false;  // the LQ game at the current iterate is already built
-  double longest_iteration_s = 0.0;
+  // The budget must hold one more iteration as long as the longest so far, and at least as
+  // long as expected.
+  double longest_iteration_s = options_.expected_iteration_s;
   for (int p = 0; !outcome.done; ++p) {
     if (p > 0) {
       longest_iteration_s =
           std::max(longest_iteration_s, results_.log[p].time_s - results_.log[p - 1].time_s);
     }
-    // The budget must hold one more iteration as long as the longest so far, or, before any
-    // was measured, as long as expected.
-    const double next_iteration_s = p == 0 ? options_.expected_iteration_s : longest_iteration_s;
-    if (SecondsSince(start) + next_iteration_s > options_.max_time_s) {
+    if (SecondsSince(start) + longest_iteration_s > options_.max_time_s) {
       outcome = Outcome::Stop(SolveStatus::kTimeLimit, "the time budget max_time_s ran out");
       break;
     }

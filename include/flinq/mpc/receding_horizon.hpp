@@ -103,7 +103,7 @@ class RecedingHorizonPlanner {
   /// scenario's start).
   std::shared_ptr<const GameProblem> receding_problem() const { return receding_problem_; }
   /// The next replan's solver options: max_time_s is budget_s less budget_margin_s(), and
-  /// expected_iteration_s (its first iteration's) the longest iteration of recent solves
+  /// expected_iteration_s the longest iteration of recent solves
   /// (docs/mpc.md, "The budget").
   const IlqOptions& warm_options() const { return warm_options_; }
   /// The part of the next replan's budget kept free for its time outside the solver's
