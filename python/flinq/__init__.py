@@ -458,8 +458,8 @@ class Planner:
 
     @property
     def budget_margin_s(self) -> float:
-        """The part of the next replan's budget kept free for its time outside the solver's
-        iterations, the longest recently measured (at most a quarter of the budget)."""
+        """The median iteration of the first plan's solve (at most half the budget), kept free
+        in every replan's budget."""
         return self._native.budget_margin_s()
 
     def plan(self, t: float, x_measured: Sequence[float]) -> Plan:

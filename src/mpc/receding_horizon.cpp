@@ -13,13 +13,9 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-/// The solver's budget when the reserve takes the whole replan budget: it then returns the
+/// The solver's budget when the margin takes the whole replan budget: it then returns the
 /// rollout of the shifted plan from the measured state.
 constexpr double kMinimumSolveBudgetS = 1e-9;
-/// Per replan, a prediction of the budget's use that the last solve did not reach falls by
-/// this factor: a slow iteration (a climb of the damping ladder, a preemption) is kept in
-/// view for the next few replans (0.9^7 ≈ 1/2), not forever.
-constexpr double kPredictionDecay = 0.9;
 
 /// A cost of the planner's game: evaluated at window_start + t, since the receding game runs
 /// on its own grid t = k·dt and the planner moves the window by setting *window_start before
@@ -242,41 +238,32 @@ const Plan& RecedingHorizonPlanner::Replan(double t, const VectorCRef& x_measure
     results =
         first ? &solver->Solve(state_) : &solver->Solve(state_, warm_.nominal, warm_.feedback);
   }
+  if (first && results != nullptr) ReserveBudgetMargin(*results);
   Accept(results, first);
   plan_.start_step = step;
   plan_.start_time = t;
   plan_.latency_s = std::chrono::duration<double>(Clock::now() - start).count();
-  if (results != nullptr) PredictNextReplan(*results, plan_.latency_s);
   plan_.deadline_met = plan_.latency_s <= (first ? options_.first_budget_s : options_.budget_s);
   return plan_;
 }
 
-void RecedingHorizonPlanner::PredictNextReplan(const IlqResults& solved, double latency_s) {
-  // The solver starts no iteration that would end past max_time_s, were it as long as the
-  // longest so far in its solve or as expected_iteration_s: the next replan expects the longest
-  // iteration of recent solves (its first iteration has none before it in its own solve, and a
-  // later one may be the first to climb the damping ladder). Its budget keeps free the
-  // replan's time outside the solver's iterations (the shift, the initial rollout, the
-  // convergence checks after the last iteration, the copy into the plan), the longest
-  // recently measured. Each is at most a quarter of the budget, so that a slow solve (a
-  // loaded machine) cannot leave the replans less than half of it.
-  double longest_iteration = 0.0;
-  for (std::size_t p = 1; p < solved.log.size(); ++p) {
-    longest_iteration =
-        std::max(longest_iteration, solved.log[p].time_s - solved.log[p - 1].time_s);
+void RecedingHorizonPlanner::ReserveBudgetMargin(const IlqResults& cold) {
+  // The solver keeps room for its longest iteration so far, but a replan's first iteration has
+  // no history: the replans keep a typical (the median) cold iteration free, at most half the
+  // budget, so that a slow cold start cannot leave the replans no time.
+  std::vector<double> iteration_times;  // the first plan only: it may allocate
+  for (std::size_t p = 1; p < cold.log.size(); ++p) {
+    iteration_times.push_back(cold.log[p].time_s - cold.log[p - 1].time_s);
   }
-  const double iterating =
-      solved.log.size() > 1 ? solved.log.back().time_s - solved.log[0].time_s : 0.0;
-  const double cap = 0.25 * options_.budget_s;
-  expected_iteration_s_ =
-      std::min(cap, std::max(longest_iteration, kPredictionDecay * expected_iteration_s_));
-  budget_reserve_s_ =
-      std::min(cap, std::max(latency_s - iterating, kPredictionDecay * budget_reserve_s_));
-  const double solve_budget =
-      std::max(options_.budget_s - budget_reserve_s_, kMinimumSolveBudgetS);
-  warm_options_.max_time_s = solve_budget;
-  warm_options_.expected_iteration_s = expected_iteration_s_;
-  if (warm_solver_ != nullptr) warm_solver_->SetTimeBudget(solve_budget, expected_iteration_s_);
+  double typical = 0.0;
+  if (!iteration_times.empty()) {
+    auto middle = iteration_times.begin() + iteration_times.size() / 2;
+    std::nth_element(iteration_times.begin(), middle, iteration_times.end());
+    typical = *middle;
+  }
+  budget_margin_s_ = std::min(typical, 0.5 * options_.budget_s);
+  warm_options_.max_time_s =
+      std::max(options_.budget_s - budget_margin_s_, kMinimumSolveBudgetS);
 }
 
 void RecedingHorizonPlanner::ShiftPlan(int elapsed, int horizon) {

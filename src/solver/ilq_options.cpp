@@ -61,8 +61,6 @@ void IlqOptions::Validate(int nx) const {
       "control_regularization must be non-negative and finite, got " << control_regularization);
   FLINQ_THROW_UNLESS(max_time_s > 0.0 && !std::isnan(max_time_s),
                      "max_time_s must be positive, got " << max_time_s);
-  FLINQ_THROW_UNLESS(std::isfinite(expected_iteration_s) && expected_iteration_s >= 0.0,
-                     "expected_iteration_s must be finite and >= 0, got " << expected_iteration_s);
 }
 
 }  // namespace flinq

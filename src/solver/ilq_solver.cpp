@@ -84,20 +84,6 @@ void IlqSolver::SetInitialState(const VectorCRef& x0) {
   problem_->Start(x0, workspace_.problem_data);
 }
 
-void IlqSolver::SetTimeBudget(double max_time_s, double expected_iteration_s) {
-  const double previous_time = options_.max_time_s;
-  const double previous_expected = options_.expected_iteration_s;
-  options_.max_time_s = max_time_s;
-  options_.expected_iteration_s = expected_iteration_s;
-  try {
-    options_.Validate(problem_->dims().nx());
-  } catch (...) {  // invalid: the solver stays as it was
-    options_.max_time_s = previous_time;
-    options_.expected_iteration_s = previous_expected;
-    throw;
-  }
-}
-
 const IlqResults& IlqSolver::Solve() { return Solve(problem_->initial_state); }
 
 const IlqResults& IlqSolver::Solve(const Trajectory& initial, const std::vector<Matrix>& feedback) {
@@ -439,9 +425,7 @@ void IlqSolver::Run(Clock::time_point start) {
   if (outcome.done) results_.failed_iteration = 0;
   double step_start = options_.initial_step;
   bool lq_game_built = false;  // the LQ game at the current iterate is already built
-  // The budget must hold one more iteration as long as the longest so far, and at least as
-  // long as expected.
-  double longest_iteration_s = options_.expected_iteration_s;
+  double longest_iteration_s = 0.0;  // the budget must hold one more iteration this long
   for (int p = 0; !outcome.done; ++p) {
     if (p > 0) {
       longest_iteration_s =

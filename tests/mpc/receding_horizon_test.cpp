@@ -176,7 +176,7 @@ TEST(RecedingHorizon, ASingularFirstSolveIsUsedAsNotConverged) {
 }
 
 // A budget far below one iteration ends the replan with the best iterate, saying so, and
-// records the missed deadline; the planner's predictions of a replan's time are capped.
+// records the missed deadline.
 TEST(RecedingHorizon, ABudgetTooShortReturnsTheBestIterate) {
   const Scenario scenario = LoadScenario("overtaking");
   PlannerOptions planner;
@@ -184,15 +184,9 @@ TEST(RecedingHorizon, ABudgetTooShortReturnsTheBestIterate) {
   planner.budget_s = 1e-7;
   RecedingHorizonPlanner rh(scenario, planner, Options(scenario, planner.solver));
   rh.Replan(0.0, scenario.baseline->initial_state);
-  // Any iteration and any replan's work outside its iterations take longer than a quarter of
-  // 100 ns, so both predictions of the next replan are at their cap, B/4.
-  EXPECT_EQ(rh.warm_options().expected_iteration_s, 0.25 * planner.budget_s);
-  EXPECT_EQ(rh.budget_margin_s(), 0.25 * planner.budget_s);
-  EXPECT_EQ(rh.warm_options().max_time_s, planner.budget_s - 0.25 * planner.budget_s);
   Vector x = rh.plan().states.col(1);
   x(0) += 1.0;  // 1 m off the prediction, so that the replan has work to do
   const Plan& plan = rh.Replan(scenario.baseline->dt(), x);
-  EXPECT_EQ(plan.iterations, 0) << "its first iteration is predicted to end past the budget";
   EXPECT_EQ(plan.status, PlanStatus::kBestIterate);
   EXPECT_EQ(plan.solve_status, SolveStatus::kTimeLimit);
   EXPECT_FALSE(plan.deadline_met);

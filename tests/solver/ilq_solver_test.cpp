@@ -281,25 +281,6 @@ TEST(IlqSolver, ATimeLimitedSolveStartsNoIterationItCannotFinish) {
   EXPECT_LE(results.solve_time_s, options.max_time_s);
 }
 
-// The first iteration of a solve has no measured one to predict it: expected_iteration_s
-// does. Expecting more than the whole budget, the solve starts no iteration, whatever the
-// clock reads; expecting nothing, the same budget (1000 s) lets it converge.
-TEST(IlqSolver, AnExpectedIterationLongerThanTheBudgetStartsNone) {
-  IlqOptions options;
-  options.max_time_s = 1e3;
-  IlqSolver solver(TwoUnicyclesSwapping(), options);
-  EXPECT_EQ(solver.Solve().status, SolveStatus::kConverged);
-  solver.SetTimeBudget(1e3, 2e3);
-  const IlqResults& results = solver.Solve();
-  EXPECT_EQ(results.status, SolveStatus::kTimeLimit) << results.message;
-  EXPECT_EQ(results.iterations, 0);
-  EXPECT_THROW(solver.SetTimeBudget(1e3, -1.0), InvalidArgument);
-  EXPECT_THROW(solver.SetTimeBudget(0.0, 0.0), InvalidArgument);
-  EXPECT_EQ(solver.options().expected_iteration_s, 2e3) << "a rejected budget changes nothing";
-  solver.SetTimeBudget(1e3, 0.0);
-  EXPECT_EQ(solver.Solve().status, SolveStatus::kConverged);
-}
-
 TEST(IlqSolver, PhaseTimesAddUpToAtMostTheSolveTime) {
   IlqSolver solver(TwoUnicyclesSwapping(), IlqOptions{});
   const IlqResults& results = solver.Solve();

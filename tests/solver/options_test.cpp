@@ -46,10 +46,6 @@ TEST(Options, EachInvalidOptionIsNamed) {
   ExpectInvalid(with([](IlqOptions& o) { o.control_regularization = -1.0; }),
                 "control_regularization");
   ExpectInvalid(with([](IlqOptions& o) { o.max_time_s = 0.0; }), "max_time_s");
-  ExpectInvalid(with([](IlqOptions& o) { o.expected_iteration_s = -1e-3; }),
-                "expected_iteration_s");
-  ExpectInvalid(with([](IlqOptions& o) { o.expected_iteration_s = kNaN; }),
-                "expected_iteration_s");
 }
 
 TEST(Options, InvalidProblemsAreNamed) {

@@ -102,13 +102,11 @@ class RecedingHorizonPlanner {
   /// The receding game the warm solver solves (costs on the planner's clock, started at the
   /// scenario's start).
   std::shared_ptr<const GameProblem> receding_problem() const { return receding_problem_; }
-  /// The next replan's solver options: max_time_s is budget_s less budget_margin_s(), and
-  /// expected_iteration_s the longest iteration of recent solves
-  /// (docs/mpc.md, "The budget").
+  /// The replans' solver options: max_time_s is budget_s less budget_margin_s().
   const IlqOptions& warm_options() const { return warm_options_; }
-  /// The part of the next replan's budget kept free for its time outside the solver's
-  /// iterations, the longest recently measured (s), at most a quarter of the budget.
-  double budget_margin_s() const { return budget_reserve_s_; }
+  /// The median iteration of the first solve (s), at most half the budget, kept free in every
+  /// replan's budget.
+  double budget_margin_s() const { return budget_margin_s_; }
   /// The solver's state ξ = ξ(x) (flat) or x itself.
   void ToSolverState(const VectorCRef& x, VectorRef state) const;
 
@@ -120,8 +118,7 @@ class RecedingHorizonPlanner {
   /// measured state is singular).
   void Accept(const IlqResults* results, bool first);
   void MapStates(Plan& plan);
-  /// Retimes the next replan's solve from this one's measured iterations and latency.
-  void PredictNextReplan(const IlqResults& solved, double latency_s);
+  void ReserveBudgetMargin(const IlqResults& cold);
 
   const Scenario& scenario_;
   PlannerOptions options_;
@@ -135,8 +132,7 @@ class RecedingHorizonPlanner {
   std::unique_ptr<FlatInputHold> flat_hold_;  ///< the flat solver's input over a step
   bool started_{false};
   double initial_time_{0.0};
-  double budget_reserve_s_{0.0};
-  double expected_iteration_s_{0.0};
+  double budget_margin_s_{0.0};
   Plan plan_, warm_;
   Vector state_, scratch_, dz_;
 };

@@ -89,11 +89,6 @@ struct IlqOptions {
   /// Wall-clock budget: the solve stops with kTimeLimit before an iteration as long as the
   /// longest so far would end past it (the clock is read between iterations only).
   double max_time_s{std::numeric_limits<double>::infinity()};
-  /// The least time the budget keeps for an iteration before starting it (it keeps the longest
-  /// so far if that is longer): a caller that timed earlier solves (a receding-horizon planner)
-  /// predicts with it the first iteration, which has none before it in its own solve, and any
-  /// later one that may be longer than this solve's so far.
-  double expected_iteration_s{0.0};
 
   /// Switches to the paper's protocol: fixed η0, the trajectory-change test, no stall
   /// detection (every other option kept).

@@ -76,9 +76,6 @@ class IlqSolver {
 
   const GameProblem& problem() const { return *problem_; }
   const IlqOptions& options() const { return options_; }
-  /// Sets max_time_s and expected_iteration_s of the next solves (validated as the options
-  /// are); a caller that predicts its iterations per solve retimes one solver this way.
-  void SetTimeBudget(double max_time_s, double expected_iteration_s);
 
  private:
   /// Why an iteration ended the solve, if it did.
