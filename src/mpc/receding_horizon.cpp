@@ -58,10 +58,16 @@ class WindowedCost final : public PlayerCostModel {
   std::shared_ptr<const Vector> game_start_;
 };
 
-bool AllFinite(const IlqResults& r) {
+/// A solve's returned iterate can be executed: finite, and its states admissible for the
+/// solver's model (a `singular` solve returns its last accepted iterate, whose every state the
+/// line search checked, but a solve that stops at iteration 0 returns the unchecked rollout).
+bool Usable(const IlqResults& r, const GameProblem& game) {
   if (!r.trajectory.states.allFinite() || !r.trajectory.controls.allFinite()) return false;
   for (const Matrix& P : r.feedback) {
     if (!P.allFinite()) return false;
+  }
+  for (int k = 0; k < r.trajectory.states.cols(); ++k) {  // a shrinking plan is shorter than K
+    if (!game.dynamics->IsAdmissible(r.trajectory.states.col(k))) return false;
   }
   return true;
 }
@@ -73,8 +79,8 @@ PlanStatus StatusOf(SolveStatus status) {
     case SolveStatus::kTimeLimit:
       return PlanStatus::kBestIterate;
     case SolveStatus::kNumericalFailure:
-    case SolveStatus::kSingular:
       return PlanStatus::kFallback;
+    case SolveStatus::kSingular:  // every trial step crossed a singular state: the last iterate
     case SolveStatus::kMaxIterations:
     case SolveStatus::kLineSearchFailed:
     case SolveStatus::kStalled:
@@ -135,6 +141,7 @@ RecedingHorizonPlanner::RecedingHorizonPlanner(const Scenario& scenario, Planner
     FLINQ_THROW_UNLESS(scenario.flat.problem != nullptr,
                        "the flat game is unavailable: " << scenario.flat_unavailable);
     game_ = scenario.flat.problem;
+    flat_hold_ = std::make_unique<FlatInputHold>(*scenario.flat.flat);
   } else {
     game_ = scenario.baseline;
   }
@@ -291,7 +298,7 @@ void RecedingHorizonPlanner::ShiftPlan(int elapsed, int horizon) {
 }
 
 void RecedingHorizonPlanner::Accept(const IlqResults* results, bool first) {
-  const bool failed = results == nullptr || !AllFinite(*results) ||
+  const bool failed = results == nullptr || !Usable(*results, *game_) ||
                       StatusOf(results->status) == PlanStatus::kFallback;
   if (failed && !first) {
     const int start_step = plan_.start_step;
@@ -343,7 +350,7 @@ void RecedingHorizonPlanner::Control(double t, const VectorCRef& x, VectorRef u)
   dz_ = plan_.nominal.controls.col(k);
   dz_.noalias() -= plan_.feedback[k] * scratch_;
   if (options_.solver == SolverKind::kFlat) {
-    scenario_.flat.flat->LinearizingControls(state_, dz_, u);
+    flat_hold_->Input(state_, dz_, u);
   } else {
     u = dz_;
   }
