@@ -48,10 +48,6 @@ flinq_add_library(models
   src/models/discretization.cpp
   src/models/discrete_dynamics.cpp
   src/models/joint_dynamics.cpp
-  src/models/flat_model.cpp
-  src/models/flat_unicycle_4d.cpp
-  src/models/flat_car_6d.cpp
-  src/models/flat_joint_dynamics.cpp
 )
 target_link_libraries(flinq_models PUBLIC flinq::core)
 
@@ -86,10 +82,14 @@ flinq_add_library(solver
 target_link_libraries(flinq_solver PUBLIC flinq::models flinq::costs flinq::lq)
 
 flinq_add_library(flat
+  src/flat/flat_model.cpp
+  src/flat/flat_unicycle_4d.cpp
+  src/flat/flat_car_6d.cpp
+  src/flat/flat_joint_dynamics.cpp
+  src/flat/flat_models.cpp
   src/flat/transformed_cost.cpp
   src/flat/flat_game.cpp
   src/flat/flat_state_distance.cpp
-  src/flat/flat_models.cpp
 )
 target_link_libraries(flinq_flat PUBLIC flinq::solver)
 

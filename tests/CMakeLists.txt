@@ -31,8 +31,6 @@ flinq_add_test(models_test
   models/dynamics_jacobian_test.cpp
   models/discretization_test.cpp
   models/joint_dynamics_test.cpp
-  models/flat_models_test.cpp
-  models/flat_joint_dynamics_test.cpp
 )
 flinq_add_test(costs_test
   costs/polyline_test.cpp
@@ -51,6 +49,8 @@ flinq_add_test(solver_test
   solver/game_builder_test.cpp
 )
 flinq_add_test(flat_test
+  flat/flat_models_test.cpp
+  flat/flat_joint_dynamics_test.cpp
   flat/transformed_cost_test.cpp
   flat/flat_game_test.cpp
 )

@@ -4,8 +4,8 @@
 #include <string>
 
 #include "flinq/core/check.hpp"
-#include "flinq/models/flat_car_6d.hpp"
-#include "flinq/models/flat_unicycle_4d.hpp"
+#include "flinq/flat/flat_car_6d.hpp"
+#include "flinq/flat/flat_unicycle_4d.hpp"
 
 namespace flinq {
 namespace {

@@ -11,7 +11,7 @@
 #include "flinq/costs/basic_terms.hpp"
 #include "flinq/costs/geometric_terms.hpp"
 #include "flinq/costs/player_cost.hpp"
-#include "flinq/models/flat_unicycle_4d.hpp"
+#include "flinq/flat/flat_unicycle_4d.hpp"
 #include "flinq/models/joint_dynamics.hpp"
 #include "flinq/models/unicycle_4d.hpp"
 

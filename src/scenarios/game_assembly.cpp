@@ -12,8 +12,8 @@
 #include <vector>
 
 #include "flinq/costs/player_cost.hpp"
+#include "flinq/flat/flat_joint_dynamics.hpp"
 #include "flinq/flat/transformed_cost.hpp"
-#include "flinq/models/flat_joint_dynamics.hpp"
 #include "flinq/models/joint_dynamics.hpp"
 
 namespace flinq::scenario_detail {

@@ -4,9 +4,9 @@
 #include <optional>
 #include <string>
 
+#include "flinq/flat/flat_car_6d.hpp"
+#include "flinq/flat/flat_unicycle_4d.hpp"
 #include "flinq/models/car_6d.hpp"
-#include "flinq/models/flat_car_6d.hpp"
-#include "flinq/models/flat_unicycle_4d.hpp"
 #include "flinq/models/linear_dynamics.hpp"
 #include "flinq/models/unicycle_4d.hpp"
 #include "registry.hpp"

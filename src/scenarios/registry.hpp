@@ -15,8 +15,8 @@
 
 #include "flinq/costs/cost_term.hpp"
 #include "flinq/costs/geometric_terms.hpp"
+#include "flinq/flat/flat_model.hpp"
 #include "flinq/models/control_affine_dynamics.hpp"
-#include "flinq/models/flat_model.hpp"
 #include "json_reader.hpp"
 
 namespace flinq::scenario_detail {

@@ -19,8 +19,8 @@
 #include <variant>
 
 #include "flinq/costs/player_cost.hpp"
+#include "flinq/flat/flat_joint_dynamics.hpp"
 #include "flinq/flat/transformed_cost.hpp"
-#include "flinq/models/flat_joint_dynamics.hpp"
 #include "flinq/models/joint_dynamics.hpp"
 #include "flinq/scenarios/scenario.hpp"
 #include "flinq/scenarios/scenario_format.hpp"

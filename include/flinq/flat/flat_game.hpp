@@ -5,7 +5,7 @@
 #include <memory>
 #include <vector>
 
-#include "flinq/models/flat_joint_dynamics.hpp"
+#include "flinq/flat/flat_joint_dynamics.hpp"
 #include "flinq/solver/game_problem.hpp"
 #include "flinq/solver/ilq_solver.hpp"
 

@@ -4,8 +4,8 @@
 
 #include <memory>
 
+#include "flinq/flat/flat_model.hpp"
 #include "flinq/models/control_affine_dynamics.hpp"
-#include "flinq/models/flat_model.hpp"
 
 namespace flinq {
 

@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "flinq/costs/player_cost_model.hpp"
-#include "flinq/models/flat_joint_dynamics.hpp"
+#include "flinq/flat/flat_joint_dynamics.hpp"
 
 namespace flinq {
 

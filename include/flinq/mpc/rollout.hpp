@@ -8,8 +8,8 @@
 #include <memory>
 #include <string>
 
+#include "flinq/flat/flat_joint_dynamics.hpp"
 #include "flinq/models/discrete_dynamics.hpp"
-#include "flinq/models/flat_joint_dynamics.hpp"
 #include "flinq/scenarios/scenario.hpp"
 
 namespace flinq::mpc {

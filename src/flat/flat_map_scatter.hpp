@@ -10,11 +10,11 @@
 #include <sstream>
 #include <string>
 
+#include "flat_dual.hpp"
 #include "flinq/core/check.hpp"
 #include "flinq/core/jet.hpp"
 #include "flinq/core/types.hpp"
-#include "flinq/models/flat_model.hpp"
-#include "flat_dual.hpp"
+#include "flinq/flat/flat_model.hpp"
 
 namespace flinq::flat_model_internal {
 

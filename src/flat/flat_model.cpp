@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-#include "flinq/models/flat_model.hpp"
+#include "flinq/flat/flat_model.hpp"
 
 namespace flinq {
 namespace {

@@ -2,7 +2,7 @@
 // Feedback linearization of Unicycle4D in the outputs (p_x, p_y): ξ = (p_x, p_y, v_x, v_y).
 #pragma once
 
-#include "flinq/models/flat_model.hpp"
+#include "flinq/flat/flat_model.hpp"
 #include "flinq/models/unicycle_4d.hpp"
 
 namespace flinq {

@@ -1,15 +1,15 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The joint flat system: its constant step is the exact image of the nonlinear dynamics
 // under the linearizing control, singular states are named, non-flat models are refused.
-#include "flinq/models/flat_joint_dynamics.hpp"
+#include "flinq/flat/flat_joint_dynamics.hpp"
 
 #include <gtest/gtest.h>
 
 #include <random>
 
 #include "flinq/core/check.hpp"
-#include "flinq/models/flat_car_6d.hpp"
-#include "flinq/models/flat_unicycle_4d.hpp"
+#include "flinq/flat/flat_car_6d.hpp"
+#include "flinq/flat/flat_unicycle_4d.hpp"
 #include "support/random.hpp"
 #include "support/sparsity.hpp"
 

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-#include "flinq/models/flat_car_6d.hpp"
+#include "flinq/flat/flat_car_6d.hpp"
 
 #include <Eigen/Core>
 #include <array>

@@ -13,9 +13,9 @@
 #include <vector>
 
 #include "flinq/core/check.hpp"
+#include "flinq/flat/flat_car_6d.hpp"
+#include "flinq/flat/flat_unicycle_4d.hpp"
 #include "flinq/models/car_6d.hpp"
-#include "flinq/models/flat_car_6d.hpp"
-#include "flinq/models/flat_unicycle_4d.hpp"
 #include "flinq/models/unicycle_4d.hpp"
 #include "support/alloc_counter.hpp"
 #include "support/finite_difference.hpp"

@@ -2,8 +2,8 @@
 // Feedback linearization of Car6D in (p_x, p_y): ξ = (p_x, p_y, v_x, v_y, a_x, a_y).
 #pragma once
 
+#include "flinq/flat/flat_model.hpp"
 #include "flinq/models/car_6d.hpp"
-#include "flinq/models/flat_model.hpp"
 
 namespace flinq {
 

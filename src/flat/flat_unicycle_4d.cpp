@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-#include "flinq/models/flat_unicycle_4d.hpp"
+#include "flinq/flat/flat_unicycle_4d.hpp"
 
 #include <Eigen/Core>
 #include <array>

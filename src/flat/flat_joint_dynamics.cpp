@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-#include "flinq/models/flat_joint_dynamics.hpp"
+#include "flinq/flat/flat_joint_dynamics.hpp"
 
 #include <cmath>
 #include <utility>

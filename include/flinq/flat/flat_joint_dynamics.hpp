@@ -6,9 +6,9 @@
 #include <string>
 #include <vector>
 
+#include "flinq/flat/flat_model.hpp"
 #include "flinq/models/control_affine_dynamics.hpp"
 #include "flinq/models/discrete_dynamics.hpp"
-#include "flinq/models/flat_model.hpp"
 
 namespace flinq {
 
