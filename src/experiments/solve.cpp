@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <utility>
 
 #include "flinq/costs/player_cost.hpp"
@@ -206,6 +207,14 @@ nlohmann::json StrategyJson(const GameDims& d, int player, const IlqResults& r) 
   return {{"P", std::move(gains)}, {"alpha", Rows(alpha)}};
 }
 
+// The columns of player i's own state rows that hold its (p_x, p_y), or null.
+nlohmann::json PositionJson(const DiscreteDynamics& dynamics, int player) {
+  const std::optional<PositionDims> position = dynamics.position(player);
+  if (!position) return nullptr;
+  const int offset = dynamics.dims().state_offset(player);
+  return {position->x - offset, position->y - offset};
+}
+
 nlohmann::json CostTermsJson(const Scenario& scenario, int player, const SolveOutcome& outcome) {
   nlohmann::json terms = nlohmann::json::array();
   for (const TermCost& term :
@@ -323,6 +332,7 @@ std::string ResultJson(const Scenario& scenario, const SolveOutcome& outcome) {
         {"gradient_norm", Number(r.gradient_norms(i))},
         {"state_names", player.state_names},
         {"input_names", player.input_names},
+        {"position", PositionJson(*scenario.baseline->dynamics, i)},
         {"states", Rows(outcome.nonlinear.states.middleRows(o, n))},
         {"controls", Rows(outcome.nonlinear.controls.middleRows(c, m))}};
     if (flat) {

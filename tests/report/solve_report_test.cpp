@@ -152,6 +152,28 @@ TEST(SolveReportTest, RefusesResultsOfOneGameThatDisagree) {
       std::vector<std::string>{"baseline.json", "another game than", "flat.json"});
 }
 
+TEST(SolveReportTest, DrawsThePositionColumnsAResultNames) {
+  FixtureCopy copy((kFixtures / "toy_solve").string());
+  // The car's "position" says its (p_x, p_y) are its states 2 and 3; the walker has none
+  // written, so its states px and py are drawn.
+  copy.Edit("flat.json", "\"cost\": 12.5,", "\"cost\": 12.5,\n   \"position\": [2, 3],");
+  const Json result = Json::parse(ReadFile(copy.file("flat.json")));
+  const Json drawn =
+      EmbeddedData(RenderHtmlReport({copy.file("flat.json").string()}))["solves"][0]["results"][0];
+  for (int p = 0; p < 2; ++p) {
+    const std::size_t x = p == 0 ? 2 : 0;
+    const Json& states = result["players"][p]["states"];
+    for (std::size_t k = 0; k < states.size(); ++k) {
+      EXPECT_NEAR(drawn["positions"][p][k][0].get<double>(), states[k][x].get<double>(), 5e-4);
+      EXPECT_NEAR(drawn["positions"][p][k][1].get<double>(), states[k][x + 1].get<double>(),
+                  5e-4);
+    }
+  }
+  copy.Edit("flat.json", "\"position\": [2, 3]", "\"position\": null");
+  ExpectInvalid([&] { RenderHtmlReport({copy.file("flat.json").string()}); },
+                std::vector<std::string>{"players[0].position", "no position"});
+}
+
 TEST(SolveReportTest, RefusesMalformedResultsNamingTheField) {
   struct Case {
     const char* from;
