@@ -46,7 +46,7 @@ std::vector<std::string> Names(const Json& player, const char* key, const std::s
 /// The columns of a player's (p_x, p_y) in its state rows: its "position", or, in a file
 /// written before results named it, its states px and py.
 std::pair<std::size_t, std::size_t> PositionColumns(const Json& player, const std::string& where) {
-  if (Has(player, "position")) {
+  if (player.contains("position")) {  // Has() would take a null for an absent field
     const Json& p = player.at("position");
     FLINQ_THROW_UNLESS(!p.is_null(), where << ".position: null: the player's model has no "
                                                "position, so there is no path to draw");
