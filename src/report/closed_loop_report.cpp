@@ -12,26 +12,23 @@ namespace {
 constexpr const char* kFormat = "flinq-mpc-1";
 
 /// Row offsets of each player's p_x and p_y in the joint state, from the players' state names.
-std::vector<std::pair<int, int>> PositionRows(const Json& players, const std::string& where) {
-  std::vector<std::pair<int, int>> rows;
-  int offset = 0;
+std::vector<std::pair<std::size_t, std::size_t>> PositionRows(const Json& players,
+                                                               const std::string& where) {
+  std::vector<std::pair<std::size_t, std::size_t>> rows;
+  std::size_t offset = 0;
   for (std::size_t i = 0; i < players.size(); ++i) {
     const std::string player = where + "players[" + std::to_string(i) + "]";
     const std::string at = player + ".states";
     const Json& names = At(players[i], "states", player);
-    FLINQ_THROW_UNLESS(names.is_array(), at << ": expected an array of names");
-    const auto px = std::find(names.begin(), names.end(), "px");
-    const auto py = std::find(names.begin(), names.end(), "py");
-    FLINQ_THROW_UNLESS(px != names.end() && py != names.end(),
-                       at << ": expected the states px and py (positions to draw)");
-    rows.emplace_back(offset + int(px - names.begin()), offset + int(py - names.begin()));
-    offset += static_cast<int>(names.size());
+    const auto [x, y] = NamedPositionColumns(names, at);
+    rows.emplace_back(offset + x, offset + y);
+    offset += names.size();
   }
   return rows;
 }
 
 /// positions[player][k] of the joint states states[k].
-Json Positions(const Json& states, const std::vector<std::pair<int, int>>& rows,
+Json Positions(const Json& states, const std::vector<std::pair<std::size_t, std::size_t>>& rows,
                const std::string& where) {
   FLINQ_THROW_UNLESS(states.is_array() && !states.empty(),
                      where << ": expected a non-empty array of states");
@@ -39,12 +36,7 @@ Json Positions(const Json& states, const std::vector<std::pair<int, int>>& rows,
   for (const auto& [x, y] : rows) {
     Json path = Json::array();
     for (std::size_t k = 0; k < states.size(); ++k) {
-      const std::string at = where + "[" + std::to_string(k) + "]";
-      const Json& s = states[k];
-      FLINQ_THROW_UNLESS(
-          s.is_array() && int(s.size()) > std::max(x, y),
-          at << ": expected a joint state of at least " << std::max(x, y) + 1 << " numbers");
-      path.push_back(Point(Json::array({s[x], s[y]}), at));
+      path.push_back(PointAt(states[k], x, y, "joint state", where + "[" + std::to_string(k) + "]"));
     }
     positions.push_back(std::move(path));
   }
@@ -116,7 +108,7 @@ ClosedLoopGroup ReadClosedLoop(const std::string& path, const Json& file,
   const Json& players = At(file, "players", path);
   FLINQ_THROW_UNLESS(players.is_array() && !players.empty(),
                      where << "players: expected a non-empty array");
-  const std::vector<std::pair<int, int>> rows = PositionRows(players, where);
+  const auto rows = PositionRows(players, where);
   g.summary = At(file, "summary", path);
 
   Json runs = Json::array(), latencies = Json::array();

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "json_read.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "flinq/core/check.hpp"
@@ -72,6 +73,25 @@ Json Point(const Json& row, const std::string& where) {
     if (row[d].is_null() || !std::isfinite(row[d].get<double>())) return nullptr;
   }
   return Json::array({Round3(row[0].get<double>()), Round3(row[1].get<double>())});
+}
+
+Json PointAt(const Json& row, std::size_t x, std::size_t y, const char* kind,
+             const std::string& where) {
+  FLINQ_THROW_UNLESS(row.is_array() && row.size() > std::max(x, y),
+                     where << ": expected a " << kind << " of at least " << std::max(x, y) + 1
+                           << " numbers");
+  return Point(Json::array({row[x], row[y]}), where);
+}
+
+std::pair<std::size_t, std::size_t> NamedPositionColumns(const Json& names,
+                                                         const std::string& where) {
+  FLINQ_THROW_UNLESS(names.is_array(), where << ": expected an array of names");
+  const auto px = std::find(names.begin(), names.end(), "px");
+  const auto py = std::find(names.begin(), names.end(), "py");
+  FLINQ_THROW_UNLESS(px != names.end() && py != names.end(),
+                     where << ": expected the states px and py (positions to draw)");
+  return {static_cast<std::size_t>(px - names.begin()),
+          static_cast<std::size_t>(py - names.begin())};
 }
 
 }  // namespace flinq::report_detail

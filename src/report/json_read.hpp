@@ -2,9 +2,11 @@
 // Reading the report's input files, with messages that name the file and the JSON path.
 #pragma once
 
+#include <cstddef>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <utility>
 
 namespace flinq::report_detail {
 
@@ -32,5 +34,13 @@ double Round3(double v);
 /// [x, y] from a state row or a position, or null when either is not finite (NaN is stored as
 /// null in JSON).
 Json Point(const Json& row, const std::string& where);
+/// Point of columns x and y of a state row; throws naming `where` and what the row is
+/// (`kind`, e.g. "joint state") if the row is shorter.
+Json PointAt(const Json& row, std::size_t x, std::size_t y, const char* kind,
+             const std::string& where);
+/// The columns of the states named px and py in a player's array of state names (how a file
+/// without position indices says where its positions are); throws naming `where`.
+std::pair<std::size_t, std::size_t> NamedPositionColumns(const Json& names,
+                                                         const std::string& where);
 
 }  // namespace flinq::report_detail

@@ -46,21 +46,16 @@ std::vector<std::string> Names(const Json& player, const char* key, const std::s
 /// The columns of a player's (p_x, p_y) in its state rows: its "position", or, in a file
 /// written before results named it, its states px and py.
 std::pair<std::size_t, std::size_t> PositionColumns(const Json& player, const std::string& where) {
-  if (player.contains("position")) {  // Has() would take a null for an absent field
-    const Json& p = player.at("position");
-    FLINQ_THROW_UNLESS(!p.is_null(), where << ".position: null: the player's model has no "
-                                               "position, so there is no path to draw");
-    FLINQ_THROW_UNLESS(p.is_array() && p.size() == 2 && p[0].is_number_unsigned() &&
-                           p[1].is_number_unsigned(),
-                       where << ".position: expected two state indices, got " << p.dump());
-    return {p[0].get<std::size_t>(), p[1].get<std::size_t>()};
+  if (!player.contains("position")) {
+    return NamedPositionColumns(At(player, "state_names", where), where + ".state_names");
   }
-  const std::vector<std::string> names = Names(player, "state_names", where);
-  const auto px = std::find(names.begin(), names.end(), "px");
-  const auto py = std::find(names.begin(), names.end(), "py");
-  FLINQ_THROW_UNLESS(px != names.end() && py != names.end(),
-                     where << ": no position: expected \"position\" or the states px and py");
-  return {static_cast<std::size_t>(px - names.begin()), static_cast<std::size_t>(py - names.begin())};
+  const Json& p = player.at("position");  // Has() would take a null for an absent field
+  FLINQ_THROW_UNLESS(!p.is_null(), where << ".position: null: the player's model has no "
+                                             "position, so there is no path to draw");
+  FLINQ_THROW_UNLESS(
+      p.is_array() && p.size() == 2 && p[0].is_number_unsigned() && p[1].is_number_unsigned(),
+      where << ".position: expected two state indices, got " << p.dump());
+  return {p[0].get<std::size_t>(), p[1].get<std::size_t>()};
 }
 
 }  // namespace
@@ -158,12 +153,8 @@ ResultFile ReadResult(const std::string& path, int expected_players, const char*
     const auto [x, y] = PositionColumns(player, where);
     Json path_points = Json::array();
     for (std::size_t k = 0; k < states.size(); ++k) {
-      const std::string at = states_where + "[" + std::to_string(k) + "]";
-      const Json& row = states[k];
-      FLINQ_THROW_UNLESS(row.is_array() && row.size() > std::max(x, y),
-                         at << ": expected a state of at least " << std::max(x, y) + 1
-                            << " numbers");
-      path_points.push_back(Point(Json::array({row[x], row[y]}), at));
+      path_points.push_back(
+          PointAt(states[k], x, y, "state", states_where + "[" + std::to_string(k) + "]"));
     }
     positions.push_back(std::move(path_points));
     // Speed and inputs are optional: a reference in a sweep directory needs only positions.
