@@ -9,15 +9,13 @@ Usage: python3 scripts/untuned_table.py ./build/flinq
 import glob
 import json
 import os
-import subprocess
 import sys
 import tempfile
 
-from certificate_table import measured_at
+from certificate_table import certify, measured_at
 
 ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..")
 BUNDLED_CAR_GAMES = ["intersection", "overtaking", "roundabout"]
-CERTIFY_TIME_S = 600  # long enough that no verdict is cut short
 
 
 def transformed(game):
@@ -27,14 +25,6 @@ def transformed(game):
         player.pop("flat_costs", None)
     scenario.setdefault("flat", {})["formulation"] = "transform"
     return scenario
-
-
-def solve(flinq, path, solver):
-    with tempfile.NamedTemporaryFile(suffix=".json") as out:
-        subprocess.run([flinq, "solve", path, "--solver", solver, "--certify", "--certify-time",
-                        str(CERTIFY_TIME_S), "-o", out.name],
-                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, check=False)
-        return json.load(open(out.name))
 
 
 def main():
@@ -54,7 +44,7 @@ def main():
             games.append((game + " (transform)", path))
         for name, path in games:
             for solver in ["baseline", "flat"]:
-                result = solve(flinq, path, solver)
+                result = certify(flinq, path, solver, paper_protocol=False)
                 certificate = result["certificate"]
                 gap = certificate["max_relative_gap"]
                 status = result["status"]
