@@ -60,7 +60,7 @@ void StationarityEvaluator::Evaluate(const LqGame& game, const std::vector<Matri
       std::swap(adjoint_, next_adjoint_);
     }
     gradient_norms(i) = std::sqrt(squared_norm);
-    measures(i) = newton / std::max(std::abs(costs(i)), std::numeric_limits<double>::min());
+    measures(i) = newton / std::max(std::abs(costs(i)), std::numeric_limits<double>::epsilon());
   }
 }
 

@@ -3,6 +3,8 @@
 // and `converged` under the stationarity test means the certificate's relative gap is small.
 #include <gtest/gtest.h>
 
+#include <array>
+#include <limits>
 #include <random>
 #include <string>
 
@@ -10,6 +12,7 @@
 #include "flinq/scenarios/circle_crossing.hpp"
 #include "flinq/solver/ilq_solver.hpp"
 #include "flinq/solver/nash_certificate.hpp"
+#include "flinq/solver/stationarity.hpp"
 
 namespace flinq {
 namespace {
@@ -89,6 +92,46 @@ INSTANTIATE_TEST_SUITE_P(
                       Case{"overtaking", false}, Case{"overtaking", true},
                       Case{"roundabout", false}, Case{"roundabout", true}),
     Name);
+
+// σ_i is relative to |J_i|, floored at machine epsilon: a player at rounding-level cost has
+// nothing to gain and is stationary, while a small but real cost is still measured relatively.
+// (Without the floor the first case's σ is 0.5: a quadratic's predicted relative decrease near
+// a minimum of value 0.)
+TEST(StationarityTest, APlayerAtRoundingLevelCostHasNothingToGain) {
+  const GameDims dims({1}, {1});
+  LqGame game(dims, 1);
+  game.stages[0].A.setIdentity();
+  game.stages[0].B.setIdentity();
+  game.stages[0].costs[0].R[0].setIdentity();
+  StationarityEvaluator evaluator(dims);
+  const std::vector<Matrix> feedback{Matrix::Zero(1, 1)};
+  Vector norms(1), measures(1);
+  for (const auto [gradient, cost, expected] :
+       {std::array<double, 3>{1e-16, 1e-32, 0.5e-32 / std::numeric_limits<double>::epsilon()},
+        std::array<double, 3>{1e-3, 1e-6, 0.5}}) {
+    game.stages[0].costs[0].r[0].setConstant(gradient);
+    evaluator.Evaluate(game, feedback, Vector::Constant(1, cost), norms, measures);
+    EXPECT_DOUBLE_EQ(norms(0), gradient);
+    EXPECT_NEAR(measures(0), expected, 1e-12 * expected) << "cost " << cost;
+  }
+}
+
+// An untuned merge whose front car is alone on its lane at its nominal speed (J ≈ 4e-32):
+// both solvers converge within a few iterations once the others have, and certify.
+TEST(StationarityTest, AGameWithAPlayerAtItsGlobalMinimumConvergesPromptly) {
+  const Scenario scenario =
+      LoadScenarioFile(std::string(FLINQ_SOURCE_DIR) + "/scenarios/untuned/highway_merge_3car.json");
+  for (bool flat : {false, true}) {
+    const auto problem = flat ? scenario.flat.problem : scenario.baseline;
+    IlqSolver solver(problem, flat ? scenario.flat_options : scenario.baseline_options);
+    const IlqResults& results = solver.Solve();
+    ASSERT_EQ(results.status, SolveStatus::kConverged) << results.message;
+    EXPECT_LT(results.player_costs(0), 1e-20);  // the premise: the front car has nothing to gain
+    EXPECT_LE(results.iterations, 20) << (flat ? "flat" : "baseline");  // about 100 without
+    NashCertifier certifier(problem, CertificateOptions{});
+    EXPECT_TRUE(certifier.Certify(results).certified) << (flat ? "flat" : "baseline");
+  }
+}
 
 // The paper's trajectory test stops intersection/baseline and two_unicycles/baseline where a
 // player can still gain; the stationarity test does not accept those points.

@@ -16,9 +16,12 @@ namespace flinq {
 ///   λ_K = l_i^K,   g_{i,k} = r_ii + B_iᵀ λ_{k+1},
 ///   λ_k = l_i − Σ_{j≠i} P_jᵀ (r_ij + B_jᵀ λ_{k+1}) + Aᵀ λ_{k+1},
 /// on the LQ game's A, B, l, r (which are exact first derivatives at the iterate).
-/// The scale-free stationarity measure is σ_i = ½ Σ_k g_{i,k}ᵀ R_ii,k⁻¹ g_{i,k} / |J_i|: the
-/// relative decrease of J_i that a Newton step on player i's stage-wise input curvature
-/// predicts. When player i's cost-to-go is convex, its true input Hessian is R_ii + B_iᵀ V B_i
+/// The scale-free stationarity measure is σ_i = ½ Σ_k g_{i,k}ᵀ R_ii,k⁻¹ g_{i,k} / max(|J_i|, ε):
+/// the relative decrease of J_i that a Newton step on player i's stage-wise input curvature
+/// predicts. ε (machine epsilon) keeps a player whose cost is at rounding level, with nothing
+/// left to gain, from counting as non-stationary: for a quadratic with its minimum at 0 the
+/// ratio to |J_i| alone is 1 however close to the minimum (the certifier's stopping test uses
+/// the same floor). When player i's cost-to-go is convex, its true input Hessian is R_ii + B_iᵀ V B_i
 /// ⪰ R_ii, so σ_i bounds the relative gain of the local quadratic model from above.
 /// Sized once; Evaluate allocates nothing.
 class StationarityEvaluator {
