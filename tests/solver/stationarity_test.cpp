@@ -119,8 +119,8 @@ TEST(StationarityTest, APlayerAtRoundingLevelCostHasNothingToGain) {
 // An untuned merge whose front car is alone on its lane at its nominal speed (J ≈ 4e-32):
 // both solvers converge within a few iterations once the others have, and certify.
 TEST(StationarityTest, AGameWithAPlayerAtItsGlobalMinimumConvergesPromptly) {
-  const Scenario scenario =
-      LoadScenarioFile(std::string(FLINQ_SOURCE_DIR) + "/scenarios/untuned/highway_merge_3car.json");
+  const Scenario scenario = LoadScenarioFile(std::string(FLINQ_SOURCE_DIR) +
+                                             "/scenarios/untuned/highway_merge_3car.json");
   for (bool flat : {false, true}) {
     const auto problem = flat ? scenario.flat.problem : scenario.baseline;
     IlqSolver solver(problem, flat ? scenario.flat_options : scenario.baseline_options);

@@ -21,8 +21,9 @@ namespace flinq {
 /// predicts. ε (machine epsilon) keeps a player whose cost is at rounding level, with nothing
 /// left to gain, from counting as non-stationary: for a quadratic with its minimum at 0 the
 /// ratio to |J_i| alone is 1 however close to the minimum (the certifier's stopping test uses
-/// the same floor). When player i's cost-to-go is convex, its true input Hessian is R_ii + B_iᵀ V B_i
-/// ⪰ R_ii, so σ_i bounds the relative gain of the local quadratic model from above.
+/// the same floor). When player i's cost-to-go is convex, its true input Hessian is
+/// R_ii + B_iᵀ V B_i ⪰ R_ii, so σ_i bounds the relative gain of the local quadratic model from
+/// above.
 /// Sized once; Evaluate allocates nothing.
 class StationarityEvaluator {
  public:
