@@ -63,6 +63,8 @@ const char* ToString(BestResponseStatus status) {
   switch (status) {
     case BestResponseStatus::kConverged:
       return "converged";
+    case BestResponseStatus::kIndefinite:
+      return "indefinite";
     case BestResponseStatus::kMaxIterations:
       return "max_iterations";
     case BestResponseStatus::kLineSearchFailed:
@@ -117,6 +119,7 @@ void NashCertifier::SizeWorkspaceFor(int player) {
   ws.QuuG.resize(m, nx);
   ws.qu.resize(m);
   ws.llt = Eigen::LLT<Matrix>(m);
+  ws.eigen = Eigen::SelfAdjointEigenSolver<Matrix>(m);
 }
 
 bool NashCertifier::OutOfTime() const { return Clock::now() > deadline_; }
@@ -317,7 +320,11 @@ NashCertifier::PassResult NashCertifier::BackwardPass(int player, double damping
     }
     ws.Quu.diagonal().array() += damping;
     llt.compute(ws.Quu);
-    if (llt.info() != Eigen::Success) return PassResult::kNotPositiveDefinite;
+    if (llt.info() != Eigen::Success) {
+      ws.Quu.diagonal().array() -= damping;
+      ws.indefinite_stage = k;
+      return PassResult::kNotPositiveDefinite;
+    }
     ws.gain[k] = llt.solve(ws.Qux);
     ws.feedforward.col(k) = llt.solve(ws.qu);
     ws.Quu.diagonal().array() -= damping;
@@ -341,6 +348,33 @@ NashCertifier::PassResult NashCertifier::BackwardPass(int player, double damping
     slope -= ws.qu.dot(dk);
   }
   return std::isfinite(slope) ? PassResult::kOk : PassResult::kNotFinite;
+}
+
+bool NashCertifier::EscapeAlongNegativeCurvature(int player, double cost, double& trial_cost) {
+  CertificateWorkspace& ws = workspace_;
+  double slope = 0.0;
+  // The undamped pass stops at the last step k whose Hessian is indefinite, with the gains
+  // after k written: those steer the deviation's consequences, as in the model's own value.
+  if (BackwardPass(player, 0.0, slope) != PassResult::kNotPositiveDefinite) return false;
+  const int k = ws.indefinite_stage;
+  ws.eigen.compute(ws.Quu);
+  if (ws.eigen.info() != Eigen::Success || !(ws.eigen.eigenvalues()(0) < 0.0)) return false;
+  for (int j = 0; j <= k; ++j) ws.gain[j].setZero();  // the deviation starts at k: δx_j = 0
+  ws.feedforward.setZero();
+  const double scale = std::max(1.0, ws.nominal.controls.col(k).cwiseAbs().maxCoeff());
+  double step = scale;
+  for (int b = 0; b <= options_.max_backtracks; ++b, step *= 0.5) {
+    for (const double sign : {1.0, -1.0}) {
+      if (OutOfTime()) return false;
+      ws.feedforward.col(k) = sign * ws.eigen.eigenvectors().col(0);
+      if (!Rollout(player, ws.nominal, step, ws.trial) || !problem_->Admissible(ws.trial)) {
+        continue;
+      }
+      trial_cost = problem_->Cost(player, ws.trial, ws.problem_data);
+      if (trial_cost < cost) return true;
+    }
+  }
+  return false;
 }
 
 PlayerCertificate NashCertifier::BestResponse(int player) {
@@ -417,10 +451,31 @@ PlayerCertificate NashCertifier::BestResponse(int player) {
       slope = lower_slope;
       stationary = -0.5 * slope <= opt.tolerance * scale;
     }
+    if (stationary && damping > 0.0 && out.iterations < opt.max_iterations) {
+      // Stationary only with damping: the undamped model is indefinite, a saddle of the
+      // model rather than a minimum, and a deviation along its negative curvature may pay.
+      double trial_cost = cost;
+      if (EscapeAlongNegativeCurvature(player, cost, trial_cost)) {
+        std::swap(ws.nominal, ws.trial);
+        cost = trial_cost;
+        model_current = false;
+        damping = 0.0;
+        ++out.iterations;
+        Report(player, out, cost, false);
+        continue;
+      }
+      if (OutOfTime()) continue;  // the loop's head reports it
+    }
     if (stationary) {
+      const bool minimum = damping == 0.0;
       why << "stationary after " << out.iterations << " iterations (predicted decrease "
           << -0.5 * slope << ")";
-      out.status = BestResponseStatus::kConverged;
+      if (!minimum) {
+        why << ", but the input Hessian of step " << ws.indefinite_stage
+            << " is not positive definite without damping and no step along its negative"
+               " curvature lowered J_i";
+      }
+      out.status = minimum ? BestResponseStatus::kConverged : BestResponseStatus::kIndefinite;
       break;
     }
     if (out.iterations >= opt.max_iterations) {

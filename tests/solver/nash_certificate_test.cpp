@@ -17,6 +17,7 @@
 #include "flinq/costs/basic_terms.hpp"
 #include "flinq/costs/cost_term.hpp"
 #include "flinq/flat/flat_game.hpp"
+#include "flinq/scenarios/circle_crossing.hpp"
 #include "flinq/solver/ilq_solver.hpp"
 #include "support/alloc_counter.hpp"
 #include "support/expect_invalid.hpp"
@@ -303,6 +304,40 @@ TEST(NashCertificate, ZeroInputTrajectoryIsNotCertified) {
   for (const PlayerCertificate& p : c.players) {
     EXPECT_FALSE(p.certified);
     EXPECT_GT(p.relative_nash_gap, 1e-2);
+  }
+}
+
+// Three unicycles swapping places on a circle, started exactly symmetric: the solver stops
+// where all drive through the center, stationary but a saddle of each player's problem
+// (SymmetricStartIsNeverAFalseConvergence). A descent from there sees no gradient; the
+// certificate steps along the negative curvature of the undamped model instead and finds a
+// deviation that pays: a proof, not a certificate. (Before, the damped model's stationarity
+// certified it.)
+TEST(NashCertificate, ASaddleIsRefutedByADeviationAlongItsNegativeCurvature) {
+  CircleCrossingConfig config;
+  config.num_players = 3;
+  config.heading_offset = 0.0;
+  const Scenario scenario = MakeCircleCrossing(config);
+  for (bool flat : {false, true}) {
+    const auto problem = flat ? scenario.flat.problem : scenario.baseline;
+    IlqSolver solver(problem, flat ? scenario.flat_options : scenario.baseline_options);
+    const IlqResults& saddle = solver.Solve();
+    ASSERT_EQ(saddle.status, SolveStatus::kSaddlePoint) << saddle.message;
+    NashCertifier certifier(problem, CertificateOptions{});
+    const CertificateResults& c = certifier.Certify(saddle);
+    EXPECT_EQ(c.status, CertificateStatus::kNotCertified) << (flat ? "flat" : "baseline");
+    double largest_gap = 0.0;
+    GameData data = problem->CreateData();
+    for (std::size_t i = 0; i < c.players.size(); ++i) {
+      const PlayerCertificate& p = c.players[i];
+      EXPECT_LT(p.residual, 1e-3 * std::abs(p.cost));  // stationary: no gradient to descend
+      EXPECT_FALSE(p.certified);
+      // A gap is a deviation's true cost, recomputed here from its trajectory.
+      EXPECT_NEAR(problem->Cost(static_cast<int>(i), p.best_response, data),
+                  p.best_response_cost, 1e-9 * std::abs(p.cost));
+      largest_gap = std::max(largest_gap, p.relative_nash_gap);
+    }
+    EXPECT_GT(largest_gap, 1e-2) << (flat ? "flat" : "baseline");
   }
 }
 

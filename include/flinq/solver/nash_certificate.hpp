@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <chrono>
 #include <functional>
 #include <limits>
@@ -43,7 +44,10 @@ struct CertificateOptions {
 };
 
 enum class BestResponseStatus {
-  kConverged,         ///< stationary to `tolerance`: a local best response
+  kConverged,         ///< stationary to `tolerance` with a positive-definite model: a local minimum
+  /// Stationary, but the undamped model's input Hessian is not positive definite at some
+  /// step and no step along its negative curvature lowered J_i: not shown to be a minimum.
+  kIndefinite,
   kMaxIterations,     ///< still improving when max_iterations ran out
   kLineSearchFailed,  ///< no descent step even at max_damping
   kNumericalFailure,  ///< a non-finite cost or gradient along the way
@@ -123,6 +127,8 @@ struct CertificateWorkspace {
   Matrix V, V_transpose, Qxx, Qux, Quu, VA, VB, QuuG, RP;
   Vector v, qx, qu, adjoint, next_adjoint, dx;
   Eigen::LLT<Matrix> llt;
+  int indefinite_stage{-1};  // the step whose input Hessian the last pass found indefinite
+  Eigen::SelfAdjointEigenSolver<Matrix> eigen;  // of that Hessian, for its negative curvature
 };
 
 /// Tests the feedback-Nash condition of a strategy profile u_k = û_k − P_k (x_k − x̂_k): for
@@ -170,6 +176,10 @@ class NashCertifier {
   /// Riccati recursion of the model with damping μ on the input Hessian; writes the exact
   /// derivative of J_i along the line search's step at step size 0.
   PassResult BackwardPass(int player, double damping, double& slope);
+  /// At a stationary point whose undamped input Hessian is indefinite at some step k: tries
+  /// ±s·v at step k (v of its smallest eigenvalue; the undamped iLQR feedback after k),
+  /// halving s, and keeps in ws.trial the first deviation that lowers J_i below `cost`.
+  bool EscapeAlongNegativeCurvature(int player, double cost, double& trial_cost);
 
   std::shared_ptr<const GameProblem> problem_;
   CertificateOptions options_;
