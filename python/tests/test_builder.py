@@ -10,10 +10,10 @@ import numpy as np
 import flinq
 
 
-def unicycle(name, initial_state, goal_position, other):
+def unicycle(name, initial_state, finish_x, side, lane_y, other):
     return flinq.player(name, flinq.UNICYCLE_4D, initial_state, [
-        flinq.goal(10, goal_position, name="goal", start_time=4),
-        flinq.quadratic(1, ["py"], name="lane"),
+        flinq.semiquadratic(10, "px", finish_x, side, name="goal", start_time=4),
+        flinq.quadratic(5, ["py"], nominal=lane_y, name="lane"),
         flinq.quadratic(1, ["v"], nominal=2, name="speed"),
         flinq.proximity(20, other, threshold=2, name=f"proximity_{other}"),
         flinq.quadratic(10, ["omega"], on="input", name="turn_rate"),
@@ -24,12 +24,13 @@ def unicycle(name, initial_state, goal_position, other):
 def two_unicycles() -> flinq.Game:
     return flinq.Game(
         name="two_unicycles",
-        description="Two unicycles swap places on a straight road and pass each other "
-                    "(a first game to copy).",
+        description="Two unicycles drive towards each other in the two lanes of a straight "
+                    "road, pass, and each drives past the other's start (a first game to copy).",
         dt=0.1, horizon=50,
-        players=[unicycle("left", {"px": 0, "py": 0.5, "theta": 0, "v": 2}, [10, 0], "right"),
-                 unicycle("right", {"px": 10, "py": -0.5, "theta": math.pi, "v": 2}, [0, 0],
-                          "left")],
+        players=[unicycle("left", {"px": 0, "py": 0.5, "theta": 0, "v": 2}, 10, "below", 1,
+                          "right"),
+                 unicycle("right", {"px": 10, "py": -0.5, "theta": math.pi, "v": 2}, 0, "above",
+                          -1, "left")],
         solver={"eta0": 0.5}, flat={"formulation": "transform"})
 
 

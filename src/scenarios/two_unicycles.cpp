@@ -14,6 +14,7 @@ std::shared_ptr<GameProblem> MakeTwoUnicycles(const TwoUnicyclesConfig& config) 
   auto unicycle = std::make_shared<U>();
   const double start_x[2] = {0.0, config.distance};
   const double lateral[2] = {config.lateral_offset, -config.lateral_offset};
+  const double lane_y[2] = {config.lane_center, -config.lane_center};
   const double heading[2] = {0.0, kPi};
   std::vector<PlayerHandle> players;
   for (int i = 0; i < 2; ++i) {
@@ -28,13 +29,14 @@ std::shared_ptr<GameProblem> MakeTwoUnicycles(const TwoUnicyclesConfig& config) 
   for (int i = 0; i < 2; ++i) {
     const PlayerHandle& me = players[i];
     const PositionDims position = me.position(U::kPx, U::kPy);
+    // Heading +x, the goal costs p_x below the other's start; heading −x, above it.
     game.AddStateTerm(me, std::make_shared<FinalTimeCost>(
-                              std::make_shared<QuadraticCost>(
-                                  "goal", 10.0, std::vector<int>{position.x, position.y},
-                                  std::vector<double>{start_x[1 - i], 0.0}),
+                              std::make_shared<SemiquadraticCost>(
+                                  "goal", 10.0, position.x, start_x[1 - i],
+                                  i == 0 ? Side::kBelow : Side::kAbove),
                               final_time - 1.0));
-    game.AddStateTerm(me, std::make_shared<QuadraticCost>("lane", 1.0,
-                                                          std::vector<int>{position.y}));
+    game.AddStateTerm(me, std::make_shared<QuadraticCost>(
+                              "lane", 5.0, std::vector<int>{position.y}, lane_y[i]));
     game.AddStateTerm(me, std::make_shared<QuadraticCost>(
                               "speed", 1.0, std::vector<int>{me.state(U::kV)}, config.speed));
     game.AddStateTerm(me, std::make_shared<ProximityCost>(

@@ -82,9 +82,9 @@ done <<'CASES'
 "weight": 10|"weight": -10|weight
 "weight": 10|"wieght": 10|wieght
 "other": "right"|"other": "nobody"|nobody
-"kind": "goal"|"kind": "magnet"|magnet
+"kind": "semiquadratic"|"kind": "magnet"|magnet
 "name": "left"|"name": "right"|duplicate
-"position": [10, 0]|"position": [10]|position
+"side": "below"|"side": "behind"|side
 {|[|invalid JSON
 "dims": ["py"]|"dims": ["altitude"]|altitude
 CASES
@@ -211,7 +211,7 @@ json_check "the game's own options differ" 'f[0]["options"]["tolerance"] != 0.2'
 expect_exit 0 "--step-decay" "$flinq" solve two_unicycles --epsilon 0.5 --step-decay 0.3 -o "$work/d.json"
 json_check "--step-decay shrinks the step" 'f[0]["log"][1]["backtracks"] >= 1 and abs(f[0]["log"][1]["step"]
   - f[0]["options"]["eta0"] * 0.3 ** f[0]["log"][1]["backtracks"]) < 1e-12' "$work/d.json"
-expect_exit 1 "--max-backtracks" "$flinq" solve two_unicycles --epsilon 0.5 --max-backtracks 1
+expect_exit 1 "--max-backtracks" "$flinq" solve two_unicycles --epsilon 0.3 --max-backtracks 1
 expect_output "line_search_failed" "one backtrack is not enough"
 expect_exit 1 "--stall-decrease" "$flinq" solve two_unicycles --stall-window 2 --stall-decrease 0.01 \
   --stall-damping 0
@@ -222,7 +222,7 @@ json_check "a stall raises the damping" 'max(e["damping"] for e in f[0]["log"]) 
 expect_exit 0 "--control-regularization" "$flinq" solve two_unicycles --control-regularization 100 -o "$work/g.json"
 json_check "damped steps take more iterations" 'f[0]["iterations"] > 2 * f[1]["iterations"]' "$work/g.json" "$work/r.json"
 for flags in "" "--trust-region-dims positions"; do
-  "$flinq" solve two_unicycles --epsilon 0.1 --max-iterations 8 $flags -o "$work/tr${flags:+p}.json" >/dev/null
+  "$flinq" solve two_unicycles --epsilon 0.5 --max-iterations 8 $flags -o "$work/tr${flags:+p}.json" >/dev/null
 done
 json_check "--trust-region-dims positions measures less" \
   '[r["backtracks"] for r in f[0]["log"]] != [r["backtracks"] for r in f[1]["log"]]' "$work/tr.json" "$work/trp.json"

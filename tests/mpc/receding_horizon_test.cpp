@@ -296,5 +296,30 @@ TEST(ClosedLoop, AFlatRunStartedSlowDoesNotDiverge) {
   EXPECT_FALSE(run.aborted) << run.abort_reason;
 }
 
+// two_unicycles is a two-lane road whose goal is to be past the other's start (docs/mpc.md):
+// runs 14 and 57 of `flinq mpc two_unicycles --runs 100 --perturb 0.5 --seed 1` start with
+// the lateral gap nearly closed and met head-on when both lanes were on p_y = 0; and a goal
+// held at a point stopped the flat unicycles, where the flat model is singular, so that the
+// flat replans fell back.
+TEST(ClosedLoop, TwoUnicyclesKeepTheirLanesAndNeverStop) {
+  const ScenarioSource source = LoadScenarioSource("two_unicycles");
+  const std::vector<Vector> starts = SampleInitialStates(source, 0.5, 58, 1);
+  for (SolverKind kind : kSolvers) {
+    PlannerOptions planner;
+    planner.solver = kind;
+    for (int index : {14, 57}) {
+      const ClosedLoopRun run = RunClosedLoop(source.nominal, planner,
+                                              Options(source.nominal, kind), ClosedLoopOptions{},
+                                              starts[index], index);
+      ASSERT_FALSE(run.aborted) << run.abort_reason;
+      EXPECT_GT(run.minimum_distance, 1.0) << ToString(kind) << " run " << index;
+      for (const ReplanRecord& replan : run.replans) {
+        EXPECT_NE(replan.status, PlanStatus::kFallback)
+            << ToString(kind) << " run " << index << " at t = " << replan.time_s;
+      }
+    }
+  }
+}
+
 }  // namespace
 }  // namespace flinq::mpc

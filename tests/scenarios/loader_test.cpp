@@ -20,6 +20,7 @@
 #include "flinq/flat/transformed_cost.hpp"
 #include "flinq/models/car_6d.hpp"
 #include "flinq/models/joint_dynamics.hpp"
+#include "flinq/scenarios/bundled.hpp"
 #include "flinq/scenarios/scenario.hpp"
 #include "flinq/scenarios/two_unicycles.hpp"
 #include "flinq/solver/ilq_solver.hpp"
@@ -120,41 +121,6 @@ constexpr const char* kBase = R"json({
              "max_time_s": 30},
   "flat": {"formulation": "direct",
            "solver": {"eta0": 0.9, "trust_region_in_x": true, "trust_region_dims": "all"}}
-})json";
-
-// The newcomers' game of MakeTwoUnicycles(), written as a scenario file.
-constexpr const char* kTwoUnicycles = R"json({
-  "name": "two_unicycles",
-  "dt": 0.1,
-  "horizon": 50,
-  "players": [
-    {
-      "name": "left",
-      "model": "Unicycle4D",
-      "initial_state": {"px": 0, "py": 0.5, "theta": 0, "v": 2},
-      "costs": [
-        {"kind": "goal", "weight": 10, "position": [10, 0], "start_time": 4},
-        {"kind": "quadratic", "name": "lane", "weight": 1, "dims": ["py"]},
-        {"kind": "quadratic", "name": "speed", "weight": 1, "dims": ["v"], "nominal": 2},
-        {"kind": "proximity", "weight": 20, "other": "right", "threshold": 2},
-        {"kind": "quadratic", "name": "omega", "weight": 10, "on": "input", "dims": ["omega"]},
-        {"kind": "quadratic", "name": "accel", "weight": 1, "on": "input", "dims": ["accel"]}
-      ]
-    },
-    {
-      "name": "right",
-      "model": "Unicycle4D",
-      "initial_state": {"px": 10, "py": -0.5, "theta": 3.141592653589793, "v": 2},
-      "costs": [
-        {"kind": "goal", "weight": 10, "position": [0, 0], "start_time": 4},
-        {"kind": "quadratic", "name": "lane", "weight": 1, "dims": ["py"]},
-        {"kind": "quadratic", "name": "speed", "weight": 1, "dims": ["v"], "nominal": 2},
-        {"kind": "proximity", "weight": 20, "other": "left", "threshold": 2},
-        {"kind": "quadratic", "name": "omega", "weight": 10, "on": "input", "dims": ["omega"]},
-        {"kind": "quadratic", "name": "accel", "weight": 1, "on": "input", "dims": ["accel"]}
-      ]
-    }
-  ]
 })json";
 
 Json Base() { return Json::parse(kBase); }
@@ -406,8 +372,10 @@ TEST(ScenarioLoader, BuildsTheTransformedFlatGame) {
   }
 }
 
-TEST(ScenarioLoader, MatchesTheBuiltInGameAndItsSolverConverges) {
-  const Scenario s = ParseScenario(kTwoUnicycles, kSource);
+// The game is written twice, as scenarios/two_unicycles.json and MakeTwoUnicycles(); the two
+// must stay one game.
+TEST(ScenarioLoader, TheBundledFileIsTheBuiltInGameAndItsSolverConverges) {
+  const Scenario s = LoadScenario("two_unicycles");
   const auto reference = MakeTwoUnicycles();
   ASSERT_TRUE(s.baseline->initial_state.isApprox(reference->initial_state, 1e-15));
   Vector x = reference->initial_state, u(4);
