@@ -269,6 +269,7 @@ std::string ResultJson(const Scenario& scenario, const SolveOutcome& outcome) {
   out["message"] = r.message;
   out["iterations"] = r.iterations;
   out["returned_iteration"] = r.returned_iteration;
+  out["saddle_escapes"] = r.saddle_escapes;
   if (r.failed_iteration >= 0) out["failed_iteration"] = r.failed_iteration;
   out["solve_time_s"] = r.solve_time_s;
   out["phase_times_s"] = {{"linearize", r.phase_times.linearize_s},
@@ -294,6 +295,7 @@ std::string ResultJson(const Scenario& scenario, const SolveOutcome& outcome) {
                     {"step_growth", options.step_growth},
                     {"stall_window", options.stall_window},
                     {"stall_damping", options.stall_damping},
+                    {"saddle_escapes", options.saddle_escapes},
                     {"control_regularization", options.control_regularization},
                     {"adaptive_damping", options.adaptive_damping},
                     {"max_iterations", options.max_iterations},

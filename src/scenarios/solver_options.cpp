@@ -33,6 +33,7 @@ const Option<int> kIntegerOptions[] = {
     {"max_backtracks", [](IlqOptions& o, int v) { o.max_backtracks = v; }},
     {"stall_window", [](IlqOptions& o, int v) { o.stall_window = v; }},
     {"stall_damping", [](IlqOptions& o, int v) { o.stall_damping = v; }},
+    {"saddle_escapes", [](IlqOptions& o, int v) { o.saddle_escapes = v; }},
 };
 
 // Applies one option to the defaults, so that IlqOptions::Validate names just that option
@@ -73,6 +74,7 @@ const Names kSolverKeys = {"eta0",
                            "stall_window",
                            "stall_decrease",
                            "stall_damping",
+                           "saddle_escapes",
                            "max_iterations",
                            "max_backtracks",
                            "step_decay",

@@ -14,6 +14,7 @@ IlqOptions& IlqOptions::UsePaperProtocol() {
   stationarity_backtracks = 0;
   stall_window = 0;
   stall_damping = 0;
+  saddle_escapes = 0;
   adaptive_damping = false;
   return *this;
 }
@@ -34,6 +35,9 @@ void IlqOptions::Validate(int nx) const {
   FLINQ_THROW_UNLESS(std::isfinite(step_growth) && step_growth >= 1.0,
                      "step_growth must be finite and >= 1, got " << step_growth);
   FLINQ_THROW_UNLESS(stall_window >= 0, "stall_window must be >= 0, got " << stall_window);
+  FLINQ_THROW_UNLESS(saddle_escapes >= 0 && saddle_escapes <= kMaxSaddleEscapes,
+                     "saddle_escapes must lie in [0, " << kMaxSaddleEscapes << "], got "
+                                                       << saddle_escapes);
   FLINQ_THROW_UNLESS(stall_damping >= 0 && stall_damping <= kMaxStallDamping,
                      "stall_damping must lie in [0, " << kMaxStallDamping << "], got "
                                                       << stall_damping);

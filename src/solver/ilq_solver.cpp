@@ -10,6 +10,7 @@
 
 #include "flinq/core/check.hpp"
 #include "flinq/core/nomalloc.hpp"
+#include "flinq/solver/nash_certificate.hpp"
 
 namespace flinq {
 namespace {
@@ -98,7 +99,7 @@ const IlqResults& IlqSolver::Solve(const VectorCRef& x0) {
   workspace_.strategy.alpha.setZero();
   Rollout(workspace_.current, 0.0, workspace_.trial);
   std::swap(workspace_.current, workspace_.trial);
-  Run(start);
+  RunEscapingSaddles(start);
   return results_;
 }
 
@@ -125,7 +126,7 @@ const IlqResults& IlqSolver::Solve(const VectorCRef& x0, const Trajectory& initi
   }
   workspace_.strategy.alpha.setZero();
   Rollout(initial, 0.0, workspace_.current);
-  Run(start);
+  RunEscapingSaddles(start);
   return results_;
 }
 
@@ -386,6 +387,44 @@ IlqSolver::Outcome IlqSolver::SecondOrderTest(Outcome converged) {
       << "'s input Hessian is not positive definite at step " << lq_solver_.nonconvex_stage()
       << ": a saddle of its problem, not an equilibrium";
   return Outcome::Stop(SolveStatus::kSaddlePoint, why.str());
+}
+
+void IlqSolver::RunEscapingSaddles(Clock::time_point start) {
+  Run(start);
+  PhaseTimes times = results_.phase_times;
+  int escapes = 0;
+  for (; escapes < options_.saddle_escapes && results_.status == SolveStatus::kSaddlePoint;
+       ++escapes) {
+    CertificateOptions check;
+    check.max_time_s = options_.max_time_s - SecondsSince(start);
+    if (!(check.max_time_s > 0.0)) break;
+    NashCertifier certifier(problem_, check);  // a saddle is rare: no workspace kept for it
+    const CertificateResults& certificate = certifier.Certify(results_);
+    const PlayerCertificate* deviation = nullptr;  // the deviation that gains most
+    for (const PlayerCertificate& player : certificate.players) {
+      if (player.relative_nash_gap > check.relative_gap_threshold &&
+          (deviation == nullptr || player.relative_nash_gap > deviation->relative_nash_gap)) {
+        deviation = &player;
+      }
+    }
+    if (deviation == nullptr) break;
+    // The deviation is the closed loop of the others' strategies: their gains carry over.
+    for (int k = 0; k < problem_->horizon; ++k) workspace_.strategy.P[k] = results_.feedback[k];
+    workspace_.strategy.alpha.setZero();
+    Rollout(deviation->best_response, 0.0, workspace_.current);
+    Run(start);
+    times.linearize_s += results_.phase_times.linearize_s;
+    times.quadraticize_s += results_.phase_times.quadraticize_s;
+    times.lq_solve_s += results_.phase_times.lq_solve_s;
+    times.line_search_s += results_.phase_times.line_search_s;
+    times.costs_s += results_.phase_times.costs_s;
+  }
+  results_.saddle_escapes = escapes;
+  results_.phase_times = times;
+  if (escapes > 0) {
+    results_.message += " (after " + std::to_string(escapes) + " restart" +
+                        (escapes > 1 ? "s" : "") + " from a saddle)";
+  }
 }
 
 void IlqSolver::Run(Clock::time_point start) {

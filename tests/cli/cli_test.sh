@@ -195,11 +195,12 @@ sys.exit(0 if eval(sys.argv[1]) else 1)' "$expression" "$@" ||
 # The flags recorded in the result file's options reach the solver with their values.
 expect_exit 1 "solver flags" "$flinq" solve two_unicycles --eta0 0.4 --epsilon 5 --tolerance 0.2 \
   --convergence-test trajectory_change --stationarity-tolerance 1e-3 --step-growth 1.5 \
-  --stall-window 30 --stall-damping 2 --control-regularization 0.5 --adaptive-damping=false --max-iterations 2 \
-  --max-time-s 100 -o "$work/o.json"
+  --stall-window 30 --stall-damping 2 --saddle-escapes 4 --control-regularization 0.5 \
+  --adaptive-damping=false --max-iterations 2 --max-time-s 100 -o "$work/o.json"
 json_check "the options written" 'f[0]["options"] == {"eta0": 0.4, "epsilon": 5, "tolerance": 0.2,
   "convergence_test": "trajectory_change", "stationarity_tolerance": 1e-3, "step_growth": 1.5,
-  "stall_window": 30, "stall_damping": 2, "control_regularization": 0.5, "adaptive_damping": False,
+  "stall_window": 30, "stall_damping": 2, "saddle_escapes": 4, "control_regularization": 0.5,
+  "adaptive_damping": False,
   "max_iterations": 2, "max_time_s": 100} and f[0]["status"] == "max_iterations"' "$work/o.json"
 # A flag is for both solvers: it replaces the roundabout's flat.solver epsilon too.
 "$flinq" solve roundabout --epsilon 7 --max-iterations 1 -o "$work/e.json" >/dev/null
@@ -289,6 +290,7 @@ solve|--step-growth 0.5|--step-growth: step_growth must be finite and >= 1
 solve|--stall-window -1|--stall-window: stall_window must be >= 0
 solve|--stall-decrease 1|--stall-decrease: stall_decrease must lie in (0, 1)
 solve|--stall-damping 9|--stall-damping: stall_damping must lie in
+solve|--saddle-escapes 11|--saddle-escapes: saddle_escapes must lie in
 solve|--max-backtracks -1|--max-backtracks: max_backtracks must be >= 0
 solve|--step-decay 0|--step-decay: step_decay must lie in (0, 1)
 solve|--control-regularization -1|--control-regularization: control_regularization must be non-negative

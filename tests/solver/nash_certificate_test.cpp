@@ -320,7 +320,9 @@ TEST(NashCertificate, ASaddleIsRefutedByADeviationAlongItsNegativeCurvature) {
   const Scenario scenario = MakeCircleCrossing(config);
   for (bool flat : {false, true}) {
     const auto problem = flat ? scenario.flat.problem : scenario.baseline;
-    IlqSolver solver(problem, flat ? scenario.flat_options : scenario.baseline_options);
+    IlqOptions options = flat ? scenario.flat_options : scenario.baseline_options;
+    options.saddle_escapes = 0;
+    IlqSolver solver(problem, options);
     const IlqResults& saddle = solver.Solve();
     ASSERT_EQ(saddle.status, SolveStatus::kSaddlePoint) << saddle.message;
     NashCertifier certifier(problem, CertificateOptions{});

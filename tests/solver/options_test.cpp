@@ -39,6 +39,8 @@ TEST(Options, EachInvalidOptionIsNamed) {
   ExpectInvalid(with([](IlqOptions& o) { o.max_backtracks = -1; }), "max_backtracks");
   ExpectInvalid(with([](IlqOptions& o) { o.stall_damping = -1; }), "stall_damping");
   ExpectInvalid(with([](IlqOptions& o) { o.stall_damping = 9; }), "stall_damping");
+  ExpectInvalid(with([](IlqOptions& o) { o.saddle_escapes = -1; }), "saddle_escapes");
+  ExpectInvalid(with([](IlqOptions& o) { o.saddle_escapes = 11; }), "saddle_escapes");
   ExpectInvalid(with([](IlqOptions& o) { o.trust_region = -1.0; }), "trust_region");
   ExpectInvalid(with([](IlqOptions& o) { o.trust_region = kNaN; }), "trust_region");
   ExpectInvalid(with([](IlqOptions& o) { o.trust_region_dims = {0, 8}; }), "trust_region_dims");

@@ -156,7 +156,8 @@ TEST(StationarityTest, CatchesThePaperTestsFalsePositives) {
 
 // Three unicycles swapping places on a circle: started exactly symmetric, every gradient
 // vanishes where all drive through the center, a saddle; the solve must not call it converged.
-// With the symmetry broken the default test reaches certified equilibria.
+// Restarted from the certificate's best deviation there (the default), or with the symmetry
+// broken, it reaches certified equilibria.
 TEST(StationarityTest, SymmetricStartIsNeverAFalseConvergence) {
   for (double offset : {0.0, 0.1}) {
     CircleCrossingConfig config;
@@ -165,15 +166,19 @@ TEST(StationarityTest, SymmetricStartIsNeverAFalseConvergence) {
     const Scenario scenario = MakeCircleCrossing(config);
     for (bool flat : {false, true}) {
       const auto problem = flat ? scenario.flat.problem : scenario.baseline;
-      IlqSolver solver(problem, flat ? scenario.flat_options : scenario.baseline_options);
-      const IlqResults& results = solver.Solve();
+      IlqOptions options = flat ? scenario.flat_options : scenario.baseline_options;
       const std::string what =
           std::string(flat ? "flat" : "baseline") + ", offset " + std::to_string(offset);
       if (offset == 0.0) {
-        EXPECT_EQ(results.status, SolveStatus::kSaddlePoint) << what << ": " << results.message;
-        continue;
+        IlqOptions no_escape = options;
+        no_escape.saddle_escapes = 0;
+        IlqSolver stopped(problem, no_escape);
+        EXPECT_EQ(stopped.Solve().status, SolveStatus::kSaddlePoint) << what;
       }
+      IlqSolver solver(problem, options);
+      const IlqResults& results = solver.Solve();
       ASSERT_EQ(results.status, SolveStatus::kConverged) << what << ": " << results.message;
+      EXPECT_EQ(results.saddle_escapes > 0, offset == 0.0) << what;
       NashCertifier certifier(problem, CertificateOptions{});
       EXPECT_TRUE(certifier.Certify(results).certified) << what;
     }

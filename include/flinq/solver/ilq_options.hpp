@@ -68,6 +68,12 @@ struct IlqOptions {
   /// damped convergence is then polished with undamped steps (docs/algorithm.md). 0: a stall
   /// ends the solve.
   int stall_damping{3};
+  /// Under kStationarity, a solve that stops at a saddle (kSaddlePoint) is restarted up to
+  /// this many times from the best unilateral deviation the certificate finds there (the
+  /// player whose deviation gains most, the others on their strategies): a proof that the
+  /// point is no equilibrium, and a start past it (docs/algorithm.md). 0: a saddle ends it.
+  int saddle_escapes{2};
+  static constexpr int kMaxSaddleEscapes = 10;
   static constexpr int kMaxStallDamping = DampingLadder::Rungs();
   int max_backtracks{30};     ///< η0·0.5^30 ≈ 1e-9: past that the step is no step
   double trust_region{10.0};  ///< ε: trial accepted iff ‖x_k − x̂_k‖∞ < ε ∀k

@@ -54,6 +54,9 @@ struct IlqResults {
   /// Iterate returned in `trajectory`: the last one, except on kTimeLimit, which returns the
   /// iterate with the smallest max_i σ_i (the closest to stationarity).
   int returned_iteration{0};
+  /// Restarts from a saddle (IlqOptions::saddle_escapes); `iterations`, `log` and
+  /// `returned_iteration` are the last run's, `solve_time_s` and `phase_times` cover all.
+  int saddle_escapes{0};
   double solve_time_s{0.0};
   PhaseTimes phase_times;
   /// Final trajectory; with `feedback` it defines the equilibrium strategies

@@ -97,6 +97,9 @@ class IlqSolver {
   using Clock = std::chrono::steady_clock;
   /// The iteration, timed from `start`, when the solve began (before its initial rollout).
   void Run(Clock::time_point start);
+  /// Run, then, while it stops at a saddle and saddle_escapes allow, again from the best
+  /// unilateral deviation the certificate finds at the saddle.
+  void RunEscapingSaddles(Clock::time_point start);
   void SetInitialState(const VectorCRef& x0);
   /// Rolls out u = û − P(x − x̂) − η α about `reference` into `out`; false if not finite.
   bool Rollout(const Trajectory& reference, double step, Trajectory& out);
