@@ -7,52 +7,56 @@
 
 #include <ctime>
 #include <memory>
+#include <utility>
 #include <vector>
 
 #include "flinq/experiments/solve.hpp"
 #include "flinq/flat/transformed_cost.hpp"
 #include "flinq/lq/lq_game.hpp"
 #include "flinq/scenarios/bundled.hpp"
+#include "flinq/solver/game_problem.hpp"
 
 namespace flinq {
 namespace {
 
 /// One formulation's costs with their scratch and outputs, along a fixed (ξ, z) trajectory.
+/// The scratch comes from GameProblem::CreateData, as in a solve, so that costs that share
+/// work across a stage (TransformedCost) do so here too.
 class Quadraticization {
  public:
   Quadraticization(const GameProblem& flat,
                    std::vector<std::shared_ptr<const PlayerCostModel>> costs,
                    const Trajectory& trajectory)
-      : flat_(flat), costs_(std::move(costs)), trajectory_(trajectory) {
+      : problem_(flat), trajectory_(trajectory) {
+    problem_.costs = std::move(costs);
+    data_ = problem_.CreateData();
     const GameDims& d = flat.dims();
-    for (const auto& cost : costs_) data_.push_back(cost->CreateData());
-    stages_.assign(static_cast<std::size_t>(flat.horizon) * costs_.size(), StageQuadratic(d));
+    stages_.assign(static_cast<std::size_t>(flat.horizon) * problem_.costs.size(),
+                   StageQuadratic(d));
     terminal_Q_ = Matrix::Zero(d.nx(), d.nx());
     terminal_l_ = Vector::Zero(d.nx());
   }
 
-  /// Every player's stage and terminal quadratic along the trajectory.
-  void Run() {
-    const int K = flat_.horizon, n = static_cast<int>(costs_.size());
+  /// Every player's stage and terminal quadratic along the trajectory. Not inlined: the
+  /// callgrind commands of docs/PERFORMANCE.md count the instructions inside it.
+  [[gnu::noinline]] void Run() {
+    const int K = problem_.horizon, n = static_cast<int>(problem_.costs.size());
     for (int k = 0; k < K; ++k) {
       for (int i = 0; i < n; ++i) {
-        costs_[i]->QuadraticizeStage(flat_.time(k), trajectory_.states.col(k),
-                                     trajectory_.controls.col(k), stages_[k * n + i], *data_[i]);
+        problem_.QuadraticizeStage(i, k, trajectory_, stages_[k * n + i], data_);
       }
     }
     for (int i = 0; i < n; ++i) {
-      costs_[i]->QuadraticizeTerminal(flat_.time(K), trajectory_.states.col(K), terminal_Q_,
-                                      terminal_l_, *data_[i]);
+      problem_.QuadraticizeTerminal(i, trajectory_, terminal_Q_, terminal_l_, data_);
     }
     benchmark::DoNotOptimize(stages_.back().Q.data());
     benchmark::DoNotOptimize(terminal_Q_.data());
   }
 
  private:
-  const GameProblem& flat_;
-  std::vector<std::shared_ptr<const PlayerCostModel>> costs_;
+  GameProblem problem_;
   const Trajectory& trajectory_;
-  std::vector<std::unique_ptr<CostData>> data_;
+  GameData data_;
   std::vector<StageQuadratic> stages_;
   Matrix terminal_Q_;
   Vector terminal_l_;

@@ -17,13 +17,41 @@ namespace {
 // Only a player's m = n − 2 "tail" rows and columns change.
 constexpr int kNumPositions = 2;
 
+/// λ(ξ), u(λ(ξ), z) and the players' map derivatives at one point (ξ, z), shared by the
+/// transformed costs of one GameData that have the same flat system and curvature
+/// (ShareScratch): the N costs of a stage are quadraticized at the same point, so each
+/// player's maps are evaluated once per stage, not once per cost that needs them.
+struct PointMaps {
+  PointMaps(const FlatJointDynamics& flat_system, TransformCurvature order)
+      : flat(&flat_system), curvature(order) {
+    const GameDims& d = flat_system.dims();
+    xi = Vector::Zero(d.nx());
+    z = Vector::Zero(d.nu());
+    x = Vector::Zero(d.nx());
+    u = Vector::Zero(d.nu());
+    for (int j = 0; j < d.num_players(); ++j) maps.push_back(flat->player(j).CreateMapDerivatives());
+    level.assign(d.num_players(), kNothing);
+  }
+
+  // What is current of player j at (xi, z): nothing, its λ in x, or also its u and maps.
+  enum Level : char { kNothing, kState, kMaps };
+
+  const FlatJointDynamics* flat;
+  TransformCurvature curvature;
+  bool valid{false};  // (xi, z) holds a point
+  Vector xi, z;
+  Vector x, u;
+  std::vector<FlatMapDerivatives> maps;
+  std::vector<char> level;
+};
+
 struct TransformedCostData final : CostData {
   std::unique_ptr<CostData> inner;
-  Vector x, u, zero_z;
-  std::vector<FlatMapDerivatives> maps;
-  // mapped[j]: player j's map derivatives are current. A player whose inputs the cost does
-  // not read and whose x-space derivatives touch only its positions keeps ∂λ/∂ξ = I there,
-  // so its maps are not evaluated at all.
+  Vector x, u, zero_z;  // the values' λ(ξ) and u (StageCost, TerminalCost, Start)
+  std::shared_ptr<PointMaps> point;
+  // mapped[j]: this cost's quadratic is transformed through player j's maps. A player whose
+  // inputs the cost does not read and whose x-space derivatives touch only its positions
+  // keeps ∂λ/∂ξ = I there, so its maps are not needed.
   std::vector<char> mapped;
   // Scratch, sized for the largest player (m tail entries, k inputs) and the joint state.
   Matrix column_strip;  // nx × m: Q's tail columns times T (runtime-sized players)
@@ -91,9 +119,9 @@ std::unique_ptr<CostData> TransformedCost::CreateData() const {
   data->x = Vector::Zero(d.nx());
   data->u = Vector::Zero(d.nu());
   data->zero_z = Vector::Zero(d.nu());
+  data->point = std::make_shared<PointMaps>(*flat_, curvature_);
   int m = 0, k = 0;
   for (int j = 0; j < d.num_players(); ++j) {
-    data->maps.push_back(flat_->player(j).CreateMapDerivatives());
     m = std::max(m, TailDim(d, j));
     k = std::max(k, d.input_dim(j));
   }
@@ -106,6 +134,14 @@ std::unique_ptr<CostData> TransformedCost::CreateData() const {
   data->l_tail = Vector::Zero(m);
   data->r = Vector::Zero(k);
   return data;
+}
+
+void TransformedCost::ShareScratch(CostData& data, CostData& other) const {
+  const auto* earlier = dynamic_cast<const TransformedCostData*>(&other);
+  if (earlier != nullptr && earlier->point->flat == flat_.get() &&
+      earlier->point->curvature == curvature_) {
+    Cast(data).point = earlier->point;
+  }
 }
 
 void TransformedCost::Start(const VectorCRef& xi0, CostData& data) const {
@@ -215,13 +251,13 @@ void TransformStateTerms(const GameDims& d, bool exact, TransformedCostData& w, 
     if (!w.mapped[j]) continue;
     switch (TailDim(d, j)) {
       case 4:
-        TransformPlayerState<4>(d, j, w.maps[j], exact, w, Q, l);
+        TransformPlayerState<4>(d, j, w.point->maps[j], exact, w, Q, l);
         break;
       case 2:
-        TransformPlayerState<2>(d, j, w.maps[j], exact, w, Q, l);
+        TransformPlayerState<2>(d, j, w.point->maps[j], exact, w, Q, l);
         break;
       default:
-        TransformPlayerState<Eigen::Dynamic>(d, j, w.maps[j], exact, w, Q, l);
+        TransformPlayerState<Eigen::Dynamic>(d, j, w.point->maps[j], exact, w, Q, l);
     }
   }
 }
@@ -235,7 +271,7 @@ template <int M, int K>
 void TransformInputTerms(const GameDims& d, int j, bool drop, bool exact, TransformedCostData& w,
                          StageQuadratic& out) {
   const int o = TailOffset(d, j), m = TailDim(d, j), k = d.input_dim(j);
-  const FlatMapDerivatives& maps = w.maps[j];
+  const FlatMapDerivatives& maps = w.point->maps[j];
   const auto M_inv = maps.du_dz.topLeftCorner<K, K>(k, k);
   auto R = out.R[j].topLeftCorner<K, K>(k, k);
   auto r = out.r[j].head<K>(k);
@@ -251,7 +287,7 @@ void TransformInputTerms(const GameDims& d, int j, bool drop, bool exact, Transf
       if (!w.mapped[l]) continue;
       const int ol = TailOffset(d, l), ml = TailDim(d, l);
       HJ.middleCols(ol, ml).noalias() =
-          H.middleCols(ol, ml).lazyProduct(w.maps[l].dx_dxi.bottomRightCorner(ml, ml));
+          H.middleCols(ol, ml).lazyProduct(w.point->maps[l].dx_dxi.bottomRightCorner(ml, ml));
     }
     H.noalias() = M_inv.transpose().lazyProduct(HJ);
   }
@@ -280,43 +316,72 @@ void TransformInputTerms(const GameDims& d, int j, bool drop, bool exact, Transf
 
 }  // namespace
 
-void TransformedCost::MapPlayer(int j, const VectorCRef& xi, const VectorCRef& z,
-                                CostData& data) const {
-  TransformedCostData& w = Cast(data);
-  const GameDims& d = dims();
+namespace {
+
+/// Bit for bit the same vectors (so the maps at one are the maps at the other).
+bool SameBits(const Vector& a, const VectorCRef& b) {
+  return std::memcmp(a.data(), b.data(), sizeof(double) * static_cast<std::size_t>(a.size())) == 0;
+}
+
+/// Makes (xi, z) the point of `p`; what was evaluated stays current if it was that point.
+void MoveTo(PointMaps& p, const VectorCRef& xi, const VectorCRef& z) {
+  if (p.valid && SameBits(p.xi, xi) && SameBits(p.z, z)) return;
+  p.xi = xi;
+  p.z = z;
+  p.valid = true;
+  std::fill(p.level.begin(), p.level.end(), PointMaps::kNothing);
+}
+
+/// Player j's λ(ξ_j) in p.x.
+void EvaluateState(int j, PointMaps& p) {
+  if (p.level[j] != PointMaps::kNothing) return;
+  const GameDims& d = p.flat->dims();
+  const int o = d.state_offset(j), n = d.state_dim(j);
+  p.flat->player(j).FromFlatState(p.xi.segment(o, n), p.x.segment(o, n));
+  p.level[j] = PointMaps::kState;
+}
+
+/// Player j's map derivatives (first or second order, by p.curvature), with its λ and u.
+void EvaluateMaps(int j, PointMaps& p) {
+  if (p.level[j] == PointMaps::kMaps) return;
+  const GameDims& d = p.flat->dims();
   const int o = d.state_offset(j), n = d.state_dim(j);
   const int c = d.input_offset(j), k = d.input_dim(j);
-  FlatMapDerivatives& maps = w.maps[j];
-  if (curvature_ == TransformCurvature::kExact) {
-    flat_->player(j).MapDerivatives(xi.segment(o, n), z.segment(c, k), maps);
+  FlatMapDerivatives& maps = p.maps[j];
+  if (p.curvature == TransformCurvature::kExact) {
+    p.flat->player(j).MapDerivatives(p.xi.segment(o, n), p.z.segment(c, k), maps);
   } else {
-    flat_->player(j).MapJacobians(xi.segment(o, n), z.segment(c, k), maps);
+    p.flat->player(j).MapJacobians(p.xi.segment(o, n), p.z.segment(c, k), maps);
   }
-  w.x.segment(o, n) = maps.x;
-  w.u.segment(c, k) = maps.u;
-  w.mapped[j] = 1;
+  p.x.segment(o, n) = maps.x;
+  p.u.segment(c, k) = maps.u;
+  p.level[j] = PointMaps::kMaps;
 }
+
+}  // namespace
 
 void TransformedCost::QuadraticizeStage(double t, const VectorCRef& xi, const VectorCRef& z,
                                         StageQuadratic& out, CostData& data) const {
   TransformedCostData& w = Cast(data);
+  PointMaps& p = *w.point;
   const GameDims& d = dims();
   const bool exact = curvature_ == TransformCurvature::kExact;
+  MoveTo(p, xi, z);
   // u_j is needed (and depends on all of ξ_j) only where the cost reads it.
   for (int j = 0; j < d.num_players(); ++j) {
-    w.mapped[j] = 0;
+    w.mapped[j] = reads_input_[j];
     if (reads_input_[j]) {
-      MapPlayer(j, xi, z, data);
+      EvaluateMaps(j, p);
     } else {
-      const int o = d.state_offset(j), n = d.state_dim(j);
-      flat_->player(j).FromFlatState(xi.segment(o, n), w.x.segment(o, n));
+      EvaluateState(j, p);
     }
   }
   // The x-space quadratic is written into `out` and transformed there, block by block.
-  cost_->QuadraticizeStage(t, w.x, w.u, out, *w.inner);
+  cost_->QuadraticizeStage(t, p.x, p.u, out, *w.inner);
   for (int j = 0; j < d.num_players(); ++j) {
     if (!w.mapped[j] && ReachesBeyondPositions(d, j, out.Q, out.l, &out.H, reads_input_)) {
-      MapPlayer(j, xi, z, data);
+      EvaluateMaps(j, p);
+      w.mapped[j] = 1;
     }
   }
   TransformStateTerms(d, exact, w, out.Q, out.l);
@@ -337,15 +402,19 @@ void TransformedCost::QuadraticizeStage(double t, const VectorCRef& xi, const Ve
 void TransformedCost::QuadraticizeTerminal(double t, const VectorCRef& xi, MatrixRef Q, VectorRef l,
                                            CostData& data) const {
   TransformedCostData& w = Cast(data);
+  PointMaps& p = *w.point;
   const GameDims& d = dims();
+  MoveTo(p, xi, w.zero_z);
   for (int j = 0; j < d.num_players(); ++j) {
     w.mapped[j] = 0;
-    const int o = d.state_offset(j), n = d.state_dim(j);
-    flat_->player(j).FromFlatState(xi.segment(o, n), w.x.segment(o, n));
+    EvaluateState(j, p);
   }
-  cost_->QuadraticizeTerminal(t, w.x, Q, l, *w.inner);
+  cost_->QuadraticizeTerminal(t, p.x, Q, l, *w.inner);
   for (int j = 0; j < d.num_players(); ++j) {
-    if (ReachesBeyondPositions(d, j, Q, l, nullptr, reads_input_)) MapPlayer(j, xi, w.zero_z, data);
+    if (ReachesBeyondPositions(d, j, Q, l, nullptr, reads_input_)) {
+      EvaluateMaps(j, p);
+      w.mapped[j] = 1;
+    }
   }
   TransformStateTerms(d, curvature_ == TransformCurvature::kExact, w, Q, l);
 }

@@ -2,6 +2,7 @@
 #include "flinq/solver/game_problem.hpp"
 
 #include <cmath>
+#include <cstddef>
 #include <tuple>
 
 #include "flinq/core/check.hpp"
@@ -31,7 +32,12 @@ void GameProblem::Validate() const {
 GameData GameProblem::CreateData() const {
   GameData data;
   data.dynamics = dynamics->CreateData();
-  for (const auto& cost : costs) data.costs.push_back(cost->CreateData());
+  for (const auto& cost : costs) {
+    data.costs.push_back(cost->CreateData());
+    for (std::size_t p = 0; p + 1 < data.costs.size(); ++p) {
+      cost->ShareScratch(*data.costs.back(), *data.costs[p]);
+    }
+  }
   data.dx = Vector::Zero(dims().nx());
   data.u = Vector::Zero(dims().nu());
   Start(initial_state, data);

@@ -20,6 +20,7 @@
 #include "flinq/costs/player_cost.hpp"
 #include "flinq/flat/flat_car_6d.hpp"
 #include "flinq/flat/flat_unicycle_4d.hpp"
+#include "flinq/solver/game_problem.hpp"
 #include "support/alloc_counter.hpp"
 #include "support/finite_difference.hpp"
 #include "support/random.hpp"
@@ -444,6 +445,56 @@ TEST(TransformedCost, FastPathMatchesTheDenseChainRule) {
           EXPECT_LT(ScaledError(l, terminal.gradient), 1e-9) << where;
           EXPECT_LT(ScaledError(Q, terminal.hessian), 1e-9) << where;
         }
+      }
+    }
+  }
+}
+
+/// Bit for bit the same stage quadratic.
+void ExpectIdentical(const StageQuadratic& a, const StageQuadratic& b, const std::string& where) {
+  EXPECT_TRUE(a.Q == b.Q && a.l == b.l) << where;
+  for (std::size_t j = 0; j < a.R.size(); ++j) {
+    EXPECT_TRUE(a.R[j] == b.R[j] && a.r[j] == b.r[j] && a.H[j] == b.H[j]) << where << " input " << j;
+  }
+}
+
+TEST(TransformedCost, CostsSharingTheMapsOfAPointGiveTheirOwnQuadratics) {
+  // A game's costs share map evaluations through GameProblem::CreateData; every cost must
+  // still see the maps of the point it is called at: here points that differ in ξ or in z
+  // only, a point visited again, terminal calls (z = 0) in between, a cost that maps only
+  // some players (f.cost: its own, the pedestrian's) after one that maps all (the dense
+  // cost), and one whose curvature differs (not shared).
+  const Fixture f = MakeFixture();
+  const GameDims& d = f.flat->dims();
+  std::mt19937 rng(41);
+  GameProblem problem;
+  problem.dynamics = f.flat;
+  problem.costs = {
+      std::make_shared<TransformedCost>(std::make_shared<DenseQuadraticCost>(d, rng), f.flat, true),
+      std::make_shared<TransformedCost>(f.cost, f.flat, false),
+      std::make_shared<TransformedCost>(f.cost, f.flat, false, TransformCurvature::kExact)};
+  problem.initial_state = RandomFlatState(rng, *f.flat);
+  problem.horizon = 1;
+  GameData shared = problem.CreateData();
+  const Vector xi1 = RandomFlatState(rng, *f.flat), xi2 = RandomFlatState(rng, *f.flat);
+  const Vector z1 = UniformVector(rng, d.nu(), -2.0, 2.0), z2 = UniformVector(rng, d.nu(), -2.0, 2.0);
+  const std::vector<std::pair<const Vector*, const Vector*>> points = {
+      {&xi1, &z1}, {&xi1, &z2}, {&xi2, &z2}, {&xi1, &z1}};
+  StageQuadratic q(d), reference(d);
+  Matrix Q(d.nx(), d.nx()), Q_reference(d.nx(), d.nx());
+  Vector l(d.nx()), l_reference(d.nx());
+  for (std::size_t p = 0; p < points.size(); ++p) {
+    for (int i = 0; i < d.num_players(); ++i) {
+      const PlayerCostModel& cost = *problem.costs[i];
+      const std::string where = "point " + std::to_string(p) + " cost " + std::to_string(i);
+      auto own = cost.CreateData();
+      cost.QuadraticizeStage(0.3, *points[p].first, *points[p].second, q, *shared.costs[i]);
+      cost.QuadraticizeStage(0.3, *points[p].first, *points[p].second, reference, *own);
+      ExpectIdentical(q, reference, where);
+      if (i == 1) {
+        cost.QuadraticizeTerminal(0.3, *points[p].first, Q, l, *shared.costs[i]);
+        cost.QuadraticizeTerminal(0.3, *points[p].first, Q_reference, l_reference, *own);
+        EXPECT_TRUE(Q == Q_reference && l == l_reference) << where << " terminal";
       }
     }
   }

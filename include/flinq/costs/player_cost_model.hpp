@@ -42,6 +42,11 @@ class PlayerCostModel {
   virtual bool ReadsInput(int j) const = 0;
   /// Scratch for the evaluation methods; the default holds nothing.
   virtual std::unique_ptr<CostData> CreateData() const { return std::make_unique<CostData>(); }
+  /// Lets `data` (made by this cost's CreateData) reuse the work of `other`, another cost's
+  /// data for the same thread, when both are evaluated at the same point (TransformedCost:
+  /// the flat maps of a stage, once for all players' costs). GameProblem::CreateData offers
+  /// each cost's data every earlier one; the default shares nothing.
+  virtual void ShareScratch(CostData& /*data*/, CostData& /*other*/) const {}
   /// Fixes in `data` what the cost reads of the game's start x0 (route progress's initial arc
   /// length when the term leaves it to the start); every evaluation on `data` then measures
   /// from that start. GameProblem::Start calls it; the default reads nothing. No allocation.

@@ -40,6 +40,9 @@ class TransformedCost final : public PlayerCostModel {
   const GameDims& dims() const override { return flat_->dims(); }
   bool ReadsInput(int j) const override { return reads_input_[j]; }
   std::unique_ptr<CostData> CreateData() const override;
+  /// Shares the map evaluations with `other` if it is a TransformedCost's data with the same
+  /// flat system and curvature: a stage's costs then evaluate each player's maps once.
+  void ShareScratch(CostData& data, CostData& other) const override;
   /// Starts the x-space cost at x0 = λ(ξ0).
   void Start(const VectorCRef& xi0, CostData& data) const override;
 
@@ -52,9 +55,6 @@ class TransformedCost final : public PlayerCostModel {
                             CostData& data) const override;
 
  private:
-  /// Player j's map derivatives (first or second order, by curvature_) into `data`.
-  void MapPlayer(int j, const VectorCRef& xi, const VectorCRef& z, CostData& data) const;
-
   std::shared_ptr<const PlayerCostModel> cost_;
   std::shared_ptr<const FlatJointDynamics> flat_;
   bool drop_control_state_terms_;
