@@ -68,6 +68,10 @@ int QuadraticCost::required_dim() const {
   return *std::max_element(dims_.begin(), dims_.end()) + 1;
 }
 
+bool QuadraticCost::Reads(int entry) const {
+  return std::find(dims_.begin(), dims_.end(), entry) != dims_.end();
+}
+
 double QuadraticCost::Evaluate(double /*t*/, const VectorCRef& v) const {
   double sum = 0.0;
   for (std::size_t i = 0; i < dims_.size(); ++i) {

@@ -35,6 +35,10 @@ void CheckPolyline(const std::string& name, const char* field,
 
 int RequiredDim(const PositionDims& position) { return std::max(position.x, position.y) + 1; }
 
+bool IsPosition(int entry, const PositionDims& position) {
+  return entry == position.x || entry == position.y;
+}
+
 Point2 PositionOf(const VectorCRef& v, const PositionDims& position) {
   return Point2(v(position.x), v(position.y));
 }
@@ -70,6 +74,7 @@ LaneCenterCost::LaneCenterCost(std::string name, double weight,
 }
 
 int LaneCenterCost::required_dim() const { return RequiredDim(position_); }
+bool LaneCenterCost::Reads(int entry) const { return IsPosition(entry, position_); }
 
 double LaneCenterCost::Evaluate(double /*t*/, const VectorCRef& v) const {
   const double d = lane_->Project(PositionOf(v, position_)).distance;
@@ -101,6 +106,7 @@ LaneBoundaryCost::LaneBoundaryCost(std::string name, double weight,
 }
 
 int LaneBoundaryCost::required_dim() const { return RequiredDim(position_); }
+bool LaneBoundaryCost::Reads(int entry) const { return IsPosition(entry, position_); }
 
 double LaneBoundaryCost::Evaluate(double /*t*/, const VectorCRef& v) const {
   const double s = lane_->Project(PositionOf(v, position_)).signed_distance;
@@ -148,6 +154,7 @@ RouteProgressCost::RouteProgressCost(std::string name, double weight,
 }
 
 int RouteProgressCost::required_dim() const { return RequiredDim(position_); }
+bool RouteProgressCost::Reads(int entry) const { return IsPosition(entry, position_); }
 
 Point2 RouteProgressCost::TargetAt(double s0, double t) const {
   return route_->PointAt(s0 + speed_ * (t - initial_time_));
@@ -194,6 +201,9 @@ ProximityCost::ProximityCost(std::string name, double weight, PositionDims p, Po
 }
 
 int ProximityCost::required_dim() const { return std::max(RequiredDim(p_), RequiredDim(q_)); }
+bool ProximityCost::Reads(int entry) const {
+  return IsPosition(entry, p_) || IsPosition(entry, q_);
+}
 
 double ProximityCost::Evaluate(double /*t*/, const VectorCRef& v) const {
   const double delta = (PositionOf(v, p_) - PositionOf(v, q_)).norm();

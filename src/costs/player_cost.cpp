@@ -47,7 +47,7 @@ void StageQuadratic::SetZero() {
 }
 
 PlayerCost::PlayerCost(GameDims dims)
-    : dims_(std::move(dims)), reads_input_(dims_.num_players(), 0) {
+    : dims_(std::move(dims)), reads_input_(dims_.num_players(), 0), reads_state_(dims_.nx(), 0) {
   FLINQ_THROW_UNLESS(dims_.num_players() > 0, "PlayerCost: the game has no players");
 }
 
@@ -57,6 +57,7 @@ PlayerCost& PlayerCost::AddStateTerm(std::shared_ptr<const CostTerm> term) {
                      "state term '" << term->name() << "' reads " << term->required_dim()
                                     << " entries but the joint state has nx = " << dims_.nx());
   depends_on_start_.push_back(term->depends_on_start() ? 1 : 0);
+  for (int e = 0; e < term->required_dim(); ++e) reads_state_[e] |= term->Reads(e) ? 1 : 0;
   state_terms_.push_back({std::move(term)});
   return *this;
 }
@@ -81,6 +82,10 @@ PlayerCost& PlayerCost::AddControlTerm(int player, std::shared_ptr<const CostTer
 
 bool PlayerCost::ReadsInput(int j) const {
   return j >= 0 && j < dims_.num_players() && reads_input_[j] != 0;
+}
+
+bool PlayerCost::ReadsState(int index) const {
+  return index >= 0 && index < dims_.nx() && reads_state_[index] != 0;
 }
 
 std::unique_ptr<CostData> PlayerCost::CreateData() const {

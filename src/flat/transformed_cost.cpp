@@ -109,7 +109,13 @@ TransformedCost::TransformedCost(std::shared_ptr<const PlayerCostModel> cost,
   FLINQ_THROW_UNLESS(flat_ != nullptr, "transformed cost: the flat system is null");
   FLINQ_THROW_UNLESS(cost_->dims() == flat_->dims(),
                      "transformed cost: the x-space cost was built for other game dimensions");
-  for (int j = 0; j < dims().num_players(); ++j) reads_input_.push_back(cost_->ReadsInput(j));
+  const GameDims& d = dims();
+  for (int j = 0; j < d.num_players(); ++j) {
+    reads_input_.push_back(cost_->ReadsInput(j));
+    bool reads_tail = false;
+    for (int e = 0; e < TailDim(d, j); ++e) reads_tail |= cost_->ReadsState(TailOffset(d, j) + e);
+    reads_tail_.push_back(reads_tail);
+  }
 }
 
 std::unique_ptr<CostData> TransformedCost::CreateData() const {
@@ -341,6 +347,14 @@ void EvaluateState(int j, PointMaps& p) {
   p.level[j] = PointMaps::kState;
 }
 
+/// Player j's λ(ξ_j) in p.x; without `tail`, where the cost reads none of j's entries past the
+/// positions, only those (λ is the identity on them), leaving the rest of p.x as it was.
+void EvaluatePositionsOrState(int j, bool tail, PointMaps& p) {
+  if (tail) return EvaluateState(j, p);
+  const int o = p.flat->dims().state_offset(j);
+  p.x.segment<kNumPositions>(o) = p.xi.segment<kNumPositions>(o);
+}
+
 /// Player j's map derivatives (first or second order, by p.curvature), with its λ and u.
 void EvaluateMaps(int j, PointMaps& p) {
   if (p.level[j] == PointMaps::kMaps) return;
@@ -373,13 +387,14 @@ void TransformedCost::QuadraticizeStage(double t, const VectorCRef& xi, const Ve
     if (reads_input_[j]) {
       EvaluateMaps(j, p);
     } else {
-      EvaluateState(j, p);
+      EvaluatePositionsOrState(j, reads_tail_[j], p);
     }
   }
   // The x-space quadratic is written into `out` and transformed there, block by block.
   cost_->QuadraticizeStage(t, p.x, p.u, out, *w.inner);
   for (int j = 0; j < d.num_players(); ++j) {
-    if (!w.mapped[j] && ReachesBeyondPositions(d, j, out.Q, out.l, &out.H, reads_input_)) {
+    if (!w.mapped[j] && reads_tail_[j] &&
+        ReachesBeyondPositions(d, j, out.Q, out.l, &out.H, reads_input_)) {
       EvaluateMaps(j, p);
       w.mapped[j] = 1;
     }
@@ -407,11 +422,11 @@ void TransformedCost::QuadraticizeTerminal(double t, const VectorCRef& xi, Matri
   MoveTo(p, xi, w.zero_z);
   for (int j = 0; j < d.num_players(); ++j) {
     w.mapped[j] = 0;
-    EvaluateState(j, p);
+    EvaluatePositionsOrState(j, reads_tail_[j], p);
   }
   cost_->QuadraticizeTerminal(t, p.x, Q, l, *w.inner);
   for (int j = 0; j < d.num_players(); ++j) {
-    if (ReachesBeyondPositions(d, j, Q, l, nullptr, reads_input_)) {
+    if (reads_tail_[j] && ReachesBeyondPositions(d, j, Q, l, nullptr, reads_input_)) {
       EvaluateMaps(j, p);
       w.mapped[j] = 1;
     }

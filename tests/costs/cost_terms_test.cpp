@@ -55,7 +55,8 @@ bool Contains(const std::vector<int>& dims, int d) {
   return false;
 }
 
-// Gradient vs FD of Evaluate, Hessian vs FD of the gradient, symmetry, and untouched entries.
+// Gradient vs FD of Evaluate, Hessian vs FD of the gradient, symmetry, and untouched entries,
+// which must be those the term declares it does not read (CostTerm::Reads).
 void ExpectDerivativesMatch(const CostTerm& term, double t, const Vector& v,
                             const std::vector<int>& reads) {
   std::ostringstream where;
@@ -70,6 +71,7 @@ void ExpectDerivativesMatch(const CostTerm& term, double t, const Vector& v,
   EXPECT_TRUE(MatchesPerBlock(d.hess, fd_hess, EntryBlocks(n), EntryBlocks(n))) << "hess";
   EXPECT_LT(RelativeError(d.hess, d.hess.transpose()), 1e-14);
   for (int i = 0; i < v.size(); ++i) {
+    EXPECT_EQ(term.Reads(i), Contains(reads, i)) << "declared read of entry " << i;
     if (!Contains(reads, i)) {
       EXPECT_EQ(d.grad(i), 0.0) << "grad entry " << i;
     }

@@ -205,6 +205,9 @@ TEST(PlayerCost, ReadsInputFlags) {
   EXPECT_EQ(own.control_terms()[0].player, 1);
   EXPECT_EQ(own.control_terms()[0].term, f.effort);
   EXPECT_EQ(own.dims(), Dims());
+  for (int e = -1; e <= Dims().nx(); ++e) {
+    EXPECT_EQ(own.ReadsState(e), f.goal->Reads(e)) << "state entry " << e;
+  }
 
   // The blocks of a player whose input is not read stay zero.
   std::mt19937 rng(45);

@@ -18,6 +18,7 @@ class QuadraticCost final : public CostTerm {
   QuadraticCost(std::string name, double weight, std::vector<int> dims, double nominal = 0.0);
 
   int required_dim() const override;
+  bool Reads(int entry) const override;
   double Evaluate(double t, const VectorCRef& v) const override;
   void AddDerivatives(double t, const VectorCRef& v, VectorRef grad, MatrixRef hess) const override;
 
@@ -33,6 +34,7 @@ class SemiquadraticCost final : public CostTerm {
   SemiquadraticCost(std::string name, double weight, int dim, double threshold, Side side);
 
   int required_dim() const override { return dim_ + 1; }
+  bool Reads(int entry) const override { return entry == dim_; }
   double Evaluate(double t, const VectorCRef& v) const override;
   void AddDerivatives(double t, const VectorCRef& v, VectorRef grad, MatrixRef hess) const override;
 
@@ -50,6 +52,7 @@ class QuadraticNormCost final : public CostTerm {
   QuadraticNormCost(std::string name, double weight, int dim_a, int dim_b, double nominal);
 
   int required_dim() const override;
+  bool Reads(int entry) const override { return entry == dim_a_ || entry == dim_b_; }
   double Evaluate(double t, const VectorCRef& v) const override;
   void AddDerivatives(double t, const VectorCRef& v, VectorRef grad, MatrixRef hess) const override;
 
@@ -66,6 +69,7 @@ class SemiquadraticNormCost final : public CostTerm {
                         Side side);
 
   int required_dim() const override;
+  bool Reads(int entry) const override { return entry == dim_a_ || entry == dim_b_; }
   double Evaluate(double t, const VectorCRef& v) const override;
   void AddDerivatives(double t, const VectorCRef& v, VectorRef grad, MatrixRef hess) const override;
 

@@ -28,6 +28,9 @@ class CostTerm {
   double weight() const { return weight_; }
   /// The term reads v(0 … required_dim()−1) at most; PlayerCost checks this against v.
   virtual int required_dim() const = 0;
+  /// Whether the term reads v(entry); its derivatives in the entries it does not read are zero
+  /// everywhere. The default: every entry below required_dim().
+  virtual bool Reads(int entry) const { return entry >= 0 && entry < required_dim(); }
 
   virtual double Evaluate(double t, const VectorCRef& v) const = 0;
   /// Adds ∇ℓ to grad and ∇²ℓ to hess.

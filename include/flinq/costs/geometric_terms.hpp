@@ -21,6 +21,7 @@ class LaneCenterCost final : public CostTerm {
                  PositionDims position);
 
   int required_dim() const override;
+  bool Reads(int entry) const override;
   double Evaluate(double t, const VectorCRef& v) const override;
   void AddDerivatives(double t, const VectorCRef& v, VectorRef grad, MatrixRef hess) const override;
 
@@ -38,6 +39,7 @@ class LaneBoundaryCost final : public CostTerm {
                    PositionDims position, double offset, Side side);
 
   int required_dim() const override;
+  bool Reads(int entry) const override;
   double Evaluate(double t, const VectorCRef& v) const override;
   void AddDerivatives(double t, const VectorCRef& v, VectorRef grad, MatrixRef hess) const override;
 
@@ -59,6 +61,7 @@ class RouteProgressCost final : public CostTerm {
                     std::optional<double> initial_arc_length = 0.0, double initial_time = 0.0);
 
   int required_dim() const override;
+  bool Reads(int entry) const override;
   double Evaluate(double t, const VectorCRef& v) const override;
   void AddDerivatives(double t, const VectorCRef& v, VectorRef grad, MatrixRef hess) const override;
   bool depends_on_start() const override { return !initial_arc_length_; }
@@ -86,6 +89,7 @@ class ProximityCost final : public CostTerm {
   ProximityCost(std::string name, double weight, PositionDims p, PositionDims q, double threshold);
 
   int required_dim() const override;
+  bool Reads(int entry) const override;
   double Evaluate(double t, const VectorCRef& v) const override;
   void AddDerivatives(double t, const VectorCRef& v, VectorRef grad, MatrixRef hess) const override;
 
@@ -101,6 +105,7 @@ class FinalTimeCost final : public CostTerm {
   FinalTimeCost(std::shared_ptr<const CostTerm> term, double start_time);
 
   int required_dim() const override { return term_->required_dim(); }
+  bool Reads(int entry) const override { return term_->Reads(entry); }
   double Evaluate(double t, const VectorCRef& v) const override;
   void AddDerivatives(double t, const VectorCRef& v, VectorRef grad, MatrixRef hess) const override;
   bool depends_on_start() const override { return term_->depends_on_start(); }

@@ -35,6 +35,8 @@ class PlayerCost final : public PlayerCostModel {
 
   const GameDims& dims() const override { return dims_; }
   bool ReadsInput(int j) const override;
+  /// Whether a state term reads x(index) (CostTerm::Reads).
+  bool ReadsState(int index) const override;
   std::unique_ptr<CostData> CreateData() const override;
   void Start(const VectorCRef& x0, CostData& data) const override;
 
@@ -69,6 +71,7 @@ class PlayerCost final : public PlayerCostModel {
   std::vector<char> depends_on_start_;  // per state term, asked once
   std::vector<ControlEntry> control_terms_;
   std::vector<char> reads_input_;
+  std::vector<char> reads_state_;  // per entry of x: some state term reads it
 };
 
 }  // namespace flinq

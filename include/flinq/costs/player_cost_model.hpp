@@ -40,6 +40,9 @@ class PlayerCostModel {
   virtual const GameDims& dims() const = 0;
   /// True when the cost may depend on player j's input (R_ij, r_ij, H_ij nonzero).
   virtual bool ReadsInput(int j) const = 0;
+  /// False when the cost does not depend on x(index): its Q, l and H are zero there at every
+  /// point. The default: it may depend on every entry.
+  virtual bool ReadsState(int /*index*/) const { return true; }
   /// Scratch for the evaluation methods; the default holds nothing.
   virtual std::unique_ptr<CostData> CreateData() const { return std::make_unique<CostData>(); }
   /// Lets `data` (made by this cost's CreateData) reuse the work of `other`, another cost's

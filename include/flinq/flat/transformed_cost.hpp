@@ -60,6 +60,7 @@ class TransformedCost final : public PlayerCostModel {
   bool drop_control_state_terms_;
   TransformCurvature curvature_;
   std::vector<char> reads_input_;  // cost_->ReadsInput(j), asked once
+  std::vector<char> reads_tail_;   // cost_->ReadsState of one of player j's non-positions
 };
 
 }  // namespace flinq
