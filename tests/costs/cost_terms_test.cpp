@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// Every cost term against central finite differences, at random points and next to its kinks.
+// Every cost term against central finite differences, at random points and next to its kinks,
+// and its declared reads (CostTerm::Reads) against the entries its derivatives leave untouched.
 // Over 600 lines on purpose: one file holds every term kind, so that a new kind is checked the
 // same way as its neighbours.
 #include <gtest/gtest.h>

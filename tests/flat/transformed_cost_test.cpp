@@ -2,7 +2,8 @@
 // Costs on (x, u) transformed into (ξ, z): exact gradients and Hessians by finite differences,
 // including coupled terms whose derivatives reach another player's ξ; the Gauss–Newton Hessian
 // against Jᵀ ∇²ℓ J with J by finite differences; the block-sparse fast path against a dense
-// chain rule through the maps' analytic derivatives, to 1e-9; and the drop option.
+// chain rule through the maps' analytic derivatives, to 1e-9; the drop option; and costs that
+// share one point's maps (GameProblem::CreateData) against private ones, bit for bit.
 #include "flinq/flat/transformed_cost.hpp"
 
 #include <gtest/gtest.h>
