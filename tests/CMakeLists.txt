@@ -45,6 +45,7 @@ flinq_add_test(solver_test
   solver/nash_certificate_test.cpp
   solver/stationarity_test.cpp
   solver/damping_test.cpp
+  solver/time_budget_test.cpp
   solver/game_problem_test.cpp
   solver/game_builder_test.cpp
 )

@@ -14,16 +14,14 @@
 namespace flinq {
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr int kNonmonotoneMemory = 5;  // iterates the stationarity line search compares with
 // Prefixes the end of a solve whose damped convergence the undamped steps did not confirm.
 constexpr const char* kPolishingFailed = "converged with damped steps, then undamped: ";
 
-double SecondsSince(Clock::time_point start) {
-  return std::chrono::duration<double>(Clock::now() - start).count();
+double SteadyClockSeconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
 const GameProblem& Validated(const std::shared_ptr<const GameProblem>& problem) {
@@ -66,7 +64,8 @@ IlqSolver::IlqSolver(std::shared_ptr<const GameProblem> problem, IlqOptions opti
       options_((Validated(problem_), std::move(options))),
       workspace_(*problem_, options_.max_iterations + 1),
       lq_solver_(problem_->dims(), problem_->horizon),
-      stationarity_(problem_->dims()) {
+      stationarity_(problem_->dims()),
+      clock_(SteadyClockSeconds) {
   options_.Validate(problem_->dims().nx());
   results_.trajectory = workspace_.current;
   results_.feedback = workspace_.strategy.P;
@@ -84,6 +83,10 @@ void IlqSolver::SetInitialState(const VectorCRef& x0) {
   problem_->Start(x0, workspace_.problem_data);
 }
 
+void IlqSolver::SetClock(Clock clock) {
+  clock_ = clock ? std::move(clock) : Clock(SteadyClockSeconds);
+}
+
 const IlqResults& IlqSolver::Solve() { return Solve(problem_->initial_state); }
 
 const IlqResults& IlqSolver::Solve(const Trajectory& initial, const std::vector<Matrix>& feedback) {
@@ -91,7 +94,7 @@ const IlqResults& IlqSolver::Solve(const Trajectory& initial, const std::vector<
 }
 
 const IlqResults& IlqSolver::Solve(const VectorCRef& x0) {
-  const auto start = Clock::now();  // the budget max_time_s covers the initial rollout
+  const double start = Now();  // the budget max_time_s covers the initial rollout
   SetInitialState(x0);
   workspace_.current.controls.setZero();
   for (Matrix& P : workspace_.strategy.P) P.setZero();
@@ -104,7 +107,7 @@ const IlqResults& IlqSolver::Solve(const VectorCRef& x0) {
 
 const IlqResults& IlqSolver::Solve(const VectorCRef& x0, const Trajectory& initial,
                                    const std::vector<Matrix>& feedback) {
-  const auto start = Clock::now();  // the budget max_time_s covers the initial rollout
+  const double start = Now();  // the budget max_time_s covers the initial rollout
   SetInitialState(x0);
   const GameDims& d = problem_->dims();
   const int K = problem_->horizon;
@@ -135,18 +138,18 @@ bool IlqSolver::Rollout(const Trajectory& reference, double step, Trajectory& ou
 }
 
 void IlqSolver::ComputeCosts(const Trajectory& trajectory, VectorRef costs) {
-  const auto start = Clock::now();
+  const double start = Now();
   problem_->Costs(trajectory, costs, workspace_.problem_data);
-  results_.phase_times.costs_s += SecondsSince(start);
+  results_.phase_times.costs_s += Now() - start;
 }
 
 void IlqSolver::BuildLqGame(const Trajectory& trajectory, PhaseTimes& times) {
-  const auto start = Clock::now();
+  const double start = Now();
   problem_->Linearize(trajectory, workspace_.lq_game, workspace_.problem_data);
-  const auto linearized = Clock::now();
+  const double linearized = Now();
   problem_->Quadraticize(trajectory, workspace_.lq_game, workspace_.problem_data);
-  times.linearize_s += std::chrono::duration<double>(linearized - start).count();
-  times.quadraticize_s += SecondsSince(linearized);
+  times.linearize_s += linearized - start;
+  times.quadraticize_s += Now() - linearized;
 }
 
 bool IlqSolver::WithinTrustRegion(const Trajectory& trial, const Trajectory& reference) {
@@ -248,20 +251,39 @@ LqSolveStatus IlqSolver::SolveDamped(double damping) {
 
 IlqSolver::Outcome IlqSolver::SolveLqGame(int p) {
   IlqWorkspace& ws = workspace_;
-  const auto start = Clock::now();
+  const double start = Now();
   double damping = std::max(ws.damping, StallDamping());
-  LqSolveStatus status = SolveDamped(damping);
-  while (status != LqSolveStatus::kSuccess && options_.adaptive_damping &&
-         damping < DampingLadder::kLast) {
-    // A singular step climbs the ladder until the LQ game solves (RelaxDamping descends it).
-    const double raised = std::max(DampingLadder::kFirst, damping * DampingLadder::kFactor);
-    damping = ws.damping = std::min(DampingLadder::kLast, raised);
+  LqSolveStatus status = LqSolveStatus::kSingular;
+  bool solved_once = false, out_of_time = false;
+  double now = start;
+  while (!(out_of_time = WouldOverrun(now, longest_.lq_solve_s))) {
+    if (solved_once) {
+      // A singular step climbs the ladder until the LQ game solves (RelaxDamping descends it).
+      const double raised = std::max(DampingLadder::kFirst, damping * DampingLadder::kFactor);
+      damping = ws.damping = std::min(DampingLadder::kLast, raised);
+    }
     status = SolveDamped(damping);
+    solved_once = true;
+    const double solved = Now();
+    longest_.lq_solve_s = std::max(longest_.lq_solve_s, solved - now);
+    now = solved;
+    if (status == LqSolveStatus::kSuccess || !options_.adaptive_damping ||
+        damping >= DampingLadder::kLast) {
+      break;
+    }
   }
   results_.log[p].damping = damping;
-  results_.phase_times.lq_solve_s += SecondsSince(start);
+  results_.phase_times.lq_solve_s += now - start;
   if (status == LqSolveStatus::kSuccess) return {};
   std::ostringstream why;
+  if (out_of_time) {
+    why << "the time budget max_time_s left no room for an LQ solve of iteration " << p + 1;
+    if (solved_once) {
+      why << " (the last, at damping " << damping << ", was "
+          << (status == LqSolveStatus::kSingular ? "singular" : "not finite") << ")";
+    }
+    return Outcome::Stop(SolveStatus::kTimeLimit, why.str());
+  }
   if (ws.polishing) why << kPolishingFailed;
   why << "the LQ game of iteration " << p + 1 << " is "
       << (status == LqSolveStatus::kSingular ? "singular" : "not finite") << " at step "
@@ -280,10 +302,10 @@ double IlqSolver::TrialStationarity() {
 
 IlqSolver::Step IlqSolver::LineSearch(int p, double initial_step) {
   IlqWorkspace& ws = workspace_;
-  const auto start = Clock::now();
+  const double start = Now();
   Step result;
   result.step_size = initial_step;
-  bool any_finite = false, last_trial_singular = false;
+  bool any_finite = false, last_trial_singular = false, out_of_time = false;
   // Non-monotone (Grippo–Lampariello–Lucidi): the reference is the largest max_i σ_i of the
   // last few iterates, so that a step may raise σ for a while on its way down.
   double reference = 0.0;
@@ -293,29 +315,41 @@ IlqSolver::Step IlqSolver::LineSearch(int p, double initial_step) {
     }
   }
   int rejections = 0;  // trials inside the trust region that did not lower max_i σ_i
+  double now = start;
   for (; result.backtracks <= options_.max_backtracks; ++result.backtracks) {
+    // An accepted trial is recorded at once: the check keeps room for that too.
+    if ((out_of_time = WouldOverrun(now, longest_.trial_s + longest_.record_s))) break;
+    const double trial_start = now;
     const bool finite = Rollout(ws.current, result.step_size, ws.trial);
     any_finite |= finite;
     last_trial_singular = finite && !problem_->Admissible(ws.trial);
+    bool accepted = false;
     if (finite && !last_trial_singular && WithinTrustRegion(ws.trial, ws.current)) {
-      if (options_.stationarity_backtracks == 0) break;
-      // The trial's LQ game is the next iteration's if the trial is accepted.
-      const auto search_time = SecondsSince(start);
-      const double trial = TrialStationarity();
-      results_.phase_times.line_search_s -= SecondsSince(start) - search_time;
-      result.lq_game_built = true;
-      if (trial < (1.0 - 1e-4 * result.step_size) * reference ||
-          ++rejections > options_.stationarity_backtracks) {
-        break;
+      accepted = options_.stationarity_backtracks == 0;
+      if (!accepted) {
+        // The trial's LQ game is the next iteration's if the trial is accepted.
+        const double evaluation_start = Now();
+        const double trial = TrialStationarity();
+        results_.phase_times.line_search_s -= Now() - evaluation_start;  // timed as its phases
+        result.lq_game_built = true;
+        accepted = trial < (1.0 - 1e-4 * result.step_size) * reference ||
+                   ++rejections > options_.stationarity_backtracks;
       }
     }
+    now = Now();
+    longest_.trial_s = std::max(longest_.trial_s, now - trial_start);
+    if (accepted) break;
     result.step_size *= options_.step_decay;
   }
-  results_.phase_times.line_search_s += SecondsSince(start);
-  if (result.backtracks <= options_.max_backtracks) return result;
+  results_.phase_times.line_search_s += now - start;
+  if (!out_of_time && result.backtracks <= options_.max_backtracks) return result;
   result.lq_game_built = false;
   std::ostringstream why;
-  if (!any_finite) {
+  if (out_of_time) {
+    why << "the time budget max_time_s left no room for trial " << result.backtracks + 1
+        << " of the line search of iteration " << p + 1;
+    result.outcome = Outcome::Stop(SolveStatus::kTimeLimit, why.str());
+  } else if (!any_finite) {
     why << "every trial rollout of iteration " << p + 1 << " was not finite";
     result.outcome = Outcome::Stop(SolveStatus::kNumericalFailure, why.str());
   } else if (last_trial_singular) {
@@ -369,11 +403,16 @@ IlqSolver::Outcome IlqSolver::Test(int p) const {
 
 IlqSolver::Outcome IlqSolver::SecondOrderTest(Outcome converged) {
   if (options_.convergence_test != ConvergenceTest::kStationarity) return converged;
-  const auto start = Clock::now();
+  const double start = Now();
+  if (WouldOverrun(start, longest_.lq_solve_s)) {
+    return Outcome::Stop(SolveStatus::kTimeLimit,
+                         "every player is stationary to the tolerance and the step is small, but "
+                         "the time budget max_time_s left no room for the second-order test");
+  }
   lq_solver_.check_convexity = true;
   const LqSolveStatus status = lq_solver_.Solve(workspace_.lq_game, workspace_.check_strategy);
   lq_solver_.check_convexity = false;
-  results_.phase_times.lq_solve_s += SecondsSince(start);
+  results_.phase_times.lq_solve_s += Now() - start;
   if (status == LqSolveStatus::kSuccess && lq_solver_.nonconvex_player() < 0) return converged;
   std::ostringstream why;
   if (status != LqSolveStatus::kSuccess) {
@@ -388,7 +427,7 @@ IlqSolver::Outcome IlqSolver::SecondOrderTest(Outcome converged) {
   return Outcome::Stop(SolveStatus::kSaddlePoint, why.str());
 }
 
-void IlqSolver::Run(Clock::time_point start) {
+void IlqSolver::Run(double start) {
   IlqWorkspace& ws = workspace_;
   PhaseTimes& times = results_.phase_times;
   times = PhaseTimes{};
@@ -400,16 +439,24 @@ void IlqSolver::Run(Clock::time_point start) {
   ws.stall_origin = 0;
   ws.polishing = false;
   ws.last_step_damped = false;
+  deadline_s_ = start + options_.max_time_s;
+  longest_ = LongestWork{};
+  const bool budgeted = std::isfinite(options_.max_time_s);
   int best_iteration = 0;
   double best_measure = kInfinity;
+  auto keep_best = [&] {
+    ws.best = ws.current;
+    for (int k = 0; k < problem_->horizon; ++k) ws.best_feedback[k] = ws.strategy.P[k];
+  };
 
   auto record = [&](int p, const Step& step, double change) {
+    const double record_start = Now();
     ComputeCosts(ws.current, ws.cost_history.col(p));
     ws.stationarity_history.col(p).setConstant(kNaN);
     ws.gradient_history.col(p).setConstant(kNaN);
-    results_.log.push_back(
-        {p, step.step_size, step.backtracks, change, SecondsSince(start), kNaN, 0.0});
+    results_.log.push_back({p, step.step_size, step.backtracks, change, Now() - start, kNaN, 0.0});
     if (callback_) callback_(results_.log.back(), ws.current);
+    longest_.record_s = std::max(longest_.record_s, Now() - record_start);
   };
 
   Outcome outcome;
@@ -425,26 +472,26 @@ void IlqSolver::Run(Clock::time_point start) {
   if (outcome.done) results_.failed_iteration = 0;
   double step_start = options_.initial_step;
   bool lq_game_built = false;  // the LQ game at the current iterate is already built
-  double longest_iteration_s = 0.0;  // the budget must hold one more iteration this long
   for (int p = 0; !outcome.done; ++p) {
-    if (p > 0) {
-      longest_iteration_s =
-          std::max(longest_iteration_s, results_.log[p].time_s - results_.log[p - 1].time_s);
-    }
-    if (SecondsSince(start) + longest_iteration_s > options_.max_time_s) {
-      outcome = Outcome::Stop(SolveStatus::kTimeLimit, "the time budget max_time_s ran out");
+    // Until an iterate after a step is evaluated, a time limit returns the current one with
+    // the feedback it was rolled out with, which the LQ solve below overwrites.
+    if (budgeted && best_iteration == 0) keep_best();
+    const double evaluation_start = Now();
+    if (WouldOverrun(evaluation_start, longest_.evaluation_s)) {
+      std::ostringstream why;
+      why << "the time budget max_time_s left no room for iteration " << p + 1;
+      outcome = Outcome::Stop(SolveStatus::kTimeLimit, why.str());
       break;
     }
     NoMallocScope no_malloc;
     if (!lq_game_built) BuildLqGame(ws.current, times);
     EvaluateStationarity(p);
+    longest_.evaluation_s = std::max(longest_.evaluation_s, Now() - evaluation_start);
     RelaxDamping();
-    if (std::isfinite(options_.max_time_s) && p > 0 &&
-        results_.log[p].stationarity < best_measure) {
+    if (budgeted && p > 0 && results_.log[p].stationarity < best_measure) {
       best_measure = results_.log[p].stationarity;
       best_iteration = p;
-      ws.best = ws.current;
-      for (int k = 0; k < problem_->horizon; ++k) ws.best_feedback[k] = ws.strategy.P[k];
+      keep_best();
     }
     outcome = Test(p);
     if (outcome.status == SolveStatus::kStalled && !ws.polishing && DampStall(p)) outcome = {};
@@ -463,13 +510,10 @@ void IlqSolver::Run(Clock::time_point start) {
                               "max_iterations reached before convergence");
       break;
     }
-    if ((outcome = SolveLqGame(p)).done) {
-      results_.failed_iteration = p + 1;
-      break;
-    }
-    const Step step = LineSearch(p, step_start);
-    if ((outcome = step.outcome).done) {
-      results_.failed_iteration = p + 1;
+    Step step;
+    if (!(outcome = SolveLqGame(p)).done) outcome = (step = LineSearch(p, step_start)).outcome;
+    if (outcome.done) {
+      if (outcome.status != SolveStatus::kTimeLimit) results_.failed_iteration = p + 1;
       break;
     }
     lq_game_built = step.lq_game_built;
@@ -489,8 +533,8 @@ void IlqSolver::Run(Clock::time_point start) {
   }
   results_.status = outcome.status;
   results_.message = std::move(outcome.message);
-  const bool return_best = results_.status == SolveStatus::kTimeLimit && best_iteration > 0;
-  const int returned = return_best ? best_iteration : results_.iterations;
+  const bool return_best = results_.status == SolveStatus::kTimeLimit;
+  const int returned = return_best && best_iteration > 0 ? best_iteration : results_.iterations;
   results_.returned_iteration = returned;
   results_.trajectory = return_best ? ws.best : ws.current;
   results_.feedback = return_best ? ws.best_feedback : ws.strategy.P;
@@ -507,7 +551,7 @@ void IlqSolver::Run(Clock::time_point start) {
     results_.stationarity.setConstant(kNaN);
     results_.gradient_norms.setConstant(kNaN);
   }
-  results_.solve_time_s = SecondsSince(start);
+  results_.solve_time_s = Now() - start;
 }
 
 }  // namespace flinq

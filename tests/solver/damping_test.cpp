@@ -6,69 +6,19 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <memory>
 #include <vector>
 
-#include "flinq/models/joint_dynamics.hpp"
-#include "flinq/models/linear_dynamics.hpp"
 #include "flinq/solver/ilq_solver.hpp"
 #include "support/games.hpp"
 
 namespace flinq {
 namespace {
 
-/// ℓ_i = ½u_i² per stage and ℓ_i^K = −¼(x_1 + x_2)²: each player's own problem is convex
-/// (input Hessian 1 − ½ > 0) but with one step of x⁺ = x + u the players' joint first-order
-/// system [[½, −½], [−½, ½]] is singular.
-class SharedTargetCost final : public PlayerCostModel {
- public:
-  SharedTargetCost(GameDims dims, int player) : dims_(std::move(dims)), player_(player) {}
-  const GameDims& dims() const override { return dims_; }
-  bool ReadsInput(int j) const override { return j == player_; }
-  double StageCost(double, const VectorCRef&, const VectorCRef& u, CostData&) const override {
-    return 0.5 * u(player_) * u(player_);
-  }
-  double TerminalCost(double, const VectorCRef& x, CostData&) const override {
-    return -0.25 * (x(0) + x(1)) * (x(0) + x(1));
-  }
-  void QuadraticizeStage(double, const VectorCRef&, const VectorCRef& u, StageQuadratic& out,
-                         CostData&) const override {
-    out.SetZero();
-    out.R[player_](0, 0) = 1.0;
-    out.r[player_](0) = u(player_);
-  }
-  void QuadraticizeTerminal(double, const VectorCRef& x, MatrixRef Q, VectorRef l,
-                            CostData&) const override {
-    Q.setConstant(-0.5);
-    l.setConstant(-0.5 * (x(0) + x(1)));
-  }
-
- private:
-  GameDims dims_;
-  int player_;
-};
-
-std::shared_ptr<GameProblem> SingularLqGame() {
-  auto integrator = std::make_shared<LinearDynamics>(
-      LinearDynamics::Continuous(Matrix::Zero(1, 1), Matrix::Ones(1, 1)));
-  auto problem = std::make_shared<GameProblem>();
-  problem->dynamics = std::make_shared<JointDynamics>(
-      std::vector<std::shared_ptr<const ControlAffineDynamics>>{integrator, integrator},
-      Discretization{1.0, Integrator::kEuler, 1});
-  for (int i = 0; i < 2; ++i) {
-    problem->costs.push_back(std::make_shared<SharedTargetCost>(problem->dynamics->dims(), i));
-  }
-  problem->initial_state = Vector::Zero(2);
-  problem->initial_state(0) = 1.0;  // not stationary at zero inputs: a step is needed
-  problem->horizon = 1;
-  return problem;
-}
-
 TEST(Damping, ASingularLqStepIsRetriedDampedInsteadOfEndingTheSolve) {
   IlqOptions undamped;
   undamped.adaptive_damping = false;
   undamped.max_iterations = 5;
-  IlqSolver plain(SingularLqGame(), undamped);
+  IlqSolver plain(testing::SingularLqGame(), undamped);
   const IlqResults& failed = plain.Solve();
   EXPECT_EQ(failed.status, SolveStatus::kNumericalFailure);
   EXPECT_EQ(failed.failed_iteration, 1);
@@ -76,7 +26,7 @@ TEST(Damping, ASingularLqStepIsRetriedDampedInsteadOfEndingTheSolve) {
 
   IlqOptions damped = undamped;
   damped.adaptive_damping = true;
-  IlqSolver solver(SingularLqGame(), damped);
+  IlqSolver solver(testing::SingularLqGame(), damped);
   const IlqResults& results = solver.Solve();
   EXPECT_NE(results.status, SolveStatus::kNumericalFailure) << results.message;
   EXPECT_GE(results.iterations, 1);

@@ -5,11 +5,9 @@
 
 #include <gtest/gtest.h>
 
-#include <chrono>
 #include <cmath>
 #include <limits>
 #include <random>
-#include <thread>
 #include <vector>
 
 #include "flinq/core/check.hpp"
@@ -240,45 +238,6 @@ TEST(IlqSolver, ReportsNumericalFailureWhenEveryTrialRolloutIsNotFinite) {
   EXPECT_EQ(results.failed_iteration, 1);
   EXPECT_NE(results.message.find("not finite"), std::string::npos) << results.message;
   EXPECT_TRUE(results.trajectory.states.allFinite()) << "the last finite iterate is returned";
-}
-
-TEST(IlqSolver, TimeLimitReturnsTheIterateClosestToStationarity) {
-  IlqOptions options;
-  options.convergence_tolerance = 1e-12;  // never converges: only the budget ends the solve
-  options.max_time_s = 0.05;
-  IlqSolver solver(TwoUnicyclesSwapping(), options);
-  // Each iteration takes at least 5 ms, so the budget ends the solve after a few of them.
-  std::vector<Trajectory> iterates(options.max_iterations + 1, solver.Solve().trajectory);
-  solver.SetIterationCallback([&](const IterationRecord& record, const Trajectory& trajectory) {
-    iterates[record.iteration] = trajectory;
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  });
-  const IlqResults& results = solver.Solve();
-  ASSERT_EQ(results.status, SolveStatus::kTimeLimit) << results.message;
-  ASSERT_GE(results.iterations, 2);
-  int closest = 1;  // the evaluated iterate after a step with the smallest max_i σ_i
-  for (int p = 1; p <= results.iterations; ++p) {
-    if (results.log[p].stationarity < results.log[closest].stationarity) closest = p;
-  }
-  EXPECT_EQ(results.returned_iteration, closest);
-  EXPECT_EQ(results.trajectory.states, iterates[closest].states);
-  EXPECT_EQ(results.player_costs, results.cost_log.col(closest));
-}
-
-// Iterations of ~30 ms under a 90 ms budget: after two (~60 ms) a third would end past it, so
-// the solve stops there instead of overrunning (it used to check only the elapsed time).
-TEST(IlqSolver, ATimeLimitedSolveStartsNoIterationItCannotFinish) {
-  IlqOptions options;
-  options.convergence_tolerance = 1e-12;  // never converges: only the budget ends the solve
-  options.max_time_s = 0.09;
-  IlqSolver solver(TwoUnicyclesSwapping(), options);
-  solver.SetIterationCallback([](const IterationRecord&, const Trajectory&) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(30));
-  });
-  const IlqResults& results = solver.Solve();
-  ASSERT_EQ(results.status, SolveStatus::kTimeLimit) << results.message;
-  EXPECT_GE(results.iterations, 1);
-  EXPECT_LE(results.solve_time_s, options.max_time_s);
 }
 
 TEST(IlqSolver, PhaseTimesAddUpToAtMostTheSolveTime) {

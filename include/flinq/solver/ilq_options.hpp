@@ -86,8 +86,12 @@ struct IlqOptions {
   /// d = 0.1, 1, 10, … up to 1e6 (Levenberg–Marquardt); d then falls tenfold per iteration.
   /// Off: such a step ends the solve.
   bool adaptive_damping{true};
-  /// Wall-clock budget: the solve stops with kTimeLimit before an iteration as long as the
-  /// longest so far would end past it (the clock is read between iterations only).
+  /// Wall-clock budget (on IlqSolver's clock): the solve stops with kTimeLimit before any
+  /// piece of work that, as long as the longest of its kind so far in the solve, would end past
+  /// it. The pieces: evaluating an iterate (its LQ game and σ_i), one LQ solve (each rung of the
+  /// damping ladder, and the second-order test's), one line-search trial with the record of the
+  /// iterate it may become (its costs and the iteration callback). An overrun is what one piece
+  /// takes beyond the longest of its kind before it (docs/mpc.md, "The budget").
   double max_time_s{std::numeric_limits<double>::infinity()};
 
   /// Switches to the paper's protocol: fixed η0, the trajectory-change test, no stall

@@ -2,7 +2,6 @@
 // Iterative LQ games: the baseline of Fridovich-Keil et al. (ICRA 2020, arXiv 1909.04694).
 #pragma once
 
-#include <chrono>
 #include <functional>
 #include <memory>
 #include <string>
@@ -74,6 +73,14 @@ class IlqSolver {
   using IterationCallback = std::function<void(const IterationRecord&, const Trajectory&)>;
   void SetIterationCallback(IterationCallback callback) { callback_ = std::move(callback); }
 
+  /// Seconds on a clock that never goes back, from any origin. The solver reads its budget,
+  /// its log's times and its phase times from it.
+  using Clock = std::function<double()>;
+  /// Replaces std::chrono::steady_clock (an empty clock restores it): a test's clock makes the
+  /// budget's checks deterministic. It must not allocate if the caller wants an
+  /// allocation-free loop.
+  void SetClock(Clock clock);
+
   const GameProblem& problem() const { return *problem_; }
   const IlqOptions& options() const { return options_; }
 
@@ -94,9 +101,20 @@ class IlqSolver {
     Outcome outcome;            ///< done when no trial was accepted
   };
 
-  using Clock = std::chrono::steady_clock;
-  /// The iteration, timed from `start`, when the solve began (before its initial rollout).
-  void Run(Clock::time_point start);
+  /// The longest piece of each kind of work of the current solve so far (s): the budget's
+  /// checks start no piece that, as long as the longest of its kind, would end past max_time_s.
+  struct LongestWork {
+    double evaluation_s{0.0};  ///< the LQ game and σ_i at an iterate (the LQ game if not built)
+    double lq_solve_s{0.0};    ///< one LQ solve (a rung of the damping ladder)
+    double trial_s{0.0};       ///< one line-search trial (its rollout and, if tested, its σ_i)
+    double record_s{0.0};      ///< recording an accepted iterate: its costs and the callback
+  };
+
+  double Now() const { return clock_(); }
+  /// Whether work started at `now` and lasting `duration_s` would end past the budget.
+  bool WouldOverrun(double now, double duration_s) const { return now + duration_s > deadline_s_; }
+  /// The iteration, timed from `start` (Now()), when the solve began (before its initial rollout).
+  void Run(double start);
   void SetInitialState(const VectorCRef& x0);
   /// Rolls out u = û − P(x − x̂) − η α about `reference` into `out`; false if not finite.
   bool Rollout(const Trajectory& reference, double step, Trajectory& out);
@@ -115,11 +133,13 @@ class IlqSolver {
   /// Lowers the damping of singular steps tenfold, to 0 below its smallest value.
   void RelaxDamping();
   /// Solves the LQ game built at iterate p, damped; under adaptive_damping a singular or
-  /// non-finite solve is retried with more damping.
+  /// non-finite solve is retried with more damping. kTimeLimit if the budget has no room for
+  /// another solve.
   Outcome SolveLqGame(int p);
   LqSolveStatus SolveDamped(double damping);
   /// Backtracks from `initial_step` until a trial is finite, admissible and in the trust
   /// region, and (stationarity_backtracks > 0) lowers max_i σ_i below the current's.
+  /// kTimeLimit if the budget has no room for another trial.
   Step LineSearch(int p, double initial_step);
   /// max_i σ_i of the trial, from the LQ game built at it.
   double TrialStationarity();
@@ -137,6 +157,9 @@ class IlqSolver {
   StationarityEvaluator stationarity_;
   IlqResults results_;
   IterationCallback callback_;
+  Clock clock_;
+  double deadline_s_{0.0};  ///< the current solve's start plus max_time_s, on clock_
+  LongestWork longest_;
 };
 
 }  // namespace flinq
