@@ -458,7 +458,7 @@ class Planner:
 
     @property
     def budget_margin_s(self) -> float:
-        """The median iteration of the first plan's solve (at most half the budget), kept free
+        """The first plan's LQ-solve time per iteration (at most half the budget), kept free
         in every replan's budget."""
         return self._native.budget_margin_s()
 

@@ -43,7 +43,7 @@ class Planner {
 
   /// The replans' solver options (max_time_s: the budget less the margin, after the first plan).
   IlqOptions solver_options() const;
-  /// The longest iteration of the first plan's solve, kept free in every replan's budget.
+  /// The first plan's LQ-solve time per iteration, kept free in every replan's budget.
   double budget_margin_s() const;
   /// The solver's game's dimensions: of (ξ, z) for the flat solver.
   const GameDims& dims() const { return planner_.receding_problem()->dims(); }

@@ -38,7 +38,7 @@ def test_the_plan_has_the_documented_shapes(solver):
     planner = flinq.Planner(game, solver, budget_ms=50)
     assert planner.options["max_time_s"] == 1e-3 * 50 and planner.budget_margin_s == 0
     plan = planner.plan(game.initial_time, game.initial_state)
-    # The replans keep the first solve's median iteration free (docs/mpc.md, "The budget").
+    # The replans keep the cold LQ-solve time per iteration free (docs/mpc.md, "The budget").
     margin = planner.budget_margin_s
     assert 0 < margin < 1e-3 * 50
     assert planner.options["max_time_s"] == 1e-3 * 50 - margin

@@ -248,19 +248,12 @@ const Plan& RecedingHorizonPlanner::Replan(double t, const VectorCRef& x_measure
 }
 
 void RecedingHorizonPlanner::ReserveBudgetMargin(const IlqResults& cold) {
-  // The solver keeps room for its longest iteration so far, but a replan's first iteration has
-  // no history: the replans keep a typical (the median) cold iteration free, at most half the
-  // budget, so that a slow cold start cannot leave the replans no time.
-  std::vector<double> iteration_times;  // the first plan only: it may allocate
-  for (std::size_t p = 1; p < cold.log.size(); ++p) {
-    iteration_times.push_back(cold.log[p].time_s - cold.log[p - 1].time_s);
-  }
-  double typical = 0.0;
-  if (!iteration_times.empty()) {
-    auto middle = iteration_times.begin() + iteration_times.size() / 2;
-    std::nth_element(iteration_times.begin(), middle, iteration_times.end());
-    typical = *middle;
-  }
+  // The solver starts no piece of work (an LQ solve, a line-search trial, an iterate's
+  // evaluation) that, as long as its longest so far, would end past its budget, so it overruns
+  // by at most what one piece takes beyond that; the replans keep a typical piece free for it,
+  // the cold solve's mean LQ solve (one per iteration and the second-order test's), at most
+  // half the budget, and for the replan's work outside the solve (docs/mpc.md, "The budget").
+  const double typical = cold.phase_times.lq_solve_s / (cold.iterations + 1);
   budget_margin_s_ = std::min(typical, 0.5 * options_.budget_s);
   warm_options_.max_time_s =
       std::max(options_.budget_s - budget_margin_s_, kMinimumSolveBudgetS);

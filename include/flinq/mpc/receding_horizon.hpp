@@ -104,8 +104,9 @@ class RecedingHorizonPlanner {
   std::shared_ptr<const GameProblem> receding_problem() const { return receding_problem_; }
   /// The replans' solver options: max_time_s is budget_s less budget_margin_s().
   const IlqOptions& warm_options() const { return warm_options_; }
-  /// The median iteration of the first solve (s), at most half the budget, kept free in every
-  /// replan's budget.
+  /// The first solve's LQ-solve time per iteration (s), at most half the budget, kept free in
+  /// every replan's budget for the solver's overrun (at most one piece of work) and the
+  /// replan's work outside the solve.
   double budget_margin_s() const { return budget_margin_s_; }
   /// The solver's state ξ = ξ(x) (flat) or x itself.
   void ToSolverState(const VectorCRef& x, VectorRef state) const;
