@@ -32,7 +32,11 @@ class WindowedCost final : public PlayerCostModel {
 
   const GameDims& dims() const override { return inner_->dims(); }
   bool ReadsInput(int j) const override { return inner_->ReadsInput(j); }
+  bool ReadsState(int index) const override { return inner_->ReadsState(index); }
   std::unique_ptr<CostData> CreateData() const override { return inner_->CreateData(); }
+  void ShareScratch(CostData& data, CostData& other) const override {
+    inner_->ShareScratch(data, other);
+  }
   void Start(const VectorCRef& /*x0*/, CostData& data) const override {
     inner_->Start(*game_start_, data);
   }
