@@ -243,6 +243,7 @@ class Result:
     message: str
     iterations: int
     returned_iteration: int
+    saddle_escapes: int  #: restarts from a saddle (docs/algorithm.md); the log is the last run's
     failed_iteration: Optional[int]
     solve_time_s: float
     phase_times_s: dict[str, float]
@@ -295,7 +296,7 @@ class Result:
         log = IterationLog(**{key: _frozen(value) for key, value in fields["log"].items()})
         scalars = {key: fields[key] for key in (
             "solver", "status", "message", "iterations", "returned_iteration",
-            "failed_iteration", "solve_time_s", "phase_times_s", "options", "minimum_distance")}
+            "saddle_escapes", "failed_iteration", "solve_time_s", "phase_times_s", "options", "minimum_distance")}
         return cls(game=game, alpha=alpha, log=log, players=players, _native=native,
                    **arrays, **scalars)
 

@@ -113,7 +113,7 @@ py::dict SolutionFields(const Solution& solution) {
   return py::dict(
       "solver"_a = ToString(outcome.solver), "status"_a = ToString(r.status),
       "message"_a = r.message, "iterations"_a = r.iterations,
-      "returned_iteration"_a = r.returned_iteration,
+      "returned_iteration"_a = r.returned_iteration, "saddle_escapes"_a = r.saddle_escapes,
       "failed_iteration"_a = r.failed_iteration >= 0 ? py::cast(r.failed_iteration) : py::none(),
       "solve_time_s"_a = r.solve_time_s,
       "phase_times_s"_a = py::dict("linearize"_a = t.linearize_s,

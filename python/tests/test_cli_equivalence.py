@@ -22,6 +22,7 @@ def test_bundled_game_matches_cli(name, solver, cli_result):
     assert result.message == expected["message"]
     assert result.iterations == expected["iterations"]
     assert result.returned_iteration == expected["returned_iteration"]
+    assert result.saddle_escapes == expected["saddle_escapes"]
     assert result.failed_iteration == expected.get("failed_iteration")
     assert result.minimum_distance == expected["minimum_distance"]
     assert result.options["eta0"] == expected["options"]["eta0"]
