@@ -7,23 +7,17 @@ same replans' solves on the thread's CPU clock, which the load does not stretch.
 
 Usage, from the repository root after building with -DFLINQ_BUILD_BENCHMARKS=ON:
   python3 bench/budget_table.py BUILD_DIR"""
-import json
 import os
-import subprocess
 import sys
-import tempfile
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "scripts"))
+from benchmark_json import benchmark_rows  # noqa: E402
 from certificate_table import measured_at  # noqa: E402
 
 build = sys.argv[1]
-with tempfile.NamedTemporaryFile(suffix=".json") as out:
-    subprocess.run([os.path.join(build, "bench", "flinq_bench"),
-                    "--benchmark_filter=BudgetedReplan|BudgetedWarmSolve",
-                    "--benchmark_min_time=2",
-                    f"--benchmark_out={out.name}", "--benchmark_out_format=json"],
-                   stdout=subprocess.DEVNULL, check=True)
-    rows = json.load(open(out.name))["benchmarks"]
+rows = benchmark_rows(os.path.join(build, "bench", "flinq_bench"),
+                      "--benchmark_filter=BudgetedReplan|BudgetedWarmSolve",
+                      "--benchmark_min_time=2")
 load = os.getloadavg()[0]
 print(f"Measured at commit {measured_at()} by `python3 bench/budget_table.py build` "
       f"(load average {load:.1f} at the end; the replans on the wall clock, their solves on "

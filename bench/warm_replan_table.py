@@ -5,23 +5,17 @@ every bundled game and solver, CPU-time medians of 3 repetitions, one thread.
 
 Usage, from the repository root after building with -DFLINQ_BUILD_BENCHMARKS=ON:
   python3 bench/warm_replan_table.py BUILD_DIR"""
-import json
 import os
-import subprocess
 import sys
-import tempfile
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "scripts"))
+from benchmark_json import benchmark_rows  # noqa: E402
 from certificate_table import measured_at  # noqa: E402
 
 build = sys.argv[1]
-with tempfile.NamedTemporaryFile(suffix=".json") as out:
-    subprocess.run([os.path.join(build, "bench", "flinq_bench"),
-                    "--benchmark_filter=ColdSolve|WarmReplan", "--benchmark_min_time=0.2",
-                    "--benchmark_repetitions=3", "--benchmark_report_aggregates_only=true",
-                    f"--benchmark_out={out.name}", "--benchmark_out_format=json"],
-                   stdout=subprocess.DEVNULL, check=True)
-    rows = json.load(open(out.name))["benchmarks"]
+rows = benchmark_rows(os.path.join(build, "bench", "flinq_bench"),
+                      "--benchmark_filter=ColdSolve|WarmReplan", "--benchmark_min_time=0.2",
+                      "--benchmark_repetitions=3", "--benchmark_report_aggregates_only=true")
 scale = {"ns": 1e-6, "us": 1e-3, "ms": 1.0, "s": 1e3}
 median = {r["run_name"]: r for r in rows if r.get("aggregate_name") == "median"}
 print(f"Measured at commit {measured_at()} by `python3 bench/warm_replan_table.py build` "

@@ -5,24 +5,20 @@ textbook dense LQ solver measured in the same run; the whole `flinq reproduce` t
 
 Usage, from the repository root after building with -DFLINQ_BUILD_BENCHMARKS=ON:
   python3 scripts/performance_table.py BUILD_DIR"""
-import json
 import os
 import subprocess
 import sys
 import tempfile
 import time
 
+from benchmark_json import benchmark_rows
 from certificate_table import measured_at
 
 
 def medians(binary, pattern):
     """{benchmark name: (median CPU time in s, its counters)} of one benchmark binary."""
-    with tempfile.NamedTemporaryFile(suffix=".json") as out:
-        subprocess.run([binary, f"--benchmark_filter={pattern}", "--benchmark_repetitions=5",
-                        "--benchmark_report_aggregates_only=true", "--benchmark_min_time=0.2",
-                        f"--benchmark_out={out.name}", "--benchmark_out_format=json"],
-                       stdout=subprocess.DEVNULL, check=True)
-        rows = json.load(open(out.name))["benchmarks"]
+    rows = benchmark_rows(binary, f"--benchmark_filter={pattern}", "--benchmark_repetitions=5",
+                          "--benchmark_report_aggregates_only=true", "--benchmark_min_time=0.2")
     scale = {"ns": 1e-9, "us": 1e-6, "ms": 1e-3, "s": 1.0}
     return {r["run_name"]: (r["cpu_time"] * scale[r["time_unit"]], r)
             for r in rows if r.get("aggregate_name") == "median"}
