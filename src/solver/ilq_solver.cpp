@@ -179,10 +179,15 @@ bool IlqSolver::WithinTrustRegion(const Trajectory& trial, const Trajectory& ref
   return true;
 }
 
-void IlqSolver::EvaluateStationarity(int p) {
+void IlqSolver::EvaluateStationarity(int p, bool evaluated_in_line_search) {
   IlqWorkspace& ws = workspace_;
-  stationarity_.Evaluate(ws.lq_game, ws.strategy.P, ws.cost_history.col(p),
-                         ws.gradient_history.col(p), ws.stationarity_history.col(p));
+  if (evaluated_in_line_search) {  // the same evaluation of the same LQ game and gains
+    ws.gradient_history.col(p) = ws.trial_gradients;
+    ws.stationarity_history.col(p) = ws.trial_stationarity;
+  } else {
+    stationarity_.Evaluate(ws.lq_game, ws.strategy.P, ws.cost_history.col(p),
+                           ws.gradient_history.col(p), ws.stationarity_history.col(p));
+  }
   const double measure = ws.stationarity_history.col(p).maxCoeff();
   results_.log[p].stationarity = measure;
   // Polishing's stall test compares only the undamped iterates with the damped fixed point.
@@ -404,7 +409,12 @@ void IlqSolver::Run(Clock::time_point start) {
   double best_measure = kInfinity;
 
   auto record = [&](int p, const Step& step, double change) {
-    ComputeCosts(ws.current, ws.cost_history.col(p));
+    // An accepted trial whose LQ game the line search built was costed there.
+    if (step.lq_game_built) {
+      ws.cost_history.col(p) = ws.trial_costs;
+    } else {
+      ComputeCosts(ws.current, ws.cost_history.col(p));
+    }
     ws.stationarity_history.col(p).setConstant(kNaN);
     ws.gradient_history.col(p).setConstant(kNaN);
     results_.log.push_back(
@@ -437,7 +447,7 @@ void IlqSolver::Run(Clock::time_point start) {
     }
     NoMallocScope no_malloc;
     if (!lq_game_built) BuildLqGame(ws.current, times);
-    EvaluateStationarity(p);
+    EvaluateStationarity(p, lq_game_built);
     RelaxDamping();
     if (std::isfinite(options_.max_time_s) && p > 0 &&
         results_.log[p].stationarity < best_measure) {

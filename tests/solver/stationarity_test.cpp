@@ -5,6 +5,7 @@
 
 #include <random>
 #include <string>
+#include <vector>
 
 #include "flinq/scenarios/bundled.hpp"
 #include "flinq/scenarios/circle_crossing.hpp"
@@ -57,6 +58,30 @@ TEST_P(Stationarity, GradientNormEqualsCertifierResidual) {
       EXPECT_EQ(results.gradient_norm_log(i, results.iterations), results.gradient_norms(i));
     }
     EXPECT_EQ(results.log.back().stationarity, results.stationarity.maxCoeff());
+  }
+}
+
+// Each iterate's logged J_i are its own: the line search's costs of an accepted trial, which
+// the solver keeps instead of costing the iterate again, are those of the trial it accepted
+// (and without trial evaluations, stationarity_backtracks = 0, the iterate is costed).
+TEST_P(Stationarity, EveryLoggedCostIsThatOfItsIterate) {
+  GameData data = problem_->CreateData();
+  problem_->Start(problem_->initial_state, data);
+  Vector costs(problem_->dims().num_players());
+  for (int backtracks : {options_.stationarity_backtracks, 0}) {
+    IlqOptions options = options_;
+    options.stationarity_backtracks = backtracks;
+    std::vector<Trajectory> iterates;
+    IlqSolver solver(problem_, options);
+    solver.SetIterationCallback(
+        [&](const IterationRecord&, const Trajectory& iterate) { iterates.push_back(iterate); });
+    const IlqResults& results = solver.Solve();
+    ASSERT_EQ(static_cast<int>(iterates.size()), results.cost_log.cols());
+    for (std::size_t p = 0; p < iterates.size(); ++p) {
+      problem_->Costs(iterates[p], costs, data);
+      EXPECT_EQ(costs, results.cost_log.col(static_cast<int>(p)))
+          << "iterate " << p << ", stationarity_backtracks " << backtracks;
+    }
   }
 }
 

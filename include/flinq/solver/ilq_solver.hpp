@@ -103,8 +103,9 @@ class IlqSolver {
   /// Every J_i of the trajectory, timed as the costs phase.
   void ComputeCosts(const Trajectory& trajectory, VectorRef costs);
   void BuildLqGame(const Trajectory& trajectory, PhaseTimes& times);
-  /// σ_i and ‖∇_{u_i} J_i‖ of iterate p from the LQ game just built at it.
-  void EvaluateStationarity(int p);
+  /// σ_i and ‖∇_{u_i} J_i‖ of iterate p from the LQ game just built at it, or copied from
+  /// the line search's evaluation of the accepted trial.
+  void EvaluateStationarity(int p, bool evaluated_in_line_search);
   /// A stall at iterate p raises the persistent damping a rung of DampingLadder and restarts
   /// the stall window, unless stall_damping stalls were already met so; false then.
   bool DampStall(int p);
