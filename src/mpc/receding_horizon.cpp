@@ -17,6 +17,10 @@ using Clock = std::chrono::steady_clock;
 /// rollout of the shifted plan from the measured state.
 constexpr double kMinimumSolveBudgetS = 1e-9;
 
+/// Un-backtracked full steps a solve must end with (all of them, if it took fewer) for the next
+/// replan to start with a full step.
+constexpr int kFullStepsToCarry = 2;
+
 /// A cost of the planner's game: evaluated at window_start + t, since the receding game runs
 /// on its own grid t = k·dt and the planner moves the window by setting *window_start before
 /// each solve; and started at the scenario's start whatever state a replan starts from, since
@@ -135,7 +139,8 @@ RecedingHorizonPlanner::RecedingHorizonPlanner(const Scenario& scenario, Planner
       options_(options),
       warm_options_(solver_options),
       first_options_(solver_options),
-      window_start_(std::make_shared<double>(0.0)) {
+      window_start_(std::make_shared<double>(0.0)),
+      warm_first_step_(solver_options.initial_step) {
   options_.Validate();
   if (options_.solver == SolverKind::kFlat) {
     FLINQ_THROW_UNLESS(scenario.flat.problem != nullptr,
@@ -235,8 +240,10 @@ const Plan& RecedingHorizonPlanner::Replan(double t, const VectorCRef& x_measure
       *window_start_ =
           options_.time_reference == TimeReference::kAbsolute ? t : game_->initial_time;
     }
+    if (!first) solver->SetFirstStep(warm_first_step_);
     results =
         first ? &solver->Solve(state_) : &solver->Solve(state_, warm_.nominal, warm_.feedback);
+    warm_first_step_ = NextWarmFirstStep(*results);
   }
   if (first && results != nullptr) ReserveBudgetMargin(*results);
   Accept(results, first);
@@ -264,6 +271,20 @@ void RecedingHorizonPlanner::ReserveBudgetMargin(const IlqResults& cold) {
   budget_margin_s_ = std::min(typical, 0.5 * options_.budget_s);
   warm_options_.max_time_s =
       std::max(options_.budget_s - budget_margin_s_, kMinimumSolveBudgetS);
+}
+
+double RecedingHorizonPlanner::NextWarmFirstStep(const IlqResults& results) const {
+  // A solve that converged with full un-backtracked steps ended where the full step converges
+  // (Newton-like); the next replan's game is this one moved by a step, its warm start this
+  // solution shifted, so it starts with the full step too. After anything else: η0.
+  const double eta0 = warm_options_.initial_step;
+  if (!results.converged()) return eta0;
+  if (results.iterations == 0) return warm_first_step_;  // no step: nothing learned
+  const int steps = std::min(kFullStepsToCarry, results.iterations);
+  for (int p = results.iterations - steps + 1; p <= results.iterations; ++p) {
+    if (results.log[p].step_size != 1.0 || results.log[p].backtracks > 0) return eta0;
+  }
+  return 1.0;
 }
 
 void RecedingHorizonPlanner::ShiftPlan(int elapsed, int horizon) {

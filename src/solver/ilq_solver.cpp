@@ -64,6 +64,7 @@ IlqWorkspace::IlqWorkspace(const GameProblem& problem, int max_log)
 IlqSolver::IlqSolver(std::shared_ptr<const GameProblem> problem, IlqOptions options)
     : problem_(std::move(problem)),
       options_((Validated(problem_), std::move(options))),
+      first_step_(options_.initial_step),
       workspace_(*problem_, options_.max_iterations + 1),
       lq_solver_(problem_->dims(), problem_->horizon),
       stationarity_(problem_->dims()) {
@@ -74,6 +75,11 @@ IlqSolver::IlqSolver(std::shared_ptr<const GameProblem> problem, IlqOptions opti
   results_.stationarity = results_.player_costs;
   results_.gradient_norms = results_.player_costs;
   results_.log.reserve(options_.max_iterations + 1);
+}
+
+void IlqSolver::SetFirstStep(double step) {
+  FLINQ_THROW_UNLESS(step > 0.0 && step <= 1.0, "the first step must lie in (0, 1], got " << step);
+  first_step_ = step;
 }
 
 void IlqSolver::SetInitialState(const VectorCRef& x0) {
@@ -433,7 +439,7 @@ void IlqSolver::Run(Clock::time_point start) {
     }
   }
   if (outcome.done) results_.failed_iteration = 0;
-  double step_start = options_.initial_step;
+  double step_start = first_step_;
   bool lq_game_built = false;  // the LQ game at the current iterate is already built
   double longest_iteration_s = 0.0;  // the budget must hold one more iteration this long
   for (int p = 0; !outcome.done; ++p) {

@@ -72,6 +72,45 @@ TEST(ShrinkingHorizon, ReplanFromThePredictedStateConvergesInAtMostTwoIterations
   }
 }
 
+// A solve that converged with full steps hands the next replan a full first step: the flat
+// intersection (η0 = 0.25) then replans from the prediction in at most 2 iterations, where
+// η0, 2η0, 4η0 took 3 or 4 (docs/mpc.md, "The warm start").
+TEST(RecedingHorizon, ConvergingWithFullStepsStartsTheNextReplanWithOne) {
+  const Scenario scenario = LoadScenario("intersection");
+  PlannerOptions planner;
+  planner.solver = SolverKind::kFlat;
+  const IlqOptions options = Options(scenario, planner.solver);
+  ASSERT_LT(options.initial_step, 1.0);
+  RecedingHorizonPlanner rh(scenario, planner, options);
+  const GameProblem& game = *scenario.baseline;
+  ASSERT_EQ(rh.Replan(game.time(0), game.initial_state).status, PlanStatus::kConverged);
+  EXPECT_EQ(rh.warm_first_step(), 1.0);
+  for (int s = 1; s <= 10; ++s) {
+    const Plan& plan = rh.Replan(game.time(s), rh.plan().states.col(1));
+    ASSERT_EQ(plan.status, PlanStatus::kConverged) << "step " << s;
+    EXPECT_LE(plan.iterations, 2) << "step " << s;
+    EXPECT_EQ(rh.warm_first_step(), 1.0) << "step " << s;
+  }
+}
+
+// Where the solves end with a backtracked or partial step (the baseline two_unicycles, whose
+// full steps cycle near its equilibrium), every replan starts at the game's η0.
+TEST(RecedingHorizon, OtherwiseTheNextReplanStartsAtEta0) {
+  const Scenario scenario = LoadScenario("two_unicycles");
+  PlannerOptions planner;
+  planner.solver = SolverKind::kBaseline;
+  const IlqOptions options = Options(scenario, planner.solver);
+  ASSERT_LT(options.initial_step, 1.0);
+  RecedingHorizonPlanner rh(scenario, planner, options);
+  const GameProblem& game = *scenario.baseline;
+  ASSERT_EQ(rh.Replan(game.time(0), game.initial_state).status, PlanStatus::kConverged);
+  for (int s = 1; s <= 10; ++s) {
+    EXPECT_EQ(rh.warm_first_step(), options.initial_step) << "step " << s;
+    EXPECT_EQ(rh.Replan(game.time(s), rh.plan().states.col(1)).status, PlanStatus::kConverged)
+        << "step " << s;
+  }
+}
+
 // The warm start is the previous plan shifted by the elapsed steps; its extension holds the
 // last input and gain and steps the game's own dynamics.
 TEST(RecedingHorizon, WarmStartIsThePreviousPlanShiftedAndExtended) {
@@ -227,12 +266,14 @@ TEST(RecedingHorizon, AReplanAllocatesNothingBeyondItsSolve) {
     Vector x = game.initial_state, u(game.dims().nu()), state(rh.plan().nominal.states.rows());
     const auto data = game.dynamics->CreateData();
     for (int k = 0; k < 8; ++k) {
+      const double first_step = rh.warm_first_step();
       const std::size_t before = testing::AllocationCount();
       rh.Replan(game.time(k), x);
       const std::size_t planner_allocations = testing::AllocationCount() - before;
       if (k == 0) mirror = std::make_unique<IlqSolver>(rh.receding_problem(), rh.warm_options());
       if (k > 0) {
         rh.ToSolverState(x, state);
+        mirror->SetFirstStep(first_step);
         const std::size_t mirror_before = testing::AllocationCount();
         const IlqResults& r = mirror->Solve(state, rh.warm_start(), rh.warm_feedback());
         const std::size_t mirror_allocations = testing::AllocationCount() - mirror_before;

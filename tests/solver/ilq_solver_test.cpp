@@ -308,6 +308,26 @@ TEST(IlqSolver, WarmStartFromASolutionConvergesAtOnce) {
   EXPECT_THROW(solver.Solve(wrong), InvalidArgument);
 }
 
+// SetFirstStep moves the first line search's start; η0 stays the options' (the floor after a
+// backtrack), and a step outside (0, 1] is refused.
+TEST(IlqSolver, TheFirstLineSearchStartsAtTheSetFirstStep) {
+  const auto problem = TwoUnicyclesSwapping();
+  IlqOptions options;
+  options.initial_step = 0.25;
+  options.max_iterations = 1;
+  IlqSolver solver(problem, options);
+  const IlqResults& at_eta0 = solver.Solve();
+  ASSERT_EQ(at_eta0.log[1].backtracks, 0);
+  EXPECT_EQ(at_eta0.log[1].step_size, 0.25);
+  solver.SetFirstStep(0.5);
+  const IlqResults& at_half = solver.Solve();
+  ASSERT_EQ(at_half.log[1].backtracks, 0);
+  EXPECT_EQ(at_half.log[1].step_size, 0.5);
+  EXPECT_EQ(solver.options().initial_step, 0.25);
+  EXPECT_THROW(solver.SetFirstStep(0.0), InvalidArgument);
+  EXPECT_THROW(solver.SetFirstStep(1.5), InvalidArgument);
+}
+
 TEST(IlqSolver, RepeatedSolvesAreBitIdentical) {
   const auto problem = TwoUnicyclesSwapping();
   IlqSolver a(problem, IlqOptions{}), b(problem, IlqOptions{});

@@ -104,6 +104,9 @@ class RecedingHorizonPlanner {
   std::shared_ptr<const GameProblem> receding_problem() const { return receding_problem_; }
   /// The replans' solver options: max_time_s is budget_s less budget_margin_s().
   const IlqOptions& warm_options() const { return warm_options_; }
+  /// The step size the next replan's solve starts its first line search at: 1 after a solve
+  /// that converged with full steps, else the game's η0.
+  double warm_first_step() const { return warm_first_step_; }
   /// The median iteration of the first solve (s), at most half the budget, kept free in every
   /// replan's budget.
   double budget_margin_s() const { return budget_margin_s_; }
@@ -119,6 +122,8 @@ class RecedingHorizonPlanner {
   void Accept(const IlqResults* results, bool first);
   void MapStates(Plan& plan);
   void ReserveBudgetMargin(const IlqResults& cold);
+  /// The first step of the next warm solve after `results` (docs/mpc.md, "The warm start").
+  double NextWarmFirstStep(const IlqResults& results) const;
 
   const Scenario& scenario_;
   PlannerOptions options_;
@@ -133,6 +138,7 @@ class RecedingHorizonPlanner {
   bool started_{false};
   double initial_time_{0.0};
   double budget_margin_s_{0.0};
+  double warm_first_step_;  ///< η of the next warm solve's first line search
   Plan plan_, warm_;
   Vector state_, scratch_, dz_;
 };

@@ -76,6 +76,10 @@ class IlqSolver {
 
   const GameProblem& problem() const { return *problem_; }
   const IlqOptions& options() const { return options_; }
+  /// The step size η ∈ (0, 1] the first line search of the following solves starts at (until
+  /// set: initial_step, η0). Later steps follow step_growth from there; η0 stays the floor
+  /// after a backtrack.
+  void SetFirstStep(double step);
 
  private:
   /// Why an iteration ended the solve, if it did.
@@ -133,6 +137,7 @@ class IlqSolver {
 
   std::shared_ptr<const GameProblem> problem_;
   IlqOptions options_;
+  double first_step_;
   IlqWorkspace workspace_;
   LqGameSolver lq_solver_;
   StationarityEvaluator stationarity_;
