@@ -75,15 +75,24 @@ TEST(ShrinkingHorizon, ReplanFromThePredictedStateConvergesInAtMostTwoIterations
 // A solve that converged with full steps hands the next replan a full first step: the flat
 // intersection (η0 = 0.25) then replans from the prediction in at most 2 iterations, where
 // η0, 2η0, 4η0 took 3 or 4 (docs/mpc.md, "The warm start").
+// A receding planner of the scenario by `kind` (whose η0 is below 1), its first plan made.
+std::unique_ptr<RecedingHorizonPlanner> PlannerAfterAConvergedFirstPlan(const Scenario& scenario,
+                                                                        SolverKind kind) {
+  PlannerOptions planner;
+  planner.solver = kind;
+  const IlqOptions options = Options(scenario, kind);
+  EXPECT_LT(options.initial_step, 1.0);
+  auto rh = std::make_unique<RecedingHorizonPlanner>(scenario, planner, options);
+  const GameProblem& game = *scenario.baseline;
+  EXPECT_EQ(rh->Replan(game.time(0), game.initial_state).status, PlanStatus::kConverged);
+  return rh;
+}
+
 TEST(RecedingHorizon, ConvergingWithFullStepsStartsTheNextReplanWithOne) {
   const Scenario scenario = LoadScenario("intersection");
-  PlannerOptions planner;
-  planner.solver = SolverKind::kFlat;
-  const IlqOptions options = Options(scenario, planner.solver);
-  ASSERT_LT(options.initial_step, 1.0);
-  RecedingHorizonPlanner rh(scenario, planner, options);
+  const auto planner = PlannerAfterAConvergedFirstPlan(scenario, SolverKind::kFlat);
+  RecedingHorizonPlanner& rh = *planner;
   const GameProblem& game = *scenario.baseline;
-  ASSERT_EQ(rh.Replan(game.time(0), game.initial_state).status, PlanStatus::kConverged);
   EXPECT_EQ(rh.warm_first_step(), 1.0);
   for (int s = 1; s <= 10; ++s) {
     const Plan& plan = rh.Replan(game.time(s), rh.plan().states.col(1));
@@ -97,15 +106,11 @@ TEST(RecedingHorizon, ConvergingWithFullStepsStartsTheNextReplanWithOne) {
 // full steps cycle near its equilibrium), every replan starts at the game's η0.
 TEST(RecedingHorizon, OtherwiseTheNextReplanStartsAtEta0) {
   const Scenario scenario = LoadScenario("two_unicycles");
-  PlannerOptions planner;
-  planner.solver = SolverKind::kBaseline;
-  const IlqOptions options = Options(scenario, planner.solver);
-  ASSERT_LT(options.initial_step, 1.0);
-  RecedingHorizonPlanner rh(scenario, planner, options);
+  const auto planner = PlannerAfterAConvergedFirstPlan(scenario, SolverKind::kBaseline);
+  RecedingHorizonPlanner& rh = *planner;
   const GameProblem& game = *scenario.baseline;
-  ASSERT_EQ(rh.Replan(game.time(0), game.initial_state).status, PlanStatus::kConverged);
   for (int s = 1; s <= 10; ++s) {
-    EXPECT_EQ(rh.warm_first_step(), options.initial_step) << "step " << s;
+    EXPECT_EQ(rh.warm_first_step(), rh.warm_options().initial_step) << "step " << s;
     EXPECT_EQ(rh.Replan(game.time(s), rh.plan().states.col(1)).status, PlanStatus::kConverged)
         << "step " << s;
   }
