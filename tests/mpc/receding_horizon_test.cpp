@@ -77,10 +77,10 @@ TEST(ShrinkingHorizon, ReplanFromThePredictedStateConvergesInAtMostTwoIterations
 // η0, 2η0, 4η0 took 3 or 4 (docs/mpc.md, "The warm start").
 // A receding planner of the scenario by `kind` (whose η0 is below 1), its first plan made.
 std::unique_ptr<RecedingHorizonPlanner> PlannerAfterAConvergedFirstPlan(const Scenario& scenario,
-                                                                        SolverKind kind) {
+                                                                        SolverKind kind,
+                                                                        const IlqOptions& options) {
   PlannerOptions planner;
   planner.solver = kind;
-  const IlqOptions options = Options(scenario, kind);
   EXPECT_LT(options.initial_step, 1.0);
   auto rh = std::make_unique<RecedingHorizonPlanner>(scenario, planner, options);
   const GameProblem& game = *scenario.baseline;
@@ -90,7 +90,8 @@ std::unique_ptr<RecedingHorizonPlanner> PlannerAfterAConvergedFirstPlan(const Sc
 
 TEST(RecedingHorizon, ConvergingWithFullStepsStartsTheNextReplanWithOne) {
   const Scenario scenario = LoadScenario("intersection");
-  const auto planner = PlannerAfterAConvergedFirstPlan(scenario, SolverKind::kFlat);
+  const auto planner = PlannerAfterAConvergedFirstPlan(scenario, SolverKind::kFlat,
+                                                       Options(scenario, SolverKind::kFlat));
   RecedingHorizonPlanner& rh = *planner;
   const GameProblem& game = *scenario.baseline;
   EXPECT_EQ(rh.warm_first_step(), 1.0);
@@ -102,11 +103,13 @@ TEST(RecedingHorizon, ConvergingWithFullStepsStartsTheNextReplanWithOne) {
   }
 }
 
-// Where the solves end with a backtracked or partial step (the baseline two_unicycles, whose
-// full steps cycle near its equilibrium), every replan starts at the game's η0.
+// Where the solves end with a partial step (here every step is η0: step_growth 1), every
+// replan starts at the game's η0.
 TEST(RecedingHorizon, OtherwiseTheNextReplanStartsAtEta0) {
   const Scenario scenario = LoadScenario("two_unicycles");
-  const auto planner = PlannerAfterAConvergedFirstPlan(scenario, SolverKind::kBaseline);
+  IlqOptions options = Options(scenario, SolverKind::kBaseline);
+  options.step_growth = 1.0;
+  const auto planner = PlannerAfterAConvergedFirstPlan(scenario, SolverKind::kBaseline, options);
   RecedingHorizonPlanner& rh = *planner;
   const GameProblem& game = *scenario.baseline;
   for (int s = 1; s <= 10; ++s) {
@@ -336,9 +339,8 @@ TEST(ClosedLoop, AFlatRunStartedSlowDoesNotDiverge) {
   const ScenarioSource source = LoadScenarioSource("roundabout");
   const Vector x0 = SampleInitialStates(source, 0.5, 46, 1).back();
   const PlannerOptions planner;
-  const ClosedLoopRun run = RunClosedLoop(source.nominal, planner,
-                                          Options(source.nominal, planner.solver),
-                                          ClosedLoopOptions{}, x0);
+  const ClosedLoopRun run = RunClosedLoop(
+      source.nominal, planner, Options(source.nominal, planner.solver), ClosedLoopOptions{}, x0);
   EXPECT_FALSE(run.aborted) << run.abort_reason;
 }
 
@@ -354,9 +356,9 @@ TEST(ClosedLoop, TwoUnicyclesKeepTheirLanesAndNeverStop) {
     PlannerOptions planner;
     planner.solver = kind;
     for (int index : {14, 57}) {
-      const ClosedLoopRun run = RunClosedLoop(source.nominal, planner,
-                                              Options(source.nominal, kind), ClosedLoopOptions{},
-                                              starts[index], index);
+      const ClosedLoopRun run =
+          RunClosedLoop(source.nominal, planner, Options(source.nominal, kind), ClosedLoopOptions{},
+                        starts[index], index);
       ASSERT_FALSE(run.aborted) << run.abort_reason;
       EXPECT_GT(run.minimum_distance, 1.0) << ToString(kind) << " run " << index;
       for (const ReplanRecord& replan : run.replans) {
