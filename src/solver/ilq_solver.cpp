@@ -63,6 +63,7 @@ IlqWorkspace::IlqWorkspace(const GameProblem& problem, int max_log)
 IlqSolver::IlqSolver(std::shared_ptr<const GameProblem> problem, IlqOptions options)
     : problem_(std::move(problem)),
       options_((Validated(problem_), std::move(options))),
+      first_step_(options_.initial_step),
       workspace_(*problem_, options_.max_iterations + 1),
       lq_solver_(problem_->dims(), problem_->horizon),
       stationarity_(problem_->dims()),
@@ -74,6 +75,11 @@ IlqSolver::IlqSolver(std::shared_ptr<const GameProblem> problem, IlqOptions opti
   results_.stationarity = results_.player_costs;
   results_.gradient_norms = results_.player_costs;
   results_.log.reserve(options_.max_iterations + 1);
+}
+
+void IlqSolver::SetFirstStep(double step) {
+  FLINQ_THROW_UNLESS(step > 0.0 && step <= 1.0, "the first step must lie in (0, 1], got " << step);
+  first_step_ = step;
 }
 
 void IlqSolver::SetInitialState(const VectorCRef& x0) {
@@ -183,10 +189,15 @@ bool IlqSolver::WithinTrustRegion(const Trajectory& trial, const Trajectory& ref
   return true;
 }
 
-void IlqSolver::EvaluateStationarity(int p) {
+void IlqSolver::EvaluateStationarity(int p, bool evaluated_in_line_search) {
   IlqWorkspace& ws = workspace_;
-  stationarity_.Evaluate(ws.lq_game, ws.strategy.P, ws.cost_history.col(p),
-                         ws.gradient_history.col(p), ws.stationarity_history.col(p));
+  if (evaluated_in_line_search) {  // the same evaluation of the same LQ game and gains
+    ws.gradient_history.col(p) = ws.trial_gradients;
+    ws.stationarity_history.col(p) = ws.trial_stationarity;
+  } else {
+    stationarity_.Evaluate(ws.lq_game, ws.strategy.P, ws.cost_history.col(p),
+                           ws.gradient_history.col(p), ws.stationarity_history.col(p));
+  }
   const double measure = ws.stationarity_history.col(p).maxCoeff();
   results_.log[p].stationarity = measure;
   // Polishing's stall test compares only the undamped iterates with the damped fixed point.
@@ -490,7 +501,12 @@ void IlqSolver::Run(double start) {
 
   auto record = [&](int p, const Step& step, double change) {
     const double record_start = Now();
-    ComputeCosts(ws.current, ws.cost_history.col(p));
+    // An accepted trial whose LQ game the line search built was costed there.
+    if (step.lq_game_built) {
+      ws.cost_history.col(p) = ws.trial_costs;
+    } else {
+      ComputeCosts(ws.current, ws.cost_history.col(p));
+    }
     ws.stationarity_history.col(p).setConstant(kNaN);
     ws.gradient_history.col(p).setConstant(kNaN);
     results_.log.push_back({p, step.step_size, step.backtracks, change, Now() - start, kNaN, 0.0});
@@ -509,7 +525,7 @@ void IlqSolver::Run(double start) {
     }
   }
   if (outcome.done) results_.failed_iteration = 0;
-  double step_start = options_.initial_step;
+  double step_start = first_step_;
   bool lq_game_built = false;  // the LQ game at the current iterate is already built
   for (int p = 0; !outcome.done; ++p) {
     // Until an iterate after a step is evaluated, a time limit returns the current one with
@@ -524,7 +540,7 @@ void IlqSolver::Run(double start) {
     }
     NoMallocScope no_malloc;
     if (!lq_game_built) BuildLqGame(ws.current, times);
-    EvaluateStationarity(p);
+    EvaluateStationarity(p, lq_game_built);
     longest_.evaluation_s = std::max(longest_.evaluation_s, Now() - evaluation_start);
     RelaxDamping();
     if (budgeted && p > 0 && results_.log[p].stationarity < best_measure) {

@@ -72,6 +72,53 @@ TEST(ShrinkingHorizon, ReplanFromThePredictedStateConvergesInAtMostTwoIterations
   }
 }
 
+// A solve that converged with full steps hands the next replan a full first step: the flat
+// intersection (η0 = 0.25) then replans from the prediction in at most 2 iterations, where
+// η0, 2η0, 4η0 took 3 or 4 (docs/mpc.md, "The warm start").
+// A receding planner of the scenario by `kind` (whose η0 is below 1), its first plan made.
+std::unique_ptr<RecedingHorizonPlanner> PlannerAfterAConvergedFirstPlan(const Scenario& scenario,
+                                                                        SolverKind kind,
+                                                                        const IlqOptions& options) {
+  PlannerOptions planner;
+  planner.solver = kind;
+  EXPECT_LT(options.initial_step, 1.0);
+  auto rh = std::make_unique<RecedingHorizonPlanner>(scenario, planner, options);
+  const GameProblem& game = *scenario.baseline;
+  EXPECT_EQ(rh->Replan(game.time(0), game.initial_state).status, PlanStatus::kConverged);
+  return rh;
+}
+
+TEST(RecedingHorizon, ConvergingWithFullStepsStartsTheNextReplanWithOne) {
+  const Scenario scenario = LoadScenario("intersection");
+  const auto planner = PlannerAfterAConvergedFirstPlan(scenario, SolverKind::kFlat,
+                                                       Options(scenario, SolverKind::kFlat));
+  RecedingHorizonPlanner& rh = *planner;
+  const GameProblem& game = *scenario.baseline;
+  EXPECT_EQ(rh.warm_first_step(), 1.0);
+  for (int s = 1; s <= 10; ++s) {
+    const Plan& plan = rh.Replan(game.time(s), rh.plan().states.col(1));
+    ASSERT_EQ(plan.status, PlanStatus::kConverged) << "step " << s;
+    EXPECT_LE(plan.iterations, 2) << "step " << s;
+    EXPECT_EQ(rh.warm_first_step(), 1.0) << "step " << s;
+  }
+}
+
+// Where the solves end with a partial step (here every step is η0: step_growth 1), every
+// replan starts at the game's η0.
+TEST(RecedingHorizon, OtherwiseTheNextReplanStartsAtEta0) {
+  const Scenario scenario = LoadScenario("two_unicycles");
+  IlqOptions options = Options(scenario, SolverKind::kBaseline);
+  options.step_growth = 1.0;
+  const auto planner = PlannerAfterAConvergedFirstPlan(scenario, SolverKind::kBaseline, options);
+  RecedingHorizonPlanner& rh = *planner;
+  const GameProblem& game = *scenario.baseline;
+  for (int s = 1; s <= 10; ++s) {
+    EXPECT_EQ(rh.warm_first_step(), rh.warm_options().initial_step) << "step " << s;
+    EXPECT_EQ(rh.Replan(game.time(s), rh.plan().states.col(1)).status, PlanStatus::kConverged)
+        << "step " << s;
+  }
+}
+
 // The warm start is the previous plan shifted by the elapsed steps; its extension holds the
 // last input and gain and steps the game's own dynamics.
 TEST(RecedingHorizon, WarmStartIsThePreviousPlanShiftedAndExtended) {
@@ -227,12 +274,14 @@ TEST(RecedingHorizon, AReplanAllocatesNothingBeyondItsSolve) {
     Vector x = game.initial_state, u(game.dims().nu()), state(rh.plan().nominal.states.rows());
     const auto data = game.dynamics->CreateData();
     for (int k = 0; k < 8; ++k) {
+      const double first_step = rh.warm_first_step();
       const std::size_t before = testing::AllocationCount();
       rh.Replan(game.time(k), x);
       const std::size_t planner_allocations = testing::AllocationCount() - before;
       if (k == 0) mirror = std::make_unique<IlqSolver>(rh.receding_problem(), rh.warm_options());
       if (k > 0) {
         rh.ToSolverState(x, state);
+        mirror->SetFirstStep(first_step);
         const std::size_t mirror_before = testing::AllocationCount();
         const IlqResults& r = mirror->Solve(state, rh.warm_start(), rh.warm_feedback());
         const std::size_t mirror_allocations = testing::AllocationCount() - mirror_before;
@@ -290,9 +339,8 @@ TEST(ClosedLoop, AFlatRunStartedSlowDoesNotDiverge) {
   const ScenarioSource source = LoadScenarioSource("roundabout");
   const Vector x0 = SampleInitialStates(source, 0.5, 46, 1).back();
   const PlannerOptions planner;
-  const ClosedLoopRun run = RunClosedLoop(source.nominal, planner,
-                                          Options(source.nominal, planner.solver),
-                                          ClosedLoopOptions{}, x0);
+  const ClosedLoopRun run = RunClosedLoop(
+      source.nominal, planner, Options(source.nominal, planner.solver), ClosedLoopOptions{}, x0);
   EXPECT_FALSE(run.aborted) << run.abort_reason;
 }
 
@@ -308,9 +356,9 @@ TEST(ClosedLoop, TwoUnicyclesKeepTheirLanesAndNeverStop) {
     PlannerOptions planner;
     planner.solver = kind;
     for (int index : {14, 57}) {
-      const ClosedLoopRun run = RunClosedLoop(source.nominal, planner,
-                                              Options(source.nominal, kind), ClosedLoopOptions{},
-                                              starts[index], index);
+      const ClosedLoopRun run =
+          RunClosedLoop(source.nominal, planner, Options(source.nominal, kind), ClosedLoopOptions{},
+                        starts[index], index);
       ASSERT_FALSE(run.aborted) << run.abort_reason;
       EXPECT_GT(run.minimum_distance, 1.0) << ToString(kind) << " run " << index;
       for (const ReplanRecord& replan : run.replans) {

@@ -83,6 +83,10 @@ class IlqSolver {
 
   const GameProblem& problem() const { return *problem_; }
   const IlqOptions& options() const { return options_; }
+  /// The step size η ∈ (0, 1] the first line search of the following solves starts at (until
+  /// set: initial_step, η0). Later steps follow step_growth from there; η0 stays the floor
+  /// after a backtrack.
+  void SetFirstStep(double step);
 
  private:
   /// Why an iteration ended the solve, if it did.
@@ -124,8 +128,9 @@ class IlqSolver {
   /// Every J_i of the trajectory, timed as the costs phase.
   void ComputeCosts(const Trajectory& trajectory, VectorRef costs);
   void BuildLqGame(const Trajectory& trajectory, PhaseTimes& times);
-  /// σ_i and ‖∇_{u_i} J_i‖ of iterate p from the LQ game just built at it.
-  void EvaluateStationarity(int p);
+  /// σ_i and ‖∇_{u_i} J_i‖ of iterate p from the LQ game just built at it, or copied from
+  /// the line search's evaluation of the accepted trial.
+  void EvaluateStationarity(int p, bool evaluated_in_line_search);
   /// A stall at iterate p raises the persistent damping a rung of DampingLadder and restarts
   /// the stall window, unless stall_damping stalls were already met so; false then.
   bool DampStall(int p);
@@ -155,6 +160,7 @@ class IlqSolver {
 
   std::shared_ptr<const GameProblem> problem_;
   IlqOptions options_;
+  double first_step_;
   IlqWorkspace workspace_;
   LqGameSolver lq_solver_;
   StationarityEvaluator stationarity_;
