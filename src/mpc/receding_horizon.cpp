@@ -156,6 +156,10 @@ RecedingHorizonPlanner::RecedingHorizonPlanner(const Scenario& scenario, Planner
   }
   warm_options_.max_time_s = options_.budget_s;
   first_options_.max_time_s = options_.first_budget_s;
+  // A budgeted replan does not spend its budget certifying a saddle to escape it (a
+  // certificate's steps are not bounded like the solver's pieces): it executes the saddle's
+  // iterate as not_converged, and the next replan starts from it.
+  if (std::isfinite(options_.budget_s)) warm_options_.saddle_escapes = 0;
   warm_options_.Validate(game_->dims().nx());
 
   auto receding = std::make_shared<GameProblem>(*game_);

@@ -240,6 +240,21 @@ TEST(RecedingHorizon, ABudgetTooShortReturnsTheBestIterate) {
   EXPECT_TRUE(plan.nominal.states.allFinite());
 }
 
+// A budgeted replan does not certify a saddle to escape it (the certificate is not bounded
+// like the solver's pieces: on intersection/baseline it made 61 of 83 missed deadlines in the
+// closed-loop study); without a budget the game's saddle_escapes hold.
+TEST(RecedingHorizon, OnlyUnbudgetedReplansEscapeSaddles) {
+  const Scenario scenario = LoadScenario("overtaking");
+  PlannerOptions planner;
+  planner.solver = SolverKind::kBaseline;
+  const IlqOptions options = Options(scenario, planner.solver);
+  ASSERT_GT(options.saddle_escapes, 0);
+  EXPECT_EQ(RecedingHorizonPlanner(scenario, planner, options).warm_options().saddle_escapes,
+            options.saddle_escapes);
+  planner.budget_s = 0.02;
+  EXPECT_EQ(RecedingHorizonPlanner(scenario, planner, options).warm_options().saddle_escapes, 0);
+}
+
 TEST(RecedingHorizon, InvalidTimesAndOptionsAreRejected) {
   const Scenario scenario = LoadScenario("two_unicycles");
   PlannerOptions planner;
