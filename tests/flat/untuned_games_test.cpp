@@ -93,7 +93,7 @@ TEST_P(BundledTransformedGame, ConvergesToACertifiedSensibleEquilibrium) {
 
 INSTANTIATE_TEST_SUITE_P(Flat, UntunedGame,
                          ::testing::Values("intersection_2car", "highway_merge_3car",
-                                           "crossing_4car", "crosswalk_pedestrian"));
+                                           "crossing_4car", "crosswalk_pedestrian", "left_turn"));
 // Not lane_swap_2car: the flat solver stalls on its steering-angle limits (docs/transform.md).
 INSTANTIATE_TEST_SUITE_P(Flat, BundledTransformedGame,
                          ::testing::Values("intersection", "overtaking", "roundabout"));
