@@ -343,6 +343,46 @@ TEST(NashCertificate, ASaddleIsRefutedByADeviationAlongItsNegativeCurvature) {
   }
 }
 
+/// Adds −w to the Hessian of state entry `a` and nothing to the cost or its gradient: a model
+/// that reports negative curvature where the true J_i has none.
+class PhantomNegativeCurvature final : public CostTerm {
+ public:
+  PhantomNegativeCurvature(double weight, int a) : CostTerm("phantom", weight), a_(a) {}
+  int required_dim() const override { return a_ + 1; }
+  double Evaluate(double /*t*/, const VectorCRef& /*v*/) const override { return 0.0; }
+  void AddDerivatives(double /*t*/, const VectorCRef& /*v*/, VectorRef /*grad*/,
+                      MatrixRef hess) const override {
+    hess(a_, a_) -= weight();
+  }
+
+ private:
+  int a_;
+};
+
+// The exact LQ Nash solution, but player 0's model claims negative curvature its true J_i
+// does not have: stationary, the undamped model indefinite, and no step along that curvature
+// lowers J_i (the true problem is convex at its minimum). The certificate can neither certify
+// nor refute: `indefinite`, never certified.
+TEST(NashCertificate, IndefiniteModelWithNoDescentIsNeitherCertifiedNorRefuted) {
+  const auto problem = CoupledLqGame();
+  const IlqResults solved = SolveWith(problem, 5);
+  ASSERT_TRUE(solved.converged()) << solved.message;
+  auto cost = std::make_shared<PlayerCost>(static_cast<const PlayerCost&>(*problem->costs[0]));
+  cost->AddStateTerm(std::make_shared<PhantomNegativeCurvature>(1e3, 0));
+  problem->costs[0] = cost;
+  NashCertifier certifier(problem, CertificateOptions{});
+  const CertificateResults& c = certifier.Certify(solved);
+  const PlayerCertificate& p0 = c.players[0];
+  EXPECT_EQ(p0.status, BestResponseStatus::kIndefinite) << p0.message;
+  EXPECT_NE(p0.message.find("negative curvature"), std::string::npos) << p0.message;
+  EXPECT_LE(std::abs(p0.relative_nash_gap), 1e-9);  // nothing lower was found
+  EXPECT_FALSE(p0.certified);
+  EXPECT_EQ(c.players[1].status, BestResponseStatus::kConverged) << c.players[1].message;
+  EXPECT_TRUE(c.players[1].certified);
+  EXPECT_EQ(c.status, CertificateStatus::kNotCertified);
+  EXPECT_FALSE(c.certified);
+}
+
 TEST(NashCertificate, ExhaustedTimeBudgetIsInconclusiveNotCertified) {
   const auto problem = testing::TwoUnicyclesSwapping();
   const IlqResults iterate = SolveWith(problem, 2, 0.5);  // far from an equilibrium
