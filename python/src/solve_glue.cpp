@@ -33,13 +33,12 @@ std::shared_ptr<const Solution> Solve(const GameHandle& game, const std::string&
                                       const std::optional<Vector>& x0, const Solution* warm_start,
                                       const OptionOverrides& overrides) {
   const SolverKind kind = ParseSolverKind(solver);
-  // The nominal game is shared, not copied, when x0 is the game's own.
-  std::shared_ptr<const Scenario> scenario =
-      x0 ? std::make_shared<const Scenario>(WithInitialState(*game, *x0))
-         : std::shared_ptr<const Scenario>(game, &game->nominal);
+  // One parsed game serves every x0: the solver starts its costs at x0 (ScenarioSolver).
+  std::shared_ptr<const Scenario> scenario(game, &game->nominal);
   const IlqOptions options = ResolveOptions(*scenario, kind, overrides);
-  SolveOutcome outcome =
-      SolveScenario(*scenario, kind, options, warm_start ? &warm_start->outcome : nullptr);
+  SolveOutcome outcome = ScenarioSolver(*scenario, kind, options)
+                             .Solve(x0 ? *x0 : scenario->baseline->initial_state,
+                                    warm_start ? &warm_start->outcome : nullptr);
   return std::make_shared<const Solution>(Solution{std::move(scenario), std::move(outcome)});
 }
 

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The Python module's C++ side, free of Python types: a loaded game, one solve of it from any
-// x0 with the experiments layer's SolveScenario, and its certificate. module.cpp only converts.
+// x0 with the experiments layer's ScenarioSolver, and its certificate. module.cpp only converts.
 #pragma once
 
 #include <memory>
@@ -13,8 +13,8 @@
 
 namespace flinq::python {
 
-/// A loaded game: its scenario text, from which it is posed anew for another x0, and the
-/// game as written. Immutable, so that threads may solve it at once.
+/// A loaded game: its scenario text and the game as written, solved from any x0 as it is.
+/// Immutable, so that threads may solve it at once.
 using GameHandle = std::shared_ptr<const ScenarioSource>;
 
 std::vector<std::string> BundledNames();
@@ -25,7 +25,8 @@ GameHandle LoadGame(const std::string& name_or_path);
 /// Scenario JSON text; `source` names it in error messages.
 GameHandle ParseGame(const std::string& text, const std::string& source);
 
-/// One solve: the scenario solved (the game from the solve's x0) and what the solver returned.
+/// One solve: the game solved (the x0 it was solved from is outcome.initial_state) and what the
+/// solver returned.
 struct Solution {
   std::shared_ptr<const Scenario> scenario;
   SolveOutcome outcome;
@@ -33,7 +34,7 @@ struct Solution {
 
 /// Solves `game` from `x0` (the game's own when absent) with the solver named "flat" or
 /// "baseline", from zero inputs or warm-started from an earlier solution by the same solver.
-/// Throws InvalidArgument (ScenarioError for an x0 the game rejects) naming what is wrong.
+/// Throws InvalidArgument naming what is wrong (CheckInitialState for x0).
 std::shared_ptr<const Solution> Solve(const GameHandle& game, const std::string& solver,
                                       const std::optional<Vector>& x0, const Solution* warm_start,
                                       const OptionOverrides& overrides);

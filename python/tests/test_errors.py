@@ -76,7 +76,7 @@ def test_initial_states_are_checked():
         flinq.solve(game, x0=np.zeros((2, 4)))
     singular = game.initial_state.copy()
     singular[3] = 0.0  # the left unicycle stands still: the flat model is singular there
-    with pytest.raises(ValueError, match="flat solver is unavailable"):
+    with pytest.raises(ValueError, match=r"x0 is singular for the flat game: player 0 .*speed 0"):
         flinq.solve(game, solver="flat", x0=singular)
 
 

@@ -59,7 +59,23 @@ ScenarioSolver::ScenarioSolver(const Scenario& scenario, SolverKind kind,
 
 ScenarioSolver::~ScenarioSolver() = default;
 
+void CheckInitialState(const Scenario& scenario, const VectorCRef& x0) {
+  const GameDims& dims = scenario.baseline->dims();
+  FLINQ_THROW_UNLESS(x0.size() == dims.nx(),
+                     "initial state: expected " << dims.nx() << " entries, got " << x0.size());
+  for (int i = 0; i < dims.num_players(); ++i) {
+    const ScenarioPlayer& player = scenario.players[i];
+    for (int s = 0; s < dims.state_dim(i); ++s) {
+      const double value = x0(dims.state_offset(i) + s);
+      FLINQ_THROW_UNLESS(std::isfinite(value), "players[" << i << "].initial_state."
+                                                          << player.state_names[s]
+                                                          << ": must be finite, got " << value);
+    }
+  }
+}
+
 SolveOutcome ScenarioSolver::Solve(const VectorCRef& x0, const SolveOutcome* warm_start) {
+  CheckInitialState(scenario_, x0);
   FLINQ_THROW_UNLESS(warm_start == nullptr || warm_start->solver == kind_,
                      "a warm start must come from the same solver");
   SolveOutcome outcome;

@@ -51,6 +51,9 @@ struct SolveOutcome {
 /// The scenario's options for `kind` with the overrides applied (validated).
 IlqOptions ResolveOptions(const Scenario& scenario, SolverKind kind,
                           const OptionOverrides& overrides);
+/// Throws InvalidArgument unless x0 is a finite state of the scenario's game, naming the
+/// entry at fault as the file would (players[i].initial_state.NAME).
+void CheckInitialState(const Scenario& scenario, const VectorCRef& x0);
 /// One algorithm on a scenario's game, solved from any number of starts: the game and the
 /// solver with its workspace are built once (the Monte Carlo study keeps one per worker).
 /// The scenario must outlive it.
@@ -63,8 +66,8 @@ class ScenarioSolver {
 
   /// Solves the game from x0 (a state of the (x, u) game; the costs that depend on the start
   /// measure from it), from zero inputs or warm-started from an earlier outcome of the same
-  /// solver. Throws InvalidArgument on a bad x0 (one singular for the flat game, naming the
-  /// player).
+  /// solver. Throws InvalidArgument on a bad x0 (CheckInitialState; one singular for the flat
+  /// game, naming the player).
   SolveOutcome Solve(const VectorCRef& x0, const SolveOutcome* warm_start = nullptr);
 
  private:
