@@ -450,18 +450,26 @@ void IlqSolver::RunEscapingSaddles(double start) {
     if (!(check.max_time_s > 0.0)) break;
     NashCertifier certifier(problem_, check);  // a saddle is rare: no workspace kept for it
     const CertificateResults& certificate = certifier.Certify(results_);
-    const PlayerCertificate* deviation = nullptr;  // the deviation that gains most
-    for (const PlayerCertificate& player : certificate.players) {
-      if (player.relative_nash_gap > check.relative_gap_threshold &&
-          (deviation == nullptr || player.relative_nash_gap > deviation->relative_nash_gap)) {
-        deviation = &player;
+    int deviator = -1;  // the player whose deviation gains most
+    for (int i = 0; i < static_cast<int>(certificate.players.size()); ++i) {
+      const double gap = certificate.players[i].relative_nash_gap;
+      if (gap > check.relative_gap_threshold &&
+          (deviator < 0 || gap > certificate.players[deviator].relative_nash_gap)) {
+        deviator = i;
       }
     }
-    if (deviation == nullptr) break;
-    // The deviation is the closed loop of the others' strategies: their gains carry over.
-    for (int k = 0; k < problem_->horizon; ++k) workspace_.strategy.P[k] = results_.feedback[k];
+    if (deviator < 0) break;
+    // The deviator's inputs with the others' open-loop ones: far from the saddle the others'
+    // linear feedback can drive them anywhere (the deviation may gain by exactly that).
+    const GameDims& d = problem_->dims();
+    Trajectory& start_inputs = workspace_.trial;
+    start_inputs.controls = results_.trajectory.controls;
+    start_inputs.controls.middleRows(d.input_offset(deviator), d.input_dim(deviator)) =
+        certificate.players[deviator].best_response.controls.middleRows(d.input_offset(deviator),
+                                                                        d.input_dim(deviator));
+    for (Matrix& P : workspace_.strategy.P) P.setZero();
     workspace_.strategy.alpha.setZero();
-    Rollout(deviation->best_response, 0.0, workspace_.current);
+    Rollout(start_inputs, 0.0, workspace_.current);
     Run(start);
     times.linearize_s += results_.phase_times.linearize_s;
     times.quadraticize_s += results_.phase_times.quadraticize_s;

@@ -1,15 +1,16 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// The automatic cost transform on car games nobody tuned for it: the games in
-// scenarios/untuned/ and the bundled car games with their flat_costs removed and
-// "flat": {"formulation": "transform"}, solved by the flat solver from the files' defaults.
-// Each must converge to a certified local feedback Nash equilibrium (unilateral deviations
-// by iLQR, NashCertifier) that is physically sensible: no two players closer than 1 m, every
-// car within 4 m of its lane.
+// The automatic cost transform on car games nobody tuned for it (and one baseline solve): the games
+// in scenarios/untuned/ and the bundled car games with their flat_costs removed and "flat":
+// {"formulation": "transform"}, solved by the flat solver from the files' defaults. Each must
+// converge to a certified local feedback Nash equilibrium (unilateral deviations by iLQR,
+// NashCertifier) that is physically sensible: no two players closer than 1 m, every car within 4 m
+// of its lane.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <fstream>
 #include <limits>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -17,6 +18,7 @@
 #include "flinq/flat/flat_game.hpp"
 #include "flinq/scenarios/bundled.hpp"
 #include "flinq/scenarios/scenario.hpp"
+#include "flinq/solver/ilq_solver.hpp"
 #include "flinq/solver/nash_certificate.hpp"
 
 namespace flinq {
@@ -43,23 +45,21 @@ Scenario LoadUntunedGame(const std::string& name) {
   return LoadScenarioFile(std::string(FLINQ_UNTUNED_SCENARIO_DIR) + "/" + name + ".json");
 }
 
-void ExpectCertifiedAndSensible(const Scenario& scenario) {
-  ASSERT_TRUE(scenario.flat.problem != nullptr) << scenario.flat_unavailable;
-  ASSERT_EQ(scenario.flat_formulation, "transform");
-  FlatIlqSolver solver(scenario.flat, scenario.flat_options);
-  const FlatResults& results = solver.Solve();
-  ASSERT_EQ(results.flat.status, SolveStatus::kConverged) << results.flat.message;
-
-  NashCertifier certifier(scenario.flat.problem, CertificateOptions{});
-  const CertificateResults& certificate = certifier.Certify(results.flat);
+void ExpectCertified(const std::shared_ptr<const GameProblem>& problem, const IlqResults& results,
+                     const Scenario& scenario) {
+  ASSERT_EQ(results.status, SolveStatus::kConverged) << results.message;
+  NashCertifier certifier(problem, CertificateOptions{});
+  const CertificateResults& certificate = certifier.Certify(results);
   for (std::size_t i = 0; i < certificate.players.size(); ++i) {
     const PlayerCertificate& p = certificate.players[i];
     EXPECT_TRUE(p.certified) << scenario.players[i].name << ": relative gap "
                              << p.relative_nash_gap << ", " << p.message;
   }
   EXPECT_TRUE(certificate.certified);
+}
 
-  const Matrix& x = results.nonlinear.states;
+/// No two players closer than kMinSeparation, every car within kMaxLaneOffset of its lane.
+void ExpectSensible(const Scenario& scenario, const Matrix& x) {
   const GameDims& d = scenario.baseline->dims();
   double closest = std::numeric_limits<double>::infinity();
   for (int k = 0; k < x.cols(); ++k) {
@@ -80,6 +80,15 @@ void ExpectCertifiedAndSensible(const Scenario& scenario) {
   EXPECT_GT(closest, kMinSeparation);
 }
 
+void ExpectCertifiedAndSensible(const Scenario& scenario) {
+  ASSERT_TRUE(scenario.flat.problem != nullptr) << scenario.flat_unavailable;
+  ASSERT_EQ(scenario.flat_formulation, "transform");
+  FlatIlqSolver solver(scenario.flat, scenario.flat_options);
+  const FlatResults& results = solver.Solve();
+  ExpectCertified(scenario.flat.problem, results.flat, scenario);
+  ExpectSensible(scenario, results.nonlinear.states);
+}
+
 class UntunedGame : public ::testing::TestWithParam<std::string> {};
 class BundledTransformedGame : public ::testing::TestWithParam<std::string> {};
 
@@ -89,6 +98,21 @@ TEST_P(UntunedGame, ConvergesToACertifiedSensibleEquilibrium) {
 
 TEST_P(BundledTransformedGame, ConvergesToACertifiedSensibleEquilibrium) {
   ExpectCertifiedAndSensible(TransformedBundledGame(GetParam()));
+}
+
+// Both cars start on their lane's centre line, the fast one behind: by symmetry no iterate
+// moves either sideways, and the solve stops at the saddle where the fast car drives through
+// the truck. The restart from the truck's deviation (its inputs, the fast car's
+// open-loop ones) reaches a certified equilibrium; restarted with the fast car's linear
+// feedback reacting to the deviation instead, its cost was 1.0e6 and the solve stalled.
+// (The flat solver returns to the saddle: docs/transform.md.)
+TEST(UntunedBaselineGame, EscapesTheOvertakingSaddleToACertifiedEquilibrium) {
+  const Scenario scenario = LoadUntunedGame("overtake_truck");
+  IlqSolver solver(scenario.baseline, scenario.baseline_options);
+  const IlqResults& results = solver.Solve();
+  EXPECT_GE(results.saddle_escapes, 1);
+  ExpectCertified(scenario.baseline, results, scenario);
+  ExpectSensible(scenario, results.trajectory.states);
 }
 
 INSTANTIATE_TEST_SUITE_P(Flat, UntunedGame,
