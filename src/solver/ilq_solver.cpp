@@ -471,11 +471,7 @@ void IlqSolver::RunEscapingSaddles(double start) {
     workspace_.strategy.alpha.setZero();
     Rollout(start_inputs, 0.0, workspace_.current);
     Run(start);
-    times.linearize_s += results_.phase_times.linearize_s;
-    times.quadraticize_s += results_.phase_times.quadraticize_s;
-    times.lq_solve_s += results_.phase_times.lq_solve_s;
-    times.line_search_s += results_.phase_times.line_search_s;
-    times.costs_s += results_.phase_times.costs_s;
+    times += results_.phase_times;
   }
   results_.saddle_escapes = escapes;
   results_.phase_times = times;

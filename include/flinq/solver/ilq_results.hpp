@@ -44,6 +44,15 @@ struct PhaseTimes {
   double lq_solve_s{0.0};      ///< the coupled Riccati recursion
   double line_search_s{0.0};   ///< trial rollouts with their trust-region and admissibility tests
   double costs_s{0.0};         ///< the players' costs J_i of each accepted iterate
+
+  PhaseTimes& operator+=(const PhaseTimes& other) {
+    linearize_s += other.linearize_s;
+    quadraticize_s += other.quadraticize_s;
+    lq_solve_s += other.lq_solve_s;
+    line_search_s += other.line_search_s;
+    costs_s += other.costs_s;
+    return *this;
+  }
 };
 
 struct IlqResults {
