@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "fixed_size_lq_solve.hpp"
 #include "flinq/core/check.hpp"
 #include "flinq/core/nomalloc.hpp"
 #include "small_matrix_kernels.hpp"
@@ -14,7 +15,20 @@ namespace flinq {
 using detail::MutableView;
 using detail::View;
 
-LqGameSolver::LqGameSolver(const GameDims& dims, int horizon) : dims_(dims), horizon_(horizon) {
+namespace {
+
+/// The compile-time-sized solve for dims, or nullptr. The list is short on purpose: each
+/// size is one instantiation of detail::FixedSizeLq, paid in every build (docs/PERFORMANCE.md).
+detail::FixedSizeLqRun FindFixedSizeRun(const GameDims& dims) {
+  if (detail::FixedSizeLq<2, 1, 1>::Fits(dims)) return &detail::FixedSizeLq<2, 1, 1>::Run;
+  if (detail::FixedSizeLq<2, 1, 2>::Fits(dims)) return &detail::FixedSizeLq<2, 1, 2>::Run;
+  return nullptr;
+}
+
+}  // namespace
+
+LqGameSolver::LqGameSolver(const GameDims& dims, int horizon)
+    : dims_(dims), horizon_(horizon), fixed_size_run_(FindFixedSizeRun(dims)) {
   FLINQ_THROW_UNLESS(horizon >= 1, "horizon must be at least 1 step, got " << horizon);
   const int nx = dims.nx(), nu = dims.nu(), n = dims.num_players();
   Z_.assign(n, Matrix::Zero(nx, nx));
@@ -76,12 +90,6 @@ void LqGameSolver::FindPatterns(const LqGame& game) {
                      dims_.input_dim(j));
   }
   for (const LqStage& stage : game.stages) {
-    FLINQ_THROW_UNLESS(stage.A.rows() == dims_.nx() && stage.A.cols() == dims_.nx() &&
-                           stage.B.rows() == dims_.nx() && stage.B.cols() == dims_.nu(),
-                       "LQ stage A is " << stage.A.rows() << " x " << stage.A.cols() << " and B "
-                                        << stage.B.rows() << " x " << stage.B.cols()
-                                        << ", expected nx x nx and nx x nu with nx = "
-                                        << dims_.nx() << ", nu = " << dims_.nu());
     a_pattern_.AddNonzeros(stage.A);
     b_pattern_.AddNonzeros(stage.B);
   }
@@ -199,7 +207,24 @@ LqSolveStatus LqGameSolver::Run(const LqGame& game, FeedbackStrategy& strategy, 
                      "LQ game dimensions differ from the solver's");
   FLINQ_THROW_UNLESS(strategy.horizon() == horizon_, "strategy horizon differs from the solver's");
   game.sparsity.Validate(dims_);
+  for (const LqStage& stage : game.stages) {
+    FLINQ_THROW_UNLESS(stage.A.rows() == dims_.nx() && stage.A.cols() == dims_.nx() &&
+                           stage.B.rows() == dims_.nx() && stage.B.cols() == dims_.nu(),
+                       "LQ stage A is " << stage.A.rows() << " x " << stage.A.cols() << " and B "
+                                        << stage.B.rows() << " x " << stage.B.cols()
+                                        << ", expected nx x nx and nx x nu with nx = " << dims_.nx()
+                                        << ", nu = " << dims_.nu());
+  }
   NoMallocScope no_malloc;
+  if (fixed_size_run_) {
+    detail::LqRunReport report;
+    const LqSolveStatus status =
+        fixed_size_run_(game, strategy, values, {check_convexity, singular_tolerance}, report);
+    failed_stage_ = report.failed_stage;
+    nonconvex_player_ = report.nonconvex_player;
+    nonconvex_stage_ = report.nonconvex_stage;
+    return status;
+  }
   const int n = dims_.num_players(), nx = dims_.nx();
   failed_stage_ = -1;
   nonconvex_player_ = nonconvex_stage_ = -1;

@@ -260,7 +260,9 @@ inline bool SymmetricSum(Matrix& Z, const Matrix& Q, const Matrix& Y) {
 
 /// In-place LU factorization with partial pivoting of the square `lu` (Doolittle, row
 /// exchanges in `pivots`). Returns min |U_kk| (0 for a zero-size matrix: nothing to solve).
-inline double FactorizeLu(Eigen::Ref<Matrix> lu, Eigen::Ref<Eigen::VectorXi> pivots) {
+/// A template so that fixed-size matrices (fixed_size_lq_solve.hpp) get unrolled loops.
+template <class Mat, class Pivots>
+double FactorizeLu(Mat& lu, Pivots& pivots) {
   const int n = static_cast<int>(lu.rows());
   double min_pivot = n > 0 ? std::numeric_limits<double>::infinity() : 0.0;
   for (int k = 0; k < n; ++k) {
@@ -285,8 +287,8 @@ inline double FactorizeLu(Eigen::Ref<Matrix> lu, Eigen::Ref<Eigen::VectorXi> piv
 /// Overwrites `xt` with Xᵀ where S·X = Xᵀ's initial value transposed, given FactorizeLu's
 /// factors of S with nonzero pivots. Working on Xᵀ makes every update a column operation
 /// (Vᵀ Lᵀ = (ΠY)ᵀ forward, then Xᵀ Uᵀ = Vᵀ backward).
-inline void SolveLuTransposed(const Matrix& lu, const Eigen::VectorXi& pivots,
-                              Eigen::Ref<Matrix> xt) {
+template <class Mat, class Pivots, class Xt>
+void SolveLuTransposed(const Mat& lu, const Pivots& pivots, Xt& xt) {
   const int n = static_cast<int>(lu.rows()), rows = static_cast<int>(xt.rows());
   const auto col = [&](int k) {
     return xt.data() + static_cast<std::ptrdiff_t>(k) * xt.outerStride();

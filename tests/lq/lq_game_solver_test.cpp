@@ -15,6 +15,7 @@
 #include "flinq/core/check.hpp"
 #include "flinq/lq/dense_lq_game_solver.hpp"
 #include "lq/random_lq_games.hpp"
+#include "support/alloc_counter.hpp"
 
 namespace flinq {
 namespace {
@@ -391,6 +392,70 @@ TEST(LqGameSolverTest, ZerosInsideTheBlocksGiveTheTextbookSolution) {
         EXPECT_EQ(v_fast.Z[k][i], v_fast.Z[k][i].transpose()) << "Z symmetric";
       }
     }
+  }
+}
+
+// Sizes on the fast solver's compile-time list (src/lq/fixed_size_lq_solve.hpp): the point
+// mass shared by two players, and two players with one state each under declared separate
+// dynamics. Entries outside the declared blocks must not be read; the textbook solver gets
+// the game with them zeroed. Also: no allocation, and the first nonconvex player and stage
+// against R_ii + B_iᵀZ_iB_i from the textbook's values.
+TEST(LqGameSolverTest, CompileTimeSizesGiveTheTextbookSolution) {
+  std::mt19937 rng(31);
+  const int K = 12;
+  for (int trial = 0; trial < 4; ++trial) {
+    const bool separate = trial % 2 == 1;
+    const GameDims dims = separate ? GameDims({1, 1}, {1, 1}) : GameDims({2, 0}, {1, 1});
+    LqGame textbook_game = RandomGame(rng, dims, K, /*cross_terms=*/true,
+                                      /*other_input_costs=*/trial >= 2);
+    // A player's own input cost indefinite at one stage: that player's stage problem may
+    // have no minimum there.
+    textbook_game.stages[K / 2].costs[trial % 2].R[trial % 2] *= -3.0;
+    LqGame fast_game = textbook_game;
+    if (separate) {
+      fast_game.sparsity = JacobianSparsity::PerPlayer(dims);
+      textbook_game.sparsity = fast_game.sparsity;
+      for (int k = 0; k < K; ++k) {
+        for (int r = 0; r < 2; ++r) {
+          fast_game.stages[k].A(r, 1 - r) = 1e3;  // outside the declared blocks
+          fast_game.stages[k].B(r, 1 - r) = std::numeric_limits<double>::quiet_NaN();
+          textbook_game.stages[k].A(r, 1 - r) = 0.0;
+          textbook_game.stages[k].B(r, 1 - r) = 0.0;
+        }
+      }
+    }
+    LqGameSolver fast(dims, K);
+    DenseLqGameSolver textbook(dims, K);
+    fast.check_convexity = true;
+    FeedbackStrategy s_fast(2, 2, K), s_textbook = s_fast;
+    LqValues v_fast = fast.MakeValues(), v_textbook = textbook.MakeValues();
+    const std::size_t allocations = testing::AllocationCount();
+    ASSERT_EQ(fast.Solve(fast_game, s_fast, v_fast), LqSolveStatus::kSuccess);
+    if (testing::AllocationCountingEnabled()) {
+      EXPECT_EQ(testing::AllocationCount(), allocations) << "trial " << trial;
+    }
+    ASSERT_EQ(textbook.Solve(textbook_game, s_textbook, v_textbook), LqSolveStatus::kSuccess);
+    for (int k = 0; k < K; ++k) {
+      EXPECT_LT((s_fast.P[k] - s_textbook.P[k]).cwiseAbs().maxCoeff(), 1e-10)
+          << "trial " << trial << ", k = " << k;
+      EXPECT_LT((s_fast.alpha.col(k) - s_textbook.alpha.col(k)).cwiseAbs().maxCoeff(), 1e-10);
+      for (int i = 0; i < 2; ++i) {
+        EXPECT_LT((v_fast.Z[k][i] - v_textbook.Z[k][i]).cwiseAbs().maxCoeff(), 1e-10);
+        EXPECT_LT((v_fast.zeta[k][i] - v_textbook.zeta[k][i]).cwiseAbs().maxCoeff(), 1e-10);
+        EXPECT_EQ(v_fast.Z[k][i], v_fast.Z[k][i].transpose()) << "Z symmetric";
+      }
+    }
+    int nonconvex_player = -1, nonconvex_stage = -1;
+    for (int k = K - 1; k >= 0 && nonconvex_player < 0; --k) {
+      for (int i = 0; i < 2 && nonconvex_player < 0; ++i) {
+        const Matrix& B = textbook_game.stages[k].B;
+        const Matrix own = textbook_game.stages[k].costs[i].R[i] +
+                           B.col(i).transpose() * v_textbook.Z[k + 1][i] * B.col(i);
+        if (own(0, 0) <= 0.0) nonconvex_player = i, nonconvex_stage = k;
+      }
+    }
+    EXPECT_EQ(fast.nonconvex_player(), nonconvex_player) << "trial " << trial;
+    EXPECT_EQ(fast.nonconvex_stage(), nonconvex_stage) << "trial " << trial;
   }
 }
 

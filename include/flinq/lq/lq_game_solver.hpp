@@ -28,6 +28,21 @@ struct LqValues {
   std::vector<std::vector<Vector>> zeta;
 };
 
+namespace detail {
+/// The settings and the report of one solve, for the compile-time-sized path
+/// (src/lq/fixed_size_lq_solve.hpp).
+struct LqRunOptions {
+  bool check_convexity;
+  double singular_tolerance;
+};
+struct LqRunReport {
+  int failed_stage{-1};
+  int nonconvex_player{-1}, nonconvex_stage{-1};
+};
+using FixedSizeLqRun = LqSolveStatus (*)(const LqGame&, FeedbackStrategy&, LqValues*,
+                                         const LqRunOptions&, LqRunReport&);
+}  // namespace detail
+
 /// Solves the LQ game for feedback Nash strategies δu_k = −P_k δx_k − α_k
 /// (Başar & Olsder, Dynamic Noncooperative Game Theory, Cor. 6.1, extended by the linear
 /// terms r_ij and the cross terms H_ij). At each stage all players' first-order conditions
@@ -36,7 +51,8 @@ struct LqValues {
 /// X = ½AᵀZ_iA + Pᵀ(½W_iP − G_i), W_i = BᵀZ_iB + diag_j R_ij, G_i = BᵀZ_iA + H_i, which
 /// is FᵀZ_iF + Σ_j(P_jᵀR_ijP_j − P_jᵀH_ij − H_ijᵀP_j) exactly symmetric, and every product
 /// with A or B visits only the entries inside the blocks the game's sparsity declares that
-/// are nonzero at some stage (found once per solve, docs/PERFORMANCE.md).
+/// are nonzero at some stage (found once per solve, docs/PERFORMANCE.md). A few small sizes
+/// (the point mass's) run the same recursion at compile-time sizes instead.
 /// The workspace is sized at construction; Solve allocates nothing.
 class LqGameSolver {
  public:
@@ -76,6 +92,7 @@ class LqGameSolver {
 
   GameDims dims_;
   int horizon_;
+  detail::FixedSizeLqRun fixed_size_run_{nullptr};  // set when dims_ is on the fixed list
   std::vector<Matrix> Z_, Z_next_;  // per player, nx × nx
   std::vector<Vector> zeta_, zeta_next_;
   std::vector<Matrix> ZB_;         // Z_i B, nx × nu
