@@ -25,6 +25,38 @@ detail::FixedSizeLqRun FindFixedSizeRun(const GameDims& dims) {
   return nullptr;
 }
 
+/// The LU factorization and solve of the coupled system, S's size fixed at compile time for
+/// the paper's games' input sizes (4, 6, 8: 2, 3, 4 players × 2 inputs) so that the loops
+/// over its columns unroll; the same operations in the same order, hence the same results.
+template <int NU>
+double FactorizeFixed(Matrix& lu, Eigen::VectorXi& pivots) {
+  Eigen::Map<Eigen::Matrix<double, NU, NU>> fixed_lu(lu.data());
+  Eigen::Map<Eigen::Matrix<int, NU, 1>> fixed_pivots(pivots.data());
+  return detail::FactorizeLu(fixed_lu, fixed_pivots);
+}
+double Factorize(Matrix& lu, Eigen::VectorXi& pivots) {
+  switch (lu.rows()) {
+    case 4: return FactorizeFixed<4>(lu, pivots);
+    case 6: return FactorizeFixed<6>(lu, pivots);
+    case 8: return FactorizeFixed<8>(lu, pivots);
+    default: return detail::FactorizeLu(lu, pivots);
+  }
+}
+template <int NU>
+void SolveFixed(const Matrix& lu, const Eigen::VectorXi& pivots, Matrix& xt) {
+  const Eigen::Map<const Eigen::Matrix<double, NU, NU>> fixed_lu(lu.data());
+  const Eigen::Map<const Eigen::Matrix<int, NU, 1>> fixed_pivots(pivots.data());
+  detail::SolveLuTransposed(fixed_lu, fixed_pivots, xt);
+}
+void SolveLu(const Matrix& lu, const Eigen::VectorXi& pivots, Matrix& xt) {
+  switch (lu.rows()) {
+    case 4: return SolveFixed<4>(lu, pivots, xt);
+    case 6: return SolveFixed<6>(lu, pivots, xt);
+    case 8: return SolveFixed<8>(lu, pivots, xt);
+    default: return detail::SolveLuTransposed(lu, pivots, xt);
+  }
+}
+
 }  // namespace
 
 LqGameSolver::LqGameSolver(const GameDims& dims, int horizon)
@@ -252,13 +284,13 @@ LqSolveStatus LqGameSolver::Run(const LqGame& game, FeedbackStrategy& strategy, 
     }
     if (check_convexity && nonconvex_player_ < 0) CheckConvexity(k);
     lu_ = S_;
-    const double min_pivot = detail::FactorizeLu(lu_, pivots_);
+    const double min_pivot = Factorize(lu_, pivots_);
     const double scale = std::max(S_.cwiseAbs().maxCoeff(), 1e-300);
     if (min_pivot <= singular_tolerance * scale) {
       failed_stage_ = k;
       return LqSolveStatus::kSingular;
     }
-    detail::SolveLuTransposed(lu_, pivots_, Xt_);
+    SolveLu(lu_, pivots_, Xt_);
     if (!detail::AllFinite(Xt_.data(), Xt_.size())) {
       failed_stage_ = k;
       return LqSolveStatus::kNotFinite;
