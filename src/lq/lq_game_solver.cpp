@@ -42,17 +42,14 @@ double Factorize(Matrix& lu, Eigen::VectorXi& pivots) {
     default: return detail::FactorizeLu(lu, pivots);
   }
 }
-template <int NU>
-void SolveFixed(const Matrix& lu, const Eigen::VectorXi& pivots, Matrix& xt) {
-  const Eigen::Map<const Eigen::Matrix<double, NU, NU>> fixed_lu(lu.data());
-  const Eigen::Map<const Eigen::Matrix<int, NU, 1>> fixed_pivots(pivots.data());
-  detail::SolveLuTransposed(fixed_lu, fixed_pivots, xt);
-}
 void SolveLu(const Matrix& lu, const Eigen::VectorXi& pivots, Matrix& xt) {
   switch (lu.rows()) {
-    case 4: return SolveFixed<4>(lu, pivots, xt);
-    case 6: return SolveFixed<6>(lu, pivots, xt);
-    case 8: return SolveFixed<8>(lu, pivots, xt);
+    case 4:
+      return detail::SolveLuTransposedFixed<4>(lu.data(), pivots.data(), xt);
+    case 6:
+      return detail::SolveLuTransposedFixed<6>(lu.data(), pivots.data(), xt);
+    case 8:
+      return detail::SolveLuTransposedFixed<8>(lu.data(), pivots.data(), xt);
     default: return detail::SolveLuTransposed(lu, pivots, xt);
   }
 }

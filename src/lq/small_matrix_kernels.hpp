@@ -314,4 +314,43 @@ void SolveLuTransposed(const Mat& lu, const Pivots& pivots, Xt& xt) {
   }
 }
 
+/// SolveLuTransposed for an NU × NU S: four rows of all NU columns of Xᵀ stay in registers
+/// through both substitutions (the column-by-column version reloads each column for every
+/// factor). Each row gets the same operations in the same order, so the results are the same.
+template <int NU>
+void SolveLuTransposedFixed(const double* lu_data, const int* pivots, Matrix& xt) {
+  double lu[NU * NU];  // a local copy: the compiler then knows that stores to xt leave it alone
+  std::copy(lu_data, lu_data + NU * NU, lu);
+  const auto factor = [&](int r, int c) { return lu[r + c * NU]; };
+  const int rows = static_cast<int>(xt.rows());
+  const std::ptrdiff_t stride = xt.outerStride();
+  double* data = xt.data();
+  for (int k = 0; k < NU; ++k) {
+    if (pivots[k] != k)
+      std::swap_ranges(data + k * stride, data + (k + 1) * stride, data + pivots[k] * stride);
+  }
+  const auto solve = [&](auto* x) {  // x[k]: rows of column k, a Double4 or a double
+    for (int k = 0; k < NU; ++k) {
+      for (int j = 0; j < k; ++j) x[k] -= factor(k, j) * x[j];
+    }
+    for (int k = NU - 1; k >= 0; --k) {
+      for (int j = k + 1; j < NU; ++j) x[k] -= factor(k, j) * x[j];
+      x[k] /= factor(k, k);
+    }
+  };
+  int r = 0;
+  for (; r + 4 <= rows; r += 4) {
+    Double4 x[NU];
+    for (int k = 0; k < NU; ++k) x[k] = LoadPacket<Double4>(data + r + k * stride);
+    solve(x);
+    for (int k = 0; k < NU; ++k) StorePacket(data + r + k * stride, x[k]);
+  }
+  for (; r < rows; ++r) {
+    double x[NU];
+    for (int k = 0; k < NU; ++k) x[k] = data[r + k * stride];
+    solve(x);
+    for (int k = 0; k < NU; ++k) data[r + k * stride] = x[k];
+  }
+}
+
 }  // namespace flinq::detail

@@ -459,6 +459,29 @@ TEST(LqGameSolverTest, CompileTimeSizesGiveTheTextbookSolution) {
   }
 }
 
+// nu = 4, 6, 8 solve the coupled system at compile-time sizes (lq_game_solver.cpp), with
+// rows of [P α]ᵀ in blocks of four and the rest one by one.
+TEST(LqGameSolverTest, CompileTimeSystemSizesGiveTheTextbookSolution) {
+  std::mt19937 rng(37);
+  const int K = 10;
+  for (const GameDims& dims : {GameDims({2, 3}, {2, 2}), GameDims({3, 2, 4}, {2, 2, 2}),
+                               GameDims({2, 2, 2, 1}, {2, 2, 2, 2})}) {
+    const LqGame game = RandomGame(rng, dims, K, /*cross_terms=*/true, /*other_input_costs=*/true);
+    LqGameSolver fast(dims, K);
+    DenseLqGameSolver textbook(dims, K);
+    FeedbackStrategy s_fast(dims.nx(), dims.nu(), K), s_textbook = s_fast;
+    ASSERT_EQ(fast.Solve(game, s_fast), LqSolveStatus::kSuccess);
+    ASSERT_EQ(textbook.Solve(game, s_textbook), LqSolveStatus::kSuccess);
+    for (int k = 0; k < K; ++k) {
+      const double p_scale = 1.0 + s_textbook.P[k].cwiseAbs().maxCoeff();
+      EXPECT_LT((s_fast.P[k] - s_textbook.P[k]).cwiseAbs().maxCoeff(), 1e-10 * p_scale)
+          << "nu = " << dims.nu() << ", k = " << k;
+      EXPECT_LT((s_fast.alpha.col(k) - s_textbook.alpha.col(k)).cwiseAbs().maxCoeff(),
+                1e-10 * (1.0 + s_textbook.alpha.col(k).cwiseAbs().maxCoeff()));
+    }
+  }
+}
+
 TYPED_TEST(LqSolverTest, RejectsInvalidSparsity) {
   const GameDims dims({2, 2}, {1, 1});
   TypeParam solver(dims, 3);
