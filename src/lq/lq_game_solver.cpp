@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "fixed_size_lq_solve.hpp"
 #include "flinq/core/check.hpp"
 #include "flinq/core/nomalloc.hpp"
 #include "small_matrix_kernels.hpp"
@@ -14,7 +15,49 @@ namespace flinq {
 using detail::MutableView;
 using detail::View;
 
-LqGameSolver::LqGameSolver(const GameDims& dims, int horizon) : dims_(dims), horizon_(horizon) {
+namespace {
+
+/// The compile-time-sized solve for dims, or nullptr. The list is short on purpose: each
+/// size is one instantiation of detail::FixedSizeLq, paid in every build (docs/PERFORMANCE.md).
+detail::FixedSizeLqRun FindFixedSizeRun(const GameDims& dims) {
+  if (detail::FixedSizeLq<2, 1, 1>::Fits(dims)) return &detail::FixedSizeLq<2, 1, 1>::Run;
+  if (detail::FixedSizeLq<2, 1, 2>::Fits(dims)) return &detail::FixedSizeLq<2, 1, 2>::Run;
+  return nullptr;
+}
+
+/// The LU factorization and solve of the coupled system, S's size fixed at compile time for
+/// the paper's games' input sizes (4, 6, 8: 2, 3, 4 players × 2 inputs) so that the loops
+/// over its columns unroll; the same operations in the same order, hence the same results.
+template <int NU>
+double FactorizeFixed(Matrix& lu, Eigen::VectorXi& pivots) {
+  Eigen::Map<Eigen::Matrix<double, NU, NU>> fixed_lu(lu.data());
+  Eigen::Map<Eigen::Matrix<int, NU, 1>> fixed_pivots(pivots.data());
+  return detail::FactorizeLu(fixed_lu, fixed_pivots);
+}
+double Factorize(Matrix& lu, Eigen::VectorXi& pivots) {
+  switch (lu.rows()) {
+    case 4: return FactorizeFixed<4>(lu, pivots);
+    case 6: return FactorizeFixed<6>(lu, pivots);
+    case 8: return FactorizeFixed<8>(lu, pivots);
+    default: return detail::FactorizeLu(lu, pivots);
+  }
+}
+void SolveLu(const Matrix& lu, const Eigen::VectorXi& pivots, Matrix& xt) {
+  switch (lu.rows()) {
+    case 4:
+      return detail::SolveLuTransposedFixed<4>(lu.data(), pivots.data(), xt);
+    case 6:
+      return detail::SolveLuTransposedFixed<6>(lu.data(), pivots.data(), xt);
+    case 8:
+      return detail::SolveLuTransposedFixed<8>(lu.data(), pivots.data(), xt);
+    default: return detail::SolveLuTransposed(lu, pivots, xt);
+  }
+}
+
+}  // namespace
+
+LqGameSolver::LqGameSolver(const GameDims& dims, int horizon)
+    : dims_(dims), horizon_(horizon), fixed_size_run_(FindFixedSizeRun(dims)) {
   FLINQ_THROW_UNLESS(horizon >= 1, "horizon must be at least 1 step, got " << horizon);
   const int nx = dims.nx(), nu = dims.nu(), n = dims.num_players();
   Z_.assign(n, Matrix::Zero(nx, nx));
@@ -76,12 +119,6 @@ void LqGameSolver::FindPatterns(const LqGame& game) {
                      dims_.input_dim(j));
   }
   for (const LqStage& stage : game.stages) {
-    FLINQ_THROW_UNLESS(stage.A.rows() == dims_.nx() && stage.A.cols() == dims_.nx() &&
-                           stage.B.rows() == dims_.nx() && stage.B.cols() == dims_.nu(),
-                       "LQ stage A is " << stage.A.rows() << " x " << stage.A.cols() << " and B "
-                                        << stage.B.rows() << " x " << stage.B.cols()
-                                        << ", expected nx x nx and nx x nu with nx = "
-                                        << dims_.nx() << ", nu = " << dims_.nu());
     a_pattern_.AddNonzeros(stage.A);
     b_pattern_.AddNonzeros(stage.B);
   }
@@ -199,7 +236,24 @@ LqSolveStatus LqGameSolver::Run(const LqGame& game, FeedbackStrategy& strategy, 
                      "LQ game dimensions differ from the solver's");
   FLINQ_THROW_UNLESS(strategy.horizon() == horizon_, "strategy horizon differs from the solver's");
   game.sparsity.Validate(dims_);
+  for (const LqStage& stage : game.stages) {
+    FLINQ_THROW_UNLESS(stage.A.rows() == dims_.nx() && stage.A.cols() == dims_.nx() &&
+                           stage.B.rows() == dims_.nx() && stage.B.cols() == dims_.nu(),
+                       "LQ stage A is " << stage.A.rows() << " x " << stage.A.cols() << " and B "
+                                        << stage.B.rows() << " x " << stage.B.cols()
+                                        << ", expected nx x nx and nx x nu with nx = " << dims_.nx()
+                                        << ", nu = " << dims_.nu());
+  }
   NoMallocScope no_malloc;
+  if (fixed_size_run_) {
+    detail::LqRunReport report;
+    const LqSolveStatus status =
+        fixed_size_run_(game, strategy, values, {check_convexity, singular_tolerance}, report);
+    failed_stage_ = report.failed_stage;
+    nonconvex_player_ = report.nonconvex_player;
+    nonconvex_stage_ = report.nonconvex_stage;
+    return status;
+  }
   const int n = dims_.num_players(), nx = dims_.nx();
   failed_stage_ = -1;
   nonconvex_player_ = nonconvex_stage_ = -1;
@@ -227,13 +281,13 @@ LqSolveStatus LqGameSolver::Run(const LqGame& game, FeedbackStrategy& strategy, 
     }
     if (check_convexity && nonconvex_player_ < 0) CheckConvexity(k);
     lu_ = S_;
-    const double min_pivot = detail::FactorizeLu(lu_, pivots_);
+    const double min_pivot = Factorize(lu_, pivots_);
     const double scale = std::max(S_.cwiseAbs().maxCoeff(), 1e-300);
     if (min_pivot <= singular_tolerance * scale) {
       failed_stage_ = k;
       return LqSolveStatus::kSingular;
     }
-    detail::SolveLuTransposed(lu_, pivots_, Xt_);
+    SolveLu(lu_, pivots_, Xt_);
     if (!detail::AllFinite(Xt_.data(), Xt_.size())) {
       failed_stage_ = k;
       return LqSolveStatus::kNotFinite;

@@ -260,7 +260,9 @@ inline bool SymmetricSum(Matrix& Z, const Matrix& Q, const Matrix& Y) {
 
 /// In-place LU factorization with partial pivoting of the square `lu` (Doolittle, row
 /// exchanges in `pivots`). Returns min |U_kk| (0 for a zero-size matrix: nothing to solve).
-inline double FactorizeLu(Eigen::Ref<Matrix> lu, Eigen::Ref<Eigen::VectorXi> pivots) {
+/// A template so that fixed-size matrices (fixed_size_lq_solve.hpp) get unrolled loops.
+template <class Mat, class Pivots>
+double FactorizeLu(Mat& lu, Pivots& pivots) {
   const int n = static_cast<int>(lu.rows());
   double min_pivot = n > 0 ? std::numeric_limits<double>::infinity() : 0.0;
   for (int k = 0; k < n; ++k) {
@@ -285,8 +287,8 @@ inline double FactorizeLu(Eigen::Ref<Matrix> lu, Eigen::Ref<Eigen::VectorXi> piv
 /// Overwrites `xt` with Xᵀ where S·X = Xᵀ's initial value transposed, given FactorizeLu's
 /// factors of S with nonzero pivots. Working on Xᵀ makes every update a column operation
 /// (Vᵀ Lᵀ = (ΠY)ᵀ forward, then Xᵀ Uᵀ = Vᵀ backward).
-inline void SolveLuTransposed(const Matrix& lu, const Eigen::VectorXi& pivots,
-                              Eigen::Ref<Matrix> xt) {
+template <class Mat, class Pivots, class Xt>
+void SolveLuTransposed(const Mat& lu, const Pivots& pivots, Xt& xt) {
   const int n = static_cast<int>(lu.rows()), rows = static_cast<int>(xt.rows());
   const auto col = [&](int k) {
     return xt.data() + static_cast<std::ptrdiff_t>(k) * xt.outerStride();
@@ -309,6 +311,45 @@ inline void SolveLuTransposed(const Matrix& lu, const Eigen::VectorXi& pivots,
     }
     const double pivot = lu(k, k);
     for (int r = 0; r < rows; ++r) x[r] /= pivot;
+  }
+}
+
+/// SolveLuTransposed for an NU × NU S: four rows of all NU columns of Xᵀ stay in registers
+/// through both substitutions (the column-by-column version reloads each column for every
+/// factor). Each row gets the same operations in the same order, so the results are the same.
+template <int NU>
+void SolveLuTransposedFixed(const double* lu_data, const int* pivots, Matrix& xt) {
+  double lu[NU * NU];  // a local copy: the compiler then knows that stores to xt leave it alone
+  std::copy(lu_data, lu_data + NU * NU, lu);
+  const auto factor = [&](int r, int c) { return lu[r + c * NU]; };
+  const int rows = static_cast<int>(xt.rows());
+  const std::ptrdiff_t stride = xt.outerStride();
+  double* data = xt.data();
+  for (int k = 0; k < NU; ++k) {
+    if (pivots[k] != k)
+      std::swap_ranges(data + k * stride, data + (k + 1) * stride, data + pivots[k] * stride);
+  }
+  const auto solve = [&](auto* x) {  // x[k]: rows of column k, a Double4 or a double
+    for (int k = 0; k < NU; ++k) {
+      for (int j = 0; j < k; ++j) x[k] -= factor(k, j) * x[j];
+    }
+    for (int k = NU - 1; k >= 0; --k) {
+      for (int j = k + 1; j < NU; ++j) x[k] -= factor(k, j) * x[j];
+      x[k] /= factor(k, k);
+    }
+  };
+  int r = 0;
+  for (; r + 4 <= rows; r += 4) {
+    Double4 x[NU];
+    for (int k = 0; k < NU; ++k) x[k] = LoadPacket<Double4>(data + r + k * stride);
+    solve(x);
+    for (int k = 0; k < NU; ++k) StorePacket(data + r + k * stride, x[k]);
+  }
+  for (; r < rows; ++r) {
+    double x[NU];
+    for (int k = 0; k < NU; ++k) x[k] = data[r + k * stride];
+    solve(x);
+    for (int k = 0; k < NU; ++k) data[r + k * stride] = x[k];
   }
 }
 
