@@ -28,22 +28,24 @@ void AddPlanarBlock(int a, int b, const Eigen::Matrix2d& h, MatrixRef hess) {
   hess(b, b) += h(1, 1);
 }
 
-// Derivatives of ½w(ρ − c)² with ρ = ‖(v_a, v_b)‖, for a centre c (nominal or threshold).
+// Derivatives of ½w(ρ − c)² with ρ = ‖(v_a, v_b)‖, for a centre c (nominal or threshold); the
+// Hessian only when `hess` is given.
 void AddNormDerivatives(double weight, double center, int dim_a, int dim_b, const VectorCRef& v,
-                        VectorRef grad, MatrixRef hess) {
+                        VectorRef grad, MatrixRef* hess) {
   const Eigen::Vector2d planar(v(dim_a), v(dim_b));
   const double rho = planar.norm();
   if (rho < kMinNorm) {
-    AddPlanarBlock(dim_a, dim_b, weight * Eigen::Matrix2d::Identity(), hess);
+    if (hess) AddPlanarBlock(dim_a, dim_b, weight * Eigen::Matrix2d::Identity(), *hess);
     return;
   }
   const Eigen::Vector2d e = planar / rho;
-  const Eigen::Matrix2d eet = e * e.transpose();
   grad(dim_a) += weight * (rho - center) * e(0);
   grad(dim_b) += weight * (rho - center) * e(1);
+  if (!hess) return;
+  const Eigen::Matrix2d eet = e * e.transpose();
   AddPlanarBlock(dim_a, dim_b,
                  weight * (eet + ((rho - center) / rho) * (Eigen::Matrix2d::Identity() - eet)),
-                 hess);
+                 *hess);
 }
 
 }  // namespace
@@ -83,10 +85,14 @@ double QuadraticCost::Evaluate(double /*t*/, const VectorCRef& v) const {
 
 void QuadraticCost::AddDerivatives(double /*t*/, const VectorCRef& v, VectorRef grad,
                                    MatrixRef hess) const {
+  AddGradient(0.0, v, grad);
+  for (const int d : dims_) hess(d, d) += weight();
+}
+
+void QuadraticCost::AddGradient(double /*t*/, const VectorCRef& v, VectorRef grad) const {
   for (std::size_t i = 0; i < dims_.size(); ++i) {
     const int d = dims_[i];
     grad(d) += weight() * (v(d) - nominal_[i]);
-    hess(d, d) += weight();
   }
 }
 
@@ -106,10 +112,14 @@ double SemiquadraticCost::Evaluate(double /*t*/, const VectorCRef& v) const {
 
 void SemiquadraticCost::AddDerivatives(double /*t*/, const VectorCRef& v, VectorRef grad,
                                        MatrixRef hess) const {
-  const double value = v(dim_);
-  if (!IsBeyond(value, threshold_, side_)) return;
-  grad(dim_) += weight() * (value - threshold_);
+  if (!IsBeyond(v(dim_), threshold_, side_)) return;
+  AddGradient(0.0, v, grad);
   hess(dim_, dim_) += weight();
+}
+
+void SemiquadraticCost::AddGradient(double /*t*/, const VectorCRef& v, VectorRef grad) const {
+  const double value = v(dim_);
+  if (IsBeyond(value, threshold_, side_)) grad(dim_) += weight() * (value - threshold_);
 }
 
 QuadraticNormCost::QuadraticNormCost(std::string name, double weight, int dim_a, int dim_b,
@@ -130,7 +140,11 @@ double QuadraticNormCost::Evaluate(double /*t*/, const VectorCRef& v) const {
 
 void QuadraticNormCost::AddDerivatives(double /*t*/, const VectorCRef& v, VectorRef grad,
                                        MatrixRef hess) const {
-  AddNormDerivatives(weight(), nominal_, dim_a_, dim_b_, v, grad, hess);
+  AddNormDerivatives(weight(), nominal_, dim_a_, dim_b_, v, grad, &hess);
+}
+
+void QuadraticNormCost::AddGradient(double /*t*/, const VectorCRef& v, VectorRef grad) const {
+  AddNormDerivatives(weight(), nominal_, dim_a_, dim_b_, v, grad, nullptr);
 }
 
 SemiquadraticNormCost::SemiquadraticNormCost(std::string name, double weight, int dim_a, int dim_b,
@@ -158,7 +172,13 @@ void SemiquadraticNormCost::AddDerivatives(double /*t*/, const VectorCRef& v, Ve
                                            MatrixRef hess) const {
   const double rho = Eigen::Vector2d(v(dim_a_), v(dim_b_)).norm();
   if (!IsBeyond(rho, threshold_, side_)) return;
-  AddNormDerivatives(weight(), threshold_, dim_a_, dim_b_, v, grad, hess);
+  AddNormDerivatives(weight(), threshold_, dim_a_, dim_b_, v, grad, &hess);
+}
+
+void SemiquadraticNormCost::AddGradient(double /*t*/, const VectorCRef& v, VectorRef grad) const {
+  const double rho = Eigen::Vector2d(v(dim_a_), v(dim_b_)).norm();
+  if (!IsBeyond(rho, threshold_, side_)) return;
+  AddNormDerivatives(weight(), threshold_, dim_a_, dim_b_, v, grad, nullptr);
 }
 
 }  // namespace flinq

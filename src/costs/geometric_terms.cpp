@@ -43,7 +43,7 @@ Point2 PositionOf(const VectorCRef& v, const PositionDims& position) {
   return Point2(v(position.x), v(position.y));
 }
 
-void AddGradient(const PositionDims& position, const Eigen::Vector2d& g, VectorRef grad) {
+void AddPositionGradient(const PositionDims& position, const Eigen::Vector2d& g, VectorRef grad) {
   grad(position.x) += g(0);
   grad(position.y) += g(1);
 }
@@ -85,11 +85,16 @@ void LaneCenterCost::AddDerivatives(double /*t*/, const VectorCRef& v, VectorRef
                                     MatrixRef hess) const {
   const Point2 p = PositionOf(v, position_);
   const PolylineProjection proj = lane_->Project(p);
-  AddGradient(position_, weight() * (p - proj.closest), grad);
+  AddPositionGradient(position_, weight() * (p - proj.closest), grad);
   // Against an interior the distance grows only along the normal: nnᵀ = I − ttᵀ.
   Eigen::Matrix2d h = Eigen::Matrix2d::Identity();
   if (!proj.at_vertex) h -= proj.tangent * proj.tangent.transpose();
   AddBlock(position_, position_, weight() * h, hess);
+}
+
+void LaneCenterCost::AddGradient(double /*t*/, const VectorCRef& v, VectorRef grad) const {
+  const Point2 p = PositionOf(v, position_);
+  AddPositionGradient(position_, weight() * (p - lane_->Project(p).closest), grad);
 }
 
 LaneBoundaryCost::LaneBoundaryCost(std::string name, double weight,
@@ -116,6 +121,14 @@ double LaneBoundaryCost::Evaluate(double /*t*/, const VectorCRef& v) const {
 
 void LaneBoundaryCost::AddDerivatives(double /*t*/, const VectorCRef& v, VectorRef grad,
                                       MatrixRef hess) const {
+  Accumulate(v, grad, &hess);
+}
+
+void LaneBoundaryCost::AddGradient(double /*t*/, const VectorCRef& v, VectorRef grad) const {
+  Accumulate(v, grad, nullptr);
+}
+
+void LaneBoundaryCost::Accumulate(const VectorCRef& v, VectorRef grad, MatrixRef* hess) const {
   const Point2 p = PositionOf(v, position_);
   const PolylineProjection proj = lane_->Project(p);
   const double s = proj.signed_distance;
@@ -132,8 +145,11 @@ void LaneBoundaryCost::AddDerivatives(double /*t*/, const VectorCRef& v, VectorR
     hess_s = (sigma / proj.distance) * (Eigen::Matrix2d::Identity() - e * e.transpose());
   }
   const double excess = s - offset_;
-  AddGradient(position_, weight() * excess * grad_s, grad);
-  AddBlock(position_, position_, weight() * (grad_s * grad_s.transpose() + excess * hess_s), hess);
+  AddPositionGradient(position_, weight() * excess * grad_s, grad);
+  if (hess) {
+    AddBlock(position_, position_, weight() * (grad_s * grad_s.transpose() + excess * hess_s),
+             *hess);
+  }
 }
 
 RouteProgressCost::RouteProgressCost(std::string name, double weight,
@@ -173,6 +189,10 @@ void RouteProgressCost::AddDerivatives(double t, const VectorCRef& v, VectorRef 
   AddDerivativesAtStart(initial_arc_length_.value_or(kNoStart), t, v, grad, hess);
 }
 
+void RouteProgressCost::AddGradient(double t, const VectorCRef& v, VectorRef grad) const {
+  AddGradientAtStart(initial_arc_length_.value_or(kNoStart), t, v, grad);
+}
+
 double RouteProgressCost::EvaluateAtStart(double start, double t, const VectorCRef& v) const {
   const double s0 = initial_arc_length_.value_or(start);
   return 0.5 * weight() * (PositionOf(v, position_) - TargetAt(s0, t)).squaredNorm();
@@ -180,9 +200,14 @@ double RouteProgressCost::EvaluateAtStart(double start, double t, const VectorCR
 
 void RouteProgressCost::AddDerivativesAtStart(double start, double t, const VectorCRef& v,
                                               VectorRef grad, MatrixRef hess) const {
-  const double s0 = initial_arc_length_.value_or(start);
-  AddGradient(position_, weight() * (PositionOf(v, position_) - TargetAt(s0, t)), grad);
+  AddGradientAtStart(start, t, v, grad);
   AddBlock(position_, position_, weight() * Eigen::Matrix2d::Identity(), hess);
+}
+
+void RouteProgressCost::AddGradientAtStart(double start, double t, const VectorCRef& v,
+                                           VectorRef grad) const {
+  const double s0 = initial_arc_length_.value_or(start);
+  AddPositionGradient(position_, weight() * (PositionOf(v, position_) - TargetAt(s0, t)), grad);
 }
 
 ProximityCost::ProximityCost(std::string name, double weight, PositionDims p, PositionDims q,
@@ -213,21 +238,30 @@ double ProximityCost::Evaluate(double /*t*/, const VectorCRef& v) const {
 
 void ProximityCost::AddDerivatives(double /*t*/, const VectorCRef& v, VectorRef grad,
                                    MatrixRef hess) const {
+  Accumulate(v, grad, &hess);
+}
+
+void ProximityCost::AddGradient(double /*t*/, const VectorCRef& v, VectorRef grad) const {
+  Accumulate(v, grad, nullptr);
+}
+
+void ProximityCost::Accumulate(const VectorCRef& v, VectorRef grad, MatrixRef* hess) const {
   const Eigen::Vector2d diff = PositionOf(v, p_) - PositionOf(v, q_);
   const double delta = diff.norm();
   if (delta >= threshold_ || delta < kMinDistance) return;
   const Eigen::Vector2d e = diff / delta;
   const double gap = threshold_ - delta;
   const Eigen::Vector2d grad_p = -weight() * gap * e;
-  AddGradient(p_, grad_p, grad);
-  AddGradient(q_, -grad_p, grad);
+  AddPositionGradient(p_, grad_p, grad);
+  AddPositionGradient(q_, -grad_p, grad);
+  if (!hess) return;
   const Eigen::Matrix2d eet = e * e.transpose();
   const Eigen::Matrix2d h_pp =
       weight() * (eet - (gap / delta) * (Eigen::Matrix2d::Identity() - eet));
-  AddBlock(p_, p_, h_pp, hess);
-  AddBlock(q_, q_, h_pp, hess);
-  AddBlock(p_, q_, -h_pp, hess);
-  AddBlock(q_, p_, -h_pp, hess);
+  AddBlock(p_, p_, h_pp, *hess);
+  AddBlock(q_, q_, h_pp, *hess);
+  AddBlock(p_, q_, -h_pp, *hess);
+  AddBlock(q_, p_, -h_pp, *hess);
 }
 
 FinalTimeCost::FinalTimeCost(std::shared_ptr<const CostTerm> term, double start_time)
@@ -246,6 +280,10 @@ void FinalTimeCost::AddDerivatives(double t, const VectorCRef& v, VectorRef grad
   if (Active(t)) term_->AddDerivatives(t, v, grad, hess);
 }
 
+void FinalTimeCost::AddGradient(double t, const VectorCRef& v, VectorRef grad) const {
+  if (Active(t)) term_->AddGradient(t, v, grad);
+}
+
 double FinalTimeCost::EvaluateAtStart(double start, double t, const VectorCRef& v) const {
   return Active(t) ? term_->EvaluateAtStart(start, t, v) : 0.0;
 }
@@ -253,6 +291,11 @@ double FinalTimeCost::EvaluateAtStart(double start, double t, const VectorCRef& 
 void FinalTimeCost::AddDerivativesAtStart(double start, double t, const VectorCRef& v,
                                           VectorRef grad, MatrixRef hess) const {
   if (Active(t)) term_->AddDerivativesAtStart(start, t, v, grad, hess);
+}
+
+void FinalTimeCost::AddGradientAtStart(double start, double t, const VectorCRef& v,
+                                       VectorRef grad) const {
+  if (Active(t)) term_->AddGradientAtStart(start, t, v, grad);
 }
 
 }  // namespace flinq

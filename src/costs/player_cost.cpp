@@ -158,6 +158,34 @@ void PlayerCost::Quadratic(double t, const VectorCRef& x, const VectorCRef& u,
   }
 }
 
+void PlayerCost::Gradient(double t, const VectorCRef& x, const VectorCRef& u, int own,
+                          const double* starts, StageQuadratic& out) const {
+  eigen_assert(x.size() == dims_.nx() && u.size() == dims_.nu());
+  eigen_assert(static_cast<int>(out.R.size()) == dims_.num_players());
+  out.l.setZero();
+  for (int j = 0; j < dims_.num_players(); ++j) {
+    if (reads_input_[j]) out.r[j].setZero();
+  }
+  if (reads_input_[own]) out.R[own].setZero();
+  for (std::size_t e = 0; e < state_terms_.size(); ++e) {
+    const CostTerm& term = *state_terms_[e].term;
+    if (depends_on_start_[e]) {
+      term.AddGradientAtStart(starts ? starts[e] : kNoStart, t, x, out.l);
+    } else {
+      term.AddGradient(t, x, out.l);
+    }
+  }
+  for (const auto& entry : control_terms_) {
+    const int j = entry.player;
+    const auto u_j = u.segment(dims_.input_offset(j), dims_.input_dim(j));
+    if (j == own) {
+      entry.term->AddDerivatives(t, u_j, out.r[j], out.R[j]);
+    } else {
+      entry.term->AddGradient(t, u_j, out.r[j]);
+    }
+  }
+}
+
 void PlayerCost::Terminal(double t, const VectorCRef& x, const double* starts, MatrixRef Q,
                           VectorRef l) const {
   eigen_assert(x.size() == dims_.nx() && Q.rows() == dims_.nx() && Q.cols() == dims_.nx() &&
@@ -204,6 +232,11 @@ void PlayerCost::QuadraticizeStage(double t, const VectorCRef& x, const VectorCR
 void PlayerCost::QuadraticizeTerminal(double t, const VectorCRef& x, MatrixRef Q, VectorRef l,
                                       CostData& data) const {
   Terminal(t, x, StartsOf(data), Q, l);
+}
+
+void PlayerCost::QuadraticizeStageGradient(double t, const VectorCRef& x, const VectorCRef& u,
+                                           int own, StageQuadratic& out, CostData& data) const {
+  Gradient(t, x, u, own, StartsOf(data), out);
 }
 
 }  // namespace flinq

@@ -59,6 +59,10 @@ class WindowedCost final : public PlayerCostModel {
                             CostData& data) const override {
     inner_->QuadraticizeTerminal(*window_start_ + t, x, Q, l, data);
   }
+  void QuadraticizeStageGradient(double t, const VectorCRef& x, const VectorCRef& u, int own,
+                                 StageQuadratic& out, CostData& data) const override {
+    inner_->QuadraticizeStageGradient(*window_start_ + t, x, u, own, out, data);
+  }
 
  private:
   std::shared_ptr<const PlayerCostModel> inner_;

@@ -22,6 +22,7 @@ class RelativeQuadraticCost final : public CostTerm {
   int required_dim() const override;
   double Evaluate(double t, const VectorCRef& v) const override;
   void AddDerivatives(double t, const VectorCRef& v, VectorRef grad, MatrixRef hess) const override;
+  void AddGradient(double t, const VectorCRef& v, VectorRef grad) const override;
 
  private:
   std::vector<int> dims_, other_dims_;

@@ -104,6 +104,21 @@ void GameProblem::Quadraticize(const Trajectory& trajectory, LqGame& game, GameD
   }
 }
 
+void GameProblem::QuadraticizeGradients(const Trajectory& trajectory, LqGame& game,
+                                        GameData& data) const {
+  const int n = dims().num_players();
+  for (int k = 0; k < horizon; ++k) {
+    for (int i = 0; i < n; ++i) {
+      costs[i]->QuadraticizeStageGradient(time(k), trajectory.states.col(k),
+                                          trajectory.controls.col(k), i, game.stages[k].costs[i],
+                                          *data.costs[i]);
+    }
+  }
+  for (int i = 0; i < n; ++i) {
+    QuadraticizeTerminal(i, trajectory, game.terminal[i].Q, game.terminal[i].l, data);
+  }
+}
+
 bool GameProblem::Admissible(const Trajectory& trajectory, std::string* reason) const {
   for (int k = 0; k <= horizon; ++k) {
     if (!dynamics->IsAdmissible(trajectory.states.col(k), reason)) {

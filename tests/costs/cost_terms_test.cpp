@@ -50,6 +50,18 @@ Derivatives DerivativesOf(const CostTerm& term, double t, const Vector& v) {
   return d;
 }
 
+// The gradient-only path (the line search's trials) adds AddDerivatives's gradient, bit for
+// bit, onto what the gradient held.
+void ExpectGradientOnlyMatches(const CostTerm& term, double t, const Vector& v) {
+  const Vector base = Vector::LinSpaced(v.size(), -0.7, 1.3);
+  Vector full = base, only = base;
+  Matrix hess = Matrix::Zero(v.size(), v.size());
+  term.AddDerivatives(t, v, full, hess);
+  term.AddGradient(t, v, only);
+  EXPECT_TRUE(only == full) << "AddGradient " << only.transpose() << "\nAddDerivatives "
+                            << full.transpose();
+}
+
 bool Contains(const std::vector<int>& dims, int d) {
   for (int x : dims)
     if (x == d) return true;
@@ -64,6 +76,7 @@ void ExpectDerivativesMatch(const CostTerm& term, double t, const Vector& v,
   where << term.name() << " at t = " << t << ", v = [" << v.transpose() << "]";
   SCOPED_TRACE(where.str());
   const Derivatives d = DerivativesOf(term, t, v);
+  ExpectGradientOnlyMatches(term, t, v);
   const int n = static_cast<int>(v.size());
   const auto fd_grad = CentralDifferences([&](const Vector& x) { return term.Evaluate(t, x); }, v);
   const auto fd_hess = CentralDifferences(
@@ -86,6 +99,7 @@ void ExpectDerivativesMatch(const CostTerm& term, double t, const Vector& v,
 
 void ExpectInactive(const CostTerm& term, double t, const Vector& v) {
   EXPECT_EQ(term.Evaluate(t, v), 0.0);
+  ExpectGradientOnlyMatches(term, t, v);
   const Derivatives d = DerivativesOf(term, t, v);
   EXPECT_TRUE(d.grad.isZero(0.0)) << d.grad.transpose();
   EXPECT_TRUE(d.hess.isZero(0.0)) << d.hess;
@@ -488,6 +502,13 @@ TEST(RouteProgressCost, WithoutAnInitialArcLengthStartsAtTheStartsProjection) {
     given.AddDerivatives(t, p, expected_grad, expected_hess);
     EXPECT_EQ(grad, expected_grad);
     EXPECT_EQ(hess, expected_hess);
+    for (const CostTerm* term :
+         {static_cast<const CostTerm*>(&from_start), static_cast<const CostTerm*>(&late)}) {
+      Vector only = Vector::Zero(2), full = Vector::Zero(2);
+      term->AddGradientAtStart(s0, t, p, only);
+      term->AddDerivativesAtStart(s0, t, p, full, hess);
+      EXPECT_EQ(only, full) << term->name() << " at t = " << t;
+    }
     // A given arc length ignores the start.
     EXPECT_EQ(given.EvaluateAtStart(s0 + 1.0, t, p), given.Evaluate(t, p));
     EXPECT_TRUE(std::isnan(from_start.Evaluate(t, p)));

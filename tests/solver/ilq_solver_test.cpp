@@ -180,6 +180,7 @@ class NanBeyond final : public CostTerm {
     return v(dim_) > t_ ? std::numeric_limits<double>::quiet_NaN() : 0.0;
   }
   void AddDerivatives(double, const VectorCRef&, VectorRef, MatrixRef) const override {}
+  void AddGradient(double, const VectorCRef&, VectorRef) const override {}
 
  private:
   int dim_;

@@ -43,13 +43,17 @@ class DifferenceCost final : public CostTerm {
   }
   void AddDerivatives(double /*t*/, const VectorCRef& v, VectorRef grad,
                       MatrixRef hess) const override {
-    const double w = weight(), e = w * (v(a_) - v(b_) - nominal_);
-    grad(a_) += e;
-    grad(b_) -= e;
+    const double w = weight();
+    AddGradient(0.0, v, grad);
     hess(a_, a_) += w;
     hess(b_, b_) += w;
     hess(a_, b_) -= w;
     hess(b_, a_) -= w;
+  }
+  void AddGradient(double /*t*/, const VectorCRef& v, VectorRef grad) const override {
+    const double e = weight() * (v(a_) - v(b_) - nominal_);
+    grad(a_) += e;
+    grad(b_) -= e;
   }
 
  private:

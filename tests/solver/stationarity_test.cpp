@@ -98,6 +98,66 @@ TEST_P(Stationarity, ZeroInputStartIsNotStationary) {
   EXPECT_GT(results.stationarity_log.col(0).maxCoeff(), 100 * options.stationarity_tolerance);
 }
 
+// A line search's trial builds the LQ game with the gradients only
+// (GameProblem::QuadraticizeGradients): σ_i and ‖g_i‖ from it are the full build's, bit for
+// bit, at every iterate of a solve, though every Hessian the evaluation should not read is NaN;
+// and Quadraticize completes that game to the full build.
+TEST_P(Stationarity, TrialEvaluationEqualsTheFullBuild) {
+  const GameDims& d = problem_->dims();
+  const int K = problem_->horizon, n = d.num_players();
+  std::vector<Trajectory> iterates;
+  IlqSolver solver(problem_, options_);
+  solver.SetIterationCallback(
+      [&](const IterationRecord&, const Trajectory& iterate) { iterates.push_back(iterate); });
+  const IlqResults& results = solver.Solve();
+  ASSERT_GE(iterates.size(), 3u);
+  GameData full_data = problem_->CreateData(), trial_data = problem_->CreateData();
+  LqGame full(d, K), trial(d, K);
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) {
+      full.reads_input[i][j] = trial.reads_input[i][j] = problem_->costs[i]->ReadsInput(j);
+    }
+  }
+  StationarityEvaluator evaluator(d);
+  Vector costs(n), full_norms(n), full_measures(n), trial_norms(n), trial_measures(n);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (const Trajectory& iterate : iterates) {
+    for (LqStage& stage : trial.stages) {
+      for (int i = 0; i < n; ++i) {
+        StageQuadratic& q = stage.costs[i];
+        q.Q.setConstant(nan);
+        for (int j = 0; j < n; ++j) {
+          if (!trial.reads_input[i][j]) continue;  // zero blocks that no build writes
+          q.H[j].setConstant(nan);
+          if (j != i) q.R[j].setConstant(nan);
+        }
+      }
+    }
+    problem_->Costs(iterate, costs, full_data);
+    problem_->Linearize(iterate, full, full_data);
+    problem_->Quadraticize(iterate, full, full_data);
+    problem_->Linearize(iterate, trial, trial_data);
+    problem_->QuadraticizeGradients(iterate, trial, trial_data);
+    evaluator.Evaluate(full, results.feedback, costs, full_norms, full_measures);
+    evaluator.Evaluate(trial, results.feedback, costs, trial_norms, trial_measures);
+    EXPECT_TRUE(trial_norms == full_norms)
+        << trial_norms.transpose() << " vs " << full_norms.transpose();
+    EXPECT_TRUE(trial_measures == full_measures)
+        << trial_measures.transpose() << " vs " << full_measures.transpose();
+    problem_->Quadraticize(iterate, trial, trial_data);
+    for (int k = 0; k < K; ++k) {
+      for (int i = 0; i < n; ++i) {
+        const StageQuadratic &a = trial.stages[k].costs[i], &b = full.stages[k].costs[i];
+        EXPECT_TRUE(a.Q == b.Q && a.l == b.l) << "stage " << k << ", player " << i;
+        for (int j = 0; j < n; ++j) {
+          EXPECT_TRUE(a.R[j] == b.R[j] && a.r[j] == b.r[j] && a.H[j] == b.H[j])
+              << "stage " << k << ", player " << i << ", input " << j;
+        }
+      }
+    }
+  }
+}
+
 // Converged means Nash: a solve that passes the stationarity test certifies.
 TEST_P(Stationarity, ConvergedSolveCertifies) {
   IlqSolver solver(problem_, options_);

@@ -21,6 +21,7 @@ class QuadraticCost final : public CostTerm {
   bool Reads(int entry) const override;
   double Evaluate(double t, const VectorCRef& v) const override;
   void AddDerivatives(double t, const VectorCRef& v, VectorRef grad, MatrixRef hess) const override;
+  void AddGradient(double t, const VectorCRef& v, VectorRef grad) const override;
 
  private:
   std::vector<int> dims_;
@@ -37,6 +38,7 @@ class SemiquadraticCost final : public CostTerm {
   bool Reads(int entry) const override { return entry == dim_; }
   double Evaluate(double t, const VectorCRef& v) const override;
   void AddDerivatives(double t, const VectorCRef& v, VectorRef grad, MatrixRef hess) const override;
+  void AddGradient(double t, const VectorCRef& v, VectorRef grad) const override;
 
  private:
   int dim_;
@@ -55,6 +57,7 @@ class QuadraticNormCost final : public CostTerm {
   bool Reads(int entry) const override { return entry == dim_a_ || entry == dim_b_; }
   double Evaluate(double t, const VectorCRef& v) const override;
   void AddDerivatives(double t, const VectorCRef& v, VectorRef grad, MatrixRef hess) const override;
+  void AddGradient(double t, const VectorCRef& v, VectorRef grad) const override;
 
  private:
   int dim_a_, dim_b_;
@@ -72,6 +75,7 @@ class SemiquadraticNormCost final : public CostTerm {
   bool Reads(int entry) const override { return entry == dim_a_ || entry == dim_b_; }
   double Evaluate(double t, const VectorCRef& v) const override;
   void AddDerivatives(double t, const VectorCRef& v, VectorRef grad, MatrixRef hess) const override;
+  void AddGradient(double t, const VectorCRef& v, VectorRef grad) const override;
 
  private:
   int dim_a_, dim_b_;

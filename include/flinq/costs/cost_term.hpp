@@ -36,6 +36,9 @@ class CostTerm {
   /// Adds ∇ℓ to grad and ∇²ℓ to hess.
   virtual void AddDerivatives(double t, const VectorCRef& v, VectorRef grad,
                               MatrixRef hess) const = 0;
+  /// Adds ∇ℓ to grad, bit for bit AddDerivatives's gradient, without the Hessian (what the
+  /// line search's trials read).
+  virtual void AddGradient(double t, const VectorCRef& v, VectorRef grad) const = 0;
 
   /// True for a state term that depends on where the game starts (route progress whose
   /// initial arc length is the start's projection). Such a term reads one number of the start,
@@ -50,6 +53,10 @@ class CostTerm {
   virtual void AddDerivativesAtStart(double /*start*/, double t, const VectorCRef& v,
                                      VectorRef grad, MatrixRef hess) const {
     AddDerivatives(t, v, grad, hess);
+  }
+  virtual void AddGradientAtStart(double /*start*/, double t, const VectorCRef& v,
+                                  VectorRef grad) const {
+    AddGradient(t, v, grad);
   }
 
  protected:

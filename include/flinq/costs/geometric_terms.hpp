@@ -24,6 +24,7 @@ class LaneCenterCost final : public CostTerm {
   bool Reads(int entry) const override;
   double Evaluate(double t, const VectorCRef& v) const override;
   void AddDerivatives(double t, const VectorCRef& v, VectorRef grad, MatrixRef hess) const override;
+  void AddGradient(double t, const VectorCRef& v, VectorRef grad) const override;
 
  private:
   std::shared_ptr<const Polyline2> lane_;
@@ -42,8 +43,11 @@ class LaneBoundaryCost final : public CostTerm {
   bool Reads(int entry) const override;
   double Evaluate(double t, const VectorCRef& v) const override;
   void AddDerivatives(double t, const VectorCRef& v, VectorRef grad, MatrixRef hess) const override;
+  void AddGradient(double t, const VectorCRef& v, VectorRef grad) const override;
 
  private:
+  // AddDerivatives (hess given) and AddGradient (null) in one body: the same gradient bits.
+  void Accumulate(const VectorCRef& v, VectorRef grad, MatrixRef* hess) const;
   std::shared_ptr<const Polyline2> lane_;
   PositionDims position_;
   double offset_;
@@ -64,12 +68,15 @@ class RouteProgressCost final : public CostTerm {
   bool Reads(int entry) const override;
   double Evaluate(double t, const VectorCRef& v) const override;
   void AddDerivatives(double t, const VectorCRef& v, VectorRef grad, MatrixRef hess) const override;
+  void AddGradient(double t, const VectorCRef& v, VectorRef grad) const override;
   bool depends_on_start() const override { return !initial_arc_length_; }
   /// s0: the arc length of the start's position projected onto the route.
   double StartParameter(const VectorCRef& x0) const override;
   double EvaluateAtStart(double start, double t, const VectorCRef& v) const override;
   void AddDerivativesAtStart(double start, double t, const VectorCRef& v, VectorRef grad,
                              MatrixRef hess) const override;
+  void AddGradientAtStart(double start, double t, const VectorCRef& v,
+                          VectorRef grad) const override;
   /// The target at time t for the initial arc length s0.
   Point2 TargetAt(double s0, double t) const;
 
@@ -92,8 +99,11 @@ class ProximityCost final : public CostTerm {
   bool Reads(int entry) const override;
   double Evaluate(double t, const VectorCRef& v) const override;
   void AddDerivatives(double t, const VectorCRef& v, VectorRef grad, MatrixRef hess) const override;
+  void AddGradient(double t, const VectorCRef& v, VectorRef grad) const override;
 
  private:
+  // AddDerivatives (hess given) and AddGradient (null) in one body: the same gradient bits.
+  void Accumulate(const VectorCRef& v, VectorRef grad, MatrixRef* hess) const;
   PositionDims p_, q_;
   double threshold_;
 };
@@ -108,6 +118,7 @@ class FinalTimeCost final : public CostTerm {
   bool Reads(int entry) const override { return term_->Reads(entry); }
   double Evaluate(double t, const VectorCRef& v) const override;
   void AddDerivatives(double t, const VectorCRef& v, VectorRef grad, MatrixRef hess) const override;
+  void AddGradient(double t, const VectorCRef& v, VectorRef grad) const override;
   bool depends_on_start() const override { return term_->depends_on_start(); }
   double StartParameter(const VectorCRef& x0) const override {
     return term_->StartParameter(x0);
@@ -115,6 +126,8 @@ class FinalTimeCost final : public CostTerm {
   double EvaluateAtStart(double start, double t, const VectorCRef& v) const override;
   void AddDerivativesAtStart(double start, double t, const VectorCRef& v, VectorRef grad,
                              MatrixRef hess) const override;
+  void AddGradientAtStart(double start, double t, const VectorCRef& v,
+                          VectorRef grad) const override;
 
  private:
   bool Active(double t) const { return t >= start_time_ - 1e-9; }

@@ -49,6 +49,10 @@ class PlayerCost final : public PlayerCostModel {
                          CostData& data) const override;
   void QuadraticizeTerminal(double t, const VectorCRef& x, MatrixRef Q, VectorRef l,
                             CostData& data) const override;
+  /// The state terms' gradients only (CostTerm::AddGradient); the control terms in full for
+  /// `own`, gradients only for the others.
+  void QuadraticizeStageGradient(double t, const VectorCRef& x, const VectorCRef& u, int own,
+                                 StageQuadratic& out, CostData& data) const override;
   double StageCost(double t, const VectorCRef& x, const VectorCRef& u) const;
   double TerminalCost(double t, const VectorCRef& x) const;
   void QuadraticizeStage(double t, const VectorCRef& x, const VectorCRef& u,
@@ -63,6 +67,9 @@ class PlayerCost final : public PlayerCostModel {
   double Stage(double t, const VectorCRef& x, const VectorCRef& u, const double* starts) const;
   void Quadratic(double t, const VectorCRef& x, const VectorCRef& u, const double* starts,
                  StageQuadratic& out) const;
+  /// Quadratic without the Hessians but for R[own].
+  void Gradient(double t, const VectorCRef& x, const VectorCRef& u, int own, const double* starts,
+                StageQuadratic& out) const;
   void Terminal(double t, const VectorCRef& x, const double* starts, MatrixRef Q,
                 VectorRef l) const;
 

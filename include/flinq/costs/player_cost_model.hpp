@@ -64,6 +64,15 @@ class PlayerCostModel {
   /// Overwrites Q and l with the terminal cost's Hessian and gradient at x.
   virtual void QuadraticizeTerminal(double t, const VectorCRef& x, MatrixRef Q, VectorRef l,
                                     CostData& data) const = 0;
+  /// The first-order part of QuadraticizeStage, bit for bit: l, the r[j] of every input the
+  /// cost reads, and the Hessian R[own] of player `own`'s input (what the stationarity measure
+  /// reads at a line search's trial); the rest of `out` is left as it is. The default
+  /// quadraticizes everything.
+  virtual void QuadraticizeStageGradient(double t, const VectorCRef& x, const VectorCRef& u,
+                                         int own, StageQuadratic& out, CostData& data) const {
+    (void)own;
+    QuadraticizeStage(t, x, u, out, data);
+  }
 };
 
 }  // namespace flinq

@@ -85,6 +85,11 @@ struct GameProblem {
                             GameData& data) const;
   /// Every player's stage and terminal quadratics into an LQ game.
   void Quadraticize(const Trajectory& trajectory, LqGame& game, GameData& data) const;
+  /// What the stationarity measure reads of the LQ game's costs (StationarityEvaluator): every
+  /// player's stage gradients and own-input Hessians (PlayerCostModel::QuadraticizeStageGradient)
+  /// and terminal quadratics, equal to Quadraticize's; the other Hessians are left stale until
+  /// Quadraticize completes the game.
+  void QuadraticizeGradients(const Trajectory& trajectory, LqGame& game, GameData& data) const;
 
   /// Whether every state is one where the dynamics are defined; if not, `reason` (when
   /// given) becomes "step k, <why>" for the first such step (this allocates).
