@@ -150,13 +150,24 @@ void IlqSolver::ComputeCosts(const Trajectory& trajectory, VectorRef costs) {
   results_.phase_times.costs_s += Now() - start;
 }
 
-void IlqSolver::BuildLqGame(const Trajectory& trajectory, PhaseTimes& times) {
+void IlqSolver::BuildLqGame(const Trajectory& trajectory, PhaseTimes& times, bool gradients_only) {
   const double start = Now();
   problem_->Linearize(trajectory, workspace_.lq_game, workspace_.problem_data);
   const double linearized = Now();
-  problem_->Quadraticize(trajectory, workspace_.lq_game, workspace_.problem_data);
+  if (gradients_only) {
+    problem_->QuadraticizeGradients(trajectory, workspace_.lq_game, workspace_.problem_data);
+  } else {
+    problem_->Quadraticize(trajectory, workspace_.lq_game, workspace_.problem_data);
+  }
   times.linearize_s += linearized - start;
   times.quadraticize_s += Now() - linearized;
+}
+
+void IlqSolver::CompleteLqGame(const Trajectory& trajectory, PhaseTimes& times) {
+  const double start = Now();
+  // The gradients come out the same bits again; the linearization is kept.
+  problem_->Quadraticize(trajectory, workspace_.lq_game, workspace_.problem_data);
+  times.quadraticize_s += Now() - start;
 }
 
 bool IlqSolver::WithinTrustRegion(const Trajectory& trial, const Trajectory& reference) {
@@ -303,10 +314,10 @@ IlqSolver::Outcome IlqSolver::SolveLqGame(int p) {
   return Outcome::Stop(SolveStatus::kNumericalFailure, why.str());
 }
 
-double IlqSolver::TrialStationarity() {
+double IlqSolver::TrialStationarity(bool gradients_only) {
   IlqWorkspace& ws = workspace_;
   ComputeCosts(ws.trial, ws.trial_costs);
-  BuildLqGame(ws.trial, results_.phase_times);
+  BuildLqGame(ws.trial, results_.phase_times, gradients_only);
   stationarity_.Evaluate(ws.lq_game, ws.strategy.P, ws.trial_costs, ws.trial_gradients,
                          ws.trial_stationarity);
   return ws.trial_stationarity.maxCoeff();
@@ -339,9 +350,12 @@ IlqSolver::Step IlqSolver::LineSearch(int p, double initial_step) {
     if (finite && !last_trial_singular && WithinTrustRegion(ws.trial, ws.current)) {
       accepted = options_.stationarity_backtracks == 0;
       if (!accepted) {
-        // The trial's LQ game is the next iteration's if the trial is accepted.
+        // The trial's LQ game is the next iteration's if the trial is accepted. A first trial
+        // mostly is, so it is built in full; after a rejection the Hessians wait for an
+        // acceptance (Run completes them), since σ_i reads only A, B, gradients and R_ii.
         const double evaluation_start = Now();
-        const double trial = TrialStationarity();
+        result.gradients_only = rejections > 0;
+        const double trial = TrialStationarity(result.gradients_only);
         results_.phase_times.line_search_s -= Now() - evaluation_start;  // timed as its phases
         result.lq_game_built = true;
         accepted = trial < (1.0 - 1e-4 * result.step_size) * reference ||
@@ -527,6 +541,7 @@ void IlqSolver::Run(double start) {
   if (outcome.done) results_.failed_iteration = 0;
   double step_start = first_step_;
   bool lq_game_built = false;  // the LQ game at the current iterate is already built
+  bool gradients_only = false;  // ... with the gradients only
   for (int p = 0; !outcome.done; ++p) {
     // Until an iterate after a step is evaluated, a time limit returns the current one with
     // the feedback it was rolled out with, which the LQ solve below overwrites.
@@ -539,7 +554,11 @@ void IlqSolver::Run(double start) {
       break;
     }
     NoMallocScope no_malloc;
-    if (!lq_game_built) BuildLqGame(ws.current, times);
+    if (!lq_game_built) {
+      BuildLqGame(ws.current, times);
+    } else if (gradients_only) {
+      CompleteLqGame(ws.current, times);
+    }
     EvaluateStationarity(p, lq_game_built);
     longest_.evaluation_s = std::max(longest_.evaluation_s, Now() - evaluation_start);
     RelaxDamping();
@@ -572,6 +591,7 @@ void IlqSolver::Run(double start) {
       break;
     }
     lq_game_built = step.lq_game_built;
+    gradients_only = step.gradients_only;
     const double change = (ws.trial.states - ws.current.states).cwiseAbs().maxCoeff();
     std::swap(ws.current, ws.trial);
     results_.iterations = p + 1;

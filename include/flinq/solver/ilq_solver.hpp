@@ -102,6 +102,8 @@ class IlqSolver {
     double step_size{0.0};
     int backtracks{0};
     bool lq_game_built{false};  ///< the workspace's LQ game is the accepted trial's
+    /// ... with the gradients only (GameProblem::QuadraticizeGradients) until CompleteLqGame.
+    bool gradients_only{false};
     Outcome outcome;            ///< done when no trial was accepted
   };
 
@@ -127,7 +129,11 @@ class IlqSolver {
   bool Rollout(const Trajectory& reference, double step, Trajectory& out);
   /// Every J_i of the trajectory, timed as the costs phase.
   void ComputeCosts(const Trajectory& trajectory, VectorRef costs);
-  void BuildLqGame(const Trajectory& trajectory, PhaseTimes& times);
+  /// Linearizes and quadraticizes at the trajectory; with `gradients_only`, only what the
+  /// stationarity measure reads of the costs (a line search's trial).
+  void BuildLqGame(const Trajectory& trajectory, PhaseTimes& times, bool gradients_only = false);
+  /// The Hessians of the game BuildLqGame built with `gradients_only` at the trajectory.
+  void CompleteLqGame(const Trajectory& trajectory, PhaseTimes& times);
   /// σ_i and ‖∇_{u_i} J_i‖ of iterate p from the LQ game just built at it, or copied from
   /// the line search's evaluation of the accepted trial.
   void EvaluateStationarity(int p, bool evaluated_in_line_search);
@@ -149,8 +155,8 @@ class IlqSolver {
   /// region, and (stationarity_backtracks > 0) lowers max_i σ_i below the current's.
   /// kTimeLimit if the budget has no room for another trial.
   Step LineSearch(int p, double initial_step);
-  /// max_i σ_i of the trial, from the LQ game built at it.
-  double TrialStationarity();
+  /// max_i σ_i of the trial, from the LQ game built at it (BuildLqGame).
+  double TrialStationarity(bool gradients_only);
   /// The convergence and stall tests of iterate p against the step that produced it.
   Outcome Test(int p) const;
   /// Under kStationarity, a converged outcome is kept only if every player's own input
