@@ -85,8 +85,11 @@ double QuadraticCost::Evaluate(double /*t*/, const VectorCRef& v) const {
 
 void QuadraticCost::AddDerivatives(double /*t*/, const VectorCRef& v, VectorRef grad,
                                    MatrixRef hess) const {
-  AddGradient(0.0, v, grad);
-  for (const int d : dims_) hess(d, d) += weight();
+  for (std::size_t i = 0; i < dims_.size(); ++i) {  // AddGradient's gradient, with the Hessian
+    const int d = dims_[i];
+    grad(d) += weight() * (v(d) - nominal_[i]);
+    hess(d, d) += weight();
+  }
 }
 
 void QuadraticCost::AddGradient(double /*t*/, const VectorCRef& v, VectorRef grad) const {

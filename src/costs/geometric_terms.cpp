@@ -119,16 +119,9 @@ double LaneBoundaryCost::Evaluate(double /*t*/, const VectorCRef& v) const {
   return 0.5 * weight() * (s - offset_) * (s - offset_);
 }
 
-void LaneBoundaryCost::AddDerivatives(double /*t*/, const VectorCRef& v, VectorRef grad,
-                                      MatrixRef hess) const {
-  Accumulate(v, grad, &hess);
-}
-
-void LaneBoundaryCost::AddGradient(double /*t*/, const VectorCRef& v, VectorRef grad) const {
-  Accumulate(v, grad, nullptr);
-}
-
-void LaneBoundaryCost::Accumulate(const VectorCRef& v, VectorRef grad, MatrixRef* hess) const {
+// Inlined into both callers, so that AddDerivatives costs what it did before AddGradient.
+template <bool kHessian>
+EIGEN_ALWAYS_INLINE void LaneBoundaryCost::Accumulate(const VectorCRef& v, VectorRef grad, MatrixRef* hess) const {
   const Point2 p = PositionOf(v, position_);
   const PolylineProjection proj = lane_->Project(p);
   const double s = proj.signed_distance;
@@ -146,10 +139,19 @@ void LaneBoundaryCost::Accumulate(const VectorCRef& v, VectorRef grad, MatrixRef
   }
   const double excess = s - offset_;
   AddPositionGradient(position_, weight() * excess * grad_s, grad);
-  if (hess) {
+  if constexpr (kHessian) {
     AddBlock(position_, position_, weight() * (grad_s * grad_s.transpose() + excess * hess_s),
              *hess);
   }
+}
+
+void LaneBoundaryCost::AddDerivatives(double /*t*/, const VectorCRef& v, VectorRef grad,
+                                      MatrixRef hess) const {
+  Accumulate<true>(v, grad, &hess);
+}
+
+void LaneBoundaryCost::AddGradient(double /*t*/, const VectorCRef& v, VectorRef grad) const {
+  Accumulate<false>(v, grad, nullptr);
 }
 
 RouteProgressCost::RouteProgressCost(std::string name, double weight,
@@ -236,16 +238,8 @@ double ProximityCost::Evaluate(double /*t*/, const VectorCRef& v) const {
   return 0.5 * weight() * (threshold_ - delta) * (threshold_ - delta);
 }
 
-void ProximityCost::AddDerivatives(double /*t*/, const VectorCRef& v, VectorRef grad,
-                                   MatrixRef hess) const {
-  Accumulate(v, grad, &hess);
-}
-
-void ProximityCost::AddGradient(double /*t*/, const VectorCRef& v, VectorRef grad) const {
-  Accumulate(v, grad, nullptr);
-}
-
-void ProximityCost::Accumulate(const VectorCRef& v, VectorRef grad, MatrixRef* hess) const {
+template <bool kHessian>
+EIGEN_ALWAYS_INLINE void ProximityCost::Accumulate(const VectorCRef& v, VectorRef grad, MatrixRef* hess) const {
   const Eigen::Vector2d diff = PositionOf(v, p_) - PositionOf(v, q_);
   const double delta = diff.norm();
   if (delta >= threshold_ || delta < kMinDistance) return;
@@ -254,14 +248,24 @@ void ProximityCost::Accumulate(const VectorCRef& v, VectorRef grad, MatrixRef* h
   const Eigen::Vector2d grad_p = -weight() * gap * e;
   AddPositionGradient(p_, grad_p, grad);
   AddPositionGradient(q_, -grad_p, grad);
-  if (!hess) return;
-  const Eigen::Matrix2d eet = e * e.transpose();
-  const Eigen::Matrix2d h_pp =
-      weight() * (eet - (gap / delta) * (Eigen::Matrix2d::Identity() - eet));
-  AddBlock(p_, p_, h_pp, *hess);
-  AddBlock(q_, q_, h_pp, *hess);
-  AddBlock(p_, q_, -h_pp, *hess);
-  AddBlock(q_, p_, -h_pp, *hess);
+  if constexpr (kHessian) {
+    const Eigen::Matrix2d eet = e * e.transpose();
+    const Eigen::Matrix2d h_pp =
+        weight() * (eet - (gap / delta) * (Eigen::Matrix2d::Identity() - eet));
+    AddBlock(p_, p_, h_pp, *hess);
+    AddBlock(q_, q_, h_pp, *hess);
+    AddBlock(p_, q_, -h_pp, *hess);
+    AddBlock(q_, p_, -h_pp, *hess);
+  }
+}
+
+void ProximityCost::AddDerivatives(double /*t*/, const VectorCRef& v, VectorRef grad,
+                                   MatrixRef hess) const {
+  Accumulate<true>(v, grad, &hess);
+}
+
+void ProximityCost::AddGradient(double /*t*/, const VectorCRef& v, VectorRef grad) const {
+  Accumulate<false>(v, grad, nullptr);
 }
 
 FinalTimeCost::FinalTimeCost(std::shared_ptr<const CostTerm> term, double start_time)

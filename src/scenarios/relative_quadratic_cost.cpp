@@ -44,10 +44,12 @@ double RelativeQuadraticCost::Evaluate(double /*t*/, const VectorCRef& v) const 
 
 void RelativeQuadraticCost::AddDerivatives(double /*t*/, const VectorCRef& v, VectorRef grad,
                                            MatrixRef hess) const {
-  AddGradient(0.0, v, grad);
   const double w = weight();
-  for (std::size_t d = 0; d < dims_.size(); ++d) {
+  for (std::size_t d = 0; d < dims_.size(); ++d) {  // AddGradient's gradient, with the Hessian
     const int a = dims_[d], b = other_dims_[d];
+    const double e = v(a) - v(b) - nominal_[d];
+    grad(a) += w * e;
+    grad(b) -= w * e;
     hess(a, a) += w;
     hess(b, b) += w;
     hess(a, b) -= w;

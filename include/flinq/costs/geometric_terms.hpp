@@ -46,7 +46,8 @@ class LaneBoundaryCost final : public CostTerm {
   void AddGradient(double t, const VectorCRef& v, VectorRef grad) const override;
 
  private:
-  // AddDerivatives (hess given) and AddGradient (null) in one body: the same gradient bits.
+  // AddDerivatives (kHessian) and AddGradient in one body: the same gradient bits.
+  template <bool kHessian>
   void Accumulate(const VectorCRef& v, VectorRef grad, MatrixRef* hess) const;
   std::shared_ptr<const Polyline2> lane_;
   PositionDims position_;
@@ -102,7 +103,8 @@ class ProximityCost final : public CostTerm {
   void AddGradient(double t, const VectorCRef& v, VectorRef grad) const override;
 
  private:
-  // AddDerivatives (hess given) and AddGradient (null) in one body: the same gradient bits.
+  // AddDerivatives (kHessian) and AddGradient in one body: the same gradient bits.
+  template <bool kHessian>
   void Accumulate(const VectorCRef& v, VectorRef grad, MatrixRef* hess) const;
   PositionDims p_, q_;
   double threshold_;
