@@ -25,16 +25,31 @@ void Rk4Substep(const ControlAffineDynamics& model, double h, const VectorCRef& 
 //   kx[s] = Fx (I + c h kx[s−1]),  ku[s] = Fx (c h ku[s−1]) + Fu.
 // The factors are formed in A_tmp and the products scaled afterwards so that every product
 // has plain operands, which Eigen evaluates without a heap temporary.
+// N, M: the state and input sizes fixed at compile time (a car, a unicycle), or Dynamic.
+template <int N, int M>
 void Rk4StageJacobians(const ControlAffineDynamics& model, int s, double ch, const VectorCRef& u,
                        StepWorkspace& ws) {
+  using Square = Eigen::Map<Eigen::Matrix<double, N, N>>;
+  using Tall = Eigen::Map<Eigen::Matrix<double, N, M>>;
+  const Eigen::Index n = ws.fx.rows(), m = ws.fu.cols();
   model.Evaluate(ws.stage_x, u, ws.k[s]);
   model.Linearize(ws.stage_x, u, ws.fx, ws.fu);
-  ws.A_tmp = ch * ws.kx[s - 1];
-  ws.A_tmp.diagonal().array() += 1.0;
-  ws.kx[s].noalias() = ws.fx * ws.A_tmp;
-  ws.ku[s].noalias() = ws.fx * ws.ku[s - 1];
-  ws.ku[s] *= ch;
-  ws.ku[s] += ws.fu;
+  Square A_tmp(ws.A_tmp.data(), n, n), fx(ws.fx.data(), n, n), kx(ws.kx[s].data(), n, n);
+  Tall fu(ws.fu.data(), n, m), ku(ws.ku[s].data(), n, m);
+  A_tmp = ch * Square(ws.kx[s - 1].data(), n, n);
+  A_tmp.diagonal().array() += 1.0;
+  kx.noalias() = fx * A_tmp;
+  ku.noalias() = fx * Tall(ws.ku[s - 1].data(), n, m);
+  ku *= ch;
+  ku += fu;
+}
+
+void Rk4StageJacobians(const ControlAffineDynamics& model, int s, double ch, const VectorCRef& u,
+                       StepWorkspace& ws) {
+  const Eigen::Index n = ws.fx.rows(), m = ws.fu.cols();
+  if (n == 6 && m == 2) return Rk4StageJacobians<6, 2>(model, s, ch, u, ws);
+  if (n == 4 && m == 2) return Rk4StageJacobians<4, 2>(model, s, ch, u, ws);
+  Rk4StageJacobians<Eigen::Dynamic, Eigen::Dynamic>(model, s, ch, u, ws);
 }
 
 // Jacobians of one substep, A_sub = ∂x_sub⁺/∂x_sub and B_sub = ∂x_sub⁺/∂u, and the substep
