@@ -45,7 +45,7 @@ double RelativeQuadraticCost::Evaluate(double /*t*/, const VectorCRef& v) const 
 void RelativeQuadraticCost::AddDerivatives(double /*t*/, const VectorCRef& v, VectorRef grad,
                                            MatrixRef hess) const {
   const double w = weight();
-  for (std::size_t d = 0; d < dims_.size(); ++d) {
+  for (std::size_t d = 0; d < dims_.size(); ++d) {  // AddGradient's gradient, with the Hessian
     const int a = dims_[d], b = other_dims_[d];
     const double e = v(a) - v(b) - nominal_[d];
     grad(a) += w * e;
@@ -54,6 +54,16 @@ void RelativeQuadraticCost::AddDerivatives(double /*t*/, const VectorCRef& v, Ve
     hess(b, b) += w;
     hess(a, b) -= w;
     hess(b, a) -= w;
+  }
+}
+
+void RelativeQuadraticCost::AddGradient(double /*t*/, const VectorCRef& v, VectorRef grad) const {
+  const double w = weight();
+  for (std::size_t d = 0; d < dims_.size(); ++d) {
+    const int a = dims_[d], b = other_dims_[d];
+    const double e = v(a) - v(b) - nominal_[d];
+    grad(a) += w * e;
+    grad(b) -= w * e;
   }
 }
 
