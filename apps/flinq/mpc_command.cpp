@@ -35,8 +35,10 @@ void PrintSummary(std::FILE* out, const Scenario& scenario, const mpc::PlannerOp
   std::fprintf(out, "  replan latency (ms): p50 %.2f  p90 %.2f  p99 %.2f  max %.2f\n",
                1e3 * s.latency_p50_s, 1e3 * s.latency_p90_s, 1e3 * s.latency_p99_s,
                1e3 * s.latency_max_s);
-  std::fprintf(out, "  deadline misses %d, fallbacks %d, aborted runs %d\n", s.deadline_misses,
-               s.fallbacks, s.aborted_runs);
+  std::fprintf(out,
+               "  deadline misses %d (%d with the replan's CPU time within the budget), "
+               "fallbacks %d, aborted runs %d\n",
+               s.deadline_misses, s.preempted_misses, s.fallbacks, s.aborted_runs);
   std::fprintf(out, "  minimum distance between players: %.2f m\n", s.minimum_distance);
   std::fprintf(out, "  largest distance from the first plan's open-loop path: %.3f m\n",
                s.max_open_loop_deviation);

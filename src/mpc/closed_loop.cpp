@@ -23,6 +23,8 @@ ReplanRecord RecordOf(const Plan& plan, bool record_plan) {
   r.stationarity = plan.stationarity.size() ? plan.stationarity.maxCoeff() : 0.0;
   if (plan.stationarity.hasNaN()) r.stationarity = std::numeric_limits<double>::quiet_NaN();
   r.deadline_met = plan.deadline_met;
+  r.cpu_time_s = plan.cpu_time_s;
+  r.cpu_deadline_met = plan.cpu_deadline_met;
   if (record_plan) r.planned_states = plan.states;
   return r;
 }
@@ -134,6 +136,7 @@ MpcSummary Summarize(const MpcStudy& study) {
       latencies.push_back(record.latency_s);
       ++s.replans;
       s.deadline_misses += !record.deadline_met;
+      s.preempted_misses += !record.deadline_met && record.cpu_deadline_met;
       s.fallbacks += record.status == PlanStatus::kFallback;
     }
   }

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <vector>
 
 #include "flinq/core/check.hpp"
@@ -16,6 +17,12 @@ using Clock = std::chrono::steady_clock;
 /// The solver's budget when the margin takes the whole replan budget: it then returns the
 /// rollout of the shifted plan from the measured state.
 constexpr double kMinimumSolveBudgetS = 1e-9;
+
+double ThreadCpuSeconds() {
+  timespec now{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &now);
+  return static_cast<double>(now.tv_sec) + 1e-9 * static_cast<double>(now.tv_nsec);
+}
 
 /// Un-backtracked full steps a solve must end with (all of them, if it took fewer) for the next
 /// replan to start with a full step.
@@ -205,6 +212,7 @@ int RecedingHorizonPlanner::StepOf(double t) const {
 
 const Plan& RecedingHorizonPlanner::Replan(double t, const VectorCRef& x_measured) {
   const Clock::time_point start = Clock::now();
+  const double cpu_start = ThreadCpuSeconds();
   FLINQ_THROW_UNLESS(
       x_measured.size() == scenario_.baseline->dims().nx() && x_measured.allFinite(),
       "x_measured must be a finite state of size " << scenario_.baseline->dims().nx());
@@ -258,7 +266,10 @@ const Plan& RecedingHorizonPlanner::Replan(double t, const VectorCRef& x_measure
   plan_.start_step = step;
   plan_.start_time = t;
   plan_.latency_s = std::chrono::duration<double>(Clock::now() - start).count();
-  plan_.deadline_met = plan_.latency_s <= (first ? options_.first_budget_s : options_.budget_s);
+  plan_.cpu_time_s = ThreadCpuSeconds() - cpu_start;
+  const double budget = first ? options_.first_budget_s : options_.budget_s;
+  plan_.deadline_met = plan_.latency_s <= budget;
+  plan_.cpu_deadline_met = plan_.cpu_time_s <= budget;
   return plan_;
 }
 

@@ -38,6 +38,8 @@ struct ReplanRecord {
   SolveStatus solve_status{SolveStatus::kMaxIterations};
   double stationarity{0.0};  ///< max_i σ_i (NaN for a fallback)
   bool deadline_met{true};
+  double cpu_time_s{0.0};  ///< Plan::cpu_time_s
+  bool cpu_deadline_met{true};
   Matrix planned_states;  ///< the plan's nominal x, when its run records plans (else empty)
 };
 
@@ -85,6 +87,9 @@ std::string MpcJson(const Scenario& scenario, const PlannerOptions& planner,
 /// summary numbers of MpcJson, for printing.
 struct MpcSummary {
   int replans{0}, deadline_misses{0}, fallbacks{0}, aborted_runs{0};
+  /// Missed deadlines whose replan's CPU time was within the budget: the thread was
+  /// descheduled (other processes) for longer than the replan's slack.
+  int preempted_misses{0};
   double latency_p50_s{0}, latency_p90_s{0}, latency_p99_s{0}, latency_max_s{0};
   double minimum_distance{std::numeric_limits<double>::infinity()};
   double max_open_loop_deviation{0.0};

@@ -69,6 +69,10 @@ struct Plan {
   int iterations{0};
   double latency_s{0.0};  ///< wall time of Replan(), shift and mapping included
   bool deadline_met{true};
+  /// The calling thread's CPU time in Replan(): latency_s less the time other processes held
+  /// its core. A missed deadline whose CPU time is within the budget is the machine's.
+  double cpu_time_s{0.0};
+  bool cpu_deadline_met{true};
   Vector stationarity;           ///< σ_i of the solve's returned iterate (NaN if not evaluated)
   Trajectory nominal;            ///< (x, u) or (ξ, z), the plan's horizon steps
   std::vector<Matrix> feedback;  ///< P_k, one per step
