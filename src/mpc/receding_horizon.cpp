@@ -178,6 +178,12 @@ RecedingHorizonPlanner::RecedingHorizonPlanner(const Scenario& scenario, Planner
   receding_problem_ = receding;
   if (options_.horizon_mode == HorizonMode::kReceding) {
     first_solver_ = std::make_unique<IlqSolver>(receding_problem_, first_options_);
+    // Without a budget the first solve's clock only times its pieces, for the replans' margin:
+    // on the thread's CPU clock, time the thread is descheduled does not inflate them.
+    if (!std::isfinite(options_.first_budget_s)) first_solver_->SetClock(ThreadCpuSeconds);
+    // Built here, not in the first warm replan, whose budget it would spend (5–10 ms on
+    // roundabout).
+    warm_solver_ = std::make_unique<IlqSolver>(receding_problem_, warm_options_);
   }
   dynamics_data_ = game_->dynamics->CreateData();
   const GameDims& d = game_->dims();
@@ -240,9 +246,6 @@ const Plan& RecedingHorizonPlanner::Replan(double t, const VectorCRef& x_measure
   const IlqResults* results = nullptr;
   std::unique_ptr<IlqSolver> shrinking_solver;
   if (admissible) {
-    if (!first && !shrinking && warm_solver_ == nullptr) {
-      warm_solver_ = std::make_unique<IlqSolver>(receding_problem_, warm_options_);
-    }
     IlqSolver* solver = first ? first_solver_.get() : warm_solver_.get();
     if (shrinking) {
       // The planner's costs, on the absolute clock: the window stays at 0.
@@ -275,14 +278,15 @@ const Plan& RecedingHorizonPlanner::Replan(double t, const VectorCRef& x_measure
 
 void RecedingHorizonPlanner::ReserveBudgetMargin(const IlqResults& cold) {
   // The solver starts no piece of work (an LQ solve, a line-search trial, an iterate's
-  // evaluation) that, as long as its longest so far, would end past its budget, so it overruns
-  // by at most what one piece takes beyond that; the replans keep a typical piece free for it,
-  // the cold solve's mean LQ solve (one per iteration and the second-order test's), at most
-  // half the budget, and for the replan's work outside the solve (docs/mpc.md, "The budget").
-  const double typical = cold.phase_times.lq_solve_s / (cold.iterations + 1);
-  budget_margin_s_ = std::min(typical, 0.5 * options_.budget_s);
+  // evaluation) that, as long as the longest of its kind so far, would end past its budget, so
+  // it overruns by at most what one piece takes beyond that. The replans keep the cold solve's
+  // longest piece free (at most half the budget; on the CPU clock when the cold solve has no
+  // budget): room for a piece that takes twice the longest of its kind, and for the replan's
+  // work outside the solve, tens of µs (docs/mpc.md, "The budget").
+  budget_margin_s_ = std::min(cold.longest_piece_s, 0.5 * options_.budget_s);
   warm_options_.max_time_s =
       std::max(options_.budget_s - budget_margin_s_, kMinimumSolveBudgetS);
+  if (warm_solver_ != nullptr) warm_solver_->SetMaxTime(warm_options_.max_time_s);
 }
 
 double RecedingHorizonPlanner::NextWarmFirstStep(const IlqResults& results) const {

@@ -82,6 +82,12 @@ void IlqSolver::SetFirstStep(double step) {
   first_step_ = step;
 }
 
+void IlqSolver::SetMaxTime(double max_time_s) {
+  FLINQ_THROW_UNLESS(max_time_s > 0.0 && !std::isnan(max_time_s),
+                     "max_time_s must be positive, got " << max_time_s);
+  options_.max_time_s = max_time_s;
+}
+
 void IlqSolver::SetInitialState(const VectorCRef& x0) {
   FLINQ_THROW_UNLESS(x0.size() == problem_->dims().nx(),
                      "x0 has " << x0.size() << " entries, the game's state " << problem_->dims().nx());
@@ -442,6 +448,7 @@ IlqSolver::Outcome IlqSolver::SecondOrderTest(Outcome converged) {
 void IlqSolver::RunEscapingSaddles(double start) {
   Run(start);
   PhaseTimes times = results_.phase_times;
+  double longest_piece = results_.longest_piece_s;
   int escapes = 0;
   for (; escapes < options_.saddle_escapes && results_.status == SolveStatus::kSaddlePoint;
        ++escapes) {
@@ -468,9 +475,11 @@ void IlqSolver::RunEscapingSaddles(double start) {
     times.lq_solve_s += results_.phase_times.lq_solve_s;
     times.line_search_s += results_.phase_times.line_search_s;
     times.costs_s += results_.phase_times.costs_s;
+    longest_piece = std::max(longest_piece, results_.longest_piece_s);
   }
   results_.saddle_escapes = escapes;
   results_.phase_times = times;
+  results_.longest_piece_s = longest_piece;
   if (escapes > 0) {
     results_.message += " (after " + std::to_string(escapes) + " restart" +
                         (escapes > 1 ? "s" : "") + " from a saddle)";
@@ -607,6 +616,8 @@ void IlqSolver::Run(double start) {
     results_.gradient_norms.setConstant(kNaN);
   }
   results_.solve_time_s = Now() - start;
+  results_.longest_piece_s =
+      std::max({longest_.evaluation_s, longest_.lq_solve_s, longest_.trial_s + longest_.record_s});
 }
 
 }  // namespace flinq

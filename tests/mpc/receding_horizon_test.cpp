@@ -301,9 +301,8 @@ TEST(RecedingHorizon, AReplanAllocatesNothingBeyondItsSolve) {
         const IlqResults& r = mirror->Solve(state, rh.warm_start(), rh.warm_feedback());
         const std::size_t mirror_allocations = testing::AllocationCount() - mirror_before;
         EXPECT_EQ(r.iterations, rh.plan().iterations);
-        if (k > 1) {
-          EXPECT_EQ(planner_allocations, mirror_allocations) << ToString(kind) << " replan " << k;
-        }
+        // The first warm replan too: its solver is built with the planner, not in its budget.
+        EXPECT_EQ(planner_allocations, mirror_allocations) << ToString(kind) << " replan " << k;
       }
       rh.Control(game.time(k), x, u);
       Vector next(x.size());

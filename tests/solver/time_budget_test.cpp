@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "flinq/core/check.hpp"
 #include "flinq/solver/ilq_solver.hpp"
 #include "support/games.hpp"
 
@@ -77,6 +78,33 @@ TEST(TimeBudget, ASolveOverrunsItsBudgetByAtMostOnePieceOfWork) {
   }
   EXPECT_GT(stops_in_an_lq_solve, 0);
   EXPECT_GT(stops_in_a_line_search, 0);
+}
+
+// The solve reports the longest piece its checks timed (what a caller keeps free for an
+// overrun): a trial inside the trust region with its record; and SetMaxTime budgets the
+// following solves as the option does.
+TEST(TimeBudget, ASolveReportsItsLongestPieceAndSetMaxTimeBudgetsTheNextSolves) {
+  const auto problem = testing::TwoUnicyclesSwapping();
+  IlqOptions options;
+  options.trust_region = 0.5;
+  IlqSolver solver(problem, options);
+  TickingClock clock;
+  solver.SetClock([&clock] { return clock(); });
+  const IlqResults unbudgeted = solver.Solve();
+  EXPECT_EQ(std::lround(unbudgeted.longest_piece_s / TickingClock::kTick), kLongestPieceTicks);
+
+  options.max_time_s = 0.5 * unbudgeted.solve_time_s;
+  IlqSolver budgeted(problem, options);
+  TickingClock budgeted_clock;
+  budgeted.SetClock([&budgeted_clock] { return budgeted_clock(); });
+  const IlqResults& expected = budgeted.Solve();
+  ASSERT_EQ(expected.status, SolveStatus::kTimeLimit);
+  solver.SetMaxTime(options.max_time_s);
+  clock.now = 0.0;
+  const IlqResults& results = solver.Solve();
+  EXPECT_EQ(results.message, expected.message);
+  EXPECT_EQ(results.trajectory.states, expected.trajectory.states);
+  EXPECT_THROW(solver.SetMaxTime(0.0), InvalidArgument);
 }
 
 // The LQ game of SingularLqGame's iterate 0 is singular undamped: a budget that runs out after

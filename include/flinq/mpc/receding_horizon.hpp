@@ -111,9 +111,9 @@ class RecedingHorizonPlanner {
   /// The step size the next replan's solve starts its first line search at: 1 after a solve
   /// that converged with full steps, else the game's η0.
   double warm_first_step() const { return warm_first_step_; }
-  /// The first solve's LQ-solve time per iteration (s), at most half the budget, kept free in
-  /// every replan's budget for the solver's overrun (at most one piece of work) and the
-  /// replan's work outside the solve.
+  /// The first solve's longest piece of work (s; IlqResults::longest_piece_s), at most half
+  /// the budget, kept free in every replan's budget for the solver's overrun and the replan's
+  /// work outside the solve.
   double budget_margin_s() const { return budget_margin_s_; }
   /// The solver's state ξ = ξ(x) (flat) or x itself.
   void ToSolverState(const VectorCRef& x, VectorRef state) const;

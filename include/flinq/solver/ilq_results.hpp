@@ -59,6 +59,9 @@ struct IlqResults {
   int saddle_escapes{0};
   double solve_time_s{0.0};
   PhaseTimes phase_times;
+  /// The longest piece of work the budget's checks time (an iterate's evaluation, one LQ
+  /// solve, a line-search trial with the record of the iterate it became), over the solve.
+  double longest_piece_s{0.0};
   /// Final trajectory; with `feedback` it defines the equilibrium strategies
   /// u_k = û_k − P_k (x_k − x̂_k) about it (α = 0 at the returned point).
   Trajectory trajectory;

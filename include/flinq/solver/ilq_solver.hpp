@@ -87,6 +87,8 @@ class IlqSolver {
   /// set: initial_step, η0). Later steps follow step_growth from there; η0 stays the floor
   /// after a backtrack.
   void SetFirstStep(double step);
+  /// Replaces the budget max_time_s of the following solves (positive; infinity: none).
+  void SetMaxTime(double max_time_s);
 
  private:
   /// Why an iteration ended the solve, if it did.
