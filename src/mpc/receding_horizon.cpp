@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <vector>
 
 #include "flinq/core/check.hpp"
@@ -16,6 +17,12 @@ using Clock = std::chrono::steady_clock;
 /// The solver's budget when the margin takes the whole replan budget: it then returns the
 /// rollout of the shifted plan from the measured state.
 constexpr double kMinimumSolveBudgetS = 1e-9;
+
+double ThreadCpuSeconds() {
+  timespec now{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &now);
+  return static_cast<double>(now.tv_sec) + 1e-9 * static_cast<double>(now.tv_nsec);
+}
 
 /// Un-backtracked full steps a solve must end with (all of them, if it took fewer) for the next
 /// replan to start with a full step.
@@ -175,6 +182,12 @@ RecedingHorizonPlanner::RecedingHorizonPlanner(const Scenario& scenario, Planner
   receding_problem_ = receding;
   if (options_.horizon_mode == HorizonMode::kReceding) {
     first_solver_ = std::make_unique<IlqSolver>(receding_problem_, first_options_);
+    // Without a budget the first solve's clock only times its pieces, for the replans' margin:
+    // on the thread's CPU clock, time the thread is descheduled does not inflate them.
+    if (!std::isfinite(options_.first_budget_s)) first_solver_->SetClock(ThreadCpuSeconds);
+    // Built here, not in the first warm replan, whose budget it would spend (5–10 ms on
+    // roundabout).
+    warm_solver_ = std::make_unique<IlqSolver>(receding_problem_, warm_options_);
   }
   dynamics_data_ = game_->dynamics->CreateData();
   const GameDims& d = game_->dims();
@@ -209,6 +222,7 @@ int RecedingHorizonPlanner::StepOf(double t) const {
 
 const Plan& RecedingHorizonPlanner::Replan(double t, const VectorCRef& x_measured) {
   const Clock::time_point start = Clock::now();
+  const double cpu_start = ThreadCpuSeconds();
   FLINQ_THROW_UNLESS(
       x_measured.size() == scenario_.baseline->dims().nx() && x_measured.allFinite(),
       "x_measured must be a finite state of size " << scenario_.baseline->dims().nx());
@@ -236,9 +250,6 @@ const Plan& RecedingHorizonPlanner::Replan(double t, const VectorCRef& x_measure
   const IlqResults* results = nullptr;
   std::unique_ptr<IlqSolver> shrinking_solver;
   if (admissible) {
-    if (!first && !shrinking && warm_solver_ == nullptr) {
-      warm_solver_ = std::make_unique<IlqSolver>(receding_problem_, warm_options_);
-    }
     IlqSolver* solver = first ? first_solver_.get() : warm_solver_.get();
     if (shrinking) {
       // The planner's costs, on the absolute clock: the window stays at 0.
@@ -262,20 +273,24 @@ const Plan& RecedingHorizonPlanner::Replan(double t, const VectorCRef& x_measure
   plan_.start_step = step;
   plan_.start_time = t;
   plan_.latency_s = std::chrono::duration<double>(Clock::now() - start).count();
-  plan_.deadline_met = plan_.latency_s <= (first ? options_.first_budget_s : options_.budget_s);
+  plan_.cpu_time_s = ThreadCpuSeconds() - cpu_start;
+  const double budget = first ? options_.first_budget_s : options_.budget_s;
+  plan_.deadline_met = plan_.latency_s <= budget;
+  plan_.cpu_deadline_met = plan_.cpu_time_s <= budget;
   return plan_;
 }
 
 void RecedingHorizonPlanner::ReserveBudgetMargin(const IlqResults& cold) {
   // The solver starts no piece of work (an LQ solve, a line-search trial, an iterate's
-  // evaluation) that, as long as its longest so far, would end past its budget, so it overruns
-  // by at most what one piece takes beyond that; the replans keep a typical piece free for it,
-  // the cold solve's mean LQ solve (one per iteration and the second-order test's), at most
-  // half the budget, and for the replan's work outside the solve (docs/mpc.md, "The budget").
-  const double typical = cold.phase_times.lq_solve_s / (cold.iterations + 1);
-  budget_margin_s_ = std::min(typical, 0.5 * options_.budget_s);
+  // evaluation) that, as long as the longest of its kind so far, would end past its budget, so
+  // it overruns by at most what one piece takes beyond that. The replans keep the cold solve's
+  // longest piece free (at most half the budget; on the CPU clock when the cold solve has no
+  // budget): room for a piece that takes twice the longest of its kind, and for the replan's
+  // work outside the solve, tens of µs (docs/mpc.md, "The budget").
+  budget_margin_s_ = std::min(cold.longest_piece_s, 0.5 * options_.budget_s);
   warm_options_.max_time_s =
       std::max(options_.budget_s - budget_margin_s_, kMinimumSolveBudgetS);
+  if (warm_solver_ != nullptr) warm_solver_->SetMaxTime(warm_options_.max_time_s);
 }
 
 double RecedingHorizonPlanner::NextWarmFirstStep(const IlqResults& results) const {
