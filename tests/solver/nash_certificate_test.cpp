@@ -358,6 +358,7 @@ class PhantomNegativeCurvature final : public CostTerm {
                       MatrixRef hess) const override {
     hess(a_, a_) -= weight();
   }
+  void AddGradient(double /*t*/, const VectorCRef& /*v*/, VectorRef /*grad*/) const override {}
 
  private:
   int a_;
