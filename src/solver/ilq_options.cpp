@@ -16,6 +16,7 @@ IlqOptions& IlqOptions::UsePaperProtocol() {
   stall_damping = 0;
   saddle_escapes = 0;
   adaptive_damping = false;
+  convexify_steps = false;
   return *this;
 }
 

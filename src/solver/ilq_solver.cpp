@@ -261,6 +261,18 @@ LqSolveStatus IlqSolver::SolveDamped(double damping) {
   return status;
 }
 
+bool IlqSolver::Convexifying() const {
+  const IlqWorkspace& ws = workspace_;
+  return options_.convexify_steps && !ws.polishing;
+}
+
+bool IlqSolver::RetryDamped(LqSolveStatus status, double damping) const {
+  if (damping >= DampingLadder::kLast) return false;
+  if (status != LqSolveStatus::kSuccess) return options_.adaptive_damping;
+  // A stage problem without a minimum: the player's "response" climbs its cost.
+  return Convexifying() && lq_solver_.nonconvex_player() >= 0;
+}
+
 IlqSolver::Outcome IlqSolver::SolveLqGame(int p) {
   IlqWorkspace& ws = workspace_;
   const double start = Now();
@@ -270,19 +282,18 @@ IlqSolver::Outcome IlqSolver::SolveLqGame(int p) {
   double now = start;
   while (!(out_of_time = WouldOverrun(now, longest_.lq_solve_s))) {
     if (solved_once) {
-      // A singular step climbs the ladder until the LQ game solves (RelaxDamping descends it).
+      // A singular or nonconvex step climbs the ladder (RelaxDamping descends it).
       const double raised = std::max(DampingLadder::kFirst, damping * DampingLadder::kFactor);
       damping = ws.damping = std::min(DampingLadder::kLast, raised);
     }
+    lq_solver_.check_convexity = Convexifying();
     status = SolveDamped(damping);
+    lq_solver_.check_convexity = false;
     solved_once = true;
     const double solved = Now();
     longest_.lq_solve_s = std::max(longest_.lq_solve_s, solved - now);
     now = solved;
-    if (status == LqSolveStatus::kSuccess || !options_.adaptive_damping ||
-        damping >= DampingLadder::kLast) {
-      break;
-    }
+    if (!RetryDamped(status, damping)) break;
   }
   results_.log[p].damping = damping;
   results_.phase_times.lq_solve_s += now - start;

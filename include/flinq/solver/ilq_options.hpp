@@ -92,6 +92,12 @@ struct IlqOptions {
   /// d = 0.1, 1, 10, … up to 1e6 (Levenberg–Marquardt); d then falls tenfold per iteration.
   /// Off: such a step ends the solve.
   bool adaptive_damping{true};
+  /// An LQ step in which some player's own input Hessian R_ii + B_iᵀZ_iB_i is not positive
+  /// definite at some stage (its stage problem has no minimum: the LQ "equilibrium" is a
+  /// saddle strategy, often with huge gains) is retried up the same ladder until every
+  /// player's stage problem is convex; d then falls tenfold per iteration. Not while
+  /// polishing, whose steps are undamped (docs/algorithm.md). Off: such steps are taken.
+  bool convexify_steps{true};
   /// Wall-clock budget (on IlqSolver's clock): the solve stops with kTimeLimit before any
   /// piece of work that, as long as the longest of its kind so far in the solve, would end past
   /// it. The pieces: evaluating an iterate (its LQ game and σ_i), one LQ solve (each rung of the

@@ -140,10 +140,15 @@ class IlqSolver {
   void StartPolishing(int p);
   /// Lowers the damping of singular steps tenfold, to 0 below its smallest value.
   void RelaxDamping();
-  /// Solves the LQ game built at iterate p, damped; under adaptive_damping a singular or
-  /// non-finite solve is retried with more damping. kTimeLimit if the budget has no room for
+  /// Solves the LQ game built at iterate p, damped; a singular, non-finite or nonconvex
+  /// solve may be retried with more damping (RetryDamped). kTimeLimit if the budget has no room for
   /// another solve.
   Outcome SolveLqGame(int p);
+  /// Whether nonconvex LQ steps are retried damped now: under convexify_steps, not polishing.
+  bool Convexifying() const;
+  /// Whether the LQ step just solved at `damping` is retried one rung higher: a singular or
+  /// non-finite one under adaptive_damping, a nonconvex one while Convexifying().
+  bool RetryDamped(LqSolveStatus status, double damping) const;
   LqSolveStatus SolveDamped(double damping);
   /// Backtracks from `initial_step` until a trial is finite, admissible and in the trust
   /// region, and (stationarity_backtracks > 0) lowers max_i σ_i below the current's.
