@@ -74,6 +74,7 @@ flinq_add_test(experiments_test
   experiments/sweep_test.cpp
   experiments/certificate_games_test.cpp
   experiments/monte_carlo_test.cpp
+  experiments/perturbed_starts_test.cpp
   experiments/sweep_statistics_test.cpp
 )
 target_link_libraries(experiments_test PRIVATE flinq::experiments nlohmann_json::nlohmann_json)

@@ -69,6 +69,9 @@ const FileOption kFileOptions[] = {
     {"solver.adaptive_damping", ValueKind::kSwitch, "",
      "retry a singular LQ step with Levenberg-Marquardt damping instead of\n"
      "ending the solve (docs/algorithm.md)"},
+    {"solver.convexify_steps", ValueKind::kSwitch, "",
+     "retry an LQ step that is nonconvex for a player (no minimum of its stage\n"
+     "problem) up the damping ladder until it is convex (docs/algorithm.md)"},
     {"solver.max_time_s", ValueKind::kNumber, "SECONDS",
      "wall-clock budget; when it runs out the solve ends with status\n"
      "time_limit and returns the iterate closest to stationarity"},

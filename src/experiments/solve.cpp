@@ -298,6 +298,7 @@ std::string ResultJson(const Scenario& scenario, const SolveOutcome& outcome) {
                     {"saddle_escapes", options.saddle_escapes},
                     {"control_regularization", options.control_regularization},
                     {"adaptive_damping", options.adaptive_damping},
+                    {"convexify_steps", options.convexify_steps},
                     {"max_iterations", options.max_iterations},
                     {"max_time_s", Number(options.max_time_s)}};
   nlohmann::json log = nlohmann::json::array();

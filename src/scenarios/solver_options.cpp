@@ -80,6 +80,7 @@ const Names kSolverKeys = {"eta0",
                            "step_decay",
                            "control_regularization",
                            "adaptive_damping",
+                           "convexify_steps",
                            "max_time_s"};
 
 bool ValidateSolverOptions(Reader& r, const IlqOptions& options, const std::string& path, int nx) {
@@ -137,6 +138,8 @@ IlqOptions ReadSolverOptions(Reader& r, const Json* section, const std::string& 
   }
   options.adaptive_damping =
       r.OptionalBool(*section, path, "adaptive_damping", options.adaptive_damping);
+  options.convexify_steps =
+      r.OptionalBool(*section, path, "convexify_steps", options.convexify_steps);
   if (section->contains("trust_region_in_x")) {
     if (flat) {
       options.trust_region_in_nonlinear_state =

@@ -208,6 +208,13 @@ void IlqSolver::EvaluateStationarity(int p, bool evaluated_in_line_search) {
 
 bool IlqSolver::DampStall(int p) {
   IlqWorkspace& ws = workspace_;
+  if (options_.convexify_steps && !ws.convexify_stalled) {
+    // Convexified steps stall short of saddles (the symmetric circle crossing's): the first
+    // stall hands over to plain steps, which reach the saddle and its escape.
+    ws.convexify_stalled = true;
+    ws.stall_origin = p;
+    return true;
+  }
   if (ws.stall_level == options_.stall_damping) return false;
   ++ws.stall_level;
   ws.stall_origin = p;
@@ -263,7 +270,7 @@ LqSolveStatus IlqSolver::SolveDamped(double damping) {
 
 bool IlqSolver::Convexifying() const {
   const IlqWorkspace& ws = workspace_;
-  return options_.convexify_steps && !ws.polishing;
+  return options_.convexify_steps && !ws.convexify_stalled && !ws.polishing;
 }
 
 bool IlqSolver::RetryDamped(LqSolveStatus status, double damping) const {
@@ -499,6 +506,7 @@ void IlqSolver::Run(double start) {
   ws.stall_level = 0;
   ws.stall_origin = 0;
   ws.polishing = false;
+  ws.convexify_stalled = false;
   ws.last_step_damped = false;
   deadline_s_ = start + options_.max_time_s;
   longest_ = LongestWork{};

@@ -96,8 +96,9 @@ struct IlqOptions {
   /// definite at some stage (its stage problem has no minimum: the LQ "equilibrium" is a
   /// saddle strategy, often with huge gains) is retried up the same ladder until every
   /// player's stage problem is convex; d then falls tenfold per iteration. Not while
-  /// polishing, whose steps are undamped (docs/algorithm.md). Off: such steps are taken.
-  bool convexify_steps{true};
+  /// polishing, whose steps are undamped, nor after the first stall, which hands over to plain
+  /// steps (docs/algorithm.md). Off (the default, for now): such steps are taken.
+  bool convexify_steps{false};
   /// Wall-clock budget (on IlqSolver's clock): the solve stops with kTimeLimit before any
   /// piece of work that, as long as the longest of its kind so far in the solve, would end past
   /// it. The pieces: evaluating an iterate (its LQ game and σ_i), one LQ solve (each rung of the

@@ -40,6 +40,7 @@ struct IlqWorkspace {
   int stall_level{0};           // stalls met by raising the persistent damping a rung
   int stall_origin{0};          // the iterate the current stall window starts from
   bool last_step_damped{false};  // the LQ step to the current iterate was damped
+  bool convexify_stalled{false};  // a stall under convexify_steps ended its convexification
   bool polishing{false};  // converged damped once: steps are undamped, a stall ends the solve
 };
 
