@@ -225,6 +225,13 @@ void IlqSolver::EvaluateStationarity(int p, bool evaluated_in_line_search) {
 
 bool IlqSolver::DampStall(int p) {
   IlqWorkspace& ws = workspace_;
+  if (options_.convexify_steps && !ws.convexify_stalled) {
+    // Convexified steps stall short of saddles (the symmetric circle crossing's): the first
+    // stall hands over to plain steps, which reach the saddle and its escape.
+    ws.convexify_stalled = true;
+    ws.stall_origin = p;
+    return true;
+  }
   if (ws.stall_level == options_.stall_damping) return false;
   ++ws.stall_level;
   ws.stall_origin = p;
@@ -278,6 +285,18 @@ LqSolveStatus IlqSolver::SolveDamped(double damping) {
   return status;
 }
 
+bool IlqSolver::Convexifying() const {
+  const IlqWorkspace& ws = workspace_;
+  return options_.convexify_steps && !ws.convexify_stalled && !ws.polishing;
+}
+
+bool IlqSolver::RetryDamped(LqSolveStatus status, double damping) const {
+  if (damping >= DampingLadder::kLast) return false;
+  if (status != LqSolveStatus::kSuccess) return options_.adaptive_damping;
+  // A stage problem without a minimum: the player's "response" climbs its cost.
+  return Convexifying() && lq_solver_.nonconvex_player() >= 0;
+}
+
 IlqSolver::Outcome IlqSolver::SolveLqGame(int p) {
   IlqWorkspace& ws = workspace_;
   const double start = Now();
@@ -287,19 +306,18 @@ IlqSolver::Outcome IlqSolver::SolveLqGame(int p) {
   double now = start;
   while (!(out_of_time = WouldOverrun(now, longest_.lq_solve_s))) {
     if (solved_once) {
-      // A singular step climbs the ladder until the LQ game solves (RelaxDamping descends it).
+      // A singular or nonconvex step climbs the ladder (RelaxDamping descends it).
       const double raised = std::max(DampingLadder::kFirst, damping * DampingLadder::kFactor);
       damping = ws.damping = std::min(DampingLadder::kLast, raised);
     }
+    lq_solver_.check_convexity = Convexifying();
     status = SolveDamped(damping);
+    lq_solver_.check_convexity = false;
     solved_once = true;
     const double solved = Now();
     longest_.lq_solve_s = std::max(longest_.lq_solve_s, solved - now);
     now = solved;
-    if (status == LqSolveStatus::kSuccess || !options_.adaptive_damping ||
-        damping >= DampingLadder::kLast) {
-      break;
-    }
+    if (!RetryDamped(status, damping)) break;
   }
   results_.log[p].damping = damping;
   results_.phase_times.lq_solve_s += now - start;
@@ -515,6 +533,7 @@ void IlqSolver::Run(double start) {
   ws.stall_level = 0;
   ws.stall_origin = 0;
   ws.polishing = false;
+  ws.convexify_stalled = false;
   ws.last_step_damped = false;
   deadline_s_ = start + options_.max_time_s;
   longest_ = LongestWork{};
