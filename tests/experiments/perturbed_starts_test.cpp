@@ -42,8 +42,9 @@ TEST_P(UntunedPerturbedStart, StallsOnNonconvexStepsAndConvergesCertifiedConvexi
 
 INSTANTIATE_TEST_SUITE_P(
     Untuned, UntunedPerturbedStart,
+    // Not highway_merge_3car/flat sample 12: it stalls plain in the gcc build and converges
+    // in the clang sanitizer build (round-off decides a run that wanders).
     ::testing::Values(PerturbedStart{"highway_merge_3car", SolverKind::kBaseline, 12},
-                      PerturbedStart{"highway_merge_3car", SolverKind::kFlat, 12},
                       PerturbedStart{"crosswalk_pedestrian", SolverKind::kFlat, 18},
                       PerturbedStart{"crossing_4car", SolverKind::kFlat, 7}));
 
