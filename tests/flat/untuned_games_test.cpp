@@ -7,9 +7,7 @@
 // of its lane.
 #include <gtest/gtest.h>
 
-#include <algorithm>
 #include <fstream>
-#include <limits>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -24,7 +22,8 @@
 namespace flinq {
 namespace {
 
-constexpr double kMinSeparation = 1.0;  // m, between any two players' positions
+constexpr double kMinSeparation = 1.0;            // m, between two players' positions, one a car
+constexpr double kMinPedestrianSeparation = 0.5;  // m, between two pedestrians: shoulders
 constexpr double kMaxLaneOffset = 4.0;  // m, from a car's lane_center polyline
 
 /// A bundled game as the identical game for both solvers: every player's x-space costs
@@ -58,18 +57,22 @@ void ExpectCertified(const std::shared_ptr<const GameProblem>& problem, const Il
   EXPECT_TRUE(certificate.certified);
 }
 
-/// No two players closer than kMinSeparation, every car within kMaxLaneOffset of its lane.
+/// No two players closer than kMinSeparation (two pedestrians: kMinPedestrianSeparation), every
+/// car within kMaxLaneOffset of its lane.
 void ExpectSensible(const Scenario& scenario, const Matrix& x) {
   const GameDims& d = scenario.baseline->dims();
-  double closest = std::numeric_limits<double>::infinity();
   for (int k = 0; k < x.cols(); ++k) {
     for (int i = 0; i < d.num_players(); ++i) {
+      const ScenarioPlayer& player = scenario.players[i];
       const Point2 p_i(x(d.state_offset(i), k), x(d.state_offset(i) + 1, k));
       for (int j = i + 1; j < d.num_players(); ++j) {
         const Point2 p_j(x(d.state_offset(j), k), x(d.state_offset(j) + 1, k));
-        closest = std::min(closest, (p_i - p_j).norm());
+        const bool pedestrians = player.model != "Car6D" && scenario.players[j].model != "Car6D";
+        const double separation = pedestrians ? kMinPedestrianSeparation : kMinSeparation;
+        EXPECT_GT((p_i - p_j).norm(), separation)
+            << player.name << " and " << scenario.players[j].name << " at step " << k;
+        if ((p_i - p_j).norm() <= separation) return;
       }
-      const ScenarioPlayer& player = scenario.players[i];
       if (player.model != "Car6D") continue;
       ASSERT_FALSE(player.lane.empty()) << player.name << " has no lane_center cost";
       const double offset = scenario.polylines.at(player.lane)->Project(p_i).distance;
@@ -77,7 +80,6 @@ void ExpectSensible(const Scenario& scenario, const Matrix& x) {
       if (offset >= kMaxLaneOffset) return;
     }
   }
-  EXPECT_GT(closest, kMinSeparation);
 }
 
 void ExpectCertifiedAndSensible(const Scenario& scenario) {
@@ -117,7 +119,8 @@ TEST(UntunedBaselineGame, EscapesTheOvertakingSaddleToACertifiedEquilibrium) {
 
 INSTANTIATE_TEST_SUITE_P(Flat, UntunedGame,
                          ::testing::Values("intersection_2car", "highway_merge_3car",
-                                           "crossing_4car", "crosswalk_pedestrian", "left_turn"));
+                                           "crossing_4car", "crosswalk_pedestrian", "left_turn",
+                                           "corridor_pedestrians"));
 // Not lane_swap_2car: the flat solver stalls on its steering-angle limits (docs/transform.md).
 INSTANTIATE_TEST_SUITE_P(Flat, BundledTransformedGame,
                          ::testing::Values("intersection", "overtaking", "roundabout"));
