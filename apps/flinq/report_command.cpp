@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// `flinq report INPUT... -o FILE`: sweep directories and result files in one HTML page. Result
-// files name their game but do not carry its road, so the lanes come from the scenario.
+// `flinq report INPUT... -o FILE`: sweep directories and result files in one HTML page. Files
+// that do not carry their road (sweeps, closed loops, older results) get it from the scenario.
 #include <cstdio>
 #include <filesystem>
 #include <memory>

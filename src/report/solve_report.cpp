@@ -43,6 +43,40 @@ std::vector<std::string> Names(const Json& player, const char* key, const std::s
   return out;
 }
 
+/// The file's "polylines" ({name: [[x, y], ...]}), its "description" and every player's "lane",
+/// or nullopt for a file written before results carried them.
+std::optional<SceneGeometry> Road(const Json& result, const std::string& path) {
+  if (!Has(result, "polylines")) return std::nullopt;
+  const Json& lines = result.at("polylines");
+  FLINQ_THROW_UNLESS(lines.is_object(), path << ": polylines: expected an object of polylines");
+  SceneGeometry road;
+  for (const auto& [name, points] : lines.items()) {
+    const std::string where = path + ": polylines." + name;
+    FLINQ_THROW_UNLESS(points.is_array(), where << ": expected an array of [x, y] points");
+    ReportPolyline line{name, {}};
+    for (std::size_t k = 0; k < points.size(); ++k) {
+      const std::string at = where + "[" + std::to_string(k) + "]";
+      FLINQ_THROW_UNLESS(points[k].is_array() && points[k].size() == 2,
+                         at << ": expected a point [x, y]");
+      line.points.push_back(
+          {FiniteNumber(points[k][0], at + "[0]"), FiniteNumber(points[k][1], at + "[1]")});
+    }
+    road.polylines.push_back(std::move(line));
+  }
+  const Json& players = At(result, "players", path);
+  for (std::size_t i = 0; players.is_array() && i < players.size(); ++i) {
+    const std::string where = path + ": players[" + std::to_string(i) + "].lane";
+    const std::string lane = Has(players[i], "lane") ? String(players[i].at("lane"), where) : "";
+    FLINQ_THROW_UNLESS(lane.empty() || lines.contains(lane),
+                       where << ": \"" << lane << "\" is not one of the file's polylines");
+    road.lanes.push_back(lane);
+  }
+  if (Has(result, "description")) {
+    road.description = String(result.at("description"), path + ": description");
+  }
+  return road;
+}
+
 /// The columns of a player's (p_x, p_y) in its state rows: its "position", or, in a file
 /// written before results named it, its states px and py.
 std::pair<std::size_t, std::size_t> PositionColumns(const Json& player, const std::string& where) {
@@ -116,6 +150,7 @@ ResultFile ReadResult(const std::string& path, int expected_players, const char*
   r.file = path;
   r.scenario = String(At(result, "scenario", path), path + ": scenario");
   r.source = Has(result, "source") ? String(result.at("source"), path + ": source") : "";
+  r.road = Road(result, path);
   r.solver = String(At(result, "solver", path), path + ": solver");
   r.status = String(At(result, "status", path), path + ": status");
   if (Has(result, "message")) r.message = String(result.at("message"), path + ": message");
@@ -216,8 +251,9 @@ std::vector<SolveGroup> GroupResults(std::vector<ResultFile> results,
   }
   for (SolveGroup& g : groups) {
     Json polylines = Json::array();
-    if (geometry) {
-      const SceneGeometry scene = geometry(g.name, g.source);
+    const std::optional<SceneGeometry>& road = g.results.front().road;
+    if (road || geometry) {
+      const SceneGeometry scene = road ? *road : geometry(g.name, g.source);
       g.geometry_note = scene.unavailable;
       g.description = scene.description;
       if (scene.unavailable.empty()) {

@@ -23,6 +23,7 @@ struct ResultFile {
   std::vector<std::string> players;
   std::optional<double> time, minimum_distance, eta0, epsilon, tolerance;
   std::vector<std::optional<double>> costs;  ///< per player
+  std::optional<SceneGeometry> road;  ///< the road the file carries (results since session 10)
   Json data;
 };
 

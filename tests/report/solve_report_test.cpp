@@ -126,6 +126,31 @@ TEST(SolveReportTest, SaysWhyLanesAreMissing) {
   EXPECT_TRUE(Contains(RenderHtmlReport({kSolveFlat}), "Lanes not shown"));  // no lookup at all
 }
 
+// A result carries its road (since session 10): the report draws it without a lookup, even
+// where the scenario file it names is not found, and refuses a lane that is not in it.
+TEST(SolveReportTest, DrawsTheRoadTheResultCarries) {
+  FixtureCopy copy((kFixtures / "toy_solve").string());
+  copy.Edit("flat.json", "\"source\": \"toy_scenario.json\",",
+            "\"source\": \"toy_scenario.json\", \"description\": \"the carried road\", "
+            "\"polylines\": {\"road\": [[-50, 0], [50, 0]], \"crossing\": [[10, -50], [10, 50]]},");
+  copy.Edit("flat.json", "\"name\": \"walker\",", "\"name\": \"walker\", \"lane\": \"crossing\",");
+  ToyGeometry geometry;
+  const std::string html = RenderHtmlReport({copy.file("flat.json").string()}, geometry.lookup());
+  EXPECT_TRUE(geometry.asked.empty());
+  EXPECT_FALSE(Contains(html, "Lanes not shown"));
+  EXPECT_TRUE(Contains(html, "the carried road"));
+  EXPECT_TRUE(Contains(html, "walker</span> (lane crossing)"));
+  const Json data = EmbeddedData(html);
+  const Json& group = data["solves"][0];
+  ASSERT_EQ(group.at("polylines").size(), 2u);
+  EXPECT_EQ(group["players"][0].at("lane"), "");
+  EXPECT_EQ(group["players"][1].at("lane"), "crossing");
+
+  copy.Edit("flat.json", "\"lane\": \"crossing\"", "\"lane\": \"sidewalk\"");
+  ExpectInvalid([&] { RenderHtmlReport({copy.file("flat.json").string()}); },
+                {"players[1].lane", "sidewalk", "not one of the file's polylines"});
+}
+
 TEST(SolveReportTest, SeparatesGamesAndSitsBesideSweeps) {
   FixtureCopy copy((kFixtures / "toy_solve").string());
   copy.Edit("baseline.json", "\"scenario\": \"toy\"", "\"scenario\": \"other\"");

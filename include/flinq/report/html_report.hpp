@@ -16,7 +16,7 @@ struct ReportPolyline {
   std::vector<std::array<double, 2>> points;
 };
 
-/// The road of a solved game, which result files do not carry.
+/// The road of a solved game: carried by result files, looked up for the other inputs.
 struct SceneGeometry {
   std::vector<ReportPolyline> polylines;
   std::vector<std::string> lanes;  ///< each player's lane ("" if none), in the game's order
