@@ -126,8 +126,9 @@ target_link_libraries(flinq_scenarios PUBLIC flinq::flat PRIVATE nlohmann_json::
 flinq_add_library(io
   src/io/csv.cpp
   src/io/text_file.cpp
+  src/io/json_file.cpp
 )
-target_link_libraries(flinq_io PUBLIC flinq::core)
+target_link_libraries(flinq_io PUBLIC flinq::core nlohmann_json::nlohmann_json)
 
 flinq_add_library(experiments
   src/experiments/solve.cpp

@@ -7,6 +7,7 @@
 
 #include "flinq/core/check.hpp"
 #include "flinq/io/csv.hpp"
+#include "flinq/io/json_file.hpp"
 
 namespace flinq::detail {
 
@@ -14,17 +15,6 @@ void WriteText(const std::string& path, const std::string& text) {
   std::ofstream file(path);
   FLINQ_THROW_UNLESS(file.good(), "cannot write " << path);
   file << text;
-}
-
-Json ReadJson(const std::string& path) {
-  std::ifstream file(path);
-  FLINQ_THROW_UNLESS(file.good(), "cannot read " << path);
-  try {
-    return Json::parse(file);
-  } catch (const Json::exception& e) {
-    FLINQ_THROW_UNLESS(false, path << ": " << e.what());
-  }
-  return {};
 }
 
 Json SuccessCounts(int samples, int completed, int successes) {
@@ -39,7 +29,7 @@ namespace {
 /// A shard's summary, checked to agree with the first shard's on the study's shard keys.
 Json ReadShardSummary(const std::string& dir, const Study& study, const Json& first,
                       const std::string& first_dir) {
-  Json shard = ReadJson(dir + "/" + study.summary);
+  Json shard = io::ReadJsonFile(dir + "/" + study.summary);
   for (const char* key : study.shard_keys) {
     FLINQ_THROW_UNLESS(shard.at(key) == first.at(key),
                        "merge: " << dir << " has another " << key << " than " << first_dir);
@@ -76,7 +66,7 @@ Json MergeStudy(const std::vector<std::string>& directories, const std::string& 
                 const std::function<void(const std::string&, const Json&)>& each_shard) {
   FLINQ_THROW_UNLESS(!directories.empty(), "merge: no shard directories given");
   const std::string& first = directories.front();
-  Json summary = ReadJson(first + "/" + study.summary);
+  Json summary = io::ReadJsonFile(first + "/" + study.summary);
   const std::string header = csv::HeaderLine(study.header);
   std::string lines;
   std::vector<RowSummary> rows;

@@ -74,9 +74,6 @@ Json MergeStudy(const std::vector<std::string>& directories, const std::string& 
 
 void WriteText(const std::string& path, const std::string& text);
 
-/// Throws InvalidArgument naming the file when it cannot be read or is not JSON.
-Json ReadJson(const std::string& path);
-
 /// The solver summary's counts: "samples", "completed", "successes" and "success_rate"
 /// (null before any run completed).
 Json SuccessCounts(int samples, int completed, int successes);

@@ -14,13 +14,13 @@
 
 #include "campaign.hpp"
 #include "flinq/io/csv.hpp"
+#include "flinq/io/json_file.hpp"
 #include "flinq/scenarios/bundled.hpp"
 
 namespace flinq {
 namespace {
 
 using detail::Json;
-using detail::ReadJson;
 using detail::RowSummary;
 using detail::WriteText;
 
@@ -349,8 +349,8 @@ void WriteMonteCarlo(const std::string& directory, const ScenarioSource& game,
 void MergeMonteCarlo(const std::vector<std::string>& directories, const std::string& output) {
   FLINQ_THROW_UNLESS(!directories.empty(), "merge: no shard directories given");
   // The columns depend on the number of players, which the first shard's summary lists.
-  const int players =
-      static_cast<int>(ReadJson(directories.front() + "/monte_carlo.json").at("players").size());
+  const int players = static_cast<int>(
+      io::ReadJsonFile(directories.front() + "/monte_carlo.json").at("players").size());
   detail::MergeStudy(directories, output, MonteCarloStudy(players));
 }
 

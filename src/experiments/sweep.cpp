@@ -16,12 +16,12 @@
 #include "campaign.hpp"
 #include "flinq/experiments/monte_carlo.hpp"
 #include "flinq/io/csv.hpp"
+#include "flinq/io/json_file.hpp"
 
 namespace flinq {
 namespace {
 
 using detail::Json;
-using detail::ReadJson;
 using detail::RowSummary;
 using detail::WriteText;
 
@@ -334,7 +334,7 @@ void MergePairSweeps(const std::vector<std::string>& directories, const std::str
   const Json summary = detail::MergeStudy(
       directories, output, SweepStudy(), [&](const std::string& dir, const Json& shard) {
         for (const auto& [name, solver] : shard.at("solvers").items()) {
-          const Json traj = ReadJson(dir + "/trajectories_" + name + ".json");
+          const Json traj = io::ReadJsonFile(dir + "/trajectories_" + name + ".json");
           for (const Json& run : traj.at("runs")) runs[name].push_back(run);
           stride = traj.at("stride");
         }

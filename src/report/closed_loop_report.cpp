@@ -4,6 +4,7 @@
 #include <algorithm>
 
 #include "flinq/core/check.hpp"
+#include "flinq/io/json_file.hpp"
 #include "html_text.hpp"
 
 namespace flinq::report_detail {
@@ -90,7 +91,7 @@ std::string Number(const Json& value, int decimals) {
 }  // namespace
 
 Json ReadIfClosedLoop(const std::string& path) {
-  Json file = ReadJson(path);
+  Json file = io::ReadJsonFile(path);
   if (file.is_object() && file.contains("format") && file.at("format") == kFormat) return file;
   return nullptr;
 }

@@ -5,19 +5,8 @@
 #include <cmath>
 
 #include "flinq/core/check.hpp"
-#include "flinq/io/text_file.hpp"
 
 namespace flinq::report_detail {
-
-Json ReadJson(const std::string& path) {
-  const std::string text = io::ReadTextFile(path);
-  try {
-    return Json::parse(text);
-  } catch (const Json::parse_error& e) {
-    FLINQ_THROW_UNLESS(false, path << ": not valid JSON: " << e.what());
-  }
-  return {};
-}
 
 const Json& At(const Json& object, const std::string& key, const std::string& where) {
   FLINQ_THROW_UNLESS(object.is_object(), where << ": expected an object");

@@ -12,9 +12,6 @@ namespace flinq::report_detail {
 
 using Json = nlohmann::json;
 
-/// The file as JSON; InvalidArgument naming it when it is missing, unreadable or not JSON.
-Json ReadJson(const std::string& path);
-
 /// object[key]; `where` ("file: json.path") names the object in messages.
 const Json& At(const Json& object, const std::string& key, const std::string& where);
 /// object[key] is present and not null.

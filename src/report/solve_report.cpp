@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "flinq/core/check.hpp"
+#include "flinq/io/json_file.hpp"
 #include "html_text.hpp"
 
 namespace flinq::report_detail {
@@ -145,7 +146,7 @@ Json IterationLog(const Json& result, int players, const std::string& file) {
 }
 
 ResultFile ReadResult(const std::string& path, int expected_players, const char* source) {
-  const Json result = ReadJson(path);
+  const Json result = io::ReadJsonFile(path);
   ResultFile r;
   r.file = path;
   r.scenario = String(At(result, "scenario", path), path + ": scenario");

@@ -8,6 +8,7 @@
 #include "flinq/core/check.hpp"
 #include "flinq/core/percentile.hpp"
 #include "flinq/io/csv.hpp"
+#include "flinq/io/json_file.hpp"
 #include "html_text.hpp"
 #include "solve_report.hpp"
 
@@ -31,7 +32,7 @@ std::vector<std::string> SolverOrder(const Json& solvers) {
 void ReadScene(const fs::path& dir, Game& game) {
   const fs::path path = dir / "scene.json";
   const std::string file = path.string();
-  const Json scene = ReadJson(path.string());
+  const Json scene = io::ReadJsonFile(path.string());
   game.dt = FiniteNumber(At(scene, "dt", file), file + ": dt");
   FLINQ_THROW_UNLESS(game.dt > 0.0, file << ": dt: must be positive, got " << game.dt);
   game.horizon = Integer(At(scene, "horizon", file), file + ": horizon");
@@ -135,7 +136,7 @@ void ReadSummary(const fs::path& dir, Game& game, std::vector<std::string>& solv
                  std::set<std::string>& used_ids) {
   const fs::path path = dir / "summary.json";
   const std::string file = path.string();
-  const Json summary = ReadJson(path.string());
+  const Json summary = io::ReadJsonFile(path.string());
   game.name = String(At(summary, "game", file), file + ": game");
   game.id = SectionId(game.name, used_ids);
   game.q_star = FiniteNumber(At(summary, "q_star", file), file + ": q_star");
@@ -325,7 +326,7 @@ Json ReadTrajectories(const fs::path& dir, const std::string& solver, const Game
   std::error_code error;
   if (!fs::exists(path, error)) return nullptr;
   const std::string file = path.string();
-  const Json all = ReadJson(path.string());
+  const Json all = io::ReadJsonFile(path.string());
   const int stride = Integer(At(all, "stride", file), file + ": stride");
   FLINQ_THROW_UNLESS(stride >= 1, file << ": stride: must be at least 1");
   const Json& runs = At(all, "runs", file);
@@ -362,7 +363,7 @@ Json ReadTrajectories(const fs::path& dir, const std::string& solver, const Game
 void ReadMonteCarlo(const fs::path& dir, Game& game, std::set<std::string>& used_ids) {
   const fs::path path = dir / "monte_carlo.json";
   const std::string file = path.string();
-  const Json summary = ReadJson(path.string());
+  const Json summary = io::ReadJsonFile(path.string());
   const std::string name = String(At(summary, "game", file), file + ": game");
   if (game.name.empty()) {
     game.name = name;
