@@ -97,6 +97,15 @@ class Game:
         game._set(native)
         return game
 
+    def with_options(self, options: Mapping[str, Any]) -> Game:
+        """This game with options of its file replaced, as the flinq tool's flags replace them:
+        keys "solver.KEY" (both solvers), "flat.solver.KEY" or "flat.KEY" (docs/scenarios.md),
+        e.g. {"solver.convexify_steps": True, "flat.formulation": "direct"}. Checked as the
+        file's own values; a ScenarioError names the key at fault."""
+        if not isinstance(options, Mapping):
+            raise TypeError(f"with_options() needs a mapping, got {type(options).__name__}")
+        return Game._wrap(_flinq.with_options(self._native, dict(options)))
+
     def _set(self, native: _flinq.NativeGame) -> None:
         self._native = native
         self._info = native.info()

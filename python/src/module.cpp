@@ -297,6 +297,27 @@ PYBIND11_MODULE(_flinq, m) {
       },
       "text"_a, "source"_a);
   m.def(
+      "with_options",
+      [](const NativeGame& game, const py::dict& options) {
+        ScenarioOverrides overrides;
+        for (const auto& [key, value] : options) {
+          ScenarioOverride o{py::cast<std::string>(key), 0.0, py::cast<std::string>(key)};
+          if (py::isinstance<py::bool_>(value)) {
+            o.value = value.cast<bool>();
+          } else if (py::isinstance<py::int_>(value) || py::isinstance<py::float_>(value)) {
+            o.value = value.cast<double>();
+          } else if (py::isinstance<py::str>(value)) {
+            o.value = value.cast<std::string>();
+          } else {
+            throw py::type_error(o.name + ": expected a bool, a number or a string, got " +
+                                 py::cast<std::string>(py::str(value.get_type())));
+          }
+          overrides.push_back(std::move(o));
+        }
+        return NativeGame{WithOptions(game.game, overrides)};
+      },
+      "game"_a, "options"_a);
+  m.def(
       "solve",
       [](const NativeGame& game, const std::string& solver, const std::optional<Vector>& x0,
          const NativeSolution* warm_start, std::optional<double> eta0,

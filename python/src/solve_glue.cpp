@@ -29,6 +29,13 @@ GameHandle ParseGame(const std::string& text, const std::string& source) {
       ScenarioSource{text, source, ParseScenario(text, source)});
 }
 
+GameHandle WithOptions(const GameHandle& game, const ScenarioOverrides& overrides) {
+  // Parsed with the overrides, so that messages name them rather than the edited text.
+  Scenario nominal = ParseScenario(game->text, game->source, overrides);
+  return std::make_shared<const ScenarioSource>(ScenarioSource{
+      OverrideScenarioText(game->text, game->source, overrides), game->source, std::move(nominal)});
+}
+
 std::shared_ptr<const Solution> Solve(const GameHandle& game, const std::string& solver,
                                       const std::optional<Vector>& x0, const Solution* warm_start,
                                       const OptionOverrides& overrides) {

@@ -24,6 +24,9 @@ GameHandle LoadBundled(const std::string& name);
 GameHandle LoadGame(const std::string& name_or_path);
 /// Scenario JSON text; `source` names it in error messages.
 GameHandle ParseGame(const std::string& text, const std::string& source);
+/// `game` with the file's options replaced ("solver.KEY", "flat.solver.KEY", "flat.KEY", as
+/// the flinq flags replace them); throws ScenarioError naming an override the file refuses.
+GameHandle WithOptions(const GameHandle& game, const ScenarioOverrides& overrides);
 
 /// One solve: the game solved (the x0 it was solved from is outcome.initial_state) and what the
 /// solver returned.

@@ -68,3 +68,18 @@ def test_certificate_matches_cli(cli_result):
         assert mine.best_response_cost == theirs["best_response_cost"]
         assert mine.residual == theirs["residual"]
         assert mine.status == theirs["status"]
+
+
+def test_with_options_are_the_clis_flags(cli_result):
+    flags = {"solver.step_growth": 1, "solver.convexify_steps": True,
+             "flat.drop_control_state_terms": True}
+    expected = cli_result("two_unicycles", "flat", "--step-growth", "1", "--convexify-steps",
+                          "--drop-control-state-terms")
+    game = flinq.bundled("two_unicycles").with_options(flags)
+    result = flinq.solve(game, solver="flat")
+    default = flinq.solve("two_unicycles", solver="flat")
+    assert result.iterations == expected["iterations"] != default.iterations
+    assert expected["options"]["step_growth"] == 1 and expected["options"]["convexify_steps"]
+    for mine, theirs in zip(result.players, expected["players"], strict=True):
+        np.testing.assert_array_equal(mine.states, rows(theirs["states"]))
+    assert game.to_dict()["solver"]["convexify_steps"] is True

@@ -86,3 +86,15 @@ def test_warm_start_must_come_from_the_same_solver():
         flinq.solve("two_unicycles", solver="flat", warm_start=baseline)
     with pytest.raises(TypeError, match="warm_start must be a flinq.Result"):
         flinq.solve("two_unicycles", warm_start=baseline.states)
+
+
+def test_with_options_checks_every_key_as_the_file_would():
+    game = flinq.bundled("two_unicycles")
+    with pytest.raises(flinq.ScenarioError, match=r'solver: unknown key "speed"'):
+        game.with_options({"solver.speed": 1})
+    with pytest.raises(flinq.ScenarioError, match=r"solver\.eta0: .*\(0, 1\], got 2"):
+        game.with_options({"solver.eta0": 2})
+    with pytest.raises(TypeError, match=r"solver\.eta0: expected a bool, a number or a string"):
+        game.with_options({"solver.eta0": [0.5]})
+    with pytest.raises(TypeError, match="needs a mapping"):
+        game.with_options("solver.eta0=0.5")
