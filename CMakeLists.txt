@@ -27,6 +27,7 @@ flinq_add_library(core
   src/core/game_dims.cpp
   src/core/jacobian_sparsity.cpp
   src/core/percentile.cpp
+  src/core/thread_clock.cpp
 )
 target_link_libraries(flinq_core PUBLIC Eigen3::Eigen)
 # PUBLIC: Eigen's alignment of fixed-size members depends on the instruction set, so every

@@ -4,14 +4,12 @@
 // budget keep it (docs/mpc.md).
 #include <benchmark/benchmark.h>
 
-#include <time.h>
-
 #include <algorithm>
 #include <memory>
 #include <vector>
 
 #include "flinq/core/percentile.hpp"
-
+#include "flinq/core/thread_clock.hpp"
 #include "flinq/mpc/receding_horizon.hpp"
 #include "flinq/scenarios/bundled.hpp"
 
@@ -119,12 +117,6 @@ void BudgetedReplan(benchmark::State& state, const char* game, SolverKind kind, 
     state.ResumeTiming();
   }
   ReportOverruns(state, overruns_ms, used);
-}
-
-double ThreadCpuSeconds() {
-  timespec now{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &now);
-  return static_cast<double>(now.tv_sec) + 1e-9 * static_cast<double>(now.tv_nsec);
 }
 
 /// The solves of BudgetedReplan's replans alone, with the solver's clock the thread's CPU time,

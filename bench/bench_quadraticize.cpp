@@ -5,11 +5,11 @@
 // run so that the machine's load cancels.
 #include <benchmark/benchmark.h>
 
-#include <ctime>
 #include <memory>
 #include <utility>
 #include <vector>
 
+#include "flinq/core/thread_clock.hpp"
 #include "flinq/experiments/solve.hpp"
 #include "flinq/flat/transformed_cost.hpp"
 #include "flinq/lq/lq_game.hpp"
@@ -99,17 +99,11 @@ void Quadraticize(benchmark::State& state, const char* name, bool transformed) {
   for (auto _ : state) q.Run();
 }
 
-double ThreadSeconds() {
-  timespec now{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &now);
-  return static_cast<double>(now.tv_sec) + 1e-9 * static_cast<double>(now.tv_nsec);
-}
-
 // CPU time of the thread, which other processes on the shared machine do not inflate.
 double SecondsOf(Quadraticization& q) {
-  const double start = ThreadSeconds();
+  const double start = ThreadCpuSeconds();
   q.Run();
-  return ThreadSeconds() - start;
+  return ThreadCpuSeconds() - start;
 }
 
 // Counter "ratio": transformed time over direct time, both timed in every iteration.

@@ -25,7 +25,8 @@ function(flinq_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
-flinq_add_test(core_test core/game_dims_test.cpp core/jet_test.cpp core/percentile_test.cpp)
+flinq_add_test(core_test core/game_dims_test.cpp core/jet_test.cpp core/percentile_test.cpp
+               core/thread_clock_test.cpp)
 flinq_add_test(support_test support/alloc_counter_test.cpp support/finite_difference_test.cpp)
 flinq_add_test(models_test
   models/dynamics_jacobian_test.cpp

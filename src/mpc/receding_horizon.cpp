@@ -4,10 +4,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <ctime>
 #include <vector>
 
 #include "flinq/core/check.hpp"
+#include "flinq/core/thread_clock.hpp"
 
 namespace flinq::mpc {
 namespace {
@@ -17,12 +17,6 @@ using Clock = std::chrono::steady_clock;
 /// The solver's budget when the margin takes the whole replan budget: it then returns the
 /// rollout of the shifted plan from the measured state.
 constexpr double kMinimumSolveBudgetS = 1e-9;
-
-double ThreadCpuSeconds() {
-  timespec now{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &now);
-  return static_cast<double>(now.tv_sec) + 1e-9 * static_cast<double>(now.tv_nsec);
-}
 
 /// Un-backtracked full steps a solve must end with (all of them, if it took fewer) for the next
 /// replan to start with a full step.
