@@ -388,6 +388,11 @@ class Plan:
     start_time: float
     latency_s: float  #: wall time of the replan
     deadline_met: bool  #: latency_s within the budget
+    #: the calling thread's CPU time in the replan: latency_s less the time the thread waited
+    #: for its core
+    cpu_time_s: float
+    #: cpu_time_s within the budget: a missed deadline with this set is the machine's
+    cpu_deadline_met: bool
     stationarity: np.ndarray  #: σ_i of the returned iterate, (N,); NaN for a fallback
     states: np.ndarray  #: x̂_k, (H+1, n), for both solvers
     #: u_k, (H, m), that the strategies give at (t_k, x̂_k); NaN for a failed plan
@@ -459,8 +464,8 @@ class Planner:
 
     @property
     def budget_margin_s(self) -> float:
-        """The first plan's LQ-solve time per iteration (at most half the budget), kept free
-        in every replan's budget."""
+        """The first plan's longest piece of work (at most half the budget), kept free in
+        every replan's budget."""
         return self._native.budget_margin_s()
 
     def plan(self, t: float, x_measured: Sequence[float]) -> Plan:
@@ -491,6 +496,20 @@ class ReplanLog:
     solve_status: tuple[str, ...]  #: as `Plan.solve_status`
     stationarity: np.ndarray  #: max_i σ_i of the plan's iterate (NaN for a fallback)
     deadline_met: np.ndarray  #: bool: latency_s within the budget
+    cpu_time_s: np.ndarray  #: the replan's thread CPU time (`Plan.cpu_time_s`)
+    cpu_deadline_met: np.ndarray  #: bool: cpu_time_s within the budget
+
+    @property
+    def deadline_misses(self) -> int:
+        """Replans after the first whose latency exceeded the budget (`flinq mpc`'s
+        summary.deadline_misses for this run)."""
+        return int(np.count_nonzero(~self.deadline_met[1:]))
+
+    @property
+    def preempted_misses(self) -> int:
+        """Of `deadline_misses`, those whose CPU time was within the budget: the thread was
+        descheduled (summary.preempted_misses)."""
+        return int(np.count_nonzero(~self.deadline_met[1:] & self.cpu_deadline_met[1:]))
 
     def __repr__(self) -> str:
         return f"<flinq.ReplanLog of {len(self.step)} replans>"

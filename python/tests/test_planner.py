@@ -62,6 +62,9 @@ def test_the_plan_has_the_documented_shapes(solver):
         assert np.array_equal(plan.controls, plan.solver_controls)
     later = planner.plan(game.initial_time + 2 * game.dt, plan.states[2])
     assert later.horizon == K and later.start_step == 2 and later.states.shape == (K + 1, n)
+    # The thread's CPU time is the replan's, a part of its wall time (to the clocks' rounding).
+    assert 0 < later.cpu_time_s <= later.latency_s + 1e-3
+    assert later.cpu_deadline_met is True
 
 
 @pytest.mark.parametrize("name, solver", [("two_unicycles", "baseline"),
@@ -125,7 +128,9 @@ def test_closed_loop_is_flinq_mpc_run_zero(cli, name, solver, perturb, disturban
         assert replans.iterations[r] == expected["iterations"]
         assert replans.stationarity[r] == expected["stationarity"]
         assert replans.deadline_met[r] == expected["deadline_met"]
-        assert replans.latency_s[r] > 0
+        assert replans.latency_s[r] > 0 and replans.cpu_time_s[r] > 0
+    assert replans.cpu_deadline_met.all()  # no budget
+    assert replans.deadline_misses == replans.preempted_misses == 0
     costs = [run["realized_costs"][p.name] for p in game.players]
     np.testing.assert_array_equal(loop.realized_costs, costs)
     assert loop.minimum_distance == run["minimum_distance_m"]
@@ -134,6 +139,20 @@ def test_closed_loop_is_flinq_mpc_run_zero(cli, name, solver, perturb, disturban
     # The first plan is a cold solve from x0: its path is the open-loop one.
     np.testing.assert_array_equal(loop.open_loop_states,
                                   flinq.Planner(game, solver).plan(game.initial_time, x0).states)
+
+
+def test_replan_log_counts_misses_as_the_cli_summary_does():
+    """deadline_misses and preempted_misses count the replans after the first (the cold plan
+    has its own budget): a miss is preempted when the replan's CPU time met the budget."""
+    met = np.array([False, True, False, False, True])
+    cpu_met = np.array([False, True, True, False, True])
+    five = np.arange(5)
+    log = flinq.ReplanLog(step=five, time_s=0.1 * five, latency_s=np.full(5, 0.02),
+                          iterations=five, status=("converged",) * 5,
+                          solve_status=("converged",) * 5, stationarity=np.zeros(5),
+                          deadline_met=met, cpu_time_s=np.full(5, 0.01),
+                          cpu_deadline_met=cpu_met)
+    assert log.deadline_misses == 2 and log.preempted_misses == 1
 
 
 def test_closed_loop_bad_arguments_raise_value_errors_naming_them():
