@@ -34,6 +34,32 @@ void Car6D::InputMatrix(const VectorCRef& /*x*/, MatrixRef g) const {
   g(kAccel, kJerk) = 1.0;
 }
 
+namespace {
+
+// The Jacobians from the trigonometry they read, shared by Linearize and EvaluateAndLinearize.
+// Cleared through fixed-size maps: a runtime-sized setZero cost more than the rest of a
+// linearization step.
+void WriteJacobians(double length, double v, double c, double s, double cos_phi, double tan_phi,
+                    MatrixRef fx, MatrixRef fu) {
+  eigen_assert(fx.rows() == 6 && fx.cols() == 6 && fu.rows() == 6 && fu.cols() == 2);
+  const Eigen::OuterStride<> x_stride(fx.outerStride()), u_stride(fu.outerStride());
+  Eigen::Map<Eigen::Matrix<double, 6, 6>, 0, Eigen::OuterStride<>>(fx.data(), 6, 6, x_stride)
+      .setZero();
+  Eigen::Map<Eigen::Matrix<double, 6, 2>, 0, Eigen::OuterStride<>>(fu.data(), 6, 2, u_stride)
+      .setZero();
+  fx(Car6D::kPx, Car6D::kTheta) = -v * s;
+  fx(Car6D::kPx, Car6D::kV) = c;
+  fx(Car6D::kPy, Car6D::kTheta) = v * c;
+  fx(Car6D::kPy, Car6D::kV) = s;
+  fx(Car6D::kTheta, Car6D::kPhi) = v / (length * cos_phi * cos_phi);
+  fx(Car6D::kTheta, Car6D::kV) = tan_phi / length;
+  fx(Car6D::kV, Car6D::kAccel) = 1.0;
+  fu(Car6D::kPhi, Car6D::kOmega) = 1.0;
+  fu(Car6D::kAccel, Car6D::kJerk) = 1.0;
+}
+
+}  // namespace
+
 void Car6D::Evaluate(const VectorCRef& x, const VectorCRef& u, VectorRef xdot) const {
   const double theta = x(kTheta), phi = x(kPhi), v = x(kV);
   xdot(kPx) = v * std::cos(theta);
@@ -46,18 +72,22 @@ void Car6D::Evaluate(const VectorCRef& x, const VectorCRef& u, VectorRef xdot) c
 
 void Car6D::Linearize(const VectorCRef& x, const VectorCRef& /*u*/, MatrixRef fx,
                       MatrixRef fu) const {
+  const double theta = x(kTheta), phi = x(kPhi);
+  WriteJacobians(length_, x(kV), std::cos(theta), std::sin(theta), std::cos(phi), std::tan(phi), fx,
+                 fu);
+}
+
+void Car6D::EvaluateAndLinearize(const VectorCRef& x, const VectorCRef& u, VectorRef xdot,
+                                 MatrixRef fx, MatrixRef fu) const {
   const double theta = x(kTheta), phi = x(kPhi), v = x(kV);
-  const double c = std::cos(theta), s = std::sin(theta);
-  const double cos_phi = std::cos(phi);
-  fx.setZero();
-  fx(kPx, kTheta) = -v * s;
-  fx(kPx, kV) = c;
-  fx(kPy, kTheta) = v * c;
-  fx(kPy, kV) = s;
-  fx(kTheta, kPhi) = v / (length_ * cos_phi * cos_phi);
-  fx(kTheta, kV) = std::tan(phi) / length_;
-  fx(kV, kAccel) = 1.0;
-  InputMatrix(x, fu);
+  const double c = std::cos(theta), s = std::sin(theta), tan_phi = std::tan(phi);
+  xdot(kPx) = v * c;
+  xdot(kPy) = v * s;
+  xdot(kTheta) = (v / length_) * tan_phi;
+  xdot(kPhi) = u(kOmega);
+  xdot(kV) = x(kAccel);
+  xdot(kAccel) = u(kJerk);
+  WriteJacobians(length_, v, c, s, std::cos(phi), tan_phi, fx, fu);
 }
 
 }  // namespace flinq

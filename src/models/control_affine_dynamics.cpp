@@ -11,4 +11,10 @@ ControlAffineDynamics::ControlAffineDynamics(int state_dim, int input_dim)
   FLINQ_THROW_UNLESS(input_dim > 0, "input dimension must be positive, got " << input_dim);
 }
 
+void ControlAffineDynamics::EvaluateAndLinearize(const VectorCRef& x, const VectorCRef& u,
+                                                 VectorRef xdot, MatrixRef fx, MatrixRef fu) const {
+  Evaluate(x, u, xdot);
+  Linearize(x, u, fx, fu);
+}
+
 }  // namespace flinq

@@ -31,16 +31,41 @@ void Unicycle4D::Evaluate(const VectorCRef& x, const VectorCRef& u, VectorRef xd
   xdot(kV) = u(kAccel);
 }
 
+namespace {
+
+// Cleared through fixed-size maps, as for Car6D.
+void WriteJacobians(double v, double c, double s, MatrixRef fx, MatrixRef fu) {
+  eigen_assert(fx.rows() == 4 && fx.cols() == 4 && fu.rows() == 4 && fu.cols() == 2);
+  const Eigen::OuterStride<> x_stride(fx.outerStride()), u_stride(fu.outerStride());
+  Eigen::Map<Eigen::Matrix<double, 4, 4>, 0, Eigen::OuterStride<>>(fx.data(), 4, 4, x_stride)
+      .setZero();
+  Eigen::Map<Eigen::Matrix<double, 4, 2>, 0, Eigen::OuterStride<>>(fu.data(), 4, 2, u_stride)
+      .setZero();
+  fx(Unicycle4D::kPx, Unicycle4D::kTheta) = -v * s;
+  fx(Unicycle4D::kPx, Unicycle4D::kV) = c;
+  fx(Unicycle4D::kPy, Unicycle4D::kTheta) = v * c;
+  fx(Unicycle4D::kPy, Unicycle4D::kV) = s;
+  fu(Unicycle4D::kTheta, Unicycle4D::kOmega) = 1.0;
+  fu(Unicycle4D::kV, Unicycle4D::kAccel) = 1.0;
+}
+
+}  // namespace
+
 void Unicycle4D::Linearize(const VectorCRef& x, const VectorCRef& /*u*/, MatrixRef fx,
                            MatrixRef fu) const {
+  const double theta = x(kTheta);
+  WriteJacobians(x(kV), std::cos(theta), std::sin(theta), fx, fu);
+}
+
+void Unicycle4D::EvaluateAndLinearize(const VectorCRef& x, const VectorCRef& u, VectorRef xdot,
+                                      MatrixRef fx, MatrixRef fu) const {
   const double theta = x(kTheta), v = x(kV);
   const double c = std::cos(theta), s = std::sin(theta);
-  fx.setZero();
-  fx(kPx, kTheta) = -v * s;
-  fx(kPx, kV) = c;
-  fx(kPy, kTheta) = v * c;
-  fx(kPy, kV) = s;
-  InputMatrix(x, fu);
+  xdot(kPx) = v * c;
+  xdot(kPy) = v * s;
+  xdot(kTheta) = u(kOmega);
+  xdot(kV) = u(kAccel);
+  WriteJacobians(v, c, s, fx, fu);
 }
 
 }  // namespace flinq

@@ -104,6 +104,32 @@ TEST_P(DynamicsJacobianTest, EvaluateIsDriftPlusInputMatrixTimesInput) {
   }
 }
 
+// The linearization's one-call form gives the two calls' values exactly (the RK4 Jacobians use
+// it), also into outputs with stale entries and into blocks of larger matrices.
+TEST_P(DynamicsJacobianTest, EvaluateAndLinearizeEqualsTheTwoCalls) {
+  const auto model = GetParam().make();
+  const int n = model->state_dim(), m = model->input_dim();
+  std::mt19937 rng(31);
+  Vector xdot(n), xdot_both(n);
+  Matrix fx(n, n), fu(n, m);
+  Matrix fx_both = Matrix::Constant(n + 2, n + 1, 7.0), fu_both = Matrix::Constant(n + 1, m, 7.0);
+  for (int p = 0; p < kNumPoints; ++p) {
+    const Vector x = GetParam().sample_state(rng, n);
+    const Vector u = UniformVector(rng, m, -2.0, 2.0);
+    model->Evaluate(x, u, xdot);
+    model->Linearize(x, u, fx, fu);
+    xdot_both.setConstant(7.0);
+    fx_both.topLeftCorner(n, n).setConstant(7.0);
+    fu_both.topRows(n).setConstant(7.0);
+    model->EvaluateAndLinearize(x, u, xdot_both, fx_both.topLeftCorner(n, n), fu_both.topRows(n));
+    EXPECT_EQ(xdot_both, xdot) << "point " << p;
+    EXPECT_EQ(Matrix(fx_both.topLeftCorner(n, n)), fx) << "point " << p;
+    EXPECT_EQ(Matrix(fu_both.topRows(n)), fu) << "point " << p;
+    EXPECT_EQ(fx_both(n + 1, 0), 7.0) << "wrote outside fx, point " << p;
+    EXPECT_EQ(fu_both(n, 0), 7.0) << "wrote outside fu, point " << p;
+  }
+}
+
 TEST_P(DynamicsJacobianTest, NamesMatchDimensions) {
   const auto model = GetParam().make();
   EXPECT_EQ(static_cast<int>(model->state_names().size()), model->state_dim());

@@ -30,6 +30,8 @@ class Car6D final : public ControlAffineDynamics {
   void Evaluate(const VectorCRef& x, const VectorCRef& u, VectorRef xdot) const override;
   void Linearize(const VectorCRef& x, const VectorCRef& u, MatrixRef fx,
                  MatrixRef fu) const override;
+  void EvaluateAndLinearize(const VectorCRef& x, const VectorCRef& u, VectorRef xdot, MatrixRef fx,
+                            MatrixRef fu) const override;
 
  private:
   double length_;

@@ -49,6 +49,10 @@ class ControlAffineDynamics {
   /// Jacobians fx = ∂ẋ/∂x and fu = ∂ẋ/∂u = g(x) at (x, u).
   virtual void Linearize(const VectorCRef& x, const VectorCRef& u, MatrixRef fx,
                          MatrixRef fu) const = 0;
+  /// Evaluate and Linearize at one (x, u), the same values as the two calls, so that a model
+  /// computes what they share (its trigonometry) once. The default makes the two calls.
+  virtual void EvaluateAndLinearize(const VectorCRef& x, const VectorCRef& u, VectorRef xdot,
+                                    MatrixRef fx, MatrixRef fu) const;
 
  protected:
   ControlAffineDynamics(int state_dim, int input_dim);

@@ -27,6 +27,8 @@ class Unicycle4D final : public ControlAffineDynamics {
   void Evaluate(const VectorCRef& x, const VectorCRef& u, VectorRef xdot) const override;
   void Linearize(const VectorCRef& x, const VectorCRef& u, MatrixRef fx,
                  MatrixRef fu) const override;
+  void EvaluateAndLinearize(const VectorCRef& x, const VectorCRef& u, VectorRef xdot, MatrixRef fx,
+                            MatrixRef fu) const override;
 };
 
 }  // namespace flinq
