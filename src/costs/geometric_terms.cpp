@@ -121,7 +121,8 @@ double LaneBoundaryCost::Evaluate(double /*t*/, const VectorCRef& v) const {
 
 // Inlined into both callers, so that AddDerivatives costs what it did before AddGradient.
 template <bool kHessian>
-EIGEN_ALWAYS_INLINE void LaneBoundaryCost::Accumulate(const VectorCRef& v, VectorRef grad, MatrixRef* hess) const {
+EIGEN_ALWAYS_INLINE void LaneBoundaryCost::Accumulate(const VectorCRef& v, VectorRef grad,
+                                                      MatrixRef* hess) const {
   const Point2 p = PositionOf(v, position_);
   const PolylineProjection proj = lane_->Project(p);
   const double s = proj.signed_distance;
@@ -239,7 +240,8 @@ double ProximityCost::Evaluate(double /*t*/, const VectorCRef& v) const {
 }
 
 template <bool kHessian>
-EIGEN_ALWAYS_INLINE void ProximityCost::Accumulate(const VectorCRef& v, VectorRef grad, MatrixRef* hess) const {
+EIGEN_ALWAYS_INLINE void ProximityCost::Accumulate(const VectorCRef& v, VectorRef grad,
+                                                   MatrixRef* hess) const {
   const Eigen::Vector2d diff = PositionOf(v, p_) - PositionOf(v, q_);
   const double delta = diff.norm();
   if (delta >= threshold_ || delta < kMinDistance) return;
