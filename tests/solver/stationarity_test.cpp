@@ -1,9 +1,14 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The solver's per-iterate stationarity measure is the certifier's exact gradient residual,
 // and `converged` under the stationarity test means the certificate's relative gap is small.
+#include "flinq/solver/stationarity.hpp"
+
 #include <gtest/gtest.h>
 
+#include <Eigen/Cholesky>
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <limits>
 #include <random>
 #include <string>
@@ -13,7 +18,8 @@
 #include "flinq/scenarios/circle_crossing.hpp"
 #include "flinq/solver/ilq_solver.hpp"
 #include "flinq/solver/nash_certificate.hpp"
-#include "flinq/solver/stationarity.hpp"
+#include "support/alloc_counter.hpp"
+#include "support/random.hpp"
 
 namespace flinq {
 namespace {
@@ -37,6 +43,99 @@ class Stationarity : public ::testing::TestWithParam<Case> {
   std::shared_ptr<const GameProblem> problem_;
   IlqOptions options_;
 };
+
+// The adjoint recursion of stationarity.hpp written out player by player on dense A and B.
+void ReferenceStationarity(const LqGame& game, const std::vector<Matrix>& feedback,
+                           const Vector& costs, Vector& norms, Vector& measures) {
+  const GameDims& d = game.dims;
+  for (int i = 0; i < d.num_players(); ++i) {
+    const int o = d.input_offset(i), m = d.input_dim(i);
+    double squared = 0.0, newton = 0.0;
+    Vector lambda = game.terminal[i].l;
+    for (int k = game.horizon() - 1; k >= 0; --k) {
+      const LqStage& stage = game.stages[k];
+      const StageQuadratic& q = stage.costs[i];
+      const Vector b = stage.B.transpose() * lambda;
+      const Vector g = q.r[i] + b.segment(o, m);
+      squared += g.squaredNorm();
+      Eigen::LLT<Matrix> llt(q.R[i]);
+      if (llt.info() == Eigen::Success) {
+        newton += 0.5 * g.dot(llt.solve(g));
+      } else {
+        const double floor = std::max(q.R[i].diagonal().cwiseAbs().maxCoeff(), 1.0) * 1e-12;
+        newton +=
+            0.5 * (g.array().square() / q.R[i].diagonal().cwiseAbs().array().max(floor)).sum();
+      }
+      Vector next = q.l + stage.A.transpose() * lambda;
+      for (int j = 0; j < d.num_players(); ++j) {
+        if (j == i) continue;
+        Vector w = b.segment(d.input_offset(j), d.input_dim(j));
+        if (game.reads_input[i][j]) w += q.r[j];
+        next -= feedback[k].middleRows(d.input_offset(j), d.input_dim(j)).transpose() * w;
+      }
+      lambda = next;
+    }
+    norms(i) = std::sqrt(squared);
+    measures(i) = newton / std::max(std::abs(costs(i)), std::numeric_limits<double>::epsilon());
+  }
+}
+
+// Five players (two groups of lanes) of mixed sizes, per-player sparsity with NaN in every
+// block the evaluator must not read, some R_ii indefinite, some players reading others'
+// inputs: the evaluator agrees with the dense reference to rounding and allocates nothing.
+TEST(StationarityEvaluator, EqualsTheDenseRecursionReadingOnlyDeclaredBlocks) {
+  const GameDims d({3, 2, 4, 1, 2}, {2, 1, 2, 3, 1});
+  const int K = 7, n = d.num_players();
+  std::mt19937 rng(20261225);
+  LqGame game(d, K), dense(d, K);
+  game.sparsity = dense.sparsity = JacobianSparsity::PerPlayer(d);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  std::vector<Matrix> feedback;
+  for (int k = 0; k < K; ++k) {
+    LqStage &stage = game.stages[k], &plain = dense.stages[k];
+    stage.A.setConstant(nan);
+    stage.B.setConstant(nan);
+    plain.A.setZero();
+    plain.B.setZero();
+    for (int j = 0; j < n; ++j) {
+      const int xo = d.state_offset(j), nj = d.state_dim(j);
+      const int uo = d.input_offset(j), mj = d.input_dim(j);
+      stage.A.block(xo, xo, nj, nj) = plain.A.block(xo, xo, nj, nj) =
+          testing::UniformMatrix(rng, nj, nj, -1.0, 1.0);
+      stage.B.block(xo, uo, nj, mj) = plain.B.block(xo, uo, nj, mj) =
+          testing::UniformMatrix(rng, nj, mj, -1.0, 1.0);
+    }
+    for (int i = 0; i < n; ++i) {
+      StageQuadratic& q = stage.costs[i];
+      q.l = testing::UniformVector(rng, d.nx(), -1.0, 1.0);
+      for (int j = 0; j < n; ++j) q.r[j] = testing::UniformVector(rng, d.input_dim(j), -1.0, 1.0);
+      const Matrix F = testing::UniformMatrix(rng, d.input_dim(i), d.input_dim(i), -1.0, 1.0);
+      q.R[i] = F * F.transpose() + 0.1 * Matrix::Identity(d.input_dim(i), d.input_dim(i));
+      if ((i + k) % 4 == 0) q.R[i](0, 0) = -0.5;  // not positive definite: the |diagonal|
+      plain.costs[i] = q;
+    }
+    feedback.push_back(testing::UniformMatrix(rng, d.nu(), d.nx(), -1.0, 1.0));
+  }
+  for (int i = 0; i < n; ++i) {
+    game.terminal[i].l = dense.terminal[i].l = testing::UniformVector(rng, d.nx(), -1.0, 1.0);
+    for (int j = 0; j < n; ++j) {
+      game.reads_input[i][j] = dense.reads_input[i][j] = (i == j || (i + j) % 2 == 1);
+    }
+  }
+  const Vector costs = testing::UniformVector(rng, n, 1.0, 2.0);
+  Vector norms(n), measures(n), expected_norms(n), expected_measures(n);
+  ReferenceStationarity(dense, feedback, costs, expected_norms, expected_measures);
+  StationarityEvaluator evaluator(d);
+  const std::size_t before = testing::AllocationCount();
+  evaluator.Evaluate(game, feedback, costs, norms, measures);
+  if (testing::AllocationCountingEnabled()) {
+    EXPECT_EQ(testing::AllocationCount(), before);
+  }
+  for (int i = 0; i < n; ++i) {
+    EXPECT_NEAR(norms(i), expected_norms(i), 1e-12 * expected_norms(i)) << "player " << i;
+    EXPECT_NEAR(measures(i), expected_measures(i), 1e-12 * expected_measures(i)) << "player " << i;
+  }
+}
 
 // At iterates stopped after a random number of iterations, ‖∇_{u_i} J_i‖ as the solver
 // computes it from its LQ game equals the certifier's adjoint gradient of the closed loop.

@@ -4,8 +4,6 @@
 
 #include <vector>
 
-#include <Eigen/Cholesky>
-
 #include "flinq/core/types.hpp"
 #include "flinq/lq/lq_game.hpp"
 
@@ -24,7 +22,9 @@ namespace flinq {
 /// the same floor). When player i's cost-to-go is convex, its true input Hessian is
 /// R_ii + B_iᵀ V B_i ⪰ R_ii, so σ_i bounds the relative gain of the local quadratic model from
 /// above.
-/// Sized once; Evaluate allocates nothing.
+/// The recursion runs for up to four players at once, one per lane of a 4-vector (A, B and
+/// the feedback are read once for them), and reads only the blocks of A and B that the game's
+/// sparsity declares. Sized once; Evaluate allocates nothing.
 class StationarityEvaluator {
  public:
   explicit StationarityEvaluator(const GameDims& dims);
@@ -35,10 +35,17 @@ class StationarityEvaluator {
                 VectorRef gradient_norms, VectorRef measures);
 
  private:
+  static constexpr int kLanes = 4;
+  using Lanes = Eigen::Matrix<double, kLanes, Eigen::Dynamic>;
+  // Players first, ..., first + count − 1 (count ≤ kLanes), one per lane.
+  void EvaluateLanes(const LqGame& game, const std::vector<Matrix>& feedback, int first, int count,
+                     double* squared_norms, double* newton);
+
   GameDims dims_;
-  Vector adjoint_, next_adjoint_, input_adjoint_, g_, solved_;
-  std::vector<Matrix> R_;  // R_ii per player, for its Cholesky factor
-  std::vector<Eigen::LLT<Matrix>> llt_;
+  Lanes adjoint_, next_adjoint_;   // kLanes × nx: λ_{k+1} and λ_k, one row per player
+  Lanes input_adjoint_, weights_;  // kLanes × nu: Bᵀλ_{k+1}, and what multiplies P_jᵀ
+  Vector g_;                       // g_{i,k}, then L⁻¹g (max input dimension)
+  Vector factor_;                  // R_ii's Cholesky factor, column-major (max input dim²)
 };
 
 }  // namespace flinq
