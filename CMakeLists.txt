@@ -137,10 +137,11 @@ flinq_add_library(experiments
   src/experiments/sweep.cpp
   src/experiments/monte_carlo.cpp
   src/experiments/campaign.cpp
+  src/experiments/road.cpp
 )
 find_package(Threads REQUIRED)
 target_link_libraries(flinq_experiments PRIVATE Threads::Threads)
-target_link_libraries(flinq_experiments PUBLIC flinq::scenarios PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(flinq_experiments PUBLIC flinq::scenarios nlohmann_json::nlohmann_json)
 target_link_libraries(flinq_experiments PRIVATE flinq::io)
 
 # Receding-horizon game planning and its closed-loop simulation (docs/mpc.md).
@@ -183,6 +184,7 @@ flinq_add_library(report
   src/report/json_read.cpp
   src/report/paper.cpp
   src/report/solve_report.cpp
+  src/report/road.cpp
   src/report/sweep_html.cpp
   src/report/sweep_reader.cpp
   ${PROJECT_BINARY_DIR}/generated/report_assets.cpp

@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "flinq/costs/player_cost.hpp"
+#include "flinq/experiments/road.hpp"
 #include "flinq/flat/flat_game.hpp"
 #include "flinq/solver/ilq_solver.hpp"
 
@@ -281,11 +282,7 @@ std::string ResultJson(const Scenario& scenario, const SolveOutcome& outcome) {
   out["source"] = scenario.source;
   out["description"] = scenario.description;
   // The road travels with the result, so that a report drawn elsewhere shows the lanes.
-  out["polylines"] = nlohmann::json::object();
-  for (const auto& [name, line] : scenario.polylines) {
-    nlohmann::json& points = out["polylines"][name] = nlohmann::json::array();
-    for (const Point2& p : line->vertices()) points.push_back({p.x(), p.y()});
-  }
+  out["polylines"] = PolylinesJson(scenario);
   out["solver"] = ToString(outcome.solver);
   out["coordinates"] = flat ? "xi_z" : "x_u";
   out["status"] = ToString(r.status);

@@ -2,6 +2,7 @@
 // The result file of `flinq mpc -o`; its fields are documented in docs/mpc.md.
 #include <cmath>
 
+#include "flinq/experiments/road.hpp"
 #include "flinq/mpc/closed_loop.hpp"
 #include "json_values.hpp"
 
@@ -67,13 +68,18 @@ std::string MpcJson(const Scenario& scenario, const PlannerOptions& planner,
   const GameProblem& game = *scenario.baseline;
   Json players = Json::array();
   for (const ScenarioPlayer& p : scenario.players) {
-    players.push_back({{"name", p.name}, {"states", p.state_names}, {"inputs", p.input_names}});
+    players.push_back({{"name", p.name},
+                       {"lane", p.lane.empty() ? Json(nullptr) : Json(p.lane)},
+                       {"states", p.state_names},
+                       {"inputs", p.input_names}});
   }
   Json runs = Json::array();
   for (const ClosedLoopRun& run : study.runs) runs.push_back(RunJson(scenario, run));
   Json root = {{"format", "flinq-mpc-1"},
                {"scenario", scenario.name},
                {"source", scenario.source},
+               {"description", scenario.description},
+               {"polylines", PolylinesJson(scenario)},
                {"solver", ToString(planner.solver)},
                {"horizon_mode", ToString(planner.horizon_mode)},
                {"time_reference", ToString(planner.time_reference)},

@@ -6,6 +6,7 @@
 #include "flinq/core/check.hpp"
 #include "flinq/io/json_file.hpp"
 #include "html_text.hpp"
+#include "road.hpp"
 
 namespace flinq::report_detail {
 namespace {
@@ -131,21 +132,13 @@ ClosedLoopGroup ReadClosedLoop(const std::string& path, const Json& file,
          {"replans", std::move(replans)}});
   }
 
-  Json polylines = Json::array(), player_data = Json::array();
+  Json player_data = Json::array();
   std::vector<std::string> lanes(players.size());
-  if (geometry) {
-    const SceneGeometry scene = geometry(g.name, g.source);
-    g.geometry_note = scene.unavailable;
-    g.description = scene.description;
-    for (const ReportPolyline& line : scene.polylines) {
-      Json points = Json::array();
-      for (const auto& p : line.points) points.push_back({Round3(p[0]), Round3(p[1])});
-      polylines.push_back({{"name", line.name}, {"points", points}});
-    }
-    if (scene.lanes.size() == lanes.size()) lanes = scene.lanes;
-  } else {
-    g.geometry_note = "no road geometry was looked up";
-  }
+  const SceneGeometry scene = Road(CarriedRoad(file, path), g.name, g.source, geometry);
+  g.geometry_note = scene.unavailable;
+  g.description = scene.description;
+  const Json polylines = PolylinesData(scene);
+  if (scene.lanes.size() == lanes.size()) lanes = scene.lanes;
   for (std::size_t i = 0; i < players.size(); ++i) {
     const std::string at = where + "players[" + std::to_string(i) + "]";
     player_data.push_back(
@@ -160,7 +153,7 @@ ClosedLoopGroup ReadClosedLoop(const std::string& path, const Json& file,
             {"steps", steps},
             {"budget_ms", budget.is_number() ? budget : Json()},
             {"players", std::move(player_data)},
-            {"polylines", std::move(polylines)},
+            {"polylines", polylines},
             {"runs", std::move(runs)},
             {"latencies", std::move(latencies)}};
   return g;

@@ -9,6 +9,7 @@
 #include "flinq/core/check.hpp"
 #include "flinq/io/json_file.hpp"
 #include "html_text.hpp"
+#include "road.hpp"
 
 namespace flinq::report_detail {
 namespace {
@@ -42,40 +43,6 @@ std::vector<std::string> Names(const Json& player, const char* key, const std::s
     out.push_back(String(names[n], where + "." + key + "[" + std::to_string(n) + "]"));
   }
   return out;
-}
-
-/// The file's "polylines" ({name: [[x, y], ...]}), its "description" and every player's "lane",
-/// or nullopt for a file written before results carried them.
-std::optional<SceneGeometry> Road(const Json& result, const std::string& path) {
-  if (!Has(result, "polylines")) return std::nullopt;
-  const Json& lines = result.at("polylines");
-  FLINQ_THROW_UNLESS(lines.is_object(), path << ": polylines: expected an object of polylines");
-  SceneGeometry road;
-  for (const auto& [name, points] : lines.items()) {
-    const std::string where = path + ": polylines." + name;
-    FLINQ_THROW_UNLESS(points.is_array(), where << ": expected an array of [x, y] points");
-    ReportPolyline line{name, {}};
-    for (std::size_t k = 0; k < points.size(); ++k) {
-      const std::string at = where + "[" + std::to_string(k) + "]";
-      FLINQ_THROW_UNLESS(points[k].is_array() && points[k].size() == 2,
-                         at << ": expected a point [x, y]");
-      line.points.push_back(
-          {FiniteNumber(points[k][0], at + "[0]"), FiniteNumber(points[k][1], at + "[1]")});
-    }
-    road.polylines.push_back(std::move(line));
-  }
-  const Json& players = At(result, "players", path);
-  for (std::size_t i = 0; players.is_array() && i < players.size(); ++i) {
-    const std::string where = path + ": players[" + std::to_string(i) + "].lane";
-    const std::string lane = Has(players[i], "lane") ? String(players[i].at("lane"), where) : "";
-    FLINQ_THROW_UNLESS(lane.empty() || lines.contains(lane),
-                       where << ": \"" << lane << "\" is not one of the file's polylines");
-    road.lanes.push_back(lane);
-  }
-  if (Has(result, "description")) {
-    road.description = String(result.at("description"), path + ": description");
-  }
-  return road;
 }
 
 /// The columns of a player's (p_x, p_y) in its state rows: its "position", or, in a file
@@ -151,7 +118,7 @@ ResultFile ReadResult(const std::string& path, int expected_players, const char*
   r.file = path;
   r.scenario = String(At(result, "scenario", path), path + ": scenario");
   r.source = Has(result, "source") ? String(result.at("source"), path + ": source") : "";
-  r.road = Road(result, path);
+  r.road = CarriedRoad(result, path);
   r.solver = String(At(result, "solver", path), path + ": solver");
   r.status = String(At(result, "status", path), path + ": status");
   if (Has(result, "message")) r.message = String(result.at("message"), path + ": message");
@@ -251,23 +218,11 @@ std::vector<SolveGroup> GroupResults(std::vector<ResultFile> results,
     group->results.push_back(std::move(r));
   }
   for (SolveGroup& g : groups) {
-    Json polylines = Json::array();
-    const std::optional<SceneGeometry>& road = g.results.front().road;
-    if (road || geometry) {
-      const SceneGeometry scene = road ? *road : geometry(g.name, g.source);
-      g.geometry_note = scene.unavailable;
-      g.description = scene.description;
-      if (scene.unavailable.empty()) {
-        for (const ReportPolyline& line : scene.polylines) {
-          Json points = Json::array();
-          for (const auto& p : line.points) points.push_back({Round3(p[0]), Round3(p[1])});
-          polylines.push_back({{"name", line.name}, {"points", points}});
-        }
-        if (scene.lanes.size() == g.lanes.size()) g.lanes = scene.lanes;
-      }
-    } else {
-      g.geometry_note = "no road geometry was looked up";
-    }
+    const SceneGeometry scene = Road(g.results.front().road, g.name, g.source, geometry);
+    g.geometry_note = scene.unavailable;
+    g.description = scene.description;
+    const Json polylines = PolylinesData(scene);
+    if (scene.lanes.size() == g.lanes.size()) g.lanes = scene.lanes;
     // Labels: the solver, and the file when one game has two results of one solver.
     std::map<std::string, int> per_solver;
     for (const ResultFile& r : g.results) ++per_solver[r.solver];

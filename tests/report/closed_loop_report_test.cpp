@@ -36,6 +36,25 @@ TEST(ClosedLoopReportTest, DrawsTheRunsPlansAndLatenciesOfTheFile) {
   EXPECT_EQ(loop.at("latencies"), Json::array({12.5}));  // the cold plan's 40 ms is not one
 }
 
+// A closed-loop file carries its road (since session 10): drawn without a lookup.
+TEST(ClosedLoopReportTest, DrawsTheRoadTheFileCarries) {
+  FixtureCopy copy(kLoop);
+  copy.Edit("loop.json", "\"source\": \"toy.json\",",
+            "\"source\": \"toy.json\", \"polylines\": {\"road\": [[-5, 0], [5, 0]]},");
+  copy.Edit("loop.json", "{\"name\": \"car\",", "{\"name\": \"car\", \"lane\": \"road\",");
+  int lookups = 0;
+  const GeometryLookup lookup = [&lookups](const std::string&, const std::string&) {
+    ++lookups;
+    return SceneGeometry{};
+  };
+  const Json data = EmbeddedData(RenderHtmlReport({copy.file("loop.json").string()}, lookup));
+  EXPECT_EQ(lookups, 0);
+  const Json& loop = data.at("loops")[0];
+  ASSERT_EQ(loop.at("polylines").size(), 1u);
+  EXPECT_EQ(loop["polylines"][0].at("points"), Json::parse("[[-5.0, 0.0], [5.0, 0.0]]"));
+  EXPECT_EQ(loop.at("players")[0].at("lane"), "road");
+}
+
 TEST(ClosedLoopReportTest, RefusesMalformedFilesNamingThePath) {
   const auto refused = [](const std::string& from, const std::string& to,
                           const std::string& needle) {
