@@ -377,6 +377,113 @@ bool NashCertifier::EscapeAlongNegativeCurvature(int player, double cost, double
   return false;
 }
 
+void NashCertifier::UseExactCurvature(int player, const Trajectory& nominal) {
+  CertificateWorkspace& ws = workspace_;
+  const GameDims& d = problem_->dims();
+  const int K = problem_->horizon, nx = d.nx(), nu = d.nu();
+  const int o = d.input_offset(player), m = d.input_dim(player), n = nx + m;
+  const PlayerCostModel& cost = *problem_->costs[player];
+  CostData& cost_data = *ws.problem_data.costs[player];
+  // Rare (a Gauss–Newton model found indefinite): the scratch is made here, not kept.
+  StageQuadratic q(d);
+  Matrix A = Matrix::Zero(nx, nx), B = Matrix::Zero(nx, nu), hessian(n, n), terminal(nx, nx);
+  Matrix terminal_hessian(nx, nx);
+  Vector x(nx), u(nu), gu(nu), g_plus(n), g_minus(n), w(n);
+  // Central differences of an exact gradient: the step balancing truncation and round-off.
+  const double relative_step = std::cbrt(std::numeric_limits<double>::epsilon());
+  const auto step_of = [&](double entry) { return relative_step * std::max(1.0, std::abs(entry)); };
+  // ∇ of H_k = ℓ_i + pᵀΦ in (x, u_i) at w + h e_c, the others on δu_j = −P_j δx.
+  const auto hamiltonian_gradient = [&](int k, int c, double h, Vector& g) {
+    const Matrix& P = feedback_[k];
+    x = nominal.states.col(k);
+    u = nominal.controls.col(k);
+    if (c < nx) {
+      x(c) += h;
+      u.noalias() -= h * P.col(c);
+      u.segment(o, m) = nominal.controls.col(k).segment(o, m);
+    } else {
+      u(o + c - nx) += h;
+    }
+    cost.QuadraticizeStage(problem_->time(k), x, u, q, cost_data);
+    problem_->dynamics->Linearize(x, u, A, B, *ws.problem_data.dynamics);
+    for (int j = 0; j < d.num_players(); ++j) {
+      gu.segment(d.input_offset(j), d.input_dim(j)) = q.r[j];
+    }
+    gu.noalias() += B.transpose() * ws.adjoint;
+    g.head(nx) = q.l;
+    g.head(nx).noalias() += A.transpose() * ws.adjoint;
+    g.head(nx).noalias() -= P.transpose() * gu;
+    g.head(nx).noalias() += P.middleRows(o, m).transpose() * gu.segment(o, m);
+    g.tail(m) = gu.segment(o, m);
+  };
+  // The terminal Hessian, from the terminal gradient.
+  for (int c = 0; c < nx; ++c) {
+    const double h = step_of(nominal.states(c, K));
+    x = nominal.states.col(K);
+    x(c) += h;
+    cost.QuadraticizeTerminal(problem_->time(K), x, terminal_hessian, g_plus.head(nx), cost_data);
+    x(c) -= 2.0 * h;
+    cost.QuadraticizeTerminal(problem_->time(K), x, terminal_hessian, g_minus.head(nx), cost_data);
+    terminal.col(c) = (g_plus.head(nx) - g_minus.head(nx)) / (2.0 * h);
+  }
+  ws.terminal_Q = 0.5 * (terminal + terminal.transpose());
+  // The adjoint p_{k+1} = ∂J_i/∂x_{k+1} of the model's gradient (Gradient) weights ∇²Φ.
+  ws.adjoint = ws.terminal_l;
+  for (int k = K - 1; k >= 0; --k) {
+    w.head(nx) = nominal.states.col(k);
+    w.tail(m) = nominal.controls.col(k).segment(o, m);
+    for (int c = 0; c < n; ++c) {
+      const double h = step_of(w(c));
+      hamiltonian_gradient(k, c, h, g_plus);
+      hamiltonian_gradient(k, c, -h, g_minus);
+      hessian.col(c) = (g_plus - g_minus) / (2.0 * h);
+    }
+    StageQuadratic& stage = ws.stage[k];
+    stage.Q = 0.5 * (hessian.topLeftCorner(nx, nx) + hessian.topLeftCorner(nx, nx).transpose());
+    stage.H[player] =
+        0.5 * (hessian.bottomLeftCorner(m, nx) + hessian.topRightCorner(nx, m).transpose());
+    stage.R[player] =
+        0.5 * (hessian.bottomRightCorner(m, m) + hessian.bottomRightCorner(m, m).transpose());
+    ws.next_adjoint = stage.l;
+    ws.next_adjoint.noalias() += ws.closed_loop_A[k].transpose() * ws.adjoint;
+    std::swap(ws.adjoint, ws.next_adjoint);
+  }
+}
+
+double NashCertifier::ModelCurvature(int player, const Trajectory& solution,
+                                     const std::vector<Matrix>& feedback, const Matrix& direction,
+                                     bool exact) {
+  const GameDims& d = problem_->dims();
+  const int K = problem_->horizon, o = d.input_offset(player), m = d.input_dim(player);
+  FLINQ_THROW_UNLESS(player >= 0 && player < d.num_players(), "no player " << player);
+  FLINQ_THROW_UNLESS(direction.rows() == m && direction.cols() == K,
+                     "direction must be " << m << " x " << K << ", got " << direction.rows()
+                                          << " x " << direction.cols());
+  deadline_ = Clock::time_point::max();
+  Validate(solution, feedback);
+  problem_->Start(solution.states.col(0), workspace_.problem_data);
+  solution_ = solution;
+  feedback_ = feedback;
+  CertificateWorkspace& ws = workspace_;
+  SizeWorkspaceFor(player);
+  ws.nominal = solution_;
+  BuildClosedLoopModel(player, ws.nominal);
+  if (exact) UseExactCurvature(player, ws.nominal);
+  // Σ_k (δx, d_k)ᵀ∇²H_k(δx, d_k) + δx_Kᵀ∇²φ δx_K along δx_{k+1} = F_k δx_k + B_i d_k.
+  double curvature = 0.0;
+  ws.dx.setZero();
+  for (int k = 0; k < K; ++k) {
+    const StageQuadratic& q = ws.stage[k];
+    const auto dk = direction.col(k);
+    curvature +=
+        ws.dx.dot(q.Q * ws.dx) + 2.0 * dk.dot(q.H[player] * ws.dx) + dk.dot(q.R[player] * dk);
+    ws.next_adjoint = ws.closed_loop_A[k] * ws.dx;
+    ws.next_adjoint.noalias() += ws.B[k].middleCols(o, m) * dk;
+    std::swap(ws.dx, ws.next_adjoint);
+  }
+  return curvature + ws.dx.dot(ws.terminal_Q * ws.dx);
+}
+
 PlayerCertificate NashCertifier::BestResponse(int player) {
   CertificateWorkspace& ws = workspace_;
   const CertificateOptions& opt = options_;
@@ -412,6 +519,7 @@ PlayerCertificate NashCertifier::BestResponse(int player) {
   };
   double damping = 0.0;
   bool model_current = true;
+  int exact_model_at = -1;  // the iteration whose iterate the exact curvature last checked
   std::ostringstream why;
   for (;;) {
     if (OutOfTime()) {
@@ -465,6 +573,31 @@ PlayerCertificate NashCertifier::BestResponse(int player) {
         continue;
       }
       if (OutOfTime()) continue;  // the loop's head reports it
+      if (exact_model_at != out.iterations) {
+        // The Gauss–Newton model omits the second derivatives of the dynamics and of the
+        // transformed costs' maps; weighted by a large adjoint they can make it indefinite
+        // where J_i is not (docs/algorithm.md, "The exact curvature at a saddle"). Ask J_i's
+        // own Hessian once per iterate: a minimum of it, a Newton step, or its escape.
+        exact_model_at = out.iterations;
+        UseExactCurvature(player, ws.nominal);
+        model_current = false;
+        double exact_slope = 0.0;
+        const PassResult exact = BackwardPass(player, 0.0, exact_slope);
+        if (exact == PassResult::kOk) {
+          damping = 0.0;
+          slope = exact_slope;
+          stationary = -0.5 * slope <= opt.tolerance * scale;
+        } else if (exact == PassResult::kNotPositiveDefinite &&
+                   EscapeAlongNegativeCurvature(player, cost, trial_cost)) {
+          std::swap(ws.nominal, ws.trial);
+          cost = trial_cost;
+          damping = 0.0;
+          ++out.iterations;
+          Report(player, out, cost, false);
+          continue;
+        }
+        if (OutOfTime()) continue;
+      }
     }
     if (stationary) {
       const bool minimum = damping == 0.0;
@@ -474,6 +607,9 @@ PlayerCertificate NashCertifier::BestResponse(int player) {
         why << ", but the input Hessian of step " << ws.indefinite_stage
             << " is not positive definite without damping and no step along its negative"
                " curvature lowered J_i";
+      }
+      if (minimum && exact_model_at == out.iterations) {
+        why << ", a minimum of J_i's exact curvature (its Gauss–Newton model is indefinite)";
       }
       out.status = minimum ? BestResponseStatus::kConverged : BestResponseStatus::kIndefinite;
       break;

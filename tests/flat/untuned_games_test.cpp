@@ -102,17 +102,45 @@ TEST_P(BundledTransformedGame, ConvergesToACertifiedSensibleEquilibrium) {
 
 // Both cars start on their lane's centre line, the fast one behind: by symmetry no iterate
 // moves either sideways, and the solve stops at the saddle where the fast car drives through
-// the truck. The restart from the truck's deviation (its inputs, the fast car's
-// open-loop ones) reaches a certified equilibrium; restarted with the fast car's linear
-// feedback reacting to the deviation instead, its cost was 1.0e6 and the solve stalled.
-// (The flat solver returns to the saddle: docs/transform.md.)
+// the truck. The restart from the deviation that gains most (the fast car's swerve, found by
+// its exact curvature: its inputs, the truck's open-loop ones) reaches a certified
+// equilibrium. The solver's own stop there is round-off's: its last steps halve and the
+// stationarity creeps down past 1e-4 about as the stall window closes (docs/transform.md), so
+// the certificate, not the status, is asserted.
 TEST(UntunedBaselineGame, EscapesTheOvertakingSaddleToACertifiedEquilibrium) {
   const Scenario scenario = LoadUntunedGame("overtake_truck");
   IlqSolver solver(scenario.baseline, scenario.baseline_options);
   const IlqResults& results = solver.Solve();
   EXPECT_GE(results.saddle_escapes, 1);
-  ExpectCertified(scenario.baseline, results, scenario);
+  ASSERT_NE(results.status, SolveStatus::kSaddlePoint) << results.message;
+  ASSERT_TRUE(results.status == SolveStatus::kConverged || results.status == SolveStatus::kStalled)
+      << results.message;
+  NashCertifier certifier(scenario.baseline, CertificateOptions{});
+  EXPECT_TRUE(certifier.Certify(results).certified);
   ExpectSensible(scenario, results.trajectory.states);
+}
+
+// The flat solve stops at the same saddle. There the fast car's Gauss–Newton model has
+// negative curvature (step 22) along which J_i rises: it omits the maps' second derivatives,
+// weighted by the proximity term's large gradient. Its exact curvature finds the swerve that
+// pays: a best response off the centre line, a real gap (it was `indefinite`, gap 0).
+TEST(UntunedFlatGame, TheFastCarsExactCurvatureRefutesTheOvertakingSaddle) {
+  const Scenario scenario = LoadUntunedGame("overtake_truck");
+  IlqOptions options = scenario.flat_options;
+  options.saddle_escapes = 0;
+  FlatIlqSolver solver(scenario.flat, options);
+  const IlqResults& saddle = solver.Solve().flat;
+  ASSERT_EQ(saddle.status, SolveStatus::kSaddlePoint) << saddle.message;
+  NashCertifier certifier(scenario.flat.problem, CertificateOptions{});
+  const PlayerCertificate& fast = certifier.Certify(saddle).players[0];
+  EXPECT_EQ(fast.status, BestResponseStatus::kConverged) << fast.message;
+  EXPECT_GT(fast.relative_nash_gap, 2e-3);
+  GameData data = scenario.flat.problem->CreateData();
+  EXPECT_NEAR(scenario.flat.problem->Cost(0, fast.best_response, data), fast.best_response_cost,
+              1e-9 * fast.cost);
+  const int py = scenario.flat.problem->dims().state_offset(0) + 1;
+  const auto lateral = fast.best_response.states.row(py).array() - saddle.trajectory.states(py, 0);
+  EXPECT_GT(lateral.abs().maxCoeff(), 0.1);  // m: the symmetry is broken
 }
 
 INSTANTIATE_TEST_SUITE_P(Flat, UntunedGame,

@@ -23,6 +23,7 @@
 #include "support/expect_invalid.hpp"
 #include "support/finite_difference.hpp"
 #include "support/games.hpp"
+#include "support/random.hpp"
 
 namespace flinq {
 namespace {
@@ -262,6 +263,48 @@ TEST(NashCertificate, GradientMatchesFiniteDifferencesInFlatCoordinates) {
   ExpectGradientMatchesFiniteDifferences(flat.problem, SolveWith(flat.problem, 2, 0.5));
 }
 
+/// d²/ds² J_i(u_i + s·d) of the exact model against second differences of an independent
+/// rollout, along seeded random directions d; the Gauss–Newton model must miss it by more
+/// than `gauss_newton_miss` (relative) on at least one, or the test could not tell a model
+/// that omits the curvature.
+void ExpectExactCurvatureMatchesFiniteDifferences(std::shared_ptr<const GameProblem> problem,
+                                                  const IlqResults& iterate,
+                                                  double gauss_newton_miss) {
+  NashCertifier certifier(problem, CertificateOptions{});
+  std::mt19937 rng(7);
+  double largest_gauss_newton_error = 0.0;
+  for (int i = 0; i < problem->dims().num_players(); ++i) {
+    const Matrix base = PlayerInputs(*problem, iterate.trajectory, i);
+    for (int sample = 0; sample < 3; ++sample) {
+      const Matrix d = testing::UniformMatrix(rng, base.rows(), base.cols(), -1.0, 1.0);
+      const double s = 1e-3;
+      auto J = [&](double step) {
+        return DeviationCost(*problem, iterate.trajectory, iterate.feedback, i, base + step * d);
+      };
+      const double numeric = (J(s) - 2.0 * J(0.0) + J(-s)) / (s * s);
+      const double exact =
+          certifier.ModelCurvature(i, iterate.trajectory, iterate.feedback, d, true);
+      const double gauss_newton =
+          certifier.ModelCurvature(i, iterate.trajectory, iterate.feedback, d, false);
+      EXPECT_NEAR(exact, numeric, 1e-5 * std::abs(numeric)) << "player " << i;
+      largest_gauss_newton_error = std::max(largest_gauss_newton_error,
+                                            std::abs(gauss_newton - numeric) / std::abs(numeric));
+    }
+  }
+  EXPECT_GT(largest_gauss_newton_error, gauss_newton_miss);
+}
+
+TEST(NashCertificate, ExactCurvatureMatchesFiniteDifferencesOnNonlinearUnicycles) {
+  const auto problem = testing::TwoUnicyclesSwapping();
+  ExpectExactCurvatureMatchesFiniteDifferences(problem, SolveWith(problem, 2, 0.5), 1e-2);
+}
+
+TEST(NashCertificate, ExactCurvatureMatchesFiniteDifferencesInFlatCoordinates) {
+  // Linear dynamics: what the Gauss–Newton model misses are the maps' second derivatives.
+  const FlatGame flat = MakeTransformedFlatGame(*testing::TwoUnicyclesSwapping(), false);
+  ExpectExactCurvatureMatchesFiniteDifferences(flat.problem, SolveWith(flat.problem, 2, 0.5), 3e-3);
+}
+
 TEST(NashCertificate, BestResponseLowersTheCostToAStationaryPoint) {
   const auto problem = testing::TwoUnicyclesSwapping();
   const IlqResults iterate = SolveWith(problem, 2, 0.5);
@@ -366,9 +409,10 @@ class PhantomNegativeCurvature final : public CostTerm {
 
 // The exact LQ Nash solution, but player 0's model claims negative curvature its true J_i
 // does not have: stationary, the undamped model indefinite, and no step along that curvature
-// lowers J_i (the true problem is convex at its minimum). The certificate can neither certify
-// nor refute: `indefinite`, never certified.
-TEST(NashCertificate, IndefiniteModelWithNoDescentIsNeitherCertifiedNorRefuted) {
+// lowers J_i (the true problem is convex at its minimum). The exact curvature, differences of
+// the true gradient, has no phantom: it proves the minimum, and the point is certified (before
+// it the status was `indefinite`, neither certified nor refuted).
+TEST(NashCertificate, IndefiniteModelOfAConvexProblemIsCertifiedByItsExactCurvature) {
   const auto problem = CoupledLqGame();
   const IlqResults solved = SolveWith(problem, 5);
   ASSERT_TRUE(solved.converged()) << solved.message;
@@ -376,16 +420,17 @@ TEST(NashCertificate, IndefiniteModelWithNoDescentIsNeitherCertifiedNorRefuted) 
   cost->AddStateTerm(std::make_shared<PhantomNegativeCurvature>(1e3, 0));
   problem->costs[0] = cost;
   NashCertifier certifier(problem, CertificateOptions{});
+  const Matrix d = Matrix::Ones(problem->dims().input_dim(0), problem->horizon);
+  EXPECT_LT(certifier.ModelCurvature(0, solved.trajectory, solved.feedback, d, false), 0.0);
+  EXPECT_GT(certifier.ModelCurvature(0, solved.trajectory, solved.feedback, d, true), 0.0);
   const CertificateResults& c = certifier.Certify(solved);
   const PlayerCertificate& p0 = c.players[0];
-  EXPECT_EQ(p0.status, BestResponseStatus::kIndefinite) << p0.message;
-  EXPECT_NE(p0.message.find("negative curvature"), std::string::npos) << p0.message;
-  EXPECT_LE(std::abs(p0.relative_nash_gap), 1e-9);  // nothing lower was found
-  EXPECT_FALSE(p0.certified);
+  EXPECT_EQ(p0.status, BestResponseStatus::kConverged) << p0.message;
+  EXPECT_NE(p0.message.find("exact curvature"), std::string::npos) << p0.message;
+  EXPECT_LE(std::abs(p0.relative_nash_gap), 1e-9);
+  EXPECT_TRUE(p0.certified);
   EXPECT_EQ(c.players[1].status, BestResponseStatus::kConverged) << c.players[1].message;
-  EXPECT_TRUE(c.players[1].certified);
-  EXPECT_EQ(c.status, CertificateStatus::kNotCertified);
-  EXPECT_FALSE(c.certified);
+  EXPECT_TRUE(c.certified);
 }
 
 TEST(NashCertificate, ExhaustedTimeBudgetIsInconclusiveNotCertified) {

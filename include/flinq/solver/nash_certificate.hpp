@@ -155,6 +155,13 @@ class NashCertifier {
   using ProgressCallback = std::function<void(const CertificateProgress&)>;
   void SetProgressCallback(ProgressCallback callback) { progress_ = std::move(callback); }
 
+  /// d²/ds² J_i(u_i + s·direction) at s = 0, the others on the strategies (`solution`,
+  /// `feedback`), `direction` k_i × K: by the best response's model, Gauss–Newton
+  /// (`exact` false: the cost models' Hessians, no second derivatives of the dynamics) or
+  /// UseExactCurvature's. Throws InvalidArgument as Certify, or on a direction of wrong shape.
+  double ModelCurvature(int player, const Trajectory& solution, const std::vector<Matrix>& feedback,
+                        const Matrix& direction, bool exact);
+
   const GameProblem& problem() const { return *problem_; }
   const CertificateOptions& options() const { return options_; }
 
@@ -180,6 +187,11 @@ class NashCertifier {
   /// ±s·v at step k (v of its smallest eigenvalue; the undamped iLQR feedback after k),
   /// halving s, and keeps in ws.trial the first deviation that lowers J_i below `cost`.
   bool EscapeAlongNegativeCurvature(int player, double cost, double& trial_cost);
+  /// Replaces the input and state Hessians of the model built along `nominal` (stages and
+  /// terminal) by those of J_i itself: each stage's of ℓ_i + p_{k+1}ᵀΦ, p the model's adjoint
+  /// (the DDP second-order terms), by central differences of its exact gradient in
+  /// (x_k, u_i,k) with the others on their strategies. 2(n_x + k_i) gradients per stage.
+  void UseExactCurvature(int player, const Trajectory& nominal);
 
   std::shared_ptr<const GameProblem> problem_;
   CertificateOptions options_;
