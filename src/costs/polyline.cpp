@@ -2,7 +2,9 @@
 #include "flinq/costs/polyline.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <utility>
 
@@ -12,9 +14,25 @@ namespace flinq {
 
 namespace {
 constexpr double kMinSegmentLength = 1e-9;
+
+std::atomic<std::uint64_t> next_polyline_id{1};
+
+// A thread's last projections. A hit needs the same polyline and the same query bits, so it
+// returns exactly what projecting again would.
+struct ProjectionCache {
+  static constexpr int kEntries = 4;
+  std::uint64_t id[kEntries] = {};
+  double query[kEntries][2] = {};
+  PolylineProjection result[kEntries];
+  int next = 0;
+};
+thread_local ProjectionCache projection_cache;
+
+bool SameBits(const double* a, const Point2& q) { return std::memcmp(a, q.data(), 16) == 0; }
 }  // namespace
 
-Polyline2::Polyline2(std::vector<Point2> vertices) : vertices_(std::move(vertices)) {
+Polyline2::Polyline2(std::vector<Point2> vertices)
+    : vertices_(std::move(vertices)), id_(next_polyline_id.fetch_add(1)) {
   FLINQ_THROW_UNLESS(vertices_.size() >= 2,
                      "polyline needs at least two vertices, got " << vertices_.size());
   for (std::size_t i = 0; i < vertices_.size(); ++i) {
@@ -56,6 +74,19 @@ Point2 Polyline2::PointAt(double s) const {
 Point2 Polyline2::TangentAt(double s) const { return directions_[SegmentAt(s)]; }
 
 PolylineProjection Polyline2::Project(const Point2& q) const {
+  ProjectionCache& cache = projection_cache;
+  for (int e = 0; e < ProjectionCache::kEntries; ++e) {
+    if (cache.id[e] == id_ && SameBits(cache.query[e], q)) return cache.result[e];
+  }
+  const int e = cache.next;
+  cache.next = (e + 1) % ProjectionCache::kEntries;
+  cache.id[e] = id_;
+  std::memcpy(cache.query[e], q.data(), 16);
+  cache.result[e] = ProjectAllSegments(q);
+  return cache.result[e];
+}
+
+PolylineProjection Polyline2::ProjectAllSegments(const Point2& q) const {
   PolylineProjection best;
   best.distance = std::numeric_limits<double>::infinity();
   for (int i = 0; i < num_segments(); ++i) {

@@ -3,9 +3,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <string>
+#include <vector>
 
 #include "flinq/core/check.hpp"
 #include "support/expect_invalid.hpp"
@@ -170,6 +173,55 @@ TEST(Polyline2, RejectsInvalidVertices) {
         Polyline2({Point2(std::numeric_limits<double>::infinity(), 0), Point2(1, 0)});
       },
       "vertex 0");
+}
+
+}  // namespace
+}  // namespace flinq
+
+namespace flinq {
+namespace {
+
+bool SameProjection(const PolylineProjection& a, const PolylineProjection& b) {
+  return a.closest == b.closest && a.distance == b.distance &&
+         a.signed_distance == b.signed_distance && a.arc_length == b.arc_length &&
+         a.segment == b.segment && a.at_vertex == b.at_vertex && a.tangent == b.tangent;
+}
+
+// Project keeps a thread's last projections: a repeated query returns what the first one did,
+// on the polyline it is asked about, also when polylines of other shapes are queried at the
+// same point in between, more queries than the cache holds come between, or a polyline is
+// destroyed and another is constructed (possibly at its address).
+TEST(Polyline2, RepeatedProjectionsAreThoseOfTheirPolyline) {
+  const std::vector<Point2> queries = {Point2(3, 1),    Point2(1, -1), Point2(2.5, 2.5),
+                                       Point2(-1, 0.5), Point2(1, 1),  Point2(0, 4)};
+  std::vector<std::vector<Point2>> shapes = {
+      {Point2(0, 0), Point2(2, 0), Point2(2, 3)},
+      {Point2(0, 1), Point2(3, 1)},
+      {Point2(-1, -1), Point2(1, 2), Point2(4, 0), Point2(5, 5)}};
+  std::vector<std::vector<PolylineProjection>> first(shapes.size());
+  for (int round = 0; round < 3; ++round) {
+    for (std::size_t s = 0; s < shapes.size(); ++s) {
+      // A new polyline of the same vertices each round: never a cached answer of the old one
+      // for a different shape, since the shape at each index is the same.
+      const auto line = std::make_unique<Polyline2>(shapes[s]);
+      for (std::size_t q = 0; q < queries.size(); ++q) {
+        const PolylineProjection p = line->Project(queries[q]);
+        if (round == 0) {
+          first[s].push_back(p);
+        } else {
+          EXPECT_TRUE(SameProjection(p, first[s][q])) << "shape " << s << ", query " << q;
+        }
+        EXPECT_TRUE(SameProjection(line->Project(queries[q]), p)) << "repeat, shape " << s;
+      }
+    }
+    std::rotate(shapes.begin(), shapes.begin() + 1, shapes.end());
+    std::rotate(first.begin(), first.begin() + 1, first.end());
+  }
+  // Same point, different polylines, one after the other: each gets its own closest point.
+  const Polyline2 a({Point2(0, 0), Point2(1, 0)}), b({Point2(0, 2), Point2(1, 2)});
+  EXPECT_EQ(a.Project(Point2(0.5, 1.5)).closest, Point2(0.5, 0));
+  EXPECT_EQ(b.Project(Point2(0.5, 1.5)).closest, Point2(0.5, 2));
+  EXPECT_EQ(a.Project(Point2(0.5, 1.5)).closest, Point2(0.5, 0));
 }
 
 }  // namespace

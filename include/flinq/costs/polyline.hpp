@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <vector>
 
 namespace flinq {
@@ -38,14 +39,18 @@ class Polyline2 {
   Point2 PointAt(double s) const;
   /// Unit tangent at arc length s (of the end segments beyond the ends).
   Point2 TangentAt(double s) const;
-  /// Closest point to q; on a tie the lowest segment index wins.
+  /// Closest point to q; on a tie the lowest segment index wins. The last few projections
+  /// are kept per thread, so that the several lane terms of one player at one state project
+  /// once.
   PolylineProjection Project(const Point2& q) const;
 
  private:
   int SegmentAt(double s) const;
+  PolylineProjection ProjectAllSegments(const Point2& q) const;
   std::vector<Point2> vertices_;
   std::vector<Point2> directions_;
   std::vector<double> cumulative_;  // arc length at each vertex
+  std::uint64_t id_;  // unique per constructed polyline (copies share it): the cache's key
 };
 
 }  // namespace flinq
