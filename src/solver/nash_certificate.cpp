@@ -22,15 +22,11 @@ const GameProblem& Validated(const std::shared_ptr<const GameProblem>& problem) 
   return *problem;
 }
 
-/// |J| as the scale of relative quantities; a zero cost makes any positive gap infinite.
+/// The scale of relative quantities (the gap, the stopping test): |J|, but at least machine
+/// epsilon, as the solver's stationarity measure: a player at rounding-level cost has nothing
+/// to gain, and one whose cost is exactly 0 stops once the predicted decrease is below
+/// tolerance·ε instead of never.
 double CostScale(double cost) {
-  return std::max(std::abs(cost), std::numeric_limits<double>::min());
-}
-
-/// The scale of the best response's stopping test: |J|, but at least machine epsilon, so that a
-/// player whose cost is exactly 0 (nothing to gain) stops once the predicted decrease is
-/// rounding-level (below tolerance·ε) instead of never.
-double StoppingScale(double cost) {
   return std::max(std::abs(cost), std::numeric_limits<double>::epsilon());
 }
 
@@ -402,7 +398,7 @@ PlayerCertificate NashCertifier::BestResponse(int player) {
     return fail(BestResponseStatus::kNumericalFailure, "the gradient of J_i is not finite");
   }
 
-  const double scale = StoppingScale(cost);
+  const double scale = CostScale(cost);
   auto lower = [&](double damping) {
     const double next = damping / opt.damping_growth;
     return next < opt.min_damping ? 0.0 : next;
@@ -411,6 +407,11 @@ PlayerCertificate NashCertifier::BestResponse(int player) {
     return std::max(opt.min_damping, damping * opt.damping_growth);
   };
   double damping = 0.0;
+  // The largest damping whose line search failed at this iterate (−1: none), and whether all
+  // its trials were finite and admissible. Lowering the damping to it again would retry the
+  // same failing search forever.
+  double failed_damping = -1.0;
+  bool clean_failure = false;
   bool model_current = true;
   std::ostringstream why;
   for (;;) {
@@ -444,7 +445,7 @@ PlayerCertificate NashCertifier::BestResponse(int player) {
     // μ = 0. It only counts at the least damping that works: heavy damping shrinks every
     // step and would fake stationarity.
     bool stationary = -0.5 * slope <= opt.tolerance * scale;
-    while (stationary && damping > 0.0) {
+    while (stationary && damping > 0.0 && lower(damping) > failed_damping) {
       double lower_slope = 0.0;
       if (BackwardPass(player, lower(damping), lower_slope) != PassResult::kOk) break;
       damping = lower(damping);
@@ -460,6 +461,7 @@ PlayerCertificate NashCertifier::BestResponse(int player) {
         cost = trial_cost;
         model_current = false;
         damping = 0.0;
+        failed_damping = -1.0;
         ++out.iterations;
         Report(player, out, cost, false);
         continue;
@@ -467,10 +469,30 @@ PlayerCertificate NashCertifier::BestResponse(int player) {
       if (OutOfTime()) continue;  // the loop's head reports it
     }
     if (stationary) {
-      const bool minimum = damping == 0.0;
+      // Stationary only above a damping whose line search failed: if the undamped model is
+      // positive definite, the exact descent slope found no step down to 2^−max_backtracks
+      // that lowers J_i, so the decrease the model predicts is below J_i's rounding. That is a
+      // minimum when even that decrease, on top of the gap found, leaves the verdict unchanged.
+      double undamped_slope = 0.0;
+      const bool convex = damping > 0.0 && lower(damping) <= failed_damping &&
+                          BackwardPass(player, 0.0, undamped_slope) == PassResult::kOk;
+      const bool rounding = convex && clean_failure &&
+                            out.cost - cost - 0.5 * undamped_slope <=
+                                opt.relative_gap_threshold * CostScale(out.cost);
+      if (convex && !rounding) {
+        why << "no step lowered J_i after " << out.iterations
+            << " iterations though its positive-definite model predicts a decrease of "
+            << -0.5 * undamped_slope;
+        out.status = BestResponseStatus::kLineSearchFailed;
+        break;
+      }
+      const bool minimum = damping == 0.0 || rounding;
       why << "stationary after " << out.iterations << " iterations (predicted decrease "
           << -0.5 * slope << ")";
-      if (!minimum) {
+      if (rounding) {
+        why << ", to J_i's rounding: no step lowered J_i with damping " << failed_damping
+            << " (undamped predicted decrease " << -0.5 * undamped_slope << ")";
+      } else if (!minimum) {
         why << ", but the input Hessian of step " << ws.indefinite_stage
             << " is not positive definite without damping and no step along its negative"
                " curvature lowered J_i";
@@ -486,19 +508,24 @@ PlayerCertificate NashCertifier::BestResponse(int player) {
     }
 
     double step = 1.0, trial_cost = cost;
-    bool accepted = false;
+    bool accepted = false, clean = true;
     bool out_of_time = false;
     for (int b = 0; b <= opt.max_backtracks; ++b, step *= 0.5) {
       if ((out_of_time = OutOfTime())) break;
-      if (!Rollout(player, ws.nominal, step, ws.trial)) continue;
-      if (!problem_->Admissible(ws.trial)) continue;
+      if (!Rollout(player, ws.nominal, step, ws.trial) || !problem_->Admissible(ws.trial)) {
+        clean = false;
+        continue;
+      }
       trial_cost = problem_->Cost(player, ws.trial, ws.problem_data);
+      clean = clean && std::isfinite(trial_cost);
       accepted =
           std::isfinite(trial_cost) && trial_cost <= cost + opt.armijo_fraction * step * slope;
       if (accepted) break;
     }
     if (out_of_time) continue;  // the loop's head reports it
     if (!accepted) {
+      failed_damping = damping;
+      clean_failure = clean;
       damping = raise(damping);
       if (damping > opt.max_damping) {
         why << "no descent step even with damping " << opt.max_damping;
@@ -511,6 +538,7 @@ PlayerCertificate NashCertifier::BestResponse(int player) {
     cost = trial_cost;
     model_current = false;
     damping = lower(damping);
+    failed_damping = -1.0;
     ++out.iterations;
     Report(player, out, cost, false);
   }

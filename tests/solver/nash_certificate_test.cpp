@@ -388,6 +388,61 @@ TEST(NashCertificate, IndefiniteModelWithNoDescentIsNeitherCertifiedNorRefuted) 
   EXPECT_FALSE(c.certified);
 }
 
+/// Costs nothing, and adds g to the gradient and h to the Hessian of entry `a`: a model that
+/// predicts a decrease the true J_i cannot show, as when J_i is at its rounding level.
+class PhantomQuadratic final : public CostTerm {
+ public:
+  PhantomQuadratic(double g, double h, int a) : CostTerm("phantom", 1.0), g_(g), h_(h), a_(a) {}
+  int required_dim() const override { return a_ + 1; }
+  double Evaluate(double /*t*/, const VectorCRef& /*v*/) const override { return 0.0; }
+  void AddDerivatives(double t, const VectorCRef& v, VectorRef grad,
+                      MatrixRef hess) const override {
+    AddGradient(t, v, grad);
+    hess(a_, a_) += h_;
+  }
+  void AddGradient(double /*t*/, const VectorCRef& /*v*/, VectorRef grad) const override {
+    grad(a_) += g_;
+  }
+
+ private:
+  double g_, h_;
+  int a_;
+};
+
+// Player 0's J_i is exactly 0 everywhere, but its convex model predicts a decrease: every line
+// search fails (deterministically: no rounding decides it) until damping makes the model
+// stationary. The damping must not then drop back to the failed search's level and retry it
+// forever (it did: minutes, no iteration counted). A predicted decrease too small to move the
+// verdict is J_i's rounding, a minimum; a larger one is a failed line search. (The budget
+// only keeps a regression from hanging.)
+TEST(NashCertificate, AModelDecreaseNoStepRealizesEndsTheBestResponse) {
+  const auto problem = CoupledLqGame();
+  const IlqResults solved = SolveWith(problem, 5);
+  ASSERT_TRUE(solved.converged()) << solved.message;
+  // Predicted decreases about 6e-23 and 6e-15; the verdict's resolution is 1e-3·ε ≈ 2e-19.
+  for (const double gradient : {1e-12, 1e-8}) {
+    auto cost = std::make_shared<PlayerCost>(problem->dims());
+    cost->AddStateTerm(std::make_shared<PhantomQuadratic>(gradient, 0.0, 0));
+    cost->AddControlTerm(0, std::make_shared<PhantomQuadratic>(0.0, 1.0, 0));
+    problem->costs[0] = cost;
+    CertificateOptions options;
+    options.max_time_s = 60.0;
+    NashCertifier certifier(problem, options);
+    const PlayerCertificate& p0 = certifier.Certify(solved).players[0];
+    EXPECT_EQ(p0.best_response_cost, 0.0) << p0.message;
+    EXPECT_EQ(p0.iterations, 0) << p0.message;
+    if (gradient < 1e-10) {
+      EXPECT_EQ(p0.status, BestResponseStatus::kConverged) << p0.message;
+      EXPECT_NE(p0.message.find("rounding"), std::string::npos) << p0.message;
+      EXPECT_TRUE(p0.certified);
+    } else {
+      EXPECT_EQ(p0.status, BestResponseStatus::kLineSearchFailed) << p0.message;
+      EXPECT_NE(p0.message.find("predicts a decrease"), std::string::npos) << p0.message;
+      EXPECT_FALSE(p0.certified);
+    }
+  }
+}
+
 TEST(NashCertificate, ExhaustedTimeBudgetIsInconclusiveNotCertified) {
   const auto problem = testing::TwoUnicyclesSwapping();
   const IlqResults iterate = SolveWith(problem, 2, 0.5);  // far from an equilibrium
