@@ -270,5 +270,26 @@ TEST(StationarityTest, SymmetricStartIsNeverAFalseConvergence) {
   }
 }
 
+// The same start with convexified steps: the baseline stalls and ends `saddle_point` at a
+// point the certificate cannot certify (docs/algorithm.md, "Convexified steps"); the flat
+// solve reaches a certified roundabout. Where each ends is round-off's choice, so the test
+// asserts only what must hold everywhere: converged means certified.
+TEST(StationarityTest, ConvexifiedStepsFromTheSymmetricStartNeverConvergeUncertified) {
+  CircleCrossingConfig config;
+  config.num_players = 3;
+  config.heading_offset = 0.0;
+  const Scenario scenario = MakeCircleCrossing(config);
+  for (bool flat : {false, true}) {
+    const auto problem = flat ? scenario.flat.problem : scenario.baseline;
+    IlqOptions options = flat ? scenario.flat_options : scenario.baseline_options;
+    options.convexify_steps = true;
+    IlqSolver solver(problem, options);
+    const IlqResults& results = solver.Solve();
+    if (results.status != SolveStatus::kConverged) continue;
+    NashCertifier certifier(problem, CertificateOptions{});
+    EXPECT_TRUE(certifier.Certify(results).certified) << (flat ? "flat" : "baseline");
+  }
+}
+
 }  // namespace
 }  // namespace flinq

@@ -24,7 +24,8 @@ struct CertificateOptions {
   /// iLQR iterations per player; 0 only evaluates J_i and the gradient residual.
   int max_iterations{100};
   /// A best response is converged when the decrease a Newton step of its local quadratic
-  /// model predicts, ½Σ_k q_uᵀ Q_uu⁻¹ q_u, is at most tolerance·|J_i|.
+  /// model predicts, ½Σ_k q_uᵀ Q_uu⁻¹ q_u, is at most tolerance·max(|J_i|, ε); or when no step
+  /// realizes a predicted decrease too small to move the verdict (J_i's rounding).
   double tolerance{1e-10};
   /// A player certifies when its relative Nash gap is at most this.
   double relative_gap_threshold{1e-3};
@@ -36,7 +37,9 @@ struct CertificateOptions {
   double damping_growth{10.0};
   double max_damping{1e12};
   /// Wall-clock budget of one Certify over all players, checked at every iteration and
-  /// backtrack; a player whose best response is cut short by it is kInconclusive.
+  /// backtrack; a player whose best response is cut short by it is kInconclusive. None by
+  /// default, so that verdicts do not depend on the machine's load: the counts above bound
+  /// the work (max_iterations × the damping levels × (max_backtracks + 1) rollouts at most).
   double max_time_s{std::numeric_limits<double>::infinity()};
 
   /// Throws InvalidArgument naming the offending option.
@@ -76,7 +79,7 @@ struct PlayerCertificate {
   double cost{0.0};                ///< J_i of the solution
   double best_response_cost{0.0};  ///< J_i after player i's best deviation
   double nash_gap{0.0};            ///< cost − best_response_cost ≥ 0
-  double relative_nash_gap{0.0};   ///< nash_gap / |cost|
+  double relative_nash_gap{0.0};   ///< nash_gap / max(|cost|, ε)
   /// ‖∇ J_i‖₂ with respect to player i's inputs u_i,0 … u_i,K−1 at the solution, through the
   /// closed-loop dynamics of the others' strategies (0 at a stationary point).
   double residual{0.0};
