@@ -17,7 +17,6 @@
 #include "flinq/costs/basic_terms.hpp"
 #include "flinq/costs/cost_term.hpp"
 #include "flinq/flat/flat_game.hpp"
-#include "flinq/scenarios/circle_crossing.hpp"
 #include "flinq/solver/ilq_solver.hpp"
 #include "support/alloc_counter.hpp"
 #include "support/expect_invalid.hpp"
@@ -361,10 +360,7 @@ TEST(NashCertificate, ZeroInputTrajectoryIsNotCertified) {
 // deviation that pays: a proof, not a certificate. (Before, the damped model's stationarity
 // certified it.)
 TEST(NashCertificate, ASaddleIsRefutedByADeviationAlongItsNegativeCurvature) {
-  CircleCrossingConfig config;
-  config.num_players = 3;
-  config.heading_offset = 0.0;
-  const Scenario scenario = MakeCircleCrossing(config);
+  const Scenario scenario = testing::ThreeUnicyclesOnACircle(0.0);
   for (bool flat : {false, true}) {
     const auto problem = flat ? scenario.flat.problem : scenario.baseline;
     IlqOptions options = flat ? scenario.flat_options : scenario.baseline_options;

@@ -15,10 +15,10 @@
 #include <vector>
 
 #include "flinq/scenarios/bundled.hpp"
-#include "flinq/scenarios/circle_crossing.hpp"
 #include "flinq/solver/ilq_solver.hpp"
 #include "flinq/solver/nash_certificate.hpp"
 #include "support/alloc_counter.hpp"
+#include "support/games.hpp"
 #include "support/random.hpp"
 
 namespace flinq {
@@ -344,10 +344,7 @@ TEST(StationarityTest, CatchesThePaperTestsFalsePositives) {
 // broken, it reaches certified equilibria.
 TEST(StationarityTest, SymmetricStartIsNeverAFalseConvergence) {
   for (double offset : {0.0, 0.1}) {
-    CircleCrossingConfig config;
-    config.num_players = 3;
-    config.heading_offset = offset;
-    const Scenario scenario = MakeCircleCrossing(config);
+    const Scenario scenario = testing::ThreeUnicyclesOnACircle(offset);
     for (bool flat : {false, true}) {
       const auto problem = flat ? scenario.flat.problem : scenario.baseline;
       IlqOptions options = flat ? scenario.flat_options : scenario.baseline_options;
@@ -374,10 +371,7 @@ TEST(StationarityTest, SymmetricStartIsNeverAFalseConvergence) {
 // solve reaches a certified roundabout. Where each ends is round-off's choice, so the test
 // asserts only what must hold everywhere: converged means certified.
 TEST(StationarityTest, ConvexifiedStepsFromTheSymmetricStartNeverConvergeUncertified) {
-  CircleCrossingConfig config;
-  config.num_players = 3;
-  config.heading_offset = 0.0;
-  const Scenario scenario = MakeCircleCrossing(config);
+  const Scenario scenario = testing::ThreeUnicyclesOnACircle(0.0);
   for (bool flat : {false, true}) {
     const auto problem = flat ? scenario.flat.problem : scenario.baseline;
     IlqOptions options = flat ? scenario.flat_options : scenario.baseline_options;

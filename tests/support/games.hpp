@@ -10,6 +10,7 @@
 #include "flinq/costs/player_cost.hpp"
 #include "flinq/models/joint_dynamics.hpp"
 #include "flinq/models/linear_dynamics.hpp"
+#include "flinq/scenarios/circle_crossing.hpp"
 #include "flinq/scenarios/two_unicycles.hpp"
 #include "flinq/solver/game_problem.hpp"
 
@@ -17,6 +18,15 @@ namespace flinq::testing {
 
 /// The newcomers' example game with the defaults the solver tests were written for.
 inline std::shared_ptr<GameProblem> TwoUnicyclesSwapping() { return MakeTwoUnicycles(); }
+
+/// Three unicycles swapping places on a circle; with heading offset 0 the start is exactly
+/// symmetric and every gradient vanishes where all drive through the centre, a saddle.
+inline Scenario ThreeUnicyclesOnACircle(double heading_offset) {
+  CircleCrossingConfig config;
+  config.num_players = 3;
+  config.heading_offset = heading_offset;
+  return MakeCircleCrossing(config);
+}
 
 /// Two players on a shared linear double integrator per axis (an LQ game once discretized
 /// by Euler), each tracking its own nominal state with quadratic costs.
