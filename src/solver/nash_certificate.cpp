@@ -521,6 +521,16 @@ PlayerCertificate NashCertifier::BestResponse(int player) {
   bool clean_failure = false;
   bool model_current = true;
   int exact_model_at = -1;  // the iteration whose iterate the exact curvature last checked
+  // A step to ws.trial taken: the new iterate's model is built afresh at `next_damping`.
+  auto accept = [&](double trial_cost, double next_damping) {
+    std::swap(ws.nominal, ws.trial);
+    cost = trial_cost;
+    model_current = false;
+    damping = next_damping;
+    failed_damping = -1.0;
+    ++out.iterations;
+    Report(player, out, cost, false);
+  };
   std::ostringstream why;
   for (;;) {
     if (OutOfTime()) {
@@ -570,13 +580,7 @@ PlayerCertificate NashCertifier::BestResponse(int player) {
       // (Positive definite, the damping is there because a line search failed: below.)
       double trial_cost = cost;
       if (EscapeAlongNegativeCurvature(player, cost, trial_cost)) {
-        std::swap(ws.nominal, ws.trial);
-        cost = trial_cost;
-        model_current = false;
-        damping = 0.0;
-        failed_damping = -1.0;
-        ++out.iterations;
-        Report(player, out, cost, false);
+        accept(trial_cost, 0.0);
         continue;
       }
       if (OutOfTime()) continue;  // the loop's head reports it
@@ -596,12 +600,7 @@ PlayerCertificate NashCertifier::BestResponse(int player) {
           stationary = -0.5 * slope <= opt.tolerance * scale;
         } else if (exact == PassResult::kNotPositiveDefinite &&
                    EscapeAlongNegativeCurvature(player, cost, trial_cost)) {
-          std::swap(ws.nominal, ws.trial);
-          cost = trial_cost;
-          damping = 0.0;
-          failed_damping = -1.0;
-          ++out.iterations;
-          Report(player, out, cost, false);
+          accept(trial_cost, 0.0);
           continue;
         }
         if (OutOfTime()) continue;
@@ -675,13 +674,7 @@ PlayerCertificate NashCertifier::BestResponse(int player) {
       }
       continue;
     }
-    std::swap(ws.nominal, ws.trial);
-    cost = trial_cost;
-    model_current = false;
-    damping = lower(damping);
-    failed_damping = -1.0;
-    ++out.iterations;
-    Report(player, out, cost, false);
+    accept(trial_cost, lower(damping));
   }
   out.message = why.str();
   out.best_response_cost = cost;
