@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "flinq/core/check.hpp"
+#include "sized_ref.hpp"
 
 namespace flinq {
 
@@ -42,11 +43,8 @@ namespace {
 void WriteJacobians(double length, double v, double c, double s, double cos_phi, double tan_phi,
                     MatrixRef fx, MatrixRef fu) {
   eigen_assert(fx.rows() == 6 && fx.cols() == 6 && fu.rows() == 6 && fu.cols() == 2);
-  const Eigen::OuterStride<> x_stride(fx.outerStride()), u_stride(fu.outerStride());
-  Eigen::Map<Eigen::Matrix<double, 6, 6>, 0, Eigen::OuterStride<>>(fx.data(), 6, 6, x_stride)
-      .setZero();
-  Eigen::Map<Eigen::Matrix<double, 6, 2>, 0, Eigen::OuterStride<>>(fu.data(), 6, 2, u_stride)
-      .setZero();
+  SizedRef<6, 6>(fx).setZero();
+  SizedRef<6, 2>(fu).setZero();
   fx(Car6D::kPx, Car6D::kTheta) = -v * s;
   fx(Car6D::kPx, Car6D::kV) = c;
   fx(Car6D::kPy, Car6D::kTheta) = v * c;

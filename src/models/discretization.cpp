@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "flinq/core/check.hpp"
+#include "sized_ref.hpp"
 
 namespace flinq {
 namespace {
@@ -16,8 +17,6 @@ struct Sized {
   using Vec = Eigen::Map<Eigen::Matrix<double, N, 1>>;
   using Square = Eigen::Map<Eigen::Matrix<double, N, N>>;
   using Tall = Eigen::Map<Eigen::Matrix<double, N, M>>;
-  using SquareRef = Eigen::Map<Eigen::Matrix<double, N, N>, 0, Eigen::OuterStride<>>;
-  using TallRef = Eigen::Map<Eigen::Matrix<double, N, M>, 0, Eigen::OuterStride<>>;
   static Vec V(Vector& v) { return Vec(v.data(), v.size()); }
   static Square S(Matrix& a) { return Square(a.data(), a.rows(), a.cols()); }
   static Tall T(Matrix& b) { return Tall(b.data(), b.rows(), b.cols()); }
@@ -96,9 +95,8 @@ void LinearizeSized(const ControlAffineDynamics& model, const Discretization& di
                     const VectorCRef& x, const VectorCRef& u, VectorRef x_next, MatrixRef A,
                     MatrixRef B, StepWorkspace& ws) {
   using Z = Sized<N, M>;
-  const Eigen::Index n = ws.fx.rows(), m = ws.fu.cols();
-  typename Z::SquareRef A_out(A.data(), n, n, Eigen::OuterStride<>(A.outerStride()));
-  typename Z::TallRef B_out(B.data(), n, m, Eigen::OuterStride<>(B.outerStride()));
+  auto A_out = SizedRef<N, N>(A);
+  auto B_out = SizedRef<N, M>(B);
   const double h = discretization.dt / discretization.substeps;
   ws.x_sub = x;
   for (int s = 0; s < discretization.substeps; ++s) {

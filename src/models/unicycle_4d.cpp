@@ -3,6 +3,8 @@
 
 #include <cmath>
 
+#include "sized_ref.hpp"
+
 namespace flinq {
 
 std::vector<std::string> Unicycle4D::state_names() const { return {"px", "py", "theta", "v"}; }
@@ -36,11 +38,8 @@ namespace {
 // Cleared through fixed-size maps, as for Car6D.
 void WriteJacobians(double v, double c, double s, MatrixRef fx, MatrixRef fu) {
   eigen_assert(fx.rows() == 4 && fx.cols() == 4 && fu.rows() == 4 && fu.cols() == 2);
-  const Eigen::OuterStride<> x_stride(fx.outerStride()), u_stride(fu.outerStride());
-  Eigen::Map<Eigen::Matrix<double, 4, 4>, 0, Eigen::OuterStride<>>(fx.data(), 4, 4, x_stride)
-      .setZero();
-  Eigen::Map<Eigen::Matrix<double, 4, 2>, 0, Eigen::OuterStride<>>(fu.data(), 4, 2, u_stride)
-      .setZero();
+  SizedRef<4, 4>(fx).setZero();
+  SizedRef<4, 2>(fu).setZero();
   fx(Unicycle4D::kPx, Unicycle4D::kTheta) = -v * s;
   fx(Unicycle4D::kPx, Unicycle4D::kV) = c;
   fx(Unicycle4D::kPy, Unicycle4D::kTheta) = v * c;
