@@ -537,10 +537,13 @@ void IlqSolver::Run(double start) {
   ws.last_step_damped = false;
   deadline_s_ = start + options_.max_time_s;
   longest_ = LongestWork{};
-  const bool budgeted = std::isfinite(options_.max_time_s);
-  int best_iteration = 0;
+  // A solve that runs out (time, iterations, stall, line search) returns its iterate closest
+  // to stationarity; the paper's protocol returns its last one, as the reference does.
+  const bool keep_best = std::isfinite(options_.max_time_s) ||
+                         options_.convergence_test == ConvergenceTest::kStationarity;
+  int best_iteration = -1;
   double best_measure = kInfinity;
-  auto keep_best = [&] {
+  auto copy_best = [&] {
     ws.best = ws.current;
     for (int k = 0; k < problem_->horizon; ++k) ws.best_feedback[k] = ws.strategy.P[k];
   };
@@ -575,9 +578,6 @@ void IlqSolver::Run(double start) {
   bool lq_game_built = false;  // the LQ game at the current iterate is already built
   bool gradients_only = false;  // ... with the gradients only
   for (int p = 0; !outcome.done; ++p) {
-    // Until an iterate after a step is evaluated, a time limit returns the current one with
-    // the feedback it was rolled out with, which the LQ solve below overwrites.
-    if (budgeted && best_iteration == 0) keep_best();
     const double evaluation_start = Now();
     if (WouldOverrun(evaluation_start, longest_.evaluation_s)) {
       std::ostringstream why;
@@ -594,10 +594,11 @@ void IlqSolver::Run(double start) {
     EvaluateStationarity(p, lq_game_built);
     longest_.evaluation_s = std::max(longest_.evaluation_s, Now() - evaluation_start);
     RelaxDamping();
-    if (budgeted && p > 0 && results_.log[p].stationarity < best_measure) {
+    // Before the LQ solve below overwrites the feedback the iterate was rolled out with.
+    if (keep_best && results_.log[p].stationarity < best_measure) {
       best_measure = results_.log[p].stationarity;
       best_iteration = p;
-      keep_best();
+      copy_best();
     }
     outcome = Test(p);
     if (outcome.status == SolveStatus::kStalled && !ws.polishing && DampStall(p)) outcome = {};
@@ -640,8 +641,12 @@ void IlqSolver::Run(double start) {
   }
   results_.status = outcome.status;
   results_.message = std::move(outcome.message);
-  const bool return_best = results_.status == SolveStatus::kTimeLimit;
-  const int returned = return_best && best_iteration > 0 ? best_iteration : results_.iterations;
+  const SolveStatus status = results_.status;
+  const bool return_best =
+      best_iteration >= 0 &&
+      (status == SolveStatus::kTimeLimit || status == SolveStatus::kStalled ||
+       status == SolveStatus::kMaxIterations || status == SolveStatus::kLineSearchFailed);
+  const int returned = return_best ? best_iteration : results_.iterations;
   results_.returned_iteration = returned;
   results_.trajectory = return_best ? ws.best : ws.current;
   results_.feedback = return_best ? ws.best_feedback : ws.strategy.P;

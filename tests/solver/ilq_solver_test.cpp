@@ -171,6 +171,46 @@ TEST(IlqSolver, ReportsMaxIterations) {
   EXPECT_EQ(results.cost_log.cols(), 3);
 }
 
+// A solve that runs out of iterations returns its evaluated iterate with the smallest max_i σ_i,
+// with that iterate's costs and the feedback it was rolled out with (the solve that stops
+// there); under the paper's protocol it returns its last iterate, as the reference does.
+TEST(IlqSolver, ASolveThatRunsOutReturnsItsIterateClosestToStationarity) {
+  IlqOptions options;
+  options.trust_region = 0.5;
+  options.stationarity_tolerance = 1e-30;       // σ falls to rounding (≈ 1e-28) by iteration 18,
+  const auto problem = TwoUnicyclesSwapping();  // then goes up and down
+  int earlier_returned = 0;
+  for (int limit = 1; limit <= 30; ++limit) {
+    options.max_iterations = limit;
+    const IlqResults results = IlqSolver(problem, options).Solve();
+    ASSERT_EQ(results.status, SolveStatus::kMaxIterations) << limit;
+    int closest = 0;
+    for (int p = 1; p <= limit; ++p) {
+      if (results.log[p].stationarity < results.log[closest].stationarity) closest = p;
+    }
+    ASSERT_EQ(results.returned_iteration, closest) << limit;
+    EXPECT_EQ(results.player_costs, results.cost_log.col(closest)) << limit;
+    EXPECT_EQ(results.stationarity, results.stationarity_log.col(closest)) << limit;
+    if (closest == limit) continue;
+    ++earlier_returned;
+    options.max_iterations = closest;  // this solve's last iterate is the one returned above
+    const IlqResults stopped_there = IlqSolver(problem, options).Solve();
+    EXPECT_EQ(results.trajectory.states, stopped_there.trajectory.states) << limit;
+    EXPECT_EQ(results.trajectory.controls, stopped_there.trajectory.controls) << limit;
+    for (std::size_t k = 0; k < results.feedback.size(); ++k) {
+      EXPECT_EQ(results.feedback[k], stopped_there.feedback[k]) << limit << ", step " << k;
+    }
+  }
+  EXPECT_GT(earlier_returned, 0);
+
+  options.convergence_test = ConvergenceTest::kTrajectoryChange;
+  options.convergence_tolerance = 1e-300;
+  options.max_iterations = 30;
+  const IlqResults paper = IlqSolver(problem, options).Solve();
+  ASSERT_EQ(paper.status, SolveStatus::kMaxIterations);
+  EXPECT_EQ(paper.returned_iteration, 30);
+}
+
 /// A term whose value is NaN beyond a threshold, to provoke a numerical failure.
 class NanBeyond final : public CostTerm {
  public:

@@ -137,7 +137,7 @@ TEST(StationarityEvaluator, EqualsTheDenseRecursionReadingOnlyDeclaredBlocks) {
   }
 }
 
-// At iterates stopped after a random number of iterations, ‖∇_{u_i} J_i‖ as the solver
+// At iterates returned after a random number of iterations, ‖∇_{u_i} J_i‖ as the solver
 // computes it from its LQ game equals the certifier's adjoint gradient of the closed loop.
 TEST_P(Stationarity, GradientNormEqualsCertifierResidual) {
   std::mt19937 rng(20261215);
@@ -157,9 +157,11 @@ TEST_P(Stationarity, GradientNormEqualsCertifierResidual) {
       const double residual = certificate.players[i].residual;
       EXPECT_NEAR(results.gradient_norms(i), residual, 1e-6 * residual)
           << "player " << i << " after " << options.max_iterations << " iterations";
-      EXPECT_EQ(results.gradient_norm_log(i, results.iterations), results.gradient_norms(i));
+      EXPECT_EQ(results.gradient_norm_log(i, results.returned_iteration),
+                results.gradient_norms(i));
     }
-    EXPECT_EQ(results.log.back().stationarity, results.stationarity.maxCoeff());
+    EXPECT_EQ(results.log[results.returned_iteration].stationarity,
+              results.stationarity.maxCoeff());
   }
 }
 

@@ -66,13 +66,14 @@ TEST(TimeBudget, ASolveOverrunsItsBudgetByAtMostOnePieceOfWork) {
         << budget << " ticks: " << results.message;
     stops_in_an_lq_solve += Contains(results.message, "LQ solve");
     stops_in_a_line_search += Contains(results.message, "line search");
-    int closest = 0;  // iterate 0 is returned only if no iterate after a step was evaluated
-    for (int p = 1; p <= results.iterations; ++p) {
-      if (closest == 0 || results.log[p].stationarity < results.log[closest].stationarity) {
-        closest = std::isnan(results.log[p].stationarity) ? closest : p;
+    int closest = -1;  // the last iterate is returned only if none was evaluated
+    for (int p = 0; p <= results.iterations; ++p) {
+      const double sigma = results.log[p].stationarity;
+      if (!std::isnan(sigma) && (closest < 0 || sigma < results.log[closest].stationarity)) {
+        closest = p;
       }
     }
-    ASSERT_EQ(results.returned_iteration, closest == 0 ? results.iterations : closest) << budget;
+    ASSERT_EQ(results.returned_iteration, closest < 0 ? results.iterations : closest) << budget;
     EXPECT_EQ(results.trajectory.states, iterates[results.returned_iteration].states) << budget;
     EXPECT_EQ(results.player_costs, results.cost_log.col(results.returned_iteration)) << budget;
   }

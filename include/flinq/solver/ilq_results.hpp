@@ -15,7 +15,7 @@ enum class SolveStatus {
   kLineSearchFailed,  ///< no step within max_backtracks satisfied the trust region
   kNumericalFailure,  ///< a non-finite rollout, cost or LQ step, or a singular LQ game
   kSingular,          ///< every trial step crossed a state where the dynamics are undefined
-  kTimeLimit,         ///< max_time_s reached; the best iterate so far is returned
+  kTimeLimit,         ///< max_time_s reached (see returned_iteration)
   kStalled,           ///< the stationarity measure stopped decreasing (stall_window)
   kSaddlePoint,       ///< stationary, but some player's stage problem has no minimum there
 };
@@ -60,8 +60,9 @@ struct IlqResults {
   std::string message;       ///< why the solve ended, in words
   int iterations{0};         ///< LQ steps taken
   int failed_iteration{-1};  ///< iteration at which a failure status arose
-  /// Iterate returned in `trajectory`: the last one, except on kTimeLimit, which returns the
-  /// iterate with the smallest max_i σ_i (the closest to stationarity).
+  /// Iterate returned in `trajectory`: the last one, except on kTimeLimit, kMaxIterations,
+  /// kStalled and kLineSearchFailed, which return the iterate with the smallest max_i σ_i (the
+  /// closest to stationarity; not under the trajectory-change test without a budget).
   int returned_iteration{0};
   /// Restarts from a saddle (IlqOptions::saddle_escapes); `iterations`, `log` and
   /// `returned_iteration` are the last run's, `solve_time_s` and `phase_times` cover all.
