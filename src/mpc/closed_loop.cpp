@@ -18,6 +18,7 @@ ReplanRecord RecordOf(const Plan& plan, bool record_plan) {
   r.time_s = plan.start_time;
   r.latency_s = plan.latency_s;
   r.iterations = plan.iterations;
+  r.cold_start = plan.cold_start;
   r.status = plan.status;
   r.solve_status = plan.solve_status;
   r.stationarity = plan.stationarity.size() ? plan.stationarity.maxCoeff() : 0.0;
@@ -138,6 +139,7 @@ MpcSummary Summarize(const MpcStudy& study) {
       s.deadline_misses += !record.deadline_met;
       s.preempted_misses += !record.deadline_met && record.cpu_deadline_met;
       s.fallbacks += record.status == PlanStatus::kFallback;
+      s.cold_starts += record.cold_start;
     }
   }
   s.latency_p50_s = Percentile(latencies, 0.5);

@@ -242,6 +242,7 @@ const Plan& RecedingHorizonPlanner::Replan(double t, const VectorCRef& x_measure
   ToSolverState(x_measured, state_);
   const bool admissible = state_.allFinite() && game_->dynamics->IsAdmissible(state_);
   const IlqResults* results = nullptr;
+  bool cold_start = first;
   std::unique_ptr<IlqSolver> shrinking_solver;
   if (admissible) {
     IlqSolver* solver = first ? first_solver_.get() : warm_solver_.get();
@@ -260,10 +261,16 @@ const Plan& RecedingHorizonPlanner::Replan(double t, const VectorCRef& x_measure
     if (!first) solver->SetFirstStep(warm_first_step_);
     results =
         first ? &solver->Solve(state_) : &solver->Solve(state_, warm_.nominal, warm_.feedback);
+    if (!first && results->iterations == 0 && !Usable(*results, *game_)) {
+      if (const IlqResults* cold = ColdRetry(*solver, start)) {
+        results = cold;
+        cold_start = true;
+      }
+    }
     warm_first_step_ = NextWarmFirstStep(*results);
   }
   if (first && results != nullptr) ReserveBudgetMargin(*results);
-  Accept(results, first);
+  Accept(results, first, cold_start);
   plan_.start_step = step;
   plan_.start_time = t;
   plan_.latency_s = std::chrono::duration<double>(Clock::now() - start).count();
@@ -272,6 +279,23 @@ const Plan& RecedingHorizonPlanner::Replan(double t, const VectorCRef& x_measure
   plan_.deadline_met = plan_.latency_s <= budget;
   plan_.cpu_deadline_met = plan_.cpu_time_s <= budget;
   return plan_;
+}
+
+const IlqResults* RecedingHorizonPlanner::ColdRetry(IlqSolver& solver, Clock::time_point start) {
+  // The warm start's rollout from the measured state left the solver's domain, so no step from
+  // it was admissible and the solve stopped at iteration 0. This happens to a flat plan that
+  // rides the singular speed (a player slowed or stopped by the game): its states are within
+  // ~1e-7 of min_speed, and the gains' correction of a measured state a few µm off the
+  // prediction crosses it (docs/mpc.md, "The warm start"). A cold solve from zero inputs
+  // starts inside the domain wherever the measured state is.
+  const double left =
+      warm_options_.max_time_s - std::chrono::duration<double>(Clock::now() - start).count();
+  if (!(left > 0.0)) return nullptr;
+  solver.SetMaxTime(left);
+  solver.SetFirstStep(warm_options_.initial_step);
+  const IlqResults& cold = solver.Solve(state_);
+  solver.SetMaxTime(warm_options_.max_time_s);
+  return &cold;
 }
 
 void RecedingHorizonPlanner::ReserveBudgetMargin(const IlqResults& cold) {
@@ -332,9 +356,14 @@ void RecedingHorizonPlanner::ShiftPlan(int elapsed, int horizon) {
   MapStates(warm_);
 }
 
-void RecedingHorizonPlanner::Accept(const IlqResults* results, bool first) {
+void RecedingHorizonPlanner::Accept(const IlqResults* results, bool first, bool cold_start) {
+  // A replan's cold solve cut short by the budget is a few iterations from zero inputs,
+  // farther from an equilibrium than the previous plan (docs/mpc.md, "Statuses and the
+  // fallback").
   const bool failed = results == nullptr || !Usable(*results, *game_) ||
-                      StatusOf(results->status) == PlanStatus::kFallback;
+                      StatusOf(results->status) == PlanStatus::kFallback ||
+                      (!first && cold_start && results->status == SolveStatus::kTimeLimit);
+  plan_.cold_start = cold_start;
   if (failed && !first) {
     const int start_step = plan_.start_step;
     plan_.nominal = warm_.nominal;

@@ -222,6 +222,56 @@ TEST(RecedingHorizon, ASingularFirstSolveIsUsedAsNotConverged) {
   EXPECT_TRUE(u.allFinite());
 }
 
+// A flat plan that slows a player to the model's min_speed rides it (its states within ~1e-7
+// of the singular speed), and the rollout of its shifted strategies from a measured state a
+// few µm off the prediction crosses it: every step from that warm start is singular. Such a
+// replan solves cold from the measured state instead of falling back. Runs 25 and 94 of
+// `flinq mpc intersection --runs 100 --perturb 0.5 --seed 1` fell back 45 and 84 times so.
+TEST(RecedingHorizon, AReplanWhoseWarmStartIsSingularSolvesCold) {
+  const ScenarioSource source = LoadScenarioSource("intersection");
+  const std::vector<Vector> starts = SampleInitialStates(source, 0.5, 95, 1);
+  const PlannerOptions planner;  // flat, no budget
+  for (int index : {25, 94}) {
+    const ClosedLoopRun run =
+        RunClosedLoop(source.nominal, planner, Options(source.nominal, planner.solver),
+                      ClosedLoopOptions{}, starts[index], index);
+    ASSERT_FALSE(run.aborted) << run.abort_reason;
+    int cold_starts = 0;
+    for (std::size_t r = 1; r < run.replans.size(); ++r) {
+      const ReplanRecord& replan = run.replans[r];
+      EXPECT_NE(replan.status, PlanStatus::kFallback)
+          << "run " << index << " t = " << replan.time_s;
+      cold_starts += replan.cold_start;
+    }
+    EXPECT_GE(cold_starts, 1) << "run " << index;
+    EXPECT_TRUE(run.replans[0].cold_start);
+  }
+}
+
+// corridor_pedestrians' receding plans reach past the game's end, where the goals stop the
+// pedestrians (v → 0, singular for a flat unicycle): from t = 4.4 s every plan ends
+// `singular` at min_speed, and the next warm start crosses it as above. Each such replan now
+// solves cold and executes its unconverged iterate; the last 5 replans used to fall back.
+TEST(RecedingHorizon, PlansThatStopAFlatUnicycleAreReplannedCold) {
+  const ScenarioSource source = LoadScenarioSource(std::string(FLINQ_SOURCE_DIR) +
+                                                   "/scenarios/untuned/corridor_pedestrians.json");
+  const PlannerOptions planner;
+  const ClosedLoopRun run =
+      RunClosedLoop(source.nominal, planner, Options(source.nominal, planner.solver),
+                    ClosedLoopOptions{}, source.nominal.baseline->initial_state);
+  ASSERT_FALSE(run.aborted) << run.abort_reason;
+  int cold_starts = 0;
+  for (std::size_t r = 1; r < run.replans.size(); ++r) {
+    const ReplanRecord& replan = run.replans[r];
+    EXPECT_NE(replan.status, PlanStatus::kFallback) << "t = " << replan.time_s;
+    if (replan.cold_start) {
+      ++cold_starts;
+      EXPECT_EQ(replan.status, PlanStatus::kNotConverged) << "t = " << replan.time_s;
+    }
+  }
+  EXPECT_GE(cold_starts, 5);
+}
+
 // A budget far below one iteration ends the replan with the best iterate, saying so, and
 // records the missed deadline.
 TEST(RecedingHorizon, ABudgetTooShortReturnsTheBestIterate) {

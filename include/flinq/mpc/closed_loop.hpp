@@ -34,6 +34,7 @@ struct ReplanRecord {
   double time_s{0.0};
   double latency_s{0.0};
   int iterations{0};
+  bool cold_start{true};  ///< Plan::cold_start
   PlanStatus status{PlanStatus::kFailed};
   SolveStatus solve_status{SolveStatus::kMaxIterations};
   double stationarity{0.0};  ///< max_i σ_i (NaN for a fallback)
@@ -90,6 +91,8 @@ struct MpcSummary {
   /// Missed deadlines whose replan's CPU time was within the budget: the thread was
   /// descheduled (other processes) for longer than the replan's slack.
   int preempted_misses{0};
+  /// Replans after the first that solved cold: their warm start's rollout was not admissible.
+  int cold_starts{0};
   double latency_p50_s{0}, latency_p90_s{0}, latency_p99_s{0}, latency_max_s{0};
   double minimum_distance{std::numeric_limits<double>::infinity()};
   double max_open_loop_deviation{0.0};

@@ -3,6 +3,7 @@
 // states, warm-started from the previous plan, under a wall-clock budget (docs/mpc.md).
 #pragma once
 
+#include <chrono>
 #include <limits>
 #include <memory>
 #include <string>
@@ -66,7 +67,11 @@ struct Plan {
   double start_time{0};  ///< absolute time of step 0 of the plan
   PlanStatus status{PlanStatus::kFailed};
   SolveStatus solve_status{SolveStatus::kMaxIterations};
-  int iterations{0};
+  int iterations{0};  ///< of the solve whose result is used (the retry's, if any)
+  /// That solve started from zero inputs: the first plan, or a replan whose warm start's
+  /// rollout from the measured state was not admissible, which then solved cold within what
+  /// was left of its budget (docs/mpc.md, "The warm start").
+  bool cold_start{true};
   double latency_s{0.0};  ///< wall time of Replan(), shift and mapping included
   bool deadline_met{true};
   /// The calling thread's CPU time in Replan(): latency_s less the time other processes held
@@ -124,7 +129,10 @@ class RecedingHorizonPlanner {
   void ShiftPlan(int elapsed, int horizon);
   /// Copies a solve's result into plan_, or falls back to warm_ (null: no solve, the
   /// measured state is singular).
-  void Accept(const IlqResults* results, bool first);
+  void Accept(const IlqResults* results, bool first, bool cold_start);
+  /// Solves cold from the measured state with what is left of the replan's solve budget
+  /// (null: nothing is left).
+  const IlqResults* ColdRetry(IlqSolver& solver, std::chrono::steady_clock::time_point start);
   void MapStates(Plan& plan);
   void ReserveBudgetMargin(const IlqResults& cold);
   /// The first step of the next warm solve after `results` (docs/mpc.md, "The warm start").
