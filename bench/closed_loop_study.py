@@ -4,7 +4,8 @@
 solvers, RUNS closed loops of `flinq mpc` from starts perturbed by sigma = 0.5, replanning
 every step (the games' dt is 0.1 s: a 100 ms period) under a 20 ms budget, two runs at a time.
 Prints the markdown table: deadline misses (and those of them whose replan's CPU time was
-within the budget: the thread was descheduled), latency percentiles over all replans, collisions
+within the budget: the thread was descheduled), fallbacks (and the replans that solved cold
+because their warm start's rollout was inadmissible), latency percentiles over all replans, collisions
 (closest approach under 1 m) and the closest approach over all runs.
 
 Usage, from the repository root after building: python3 bench/closed_loop_study.py [RUNS]"""
@@ -22,7 +23,7 @@ print(f"Measured at commit {measured_at()} by `python3 bench/closed_loop_study.p
       f"`./build/flinq mpc GAME --solver S "
       f"--runs {runs} --perturb 0.5 --budget-ms 20 --jobs 2 --seed 1`.")
 print()
-print("| game | solver | runs | replans | deadline misses (preempted) | fallbacks "
+print("| game | solver | runs | replans | deadline misses (preempted) | fallbacks (cold starts) "
       "| latency p50 / p99 / max (ms) | runs closer than 1 m | closest approach (m) | aborted |")
 print("|---|---|---|---|---|---|---|---|---|---|")
 with tempfile.TemporaryDirectory() as out:
@@ -39,6 +40,6 @@ with tempfile.TemporaryDirectory() as out:
             close = sum(1 for r in data["runs"] if r["minimum_distance_m"] < 1.0)
             print(f"| {game} | {solver} | {summary['runs']} | {summary['replans']} "
                   f"| {summary['deadline_misses']} ({summary['preempted_misses']}) "
-                  f"| {summary['fallbacks']} "
+                  f"| {summary['fallbacks']} ({summary['cold_starts']}) "
                   f"| {latency['p50']:.1f} / {latency['p99']:.1f} / {latency['max']:.1f} "
                   f"| {close} | {summary['minimum_distance_m']:.2f} | {summary['aborted_runs']} |")
