@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "flinq/flat/flat_game.hpp"
 
+#include <cmath>
 #include <string>
 #include <utility>
 
@@ -32,7 +33,7 @@ FlatGame MakeFlatGame(std::shared_ptr<const FlatJointDynamics> flat,
   std::string reason;
   FLINQ_THROW_UNLESS(flat->IsAdmissible(problem->initial_state, &reason),
                      "flat game: the initial state is singular, " << reason);
-  return FlatGame{std::move(flat), std::move(problem)};
+  return FlatGame{std::move(flat), std::move(problem), x0};
 }
 
 FlatGame MakeTransformedFlatGame(const GameProblem& problem, bool drop_control_state_terms) {
@@ -59,6 +60,12 @@ FlatIlqSolver::FlatIlqSolver(FlatGame game, IlqOptions options)
       xi0_(game_.problem->initial_state) {
   const GameDims& d = game_.problem->dims();
   results_.nonlinear = Trajectory(d.nx(), d.nu(), game_.problem->horizon);
+  FLINQ_THROW_UNLESS(game_.x0.size() == d.nx(),
+                     "flat game: x0 has " << game_.x0.size() << " entries, expected " << d.nx());
+  for (int i = 0; i < d.num_players(); ++i) {
+    const int heading = game_.flat->player(i).dynamics().heading_index();
+    if (heading >= 0) headings_.push_back(d.state_offset(i) + heading);
+  }
 }
 
 const Vector& FlatIlqSolver::FlatStart(const VectorCRef& x0) {
@@ -76,31 +83,39 @@ const Vector& FlatIlqSolver::FlatStart(const VectorCRef& x0) {
 
 const FlatResults& FlatIlqSolver::Solve(const VectorCRef& x0) {
   results_.flat = solver_.Solve(FlatStart(x0));
-  return MapBack();
+  return MapBack(x0);
 }
 
 const FlatResults& FlatIlqSolver::Solve(const VectorCRef& x0, const Trajectory& initial,
                                         const std::vector<Matrix>& feedback) {
   results_.flat = solver_.Solve(FlatStart(x0), initial, feedback);
-  return MapBack();
+  return MapBack(x0);
 }
 
 const FlatResults& FlatIlqSolver::Solve() {
   results_.flat = solver_.Solve();
-  return MapBack();
+  return MapBack(game_.x0);
 }
 
 const FlatResults& FlatIlqSolver::Solve(const Trajectory& initial,
                                         const std::vector<Matrix>& feedback) {
   results_.flat = solver_.Solve(initial, feedback);
-  return MapBack();
+  return MapBack(game_.x0);
 }
 
-const FlatResults& FlatIlqSolver::MapBack() {
+const FlatResults& FlatIlqSolver::MapBack(const VectorCRef& start) {
   const Trajectory& t = results_.flat.trajectory;
   const FlatJointDynamics& flat = *game_.flat;
-  for (int k = 0; k < t.states.cols(); ++k) {
-    flat.FromFlatState(t.states.col(k), results_.nonlinear.states.col(k));
+  Matrix& x = results_.nonlinear.states;
+  for (int k = 0; k < t.states.cols(); ++k) flat.FromFlatState(t.states.col(k), x.col(k));
+  // λ returns headings in [−π, π]; a heading that crosses ±π, or a start beyond it, would
+  // jump by 2π in the result (and its first state differ from x0).
+  for (int h : headings_) {
+    double previous = start(h);
+    for (int k = 0; k < x.cols(); ++k) {
+      x(h, k) = previous + std::remainder(x(h, k) - previous, 2.0 * kPi);
+      previous = x(h, k);
+    }
   }
   for (int k = 0; k < t.controls.cols(); ++k) {
     flat.LinearizingControls(t.states.col(k), t.controls.col(k),

@@ -191,6 +191,29 @@ TEST(FlatIlqSolver, AgreesWithTheBaselineAsDtShrinks) {
   EXPECT_LT(gaps[2], 0.65 * gaps[1]);
 }
 
+// λ gives headings in [−π, π]; the result's headings continue from x0's instead, so that they
+// match the baseline's (which integrates θ) on a game whose unicycles start heading 2π + 0.3
+// and π (the second one's heading crosses ±π as it steers).
+TEST(FlatIlqSolver, ResultHeadingsAreContinuousFromTheStart) {
+  auto problem = std::make_shared<GameProblem>(*MakeTwoUnicycles());
+  const GameDims& d = problem->dims();
+  const int theta = 2;  // Unicycle4D: px, py, θ, v
+  problem->initial_state(d.state_offset(0) + theta) += 2.0 * kPi;
+  IlqSolver baseline(problem, TightOptions());
+  const IlqResults& b = baseline.Solve();
+  ASSERT_EQ(b.status, SolveStatus::kConverged) << b.message;
+  FlatIlqSolver flat(MakeTransformedFlatGame(*problem, false), TightOptions());
+  const FlatResults& f = flat.Solve();
+  ASSERT_EQ(f.flat.status, SolveStatus::kConverged) << f.flat.message;
+  for (int i = 0; i < 2; ++i) {
+    const int h = d.state_offset(i) + theta;
+    EXPECT_NEAR(f.nonlinear.states(h, 0), problem->initial_state(h), 1e-12) << "player " << i;
+    const double gap =
+        (f.nonlinear.states.row(h) - b.trajectory.states.row(h)).cwiseAbs().maxCoeff();
+    EXPECT_LT(gap, 0.05) << "player " << i;
+  }
+}
+
 TEST(FlatIlqSolver, AgreesWithTheBaselineOnAnInteractiveGame) {
   // With the proximity cost active the equilibria also depend on each player's feedback gain
   // P_j, which the baseline takes from an LQ model without the dynamics' curvature while the

@@ -16,6 +16,7 @@ namespace flinq {
 struct FlatGame {
   std::shared_ptr<const FlatJointDynamics> flat;
   std::shared_ptr<const GameProblem> problem;
+  Vector x0;  ///< the start in x: λ(ξ0) but for its headings' branch, which ξ0 does not keep
 };
 
 /// Builds a flat game from costs already written on (ξ, z) (paper §VI-C) and x0 in x
@@ -56,13 +57,15 @@ class FlatIlqSolver {
   IlqSolver& solver() { return solver_; }
 
  private:
-  const FlatResults& MapBack();
+  /// x = λ(ξ) and u = u(x, z) along the solution, every heading continuous from `start`'s.
+  const FlatResults& MapBack(const VectorCRef& start);
   /// ξ0 = ξ(x0), checked.
   const Vector& FlatStart(const VectorCRef& x0);
   FlatGame game_;
   IlqSolver solver_;
   FlatResults results_;
   Vector xi0_;
+  std::vector<int> headings_;  // entries of the joint x that are headings
 };
 
 }  // namespace flinq
