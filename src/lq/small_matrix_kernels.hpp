@@ -117,10 +117,16 @@ inline void CopyBlock(MutableBlock C, ConstBlock A, bool accumulate) {
 }
 
 /// C = alpha·A·B, or C += alpha·A·B when `accumulate`. C must not overlap A or B. Row blocks
-/// of 16, 8, 4, 2 outside, columns inside: the dispatch is paid once per row block.
+/// of 24, 16, 8, 4, 2 outside, columns inside: the dispatch is paid once per row block.
 inline void Multiply(MutableBlock C, ConstBlock A, ConstBlock B, double alpha, bool accumulate) {
+  // 24 rows (the roundabout's nx) in one pass: each broadcast of B serves six packets
+  // instead of a 16-row and an 8-row pass.
   int i = 0;
-  for (; i + 16 <= C.rows; i += 16) MultiplyRowBlock<Double4, 4>(i, C, A, B, alpha, accumulate);
+  for (; i + 24 <= C.rows; i += 24) MultiplyRowBlock<Double4, 6>(i, C, A, B, alpha, accumulate);
+  if (i + 16 <= C.rows) {
+    MultiplyRowBlock<Double4, 4>(i, C, A, B, alpha, accumulate);
+    i += 16;
+  }
   if (i + 8 <= C.rows) {
     MultiplyRowBlock<Double4, 2>(i, C, A, B, alpha, accumulate);
     i += 8;

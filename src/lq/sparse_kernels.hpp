@@ -19,10 +19,14 @@ namespace flinq::detail {
 /// Rows [i, i + kCount·width) of every column of C = alpha·D·M (or +=): column c's sum over
 /// its pattern entries (r_t, m_t) of m_t·D(:, r_t) in kCount registers, each nonzero one
 /// broadcast. Columns inside, so the row dispatch is paid once per row block, not per column.
+/// Forced inline for the wide blocks (nx's 16 and 24 rows): inlined, alpha and accumulate of
+/// each call site are constants (the outlined 16-row block cost the intersection 3 %).
 template <class Packet, int kCount>
-void SparseRowBlock(int i, const MutableBlock& C, const ConstBlock& D,
-                    const flinq::ColumnPattern& pattern, const double* values, double alpha,
-                    bool accumulate) {
+__attribute__((always_inline)) inline void SparseRowBlock(int i, const MutableBlock& C,
+                                                          const ConstBlock& D,
+                                                          const flinq::ColumnPattern& pattern,
+                                                          const double* values, double alpha,
+                                                          bool accumulate) {
   constexpr int kWidth = sizeof(Packet) / sizeof(double);
   const int* rows = pattern.rows();
   const double* column_base = D.data + i;
@@ -42,24 +46,41 @@ void SparseRowBlock(int i, const MutableBlock& C, const ConstBlock& D,
   }
 }
 
+/// SparseRowBlock left to the inliner: the narrow blocks are edges (a pedestrian's 4 rows).
+template <class Packet, int kCount>
+void NarrowSparseRowBlock(int i, const MutableBlock& C, const ConstBlock& D,
+                          const flinq::ColumnPattern& pattern, const double* values, double alpha,
+                          bool accumulate) {
+  SparseRowBlock<Packet, kCount>(i, C, D, pattern, values, alpha, accumulate);
+}
+
 /// C = alpha·D·M, or C += alpha·D·M when `accumulate`, for dense D and an M whose nonzeros
 /// are `pattern`'s, their values in `values` (ColumnPattern::Gather). C must not overlap D.
-inline void MultiplyBySparse(MutableBlock C, ConstBlock D, const flinq::ColumnPattern& pattern,
-                             const double* values, double alpha, bool accumulate) {
+/// Inlined into each call site (constant alpha and accumulate).
+__attribute__((always_inline)) inline void MultiplyBySparse(MutableBlock C, ConstBlock D,
+                                                            const flinq::ColumnPattern& pattern,
+                                                            const double* values, double alpha,
+                                                            bool accumulate) {
+  // 24 rows (the roundabout's nx) in one pass: each pattern entry's index, value and
+  // broadcast then serve six packets instead of a 16-row and an 8-row pass (four and two).
   int i = 0;
-  for (; i + 16 <= C.rows; i += 16) {
+  for (; i + 24 <= C.rows; i += 24) {
+    SparseRowBlock<Double4, 6>(i, C, D, pattern, values, alpha, accumulate);
+  }
+  if (i + 16 <= C.rows) {
     SparseRowBlock<Double4, 4>(i, C, D, pattern, values, alpha, accumulate);
+    i += 16;
   }
   if (i + 8 <= C.rows) {
-    SparseRowBlock<Double4, 2>(i, C, D, pattern, values, alpha, accumulate);
+    NarrowSparseRowBlock<Double4, 2>(i, C, D, pattern, values, alpha, accumulate);
     i += 8;
   }
   if (i + 4 <= C.rows) {
-    SparseRowBlock<Double4, 1>(i, C, D, pattern, values, alpha, accumulate);
+    NarrowSparseRowBlock<Double4, 1>(i, C, D, pattern, values, alpha, accumulate);
     i += 4;
   }
   if (i + 2 <= C.rows) {
-    SparseRowBlock<Double2, 1>(i, C, D, pattern, values, alpha, accumulate);
+    NarrowSparseRowBlock<Double2, 1>(i, C, D, pattern, values, alpha, accumulate);
     i += 2;
   }
   if (i < C.rows) {

@@ -395,6 +395,50 @@ TEST(LqGameSolverTest, ZerosInsideTheBlocksGiveTheTextbookSolution) {
   }
 }
 
+TEST(LqGameSolverTest, WideRowBlocksGiveTheTextbookSolution) {
+  // nx = 24 runs the products' 24-row blocks alone (the roundabout), 40 a 24-row and a 16-row
+  // block, 45 those, a 4-row one and a scalar row; random patterns inside the declared blocks.
+  std::mt19937 rng(31);
+  for (const GameDims& dims : {GameDims({6, 6, 6, 6}, {2, 2, 2, 2}), GameDims({24, 16}, {3, 2}),
+                               GameDims({6, 6, 6, 6, 16, 5}, {2, 1, 2, 2, 2, 1})}) {
+    LqGame game = testing::RandomGame(rng, dims, 12, /*cross_terms=*/true,
+                                      /*other_input_costs=*/true);
+    const int nx = dims.nx(), nu = dims.nu(), K = game.horizon();
+    for (LqStage& stage : game.stages) {
+      for (int c = 0; c < nx; ++c) {
+        for (int r = 0; r < nx; ++r) {
+          if (r != c && UniformScalar(rng, 0, 1) < 0.5) stage.A(r, c) = 0.0;
+        }
+      }
+      for (int c = 0; c < nu; ++c) {
+        for (int r = 0; r < nx; ++r) {
+          if (UniformScalar(rng, 0, 1) < 0.4) stage.B(r, c) = 0.0;
+        }
+      }
+    }
+    LqGameSolver fast(dims, K);
+    DenseLqGameSolver textbook(dims, K);
+    FeedbackStrategy s_fast(nx, nu, K), s_textbook = s_fast;
+    LqValues v_fast = fast.MakeValues(), v_textbook = textbook.MakeValues();
+    ASSERT_EQ(fast.Solve(game, s_fast, v_fast), LqSolveStatus::kSuccess) << "nx = " << nx;
+    ASSERT_EQ(textbook.Solve(game, s_textbook, v_textbook), LqSolveStatus::kSuccess);
+    for (int k = 0; k < K; ++k) {
+      const double p_scale = 1.0 + s_textbook.P[k].cwiseAbs().maxCoeff();
+      EXPECT_LT((s_fast.P[k] - s_textbook.P[k]).cwiseAbs().maxCoeff(), 1e-10 * p_scale)
+          << "nx = " << nx << ", k = " << k;
+      EXPECT_LT((s_fast.alpha.col(k) - s_textbook.alpha.col(k)).cwiseAbs().maxCoeff(),
+                1e-10 * (1.0 + s_textbook.alpha.col(k).cwiseAbs().maxCoeff()));
+      for (int i = 0; i < dims.num_players(); ++i) {
+        const double z_scale = 1.0 + v_textbook.Z[k][i].cwiseAbs().maxCoeff();
+        EXPECT_LT((v_fast.Z[k][i] - v_textbook.Z[k][i]).cwiseAbs().maxCoeff(), 1e-10 * z_scale)
+            << "nx = " << nx << ", k = " << k << ", player " << i;
+        EXPECT_LT((v_fast.zeta[k][i] - v_textbook.zeta[k][i]).cwiseAbs().maxCoeff(),
+                  1e-10 * (1.0 + v_textbook.zeta[k][i].cwiseAbs().maxCoeff()));
+      }
+    }
+  }
+}
+
 // Sizes on the fast solver's compile-time list (src/lq/fixed_size_lq_solve.hpp): the point
 // mass shared by two players, and two players with one state each under declared separate
 // dynamics. Entries outside the declared blocks must not be read; the textbook solver gets
