@@ -10,10 +10,16 @@
 
 #include "flinq/core/check.hpp"
 
+#if defined(__AVX2__) && defined(__FMA__)
+#include <immintrin.h>
+#define FLINQ_POLYLINE_LANES 1
+#endif
+
 namespace flinq {
 
 namespace {
 constexpr double kMinSegmentLength = 1e-9;
+constexpr int kLaneFields = 7;  // start x, y, direction x, y, length, end x, y
 
 std::atomic<std::uint64_t> next_polyline_id{1};
 
@@ -53,6 +59,20 @@ Polyline2::Polyline2(std::vector<Point2> vertices)
     directions_.push_back(delta / length);
     cumulative_.push_back(cumulative_.back() + length);
   }
+  const int groups = (num_segments() + 3) / 4;
+  lanes_.assign(static_cast<std::size_t>(groups) * kLaneFields * 4,
+                std::numeric_limits<double>::quiet_NaN());
+  for (int i = 0; i < num_segments(); ++i) {
+    double* group = lanes_.data() + (i / 4) * kLaneFields * 4 + i % 4;
+    const double fields[kLaneFields] = {vertices_[i].x(),
+                                        vertices_[i].y(),
+                                        directions_[i].x(),
+                                        directions_[i].y(),
+                                        cumulative_[i + 1] - cumulative_[i],
+                                        vertices_[i + 1].x(),
+                                        vertices_[i + 1].y()};
+    for (int f = 0; f < kLaneFields; ++f) group[4 * f] = fields[f];
+  }
 }
 
 int Polyline2::SegmentAt(double s) const {
@@ -86,39 +106,96 @@ PolylineProjection Polyline2::Project(const Point2& q) const {
   return cache.result[e];
 }
 
+void Polyline2::ProjectOnSegment(int i, const Point2& q, PolylineProjection& best) const {
+  const Point2& start = vertices_[i];
+  const Point2& d = directions_[i];
+  const double segment_length = cumulative_[i + 1] - cumulative_[i];
+  const Point2 r = q - start;
+  const double along = r.dot(d);
+  const double clamped = std::clamp(along, 0.0, segment_length);
+  // Use the stored vertex when clamped, so that neighbouring segments produce bit-identical
+  // distances to their shared vertex and the tie goes to the lower index.
+  Point2 closest;
+  if (along <= 0.0) {
+    closest = start;
+  } else if (along >= segment_length) {
+    closest = vertices_[i + 1];
+  } else {
+    closest = start + along * d;
+  }
+  const double distance = (q - closest).norm();
+  if (distance < best.distance) {
+    best.closest = closest;
+    best.distance = distance;
+    // Positive to the right of travel: (d_y, −d_x)·r.
+    const double cross = r.x() * d.y() - d.x() * r.y();
+    best.signed_distance = cross >= 0.0 ? distance : -distance;
+    best.arc_length = cumulative_[i] + clamped;
+    best.segment = i;
+    best.at_vertex = along < 0.0 || along > segment_length;
+    best.tangent = d;
+  }
+}
+
+#ifdef FLINQ_POLYLINE_LANES
+namespace {
+// Keeps the compiler from fusing a product into a following sum: ProjectOnSegment's dot
+// products and norms round each product (Eigen's packet product, then the lanes' sum), and
+// the distances here must be its bits.
+inline __m256d Rounded(__m256d product) {
+  asm("" : "+x"(product));
+  return product;
+}
+}  // namespace
+#endif
+
 PolylineProjection Polyline2::ProjectAllSegments(const Point2& q) const {
   PolylineProjection best;
   best.distance = std::numeric_limits<double>::infinity();
-  for (int i = 0; i < num_segments(); ++i) {
-    const Point2& start = vertices_[i];
-    const Point2& d = directions_[i];
-    const double segment_length = cumulative_[i + 1] - cumulative_[i];
-    const Point2 r = q - start;
-    const double along = r.dot(d);
-    const double clamped = std::clamp(along, 0.0, segment_length);
-    // Use the stored vertex when clamped, so that neighbouring segments produce bit-identical
-    // distances to their shared vertex and the tie goes to the lower index.
-    Point2 closest;
-    if (along <= 0.0) {
-      closest = start;
-    } else if (along >= segment_length) {
-      closest = vertices_[i + 1];
-    } else {
-      closest = start + along * d;
-    }
-    const double distance = (q - closest).norm();
-    if (distance < best.distance) {
-      best.closest = closest;
-      best.distance = distance;
-      // Positive to the right of travel: (d_y, −d_x)·r.
-      const double cross = r.x() * d.y() - d.x() * r.y();
-      best.signed_distance = cross >= 0.0 ? distance : -distance;
-      best.arc_length = cumulative_[i] + clamped;
-      best.segment = i;
-      best.at_vertex = along < 0.0 || along > segment_length;
-      best.tangent = d;
+#ifdef FLINQ_POLYLINE_LANES
+  // Four segments' distances per pass, with ProjectOnSegment's operations in its order (the
+  // interior point fused, start + along·d, as Eigen's packet code does under FMA), so that
+  // the same segment wins; then that segment alone in full. 15-segment lanes: a scalar pass
+  // per segment was 10 % of the roundabout's instructions. Below four segments (the
+  // overtaking's one) there is no pass to share.
+  const int n = num_segments();
+  if (n < 4) {
+    for (int i = 0; i < n; ++i) ProjectOnSegment(i, q, best);
+    return best;
+  }
+  double distance[4];
+  const __m256d qx = _mm256_set1_pd(q.x()), qy = _mm256_set1_pd(q.y()), zero = _mm256_setzero_pd();
+  int winner = -1;
+  double best_distance = best.distance;
+  for (int g = 0; 4 * g < n; ++g) {
+    const double* lane = lanes_.data() + g * kLaneFields * 4;
+    const __m256d sx = _mm256_loadu_pd(lane), sy = _mm256_loadu_pd(lane + 4);
+    const __m256d dx = _mm256_loadu_pd(lane + 8), dy = _mm256_loadu_pd(lane + 12);
+    const __m256d length = _mm256_loadu_pd(lane + 16);
+    const __m256d rx = _mm256_sub_pd(qx, sx), ry = _mm256_sub_pd(qy, sy);
+    const __m256d along =
+        _mm256_add_pd(Rounded(_mm256_mul_pd(rx, dx)), Rounded(_mm256_mul_pd(ry, dy)));
+    __m256d cx = _mm256_fmadd_pd(along, dx, sx), cy = _mm256_fmadd_pd(along, dy, sy);
+    const __m256d beyond = _mm256_cmp_pd(along, length, _CMP_GE_OQ);
+    cx = _mm256_blendv_pd(cx, _mm256_loadu_pd(lane + 20), beyond);
+    cy = _mm256_blendv_pd(cy, _mm256_loadu_pd(lane + 24), beyond);
+    const __m256d before = _mm256_cmp_pd(along, zero, _CMP_LE_OQ);
+    cx = _mm256_blendv_pd(cx, sx, before);
+    cy = _mm256_blendv_pd(cy, sy, before);
+    const __m256d ex = _mm256_sub_pd(qx, cx), ey = _mm256_sub_pd(qy, cy);
+    _mm256_storeu_pd(distance, _mm256_sqrt_pd(_mm256_add_pd(Rounded(_mm256_mul_pd(ex, ex)),
+                                                            Rounded(_mm256_mul_pd(ey, ey)))));
+    for (int l = 0; l < 4 && 4 * g + l < n; ++l) {
+      if (distance[l] < best_distance) {
+        best_distance = distance[l];
+        winner = 4 * g + l;
+      }
     }
   }
+  if (winner >= 0) ProjectOnSegment(winner, q, best);
+#else
+  for (int i = 0; i < num_segments(); ++i) ProjectOnSegment(i, q, best);
+#endif
   return best;
 }
 

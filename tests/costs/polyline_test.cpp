@@ -12,6 +12,7 @@
 
 #include "flinq/core/check.hpp"
 #include "support/expect_invalid.hpp"
+#include "support/random.hpp"
 namespace flinq {
 namespace {
 
@@ -222,6 +223,70 @@ TEST(Polyline2, RepeatedProjectionsAreThoseOfTheirPolyline) {
   EXPECT_EQ(a.Project(Point2(0.5, 1.5)).closest, Point2(0.5, 0));
   EXPECT_EQ(b.Project(Point2(0.5, 1.5)).closest, Point2(0.5, 2));
   EXPECT_EQ(a.Project(Point2(0.5, 1.5)).closest, Point2(0.5, 0));
+}
+
+// Project's segments four at a time give what one segment at a time gives, bit for bit:
+// the loop below is the scalar projection written out (the library's fallback without AVX2).
+PolylineProjection ProjectSegmentBySegment(const std::vector<Point2>& v, const Point2& q) {
+  PolylineProjection best;
+  best.distance = std::numeric_limits<double>::infinity();
+  double arc = 0.0;
+  for (std::size_t i = 0; i + 1 < v.size(); ++i) {
+    const Point2 delta = v[i + 1] - v[i];
+    const double length = delta.norm(), next_arc = arc + length;
+    const Point2 d = delta / length;
+    const double segment_length = next_arc - arc;
+    const Point2 r = q - v[i];
+    const double along = r.dot(d);
+    Point2 closest;
+    if (along <= 0.0) {
+      closest = v[i];
+    } else if (along >= segment_length) {
+      closest = v[i + 1];
+    } else {
+      closest = v[i] + along * d;
+    }
+    const double distance = (q - closest).norm();
+    if (distance < best.distance) {
+      best.closest = closest;
+      best.distance = distance;
+      const double cross = r.x() * d.y() - d.x() * r.y();
+      best.signed_distance = cross >= 0.0 ? distance : -distance;
+      best.arc_length = arc + std::clamp(along, 0.0, segment_length);
+      best.segment = static_cast<int>(i);
+      best.at_vertex = along < 0.0 || along > segment_length;
+      best.tangent = d;
+    }
+    arc = next_arc;
+  }
+  return best;
+}
+
+TEST(Polyline2, FourSegmentsAtATimeAreOneAtATime) {
+  std::mt19937 rng(41);
+  for (int trial = 0; trial < 60; ++trial) {
+    // 1–15 segments (every remainder modulo four), some folding back on themselves so that
+    // segments tie; queries near the line, at its vertices and far off.
+    std::vector<Point2> v = {Point2(testing::UniformScalar(rng, -5, 5), 0.0)};
+    const int segments = 1 + trial % 15;
+    for (int i = 0; i < segments; ++i) {
+      const Point2 step(testing::UniformScalar(rng, -3, 3), testing::UniformScalar(rng, -3, 3));
+      v.push_back(v.back() + (step.norm() < 0.1 ? Point2(1.0, 0.0) : step));
+    }
+    const Polyline2 line(v);
+    for (int k = 0; k < 40; ++k) {
+      Point2 q = v[k % v.size()];
+      if (k % 3 != 0) {
+        const double spread = k % 3 == 1 ? 0.5 : 20.0;
+        q += Point2(testing::UniformScalar(rng, -spread, spread),
+                    testing::UniformScalar(rng, -spread, spread));
+      }
+      const PolylineProjection expected = ProjectSegmentBySegment(v, q);
+      EXPECT_TRUE(SameProjection(line.Project(q), expected))
+          << "trial " << trial << ", query " << k << ": segment " << line.Project(q).segment
+          << " vs " << expected.segment;
+    }
+  }
 }
 
 }  // namespace

@@ -47,9 +47,14 @@ class Polyline2 {
  private:
   int SegmentAt(double s) const;
   PolylineProjection ProjectAllSegments(const Point2& q) const;
+  /// Segment i's distance to q and, when it is below `best.distance`, all of best.
+  void ProjectOnSegment(int i, const Point2& q, PolylineProjection& best) const;
   std::vector<Point2> vertices_;
   std::vector<Point2> directions_;
   std::vector<double> cumulative_;  // arc length at each vertex
+  // The segments four at a time for ProjectAllSegments's distances, per group of four: start
+  // x, y, direction x, y, length, end x, y (each four lanes; NaN beyond the last segment).
+  std::vector<double> lanes_;
   std::uint64_t id_;  // unique per constructed polyline (copies share it): the cache's key
 };
 
