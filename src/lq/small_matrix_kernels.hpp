@@ -89,10 +89,13 @@ __attribute__((always_inline)) inline void MultiplyRows(int i, double* c, int c_
 }
 
 /// Rows [i, i + kCount·size of Packet) of every column of C = alpha·A·B (or +=), two columns
-/// per pass.
+/// per pass. Forced inline for the wide blocks (nx's 16 and 24 rows), as Multiply is, so that
+/// each call site's alpha and accumulate are constants; NarrowMultiplyRowBlock for the edges.
 template <class Packet, int kCount>
-void MultiplyRowBlock(int i, const MutableBlock& C, const ConstBlock& A, const ConstBlock& B,
-                      double alpha, bool accumulate) {
+__attribute__((always_inline)) inline void MultiplyRowBlock(int i, const MutableBlock& C,
+                                                            const ConstBlock& A,
+                                                            const ConstBlock& B, double alpha,
+                                                            bool accumulate) {
   int j = 0;
   for (; j + 2 <= C.cols; j += 2) {
     MultiplyRows<Packet, kCount, 2>(i, C.data + static_cast<std::ptrdiff_t>(j) * C.stride,
@@ -104,6 +107,12 @@ void MultiplyRowBlock(int i, const MutableBlock& C, const ConstBlock& A, const C
                                     C.stride, A, B.data + static_cast<std::ptrdiff_t>(j) * B.stride,
                                     B.stride, alpha, accumulate);
   }
+}
+
+template <class Packet, int kCount>
+void NarrowMultiplyRowBlock(int i, const MutableBlock& C, const ConstBlock& A, const ConstBlock& B,
+                            double alpha, bool accumulate) {
+  MultiplyRowBlock<Packet, kCount>(i, C, A, B, alpha, accumulate);
 }
 
 /// C = A, or C += A when `accumulate`, column by column: Eigen's assignment of dynamic-size
@@ -118,7 +127,8 @@ inline void CopyBlock(MutableBlock C, ConstBlock A, bool accumulate) {
 
 /// C = alpha·A·B, or C += alpha·A·B when `accumulate`. C must not overlap A or B. Row blocks
 /// of 24, 16, 8, 4, 2 outside, columns inside: the dispatch is paid once per row block.
-inline void Multiply(MutableBlock C, ConstBlock A, ConstBlock B, double alpha, bool accumulate) {
+__attribute__((always_inline)) inline void Multiply(MutableBlock C, ConstBlock A, ConstBlock B,
+                                                    double alpha, bool accumulate) {
   // 24 rows (the roundabout's nx) in one pass: each broadcast of B serves six packets
   // instead of a 16-row and an 8-row pass.
   int i = 0;
@@ -128,15 +138,15 @@ inline void Multiply(MutableBlock C, ConstBlock A, ConstBlock B, double alpha, b
     i += 16;
   }
   if (i + 8 <= C.rows) {
-    MultiplyRowBlock<Double4, 2>(i, C, A, B, alpha, accumulate);
+    NarrowMultiplyRowBlock<Double4, 2>(i, C, A, B, alpha, accumulate);
     i += 8;
   }
   if (i + 4 <= C.rows) {
-    MultiplyRowBlock<Double4, 1>(i, C, A, B, alpha, accumulate);
+    NarrowMultiplyRowBlock<Double4, 1>(i, C, A, B, alpha, accumulate);
     i += 4;
   }
   if (i + 2 <= C.rows) {
-    MultiplyRowBlock<Double2, 1>(i, C, A, B, alpha, accumulate);
+    NarrowMultiplyRowBlock<Double2, 1>(i, C, A, B, alpha, accumulate);
     i += 2;
   }
   for (; i < C.rows; ++i) {
