@@ -225,7 +225,7 @@ void IlqSolver::EvaluateStationarity(int p, bool evaluated_in_line_search) {
 
 bool IlqSolver::DampStall(int p) {
   IlqWorkspace& ws = workspace_;
-  if (options_.convexify_steps && !ws.convexify_stalled) {
+  if (ConvexifiesSteps() && !ws.convexify_stalled) {
     // Convexified steps stall short of saddles (the symmetric circle crossing's): the first
     // stall hands over to plain steps, which reach the saddle and its escape.
     ws.convexify_stalled = true;
@@ -287,7 +287,7 @@ LqSolveStatus IlqSolver::SolveDamped(double damping) {
 
 bool IlqSolver::Convexifying() const {
   const IlqWorkspace& ws = workspace_;
-  return options_.convexify_steps && !ws.convexify_stalled && !ws.polishing;
+  return ConvexifiesSteps() && !ws.convexify_stalled && !ws.polishing;
 }
 
 bool IlqSolver::RetryDamped(LqSolveStatus status, double damping) const {
@@ -477,38 +477,70 @@ IlqSolver::Outcome IlqSolver::SecondOrderTest(Outcome converged) {
   return Outcome::Stop(SolveStatus::kSaddlePoint, why.str());
 }
 
+std::vector<int> IlqSolver::SaddleDeviators(const CertificateResults& certificate, int flagged,
+                                            double threshold) {
+  std::vector<int> deviators;
+  for (int i = 0; i < static_cast<int>(certificate.players.size()); ++i) {
+    if (certificate.players[i].relative_nash_gap > threshold) deviators.push_back(i);
+  }
+  // The player with negative curvature first: its deviation leaves the saddle by its own
+  // inputs. The others' gains may come from that player's linear feedback, far from the
+  // saddle (docs/algorithm.md, "Escaping a saddle"); they follow by the size of the gain.
+  std::stable_sort(deviators.begin(), deviators.end(), [&](int a, int b) {
+    if ((a == flagged) != (b == flagged)) return a == flagged;
+    return certificate.players[a].relative_nash_gap > certificate.players[b].relative_nash_gap;
+  });
+  return deviators;
+}
+
+void IlqSolver::RestartFrom(const Matrix& saddle_controls, const Matrix& deviation, int deviator) {
+  // The deviator's inputs with the others' open-loop ones: far from the saddle the others'
+  // linear feedback can drive them anywhere (the deviation may gain by exactly that).
+  const GameDims& d = problem_->dims();
+  Trajectory& start_inputs = workspace_.trial;
+  start_inputs.controls = saddle_controls;
+  start_inputs.controls.middleRows(d.input_offset(deviator), d.input_dim(deviator)) =
+      deviation.middleRows(d.input_offset(deviator), d.input_dim(deviator));
+  for (Matrix& P : workspace_.strategy.P) P.setZero();
+  workspace_.strategy.alpha.setZero();
+  Rollout(start_inputs, 0.0, workspace_.current);
+}
+
 void IlqSolver::RunEscapingSaddles(double start) {
+  workspace_.after_saddle = false;
   Run(start);
   PhaseTimes times = results_.phase_times;
   double longest_piece = results_.longest_piece_s;
   int escapes = 0;
-  for (; escapes < options_.saddle_escapes && results_.status == SolveStatus::kSaddlePoint;
-       ++escapes) {
-    CertificateOptions check;
-    check.max_time_s = options_.max_time_s - (Now() - start);
-    if (!(check.max_time_s > 0.0)) break;
-    NashCertifier certifier(problem_, check);  // a saddle is rare: no workspace kept for it
-    const CertificateResults& certificate = certifier.Certify(results_);
-    int deviator = -1;  // the player whose deviation gains most
-    for (int i = 0; i < static_cast<int>(certificate.players.size()); ++i) {
-      const double gap = certificate.players[i].relative_nash_gap;
-      if (gap > check.relative_gap_threshold &&
-          (deviator < 0 || gap > certificate.players[deviator].relative_nash_gap)) {
-        deviator = i;
-      }
+  std::unique_ptr<NashCertifier> certifier;  // a saddle is rare: no workspace kept for it
+  const CertificateResults* certificate = nullptr;
+  Matrix saddle_controls;
+  std::vector<int> deviators;
+  std::size_t next = 0;
+  for (; escapes < options_.saddle_escapes; ++escapes) {
+    if (results_.status == SolveStatus::kSaddlePoint) {
+      const int flagged = lq_solver_.nonconvex_player();  // the second-order test's
+      CertificateOptions check;
+      check.max_time_s = options_.max_time_s - (Now() - start);
+      if (!(check.max_time_s > 0.0)) break;
+      certifier = std::make_unique<NashCertifier>(problem_, check);
+      certificate = &certifier->Certify(results_);
+      deviators = SaddleDeviators(*certificate, flagged, check.relative_gap_threshold);
+      saddle_controls = results_.trajectory.controls;
+      next = 0;
+    } else if (certificate == nullptr || results_.status == SolveStatus::kConverged ||
+               results_.status == SolveStatus::kTimeLimit) {
+      break;
     }
-    if (deviator < 0) break;
-    // The deviator's inputs with the others' open-loop ones: far from the saddle the others'
-    // linear feedback can drive them anywhere (the deviation may gain by exactly that).
-    const GameDims& d = problem_->dims();
-    Trajectory& start_inputs = workspace_.trial;
-    start_inputs.controls = results_.trajectory.controls;
-    start_inputs.controls.middleRows(d.input_offset(deviator), d.input_dim(deviator)) =
-        certificate.players[deviator].best_response.controls.middleRows(d.input_offset(deviator),
-                                                                        d.input_dim(deviator));
-    for (Matrix& P : workspace_.strategy.P) P.setZero();
-    workspace_.strategy.alpha.setZero();
-    Rollout(start_inputs, 0.0, workspace_.current);
+    // Else the last restart ended neither at an equilibrium nor at a saddle: the next
+    // deviation from the same saddle starts the next one.
+    if (next == 2 * deviators.size()) break;
+    const int deviator = deviators[next / 2];
+    RestartFrom(saddle_controls, certificate->players[deviator].best_response.controls, deviator);
+    // Each deviation first with convexified steps, then plain ones: near the saddle the
+    // players' LQ problems are nonconvex and plain steps may return there, yet neither kind
+    // reaches an equilibrium from every start (docs/algorithm.md, "Escaping a saddle").
+    workspace_.after_saddle = next++ % 2 == 0;
     Run(start);
     times += results_.phase_times;
     longest_piece = std::max(longest_piece, results_.longest_piece_s);

@@ -104,17 +104,17 @@ TEST_P(BundledTransformedGame, ConvergesToACertifiedSensibleEquilibrium) {
 
 // Both cars start on their lane's centre line, the fast one behind: by symmetry no iterate
 // moves either sideways, and the solve stops at the saddle where the fast car drives through
-// the truck. The restart from the deviation that gains most (the fast car's swerve, found by
-// its exact curvature: its inputs, the truck's open-loop ones) leaves the saddle for a
-// sensible passing. Where it ends is round-off's: with gcc a certified equilibrium at which the
-// solve stops `stalled` (σ 1.01e-4 against 1e-4), with clang's sanitizer build a stall that is
-// not certified (gap 0.23); with convexified steps both converge, certified (docs/transform.md).
+// the truck. The restart from the fast car's swerve (the player the second-order test flags,
+// its deviation found by its exact curvature: its inputs, the truck's open-loop ones), with
+// convexified steps, leaves the saddle for a sensible passing at a certified equilibrium.
+// Before the restarts convexified, its plain steps stopped `stalled` there (gcc) or short of it
+// (clang's sanitizer build): the iterations count is round-off's, not asserted.
 TEST(UntunedBaselineGame, EscapesTheOvertakingSaddleToASensiblePass) {
   const Scenario scenario = LoadUntunedGame("overtake_truck");
   IlqSolver solver(scenario.baseline, scenario.baseline_options);
   const IlqResults& results = solver.Solve();
   EXPECT_GE(results.saddle_escapes, 1);
-  EXPECT_NE(results.status, SolveStatus::kSaddlePoint) << results.message;
+  ExpectCertified(scenario.baseline, results, scenario);
   ExpectSensible(scenario, results.trajectory.states);
 }
 
@@ -144,7 +144,8 @@ TEST(UntunedFlatGame, TheFastCarsExactCurvatureRefutesTheOvertakingSaddle) {
 INSTANTIATE_TEST_SUITE_P(Flat, UntunedGame,
                          ::testing::Values("intersection_2car", "highway_merge_3car",
                                            "crossing_4car", "crosswalk_pedestrian", "left_turn",
-                                           "corridor_pedestrians"));
+                                           "corridor_pedestrians", "overtake_truck",
+                                           "overtake_oncoming"));
 // Not lane_swap_2car: the flat solver stalls on its steering-angle limits (docs/transform.md).
 INSTANTIATE_TEST_SUITE_P(Flat, BundledTransformedGame,
                          ::testing::Values("intersection", "overtaking", "roundabout"));

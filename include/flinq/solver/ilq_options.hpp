@@ -69,10 +69,11 @@ struct IlqOptions {
   /// ends the solve.
   int stall_damping{3};
   /// Under kStationarity, a solve that stops at a saddle (kSaddlePoint) is restarted up to
-  /// this many times from the best unilateral deviation the certificate finds there (the
-  /// player whose deviation gains most, the others on their strategies): a proof that the
-  /// point is no equilibrium, and a start past it (docs/algorithm.md). 0: a saddle ends it.
-  int saddle_escapes{2};
+  /// this many times from the unilateral deviations the certificate finds there (the player
+  /// the second-order test flags first, then by gain; each with convexified, then plain
+  /// steps): a proof that the point is no equilibrium, and a start past it
+  /// (docs/algorithm.md, "Escaping a saddle"). 0: a saddle ends it.
+  int saddle_escapes{4};
   static constexpr int kMaxSaddleEscapes = 10;
   static constexpr int kMaxStallDamping = DampingLadder::Rungs();
   int max_backtracks{30};     ///< η0·0.5^30 ≈ 1e-9: past that the step is no step

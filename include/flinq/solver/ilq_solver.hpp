@@ -15,6 +15,8 @@
 
 namespace flinq {
 
+struct CertificateResults;
+
 /// Preallocated buffers of one solve; sized once per problem.
 struct IlqWorkspace {
   explicit IlqWorkspace(const GameProblem& problem, int max_log);
@@ -41,6 +43,7 @@ struct IlqWorkspace {
   int stall_origin{0};          // the iterate the current stall window starts from
   bool last_step_damped{false};  // the LQ step to the current iterate was damped
   bool convexify_stalled{false};  // a stall under convexify_steps ended its convexification
+  bool after_saddle{false};       // this run restarted from a saddle: its steps are convexified
   bool polishing{false};  // converged damped once: steps are undamped, a stall ends the solve
 };
 
@@ -124,9 +127,15 @@ class IlqSolver {
   bool WouldOverrun(double now, double duration_s) const { return now + duration_s > deadline_s_; }
   /// The iteration, timed from `start` (Now()), when the solve began (before its initial rollout).
   void Run(double start);
-  /// Run, then, while it stops at a saddle and saddle_escapes allow, again from the best
-  /// unilateral deviation the certificate finds at the saddle.
+  /// Run, then, while it stops at a saddle or a restart fails and saddle_escapes allow, again
+  /// from the next unilateral deviation the certificate found at the last saddle.
   void RunEscapingSaddles(double start);
+  /// The players whose deviation at a saddle gains more than `threshold` of their cost, in the
+  /// order the restarts try them: `flagged` (the second-order test's, −1 for none) first.
+  static std::vector<int> SaddleDeviators(const CertificateResults& certificate, int flagged,
+                                          double threshold);
+  /// The current iterate: the saddle's inputs with the deviator's from `deviation`, open loop.
+  void RestartFrom(const Matrix& saddle_controls, const Matrix& deviation, int deviator);
   void SetInitialState(const VectorCRef& x0);
   /// Rolls out u = û − P(x − x̂) − η α about `reference` into `out`; false if not finite.
   bool Rollout(const Trajectory& reference, double step, Trajectory& out);
@@ -155,6 +164,9 @@ class IlqSolver {
   Outcome SolveLqGame(int p);
   /// Whether nonconvex LQ steps are retried damped now: under convexify_steps, not polishing.
   bool Convexifying() const;
+  /// convexify_steps, or a restart from a saddle: near it the players' LQ problems are
+  /// nonconvex and their plain steps return there (docs/algorithm.md, "Escaping a saddle").
+  bool ConvexifiesSteps() const { return options_.convexify_steps || workspace_.after_saddle; }
   /// Whether the LQ step just solved at `damping` is retried one rung higher: a singular or
   /// non-finite one under adaptive_damping, a nonconvex one while Convexifying().
   bool RetryDamped(LqSolveStatus status, double damping) const;
