@@ -402,6 +402,9 @@ class Plan:
     cpu_time_s: float
     #: cpu_time_s within the budget: a missed deadline with this set is the machine's
     cpu_deadline_met: bool
+    #: solved from zero inputs: the first plan, or a replan whose warm start's rollout left the
+    #: model's domain, solved again cold within what was left of its budget (docs/mpc.md)
+    cold_start: bool
     stationarity: np.ndarray  #: σ_i of the returned iterate, (N,); NaN for a fallback
     states: np.ndarray  #: x̂_k, (H+1, n), for both solvers
     #: u_k, (H, m), that the strategies give at (t_k, x̂_k); NaN for a failed plan
@@ -507,6 +510,12 @@ class ReplanLog:
     deadline_met: np.ndarray  #: bool: latency_s within the budget
     cpu_time_s: np.ndarray  #: the replan's thread CPU time (`Plan.cpu_time_s`)
     cpu_deadline_met: np.ndarray  #: bool: cpu_time_s within the budget
+    cold_start: np.ndarray  #: bool: as `Plan.cold_start`
+
+    @property
+    def cold_starts(self) -> int:
+        """Replans after the first that solved cold (`flinq mpc`'s summary.cold_starts)."""
+        return int(np.count_nonzero(self.cold_start[1:]))
 
     @property
     def deadline_misses(self) -> int:

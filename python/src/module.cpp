@@ -157,8 +157,8 @@ py::dict PlanFields(const PlanSnapshot& snapshot, const GameDims& dims) {
                   "start_step"_a = plan.start_step, "start_time"_a = plan.start_time,
                   "latency_s"_a = plan.latency_s, "deadline_met"_a = plan.deadline_met,
                   "cpu_time_s"_a = plan.cpu_time_s, "cpu_deadline_met"_a = plan.cpu_deadline_met,
-                  "stationarity"_a = plan.stationarity, "states"_a = ByStep(plan.states),
-                  "controls"_a = ByStep(snapshot.controls),
+                  "cold_start"_a = plan.cold_start, "stationarity"_a = plan.stationarity,
+                  "states"_a = ByStep(plan.states), "controls"_a = ByStep(snapshot.controls),
                   "solver_states"_a = ByStep(plan.nominal.states),
                   "solver_controls"_a = ByStep(plan.nominal.controls),
                   "feedback_gains"_a = ByStep(plan.feedback, dims));
@@ -168,7 +168,7 @@ py::dict ClosedLoopFields(const mpc::ClosedLoopRun& run) {
   const std::size_t count = run.replans.size();
   py::array_t<std::int64_t> step(count), iterations(count);
   py::array_t<double> time_s(count), latency_s(count), cpu_time_s(count), stationarity(count);
-  py::array_t<bool> deadline_met(count), cpu_deadline_met(count);
+  py::array_t<bool> deadline_met(count), cpu_deadline_met(count), cold_start(count);
   py::list status, solve_status;
   for (std::size_t r = 0; r < count; ++r) {
     const mpc::ReplanRecord& record = run.replans[r];
@@ -180,6 +180,7 @@ py::dict ClosedLoopFields(const mpc::ClosedLoopRun& run) {
     deadline_met.mutable_at(r) = record.deadline_met;
     cpu_time_s.mutable_at(r) = record.cpu_time_s;
     cpu_deadline_met.mutable_at(r) = record.cpu_deadline_met;
+    cold_start.mutable_at(r) = record.cold_start;
     status.append(mpc::ToString(record.status));
     solve_status.append(ToString(record.solve_status));
   }
@@ -190,11 +191,12 @@ py::dict ClosedLoopFields(const mpc::ClosedLoopRun& run) {
       "minimum_distance"_a = run.minimum_distance,
       "open_loop_deviation"_a = run.open_loop_deviation, "aborted"_a = run.aborted,
       "abort_reason"_a = run.abort_reason,
-      "replans"_a = py::dict("step"_a = step, "time_s"_a = time_s, "latency_s"_a = latency_s,
-                             "iterations"_a = iterations, "status"_a = py::tuple(status),
-                             "solve_status"_a = py::tuple(solve_status),
-                             "stationarity"_a = stationarity, "deadline_met"_a = deadline_met,
-                             "cpu_time_s"_a = cpu_time_s, "cpu_deadline_met"_a = cpu_deadline_met));
+      "replans"_a =
+          py::dict("step"_a = step, "time_s"_a = time_s, "latency_s"_a = latency_s,
+                   "iterations"_a = iterations, "status"_a = py::tuple(status),
+                   "solve_status"_a = py::tuple(solve_status), "stationarity"_a = stationarity,
+                   "deadline_met"_a = deadline_met, "cpu_time_s"_a = cpu_time_s,
+                   "cpu_deadline_met"_a = cpu_deadline_met, "cold_start"_a = cold_start));
 }
 
 }  // namespace

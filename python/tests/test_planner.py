@@ -65,6 +65,7 @@ def test_the_plan_has_the_documented_shapes(solver):
     # The thread's CPU time is the replan's, a part of its wall time (to the clocks' rounding).
     assert 0 < later.cpu_time_s <= later.latency_s + 1e-3
     assert later.cpu_deadline_met is True
+    assert plan.cold_start is True and later.cold_start is False  # a warm replan
 
 
 @pytest.mark.parametrize("name, solver", [("two_unicycles", "baseline"),
@@ -128,6 +129,7 @@ def test_closed_loop_is_flinq_mpc_run_zero(cli, name, solver, perturb, disturban
         assert replans.iterations[r] == expected["iterations"]
         assert replans.stationarity[r] == expected["stationarity"]
         assert replans.deadline_met[r] == expected["deadline_met"]
+        assert replans.cold_start[r] == expected["cold_start"]
         assert replans.latency_s[r] > 0 and replans.cpu_time_s[r] > 0
     assert replans.cpu_deadline_met.all()  # no budget
     assert replans.deadline_misses == replans.preempted_misses == 0
@@ -151,8 +153,9 @@ def test_replan_log_counts_misses_as_the_cli_summary_does():
                           iterations=five, status=("converged",) * 5,
                           solve_status=("converged",) * 5, stationarity=np.zeros(5),
                           deadline_met=met, cpu_time_s=np.full(5, 0.01),
-                          cpu_deadline_met=cpu_met)
+                          cpu_deadline_met=cpu_met, cold_start=~cpu_met)
     assert log.deadline_misses == 2 and log.preempted_misses == 1
+    assert log.cold_starts == 1  # the first, cold plan is not counted
 
 
 def test_closed_loop_bad_arguments_raise_value_errors_naming_them():

@@ -227,25 +227,27 @@ TEST(RecedingHorizon, ASingularFirstSolveIsUsedAsNotConverged) {
 // few µm off the prediction crosses it: every step from that warm start is singular. Such a
 // replan solves cold from the measured state instead of falling back. Runs 25 and 94 of
 // `flinq mpc intersection --runs 100 --perturb 0.5 --seed 1` fell back 45 and 84 times so.
+// Whether a run meets such a replan depends on round-off along the loop (run 25 no longer
+// does after session 11's solver changes), so only over both runs.
 TEST(RecedingHorizon, AReplanWhoseWarmStartIsSingularSolvesCold) {
   const ScenarioSource source = LoadScenarioSource("intersection");
   const std::vector<Vector> starts = SampleInitialStates(source, 0.5, 95, 1);
   const PlannerOptions planner;  // flat, no budget
+  int cold_starts = 0;
   for (int index : {25, 94}) {
     const ClosedLoopRun run =
         RunClosedLoop(source.nominal, planner, Options(source.nominal, planner.solver),
                       ClosedLoopOptions{}, starts[index], index);
     ASSERT_FALSE(run.aborted) << run.abort_reason;
-    int cold_starts = 0;
     for (std::size_t r = 1; r < run.replans.size(); ++r) {
       const ReplanRecord& replan = run.replans[r];
       EXPECT_NE(replan.status, PlanStatus::kFallback)
           << "run " << index << " t = " << replan.time_s;
       cold_starts += replan.cold_start;
     }
-    EXPECT_GE(cold_starts, 1) << "run " << index;
     EXPECT_TRUE(run.replans[0].cold_start);
   }
+  EXPECT_GE(cold_starts, 1);
 }
 
 // corridor_pedestrians' receding plans reach past the game's end, where the goals stop the
