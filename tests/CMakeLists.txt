@@ -49,6 +49,7 @@ flinq_add_test(solver_test
   solver/time_budget_test.cpp
   solver/game_problem_test.cpp
   solver/game_builder_test.cpp
+  solver/lane_swap_test.cpp
 )
 flinq_add_test(flat_test
   flat/flat_models_test.cpp

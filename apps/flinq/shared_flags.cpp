@@ -72,6 +72,9 @@ const FileOption kFileOptions[] = {
     {"solver.convexify_steps", ValueKind::kSwitch, "",
      "retry an LQ step that is nonconvex for a player (no minimum of its stage\n"
      "problem) up the damping ladder until it is convex (docs/algorithm.md)"},
+    {"solver.damp_overlong_steps", ValueKind::kSwitch, "",
+     "damp the LQ steps after one cut twice by the trust region that set no new\n"
+     "best stationarity; undamp after full steps (docs/algorithm.md)"},
     {"solver.max_time_s", ValueKind::kNumber, "SECONDS",
      "wall-clock budget; when it runs out the solve ends with status\n"
      "time_limit and returns the iterate closest to stationarity"},

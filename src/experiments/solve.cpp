@@ -319,6 +319,7 @@ std::string ResultJson(const Scenario& scenario, const SolveOutcome& outcome) {
                     {"control_regularization", options.control_regularization},
                     {"adaptive_damping", options.adaptive_damping},
                     {"convexify_steps", options.convexify_steps},
+                    {"damp_overlong_steps", options.damp_overlong_steps},
                     {"max_iterations", options.max_iterations},
                     {"max_time_s", Number(options.max_time_s)}};
   nlohmann::json log = nlohmann::json::array();

@@ -81,6 +81,7 @@ const Names kSolverKeys = {"eta0",
                            "control_regularization",
                            "adaptive_damping",
                            "convexify_steps",
+                           "damp_overlong_steps",
                            "max_time_s"};
 
 bool ValidateSolverOptions(Reader& r, const IlqOptions& options, const std::string& path, int nx) {
@@ -140,6 +141,8 @@ IlqOptions ReadSolverOptions(Reader& r, const Json* section, const std::string& 
       r.OptionalBool(*section, path, "adaptive_damping", options.adaptive_damping);
   options.convexify_steps =
       r.OptionalBool(*section, path, "convexify_steps", options.convexify_steps);
+  options.damp_overlong_steps =
+      r.OptionalBool(*section, path, "damp_overlong_steps", options.damp_overlong_steps);
   if (section->contains("trust_region_in_x")) {
     if (flat) {
       options.trust_region_in_nonlinear_state =

@@ -17,7 +17,18 @@ IlqOptions& IlqOptions::UsePaperProtocol() {
   saddle_escapes = 0;
   adaptive_damping = false;
   convexify_steps = false;
+  damp_overlong_steps = false;
   return *this;
+}
+
+double OverlongStepDamping::Next(double damping, int overlong, int backtracks, bool progress) {
+  if (overlong >= kOverlongTrials && !progress) {
+    return std::min(DampingLadder::kLast,
+                    std::max(DampingLadder::kFirst, damping * DampingLadder::kFactor));
+  }
+  if (backtracks > 0) return damping;
+  damping /= DampingLadder::kFactor;
+  return damping < DampingLadder::kFirst ? 0.0 : damping;
 }
 
 const char* ToString(ConvergenceTest test) {

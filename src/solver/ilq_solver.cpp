@@ -247,6 +247,7 @@ void IlqSolver::StartPolishing(int p) {
   IlqWorkspace& ws = workspace_;
   ws.polishing = true;
   ws.damping = 0.0;
+  ws.overlong_damping = 0.0;
   ws.stall_origin = p;
 }
 
@@ -254,6 +255,14 @@ void IlqSolver::RelaxDamping() {
   IlqWorkspace& ws = workspace_;
   ws.damping /= DampingLadder::kFactor;
   if (ws.damping < DampingLadder::kFirst) ws.damping = 0.0;
+}
+
+void IlqSolver::AdaptOverlongDamping(int p) {
+  IlqWorkspace& ws = workspace_;
+  if (!options_.damp_overlong_steps || p == 0) return;
+  const bool progress = ws.best_measure(p) < ws.best_measure(p - 1);
+  ws.overlong_damping = OverlongStepDamping::Next(ws.overlong_damping, ws.overlong_trials,
+                                                  results_.log[p].backtracks, progress);
 }
 
 LqSolveStatus IlqSolver::SolveDamped(double damping) {
@@ -300,7 +309,7 @@ bool IlqSolver::RetryDamped(LqSolveStatus status, double damping) const {
 IlqSolver::Outcome IlqSolver::SolveLqGame(int p) {
   IlqWorkspace& ws = workspace_;
   const double start = Now();
-  double damping = std::max(ws.damping, StallDamping());
+  double damping = std::max({ws.damping, StallDamping(), ws.overlong_damping});
   LqSolveStatus status = LqSolveStatus::kSingular;
   bool solved_once = false, out_of_time = false;
   double now = start;
@@ -362,6 +371,7 @@ IlqSolver::Step IlqSolver::LineSearch(int p, double initial_step) {
     }
   }
   int rejections = 0;  // trials inside the trust region that did not lower max_i σ_i
+  ws.overlong_trials = 0;
   double now = start;
   for (; result.backtracks <= options_.max_backtracks; ++result.backtracks) {
     // An accepted trial is recorded at once: the check keeps room for that too.
@@ -385,6 +395,8 @@ IlqSolver::Step IlqSolver::LineSearch(int p, double initial_step) {
         accepted = trial < (1.0 - 1e-4 * result.step_size) * reference ||
                    ++rejections > options_.stationarity_backtracks;
       }
+    } else {
+      ++ws.overlong_trials;
     }
     now = Now();
     longest_.trial_s = std::max(longest_.trial_s, now - trial_start);
@@ -530,6 +542,7 @@ void IlqSolver::Run(double start) {
   results_.failed_iteration = -1;
   results_.iterations = 0;
   ws.damping = 0.0;
+  ws.overlong_damping = 0.0;
   ws.stall_level = 0;
   ws.stall_origin = 0;
   ws.polishing = false;
@@ -594,6 +607,7 @@ void IlqSolver::Run(double start) {
     EvaluateStationarity(p, lq_game_built);
     longest_.evaluation_s = std::max(longest_.evaluation_s, Now() - evaluation_start);
     RelaxDamping();
+    AdaptOverlongDamping(p);
     if (budgeted && p > 0 && results_.log[p].stationarity < best_measure) {
       best_measure = results_.log[p].stationarity;
       best_iteration = p;

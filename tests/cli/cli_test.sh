@@ -196,12 +196,12 @@ sys.exit(0 if eval(sys.argv[1]) else 1)' "$expression" "$@" ||
 expect_exit 1 "solver flags" "$flinq" solve two_unicycles --eta0 0.4 --epsilon 5 --tolerance 0.2 \
   --convergence-test trajectory_change --stationarity-tolerance 1e-3 --step-growth 1.5 \
   --stall-window 30 --stall-damping 2 --saddle-escapes 4 --control-regularization 0.5 \
-  --adaptive-damping=false --convexify-steps --max-iterations 2 --max-time-s 100 \
-  -o "$work/o.json"
+  --adaptive-damping=false --convexify-steps --damp-overlong-steps=false --max-iterations 2 \
+  --max-time-s 100 -o "$work/o.json"
 json_check "the options written" 'f[0]["options"] == {"eta0": 0.4, "epsilon": 5, "tolerance": 0.2,
   "convergence_test": "trajectory_change", "stationarity_tolerance": 1e-3, "step_growth": 1.5,
   "stall_window": 30, "stall_damping": 2, "saddle_escapes": 4, "control_regularization": 0.5,
-  "adaptive_damping": False, "convexify_steps": True,
+  "adaptive_damping": False, "convexify_steps": True, "damp_overlong_steps": False,
   "max_iterations": 2, "max_time_s": 100} and f[0]["status"] == "max_iterations"' "$work/o.json"
 # A flag is for both solvers: it replaces the roundabout's flat.solver epsilon too.
 "$flinq" solve roundabout --epsilon 7 --max-iterations 1 -o "$work/e.json" >/dev/null

@@ -145,7 +145,7 @@ INSTANTIATE_TEST_SUITE_P(Flat, UntunedGame,
                          ::testing::Values("intersection_2car", "highway_merge_3car",
                                            "crossing_4car", "crosswalk_pedestrian", "left_turn",
                                            "corridor_pedestrians"));
-// Not lane_swap_2car: the flat solver stalls on its steering-angle limits (docs/transform.md).
+// lane_swap_2car: tests/solver/lane_swap_test.cpp (with its steering limits).
 INSTANTIATE_TEST_SUITE_P(Flat, BundledTransformedGame,
                          ::testing::Values("intersection", "overtaking", "roundabout"));
 

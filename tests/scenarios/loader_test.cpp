@@ -118,7 +118,7 @@ constexpr const char* kBase = R"json({
   "solver": {"eta0": 0.5, "epsilon": 5, "trust_region_dims": "positions", "tolerance": 0.05,
              "max_iterations": 200, "max_backtracks": 20, "step_decay": 0.6,
              "control_regularization": 0.1, "adaptive_damping": false, "stall_damping": 1,
-             "convexify_steps": true,
+             "convexify_steps": true, "damp_overlong_steps": false,
              "max_time_s": 30},
   "flat": {"formulation": "direct",
            "solver": {"eta0": 0.9, "trust_region_in_x": true, "trust_region_dims": "all"}}
@@ -301,6 +301,7 @@ TEST(ScenarioLoader, MapsSolverOptions) {
   EXPECT_DOUBLE_EQ(o.max_time_s, 30.0);
   EXPECT_FALSE(o.adaptive_damping);
   EXPECT_TRUE(o.convexify_steps);
+  EXPECT_FALSE(o.damp_overlong_steps);
   EXPECT_EQ(o.stall_damping, 1);
   EXPECT_FALSE(o.trust_region_in_nonlinear_state);
 

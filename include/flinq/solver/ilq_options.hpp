@@ -27,6 +27,18 @@ struct DampingLadder {
   }
 };
 
+/// The damping of overlong LQ steps (IlqOptions::damp_overlong_steps), Levenberg–Marquardt
+/// style on the DampingLadder: one rung up after a step whose line search had to cut it for
+/// leaving the trust region (or for an inadmissible or non-finite rollout) at least
+/// kOverlongTrials times and whose iterate set no new best max_i σ_i; one rung down after a
+/// step taken without backtracking; kept otherwise (docs/algorithm.md).
+struct OverlongStepDamping {
+  static constexpr int kOverlongTrials = 2;
+  /// The damping after a step: `overlong` of its trials left the trust region, it took
+  /// `backtracks` halvings in all, and `progress` says whether its iterate set a new best.
+  static double Next(double damping, int overlong, int backtracks, bool progress);
+};
+
 /// What `converged` is checked against.
 enum class ConvergenceTest {
   /// The step changed the trajectory by less than convergence_tolerance and every player's
@@ -99,6 +111,13 @@ struct IlqOptions {
   /// polishing, whose steps are undamped, nor after the first stall, which hands over to plain
   /// steps (docs/algorithm.md). Off (the default, for now): such steps are taken.
   bool convexify_steps{false};
+  /// Damp the LQ steps after overlong ones that made no progress: relative damping of R_ii
+  /// (as for singular steps) raised a rung of DampingLadder whenever the line search cut a
+  /// step at least twice for leaving the trust region and its iterate set no new best
+  /// max_i σ_i, lowered a rung after every un-backtracked step (OverlongStepDamping). The
+  /// local LQ model is then too poor for its full step; damping shortens the step toward a
+  /// gradient step as iLQR's Levenberg–Marquardt schedule does. Off: such steps are taken.
+  bool damp_overlong_steps{true};
   /// Wall-clock budget (on IlqSolver's clock): the solve stops with kTimeLimit before any
   /// piece of work that, as long as the longest of its kind so far in the solve, would end past
   /// it. The pieces: evaluating an iterate (its LQ game and σ_i), one LQ solve (each rung of the

@@ -37,6 +37,8 @@ struct IlqWorkspace {
   Vector trial_costs, trial_gradients, trial_stationarity;  // a trial's J_i, ‖g_i‖, σ_i
   Matrix own_input_diagonal;    // nu × K: diag R_ii of the LQ game, restored after a damped solve
   double damping{0.0};          // the current relative damping d of a singular step
+  double overlong_damping{0.0};  // the relative damping d of overlong steps
+  int overlong_trials{0};        // trials of the last line search that left the trust region
   int stall_level{0};           // stalls met by raising the persistent damping a rung
   int stall_origin{0};          // the iterate the current stall window starts from
   bool last_step_damped{false};  // the LQ step to the current iterate was damped
@@ -149,6 +151,9 @@ class IlqSolver {
   void StartPolishing(int p);
   /// Lowers the damping of singular steps tenfold, to 0 below its smallest value.
   void RelaxDamping();
+  /// Updates the damping of overlong steps (OverlongStepDamping) at iterate p > 0 from the
+  /// step to it, under damp_overlong_steps.
+  void AdaptOverlongDamping(int p);
   /// Solves the LQ game built at iterate p, damped; a singular, non-finite or nonconvex
   /// solve may be retried with more damping (RetryDamped). kTimeLimit if the budget has no room for
   /// another solve.
