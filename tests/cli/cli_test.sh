@@ -230,10 +230,11 @@ json_check "--trust-region-dims positions measures less" \
   '[r["backtracks"] for r in f[0]["log"]] != [r["backtracks"] for r in f[1]["log"]]' "$work/tr.json" "$work/trp.json"
 # --trust-region-in-x: the positions are the same in x and xi, so only a trust region on the
 # other dims can tell; the roundabout's cars (headings, steering, speeds, accelerations in x)
-# with --trust-region-dims all take another path.
+# with --trust-region-dims all take another path (undamped: the damping of overlong steps,
+# which fires here, takes both onto one path).
 for flags in "" "--trust-region-in-x"; do
   "$flinq" solve roundabout --solver flat --epsilon 10 --trust-region-dims all $flags \
-    -o "$work/tx${flags:+x}.json" >/dev/null
+    --damp-overlong-steps=false -o "$work/tx${flags:+x}.json" >/dev/null
 done
 json_check "--trust-region-in-x measures the trust region in x" \
   '[r["backtracks"] for r in f[0]["log"]] != [r["backtracks"] for r in f[1]["log"]]' "$work/tx.json" "$work/txx.json"
