@@ -165,7 +165,14 @@ PolylineProjection Polyline2::ProjectAllSegments(const Point2& q) const {
   }
   double distance[4];
   const __m256d qx = _mm256_set1_pd(q.x()), qy = _mm256_set1_pd(q.y()), zero = _mm256_setzero_pd();
-  int winner = -1;
+  // The pass's distances match ProjectOnSegment's only where the compiler fuses as assumed
+  // (gcc does; clang's contraction differs): every segment within kTie of the pass's best is a
+  // candidate, and ProjectOnSegment decides among them in index order, as the scalar loop does.
+  constexpr double kTie = 1e-9;  // m, far above the passes' rounding differences
+  constexpr int kMaxCandidates = 8;
+  int candidates[kMaxCandidates];
+  int count = 0;
+  bool overflow = false;
   double best_distance = best.distance;
   for (int g = 0; 4 * g < n; ++g) {
     const double* lane = lanes_.data() + g * kLaneFields * 4;
@@ -186,13 +193,18 @@ PolylineProjection Polyline2::ProjectAllSegments(const Point2& q) const {
     _mm256_storeu_pd(distance, _mm256_sqrt_pd(_mm256_add_pd(Rounded(_mm256_mul_pd(ex, ex)),
                                                             Rounded(_mm256_mul_pd(ey, ey)))));
     for (int l = 0; l < 4 && 4 * g + l < n; ++l) {
-      if (distance[l] < best_distance) {
-        best_distance = distance[l];
-        winner = 4 * g + l;
-      }
+      if (!(distance[l] <= best_distance + kTie)) continue;
+      if (distance[l] < best_distance - kTie) count = 0;  // the earlier ones are out of reach
+      if (count == kMaxCandidates) overflow = true;
+      if (!overflow) candidates[count++] = 4 * g + l;
+      best_distance = std::min(best_distance, distance[l]);
     }
   }
-  if (winner >= 0) ProjectOnSegment(winner, q, best);
+  if (overflow) {
+    for (int i = 0; i < n; ++i) ProjectOnSegment(i, q, best);
+  } else {
+    for (int c = 0; c < count; ++c) ProjectOnSegment(candidates[c], q, best);
+  }
 #else
   for (int i = 0; i < num_segments(); ++i) ProjectOnSegment(i, q, best);
 #endif
