@@ -62,10 +62,6 @@ FlatIlqSolver::FlatIlqSolver(FlatGame game, IlqOptions options)
   results_.nonlinear = Trajectory(d.nx(), d.nu(), game_.problem->horizon);
   FLINQ_THROW_UNLESS(game_.x0.size() == d.nx(),
                      "flat game: x0 has " << game_.x0.size() << " entries, expected " << d.nx());
-  for (int i = 0; i < d.num_players(); ++i) {
-    const int heading = game_.flat->player(i).dynamics().heading_index();
-    if (heading >= 0) headings_.push_back(d.state_offset(i) + heading);
-  }
 }
 
 const Vector& FlatIlqSolver::FlatStart(const VectorCRef& x0) {
@@ -110,7 +106,7 @@ const FlatResults& FlatIlqSolver::MapBack(const VectorCRef& start) {
   for (int k = 0; k < t.states.cols(); ++k) flat.FromFlatState(t.states.col(k), x.col(k));
   // λ returns headings in [−π, π]; a heading that crosses ±π, or a start beyond it, would
   // jump by 2π in the result (and its first state differ from x0).
-  for (int h : headings_) {
+  for (int h : game_.flat->heading_rows()) {
     double previous = start(h);
     for (int k = 0; k < x.cols(); ++k) {
       x(h, k) = previous + std::remainder(x(h, k) - previous, 2.0 * kPi);

@@ -47,6 +47,8 @@ FlatJointDynamics::FlatJointDynamics(std::vector<std::shared_ptr<const FlatModel
         B_(o + 2 * row + axis, c0 + axis) = std::pow(dt, r - row) / Factorial(r - row);
       }
     }
+    const int heading = players_[i]->dynamics().heading_index();
+    if (heading >= 0) heading_rows_.push_back(o + heading);
   }
 }
 

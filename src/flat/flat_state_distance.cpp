@@ -18,11 +18,6 @@ struct FlatStateDistanceData final : StateDistanceData {
 FlatStateDistance::FlatStateDistance(std::shared_ptr<const FlatJointDynamics> flat)
     : flat_(std::move(flat)) {
   FLINQ_THROW_UNLESS(flat_ != nullptr, "flat state distance: the flat system is null");
-  const GameDims& d = flat_->dims();
-  for (int i = 0; i < flat_->num_players(); ++i) {
-    const int heading = flat_->player(i).dynamics().heading_index();
-    if (heading >= 0) headings_.push_back(d.state_offset(i) + heading);
-  }
 }
 
 std::unique_ptr<StateDistanceData> FlatStateDistance::CreateData() const {
@@ -39,7 +34,7 @@ void FlatStateDistance::Difference(const VectorCRef& a, const VectorCRef& b, Vec
   flat_->FromFlatState(a, x.x_a);
   flat_->FromFlatState(b, x.x_b);
   difference = x.x_a - x.x_b;
-  for (int h : headings_) difference(h) = std::remainder(difference(h), 2.0 * kPi);
+  for (int h : flat_->heading_rows()) difference(h) = std::remainder(difference(h), 2.0 * kPi);
 }
 
 }  // namespace flinq

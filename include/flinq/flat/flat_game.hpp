@@ -65,7 +65,6 @@ class FlatIlqSolver {
   IlqSolver solver_;
   FlatResults results_;
   Vector xi0_;
-  std::vector<int> headings_;  // entries of the joint x that are headings
 };
 
 }  // namespace flinq

@@ -26,6 +26,8 @@ class FlatJointDynamics final : public DiscreteDynamics {
   const FlatModel& player(int i) const { return *players_[i]; }
   const Matrix& A() const { return A_; }
   const Matrix& B() const { return B_; }
+  /// The entries of the joint x (= λ(ξ)) that are headings, in increasing order.
+  const std::vector<int>& heading_rows() const { return heading_rows_; }
 
   std::unique_ptr<DiscreteDynamicsData> CreateData() const override;
   void Step(const VectorCRef& xi, const VectorCRef& z, VectorRef xi_next,
@@ -49,6 +51,7 @@ class FlatJointDynamics final : public DiscreteDynamics {
  private:
   std::vector<std::shared_ptr<const FlatModel>> players_;
   Matrix A_, B_;
+  std::vector<int> heading_rows_;
 };
 
 }  // namespace flinq

@@ -24,7 +24,6 @@ class FlatStateDistance final : public StateDistance {
 
  private:
   std::shared_ptr<const FlatJointDynamics> flat_;
-  std::vector<int> headings_;  // entries of the joint x that are headings
 };
 
 }  // namespace flinq
