@@ -93,12 +93,22 @@ std::string CertificateFailure(const Scenario& scenario, const CertificateResult
   for (std::size_t i = 0; i < certificate.players.size(); ++i) {
     const PlayerCertificate& p = certificate.players[i];
     if (p.certified) continue;
-    const bool open = p.status == BestResponseStatus::kInconclusive;
-    char line[320];
-    std::snprintf(
-        line, sizeof line, "\n  %s %s %.3g (relative %.3g): %s", scenario.players[i].name.c_str(),
-        open ? "has no verdict; its best deviation so far gains" : "could lower its cost by",
-        p.nash_gap, p.relative_nash_gap, p.message.c_str());
+    // Within the threshold, only the best response's own status fails the player (it ran out of
+    // iterations, its line search failed, its model stayed indefinite): the gap is a lower bound.
+    char verdict[160];
+    if (p.status == BestResponseStatus::kInconclusive) {
+      std::snprintf(verdict, sizeof verdict, "has no verdict; its best deviation so far gains");
+    } else if (p.relative_nash_gap <= certificate.relative_gap_threshold) {
+      std::snprintf(verdict, sizeof verdict,
+                    "has no verdict: its best response ended %s, its deviation so far gains",
+                    ToString(p.status));
+    } else {
+      std::snprintf(verdict, sizeof verdict, "could lower its cost by");
+    }
+    char line[480];
+    std::snprintf(line, sizeof line, "\n  %s %s %.3g (relative %.3g): %s",
+                  scenario.players[i].name.c_str(), verdict, p.nash_gap, p.relative_nash_gap,
+                  p.message.c_str());
     why += line;
   }
   return why;
