@@ -122,6 +122,10 @@ ResultFile ReadResult(const std::string& path, int expected_players, const char*
   r.solver = String(At(result, "solver", path), path + ": solver");
   r.status = String(At(result, "status", path), path + ": status");
   if (Has(result, "message")) r.message = String(result.at("message"), path + ": message");
+  if (Has(result, "certificate")) {
+    r.certificate = String(At(result.at("certificate"), "status", path + ": certificate"),
+                           path + ": certificate.status");
+  }
   r.iterations = Integer(At(result, "iterations", path), path + ": iterations");
   r.dt = FiniteNumber(At(result, "dt", path), path + ": dt");
   FLINQ_THROW_UNLESS(r.dt > 0.0, path << ": dt: must be positive, got " << r.dt);
@@ -274,13 +278,19 @@ std::string SolveSection(const SolveGroup& g, int index) {
   html += "</tr>\n</thead>\n<tbody>\n";
   for (const ResultFile& r : g.results) {
     const std::string settings = SettingsText(r.eta0, r.epsilon, r.tolerance, "<br>");
+    // A converged solve the certificate refuted is not good: say so beside the status.
+    const bool good =
+        r.status == "converged" && (r.certificate.empty() || r.certificate == "certified");
+    const std::string certificate =
+        r.certificate.empty() ? ""
+                              : "<br><small>certificate: " + Escape(r.certificate) + "</small>";
     html += "<tr class=\"" + SolverClass(r.solver) + "\"><th class=\"left\"><span " +
             "class=\"swatch\"></span>" + SolverTitle(r.solver) + "<br><small class=\"file\">" +
-            Escape(r.file) + "</small></th><td class=\"" +
-            (r.status == "converged" ? "status-ok" : "status-bad") + "\">" + Escape(r.status) +
-            "</td><td>" + std::to_string(r.iterations) + "</td><td>" + FixedOrDash(r.time, 3) +
-            "</td><td class=\"settings\">" + (settings.empty() ? std::string(kDash) : settings) +
-            "</td><td>" + FixedOrDash(r.minimum_distance, 2) + "</td>";
+            Escape(r.file) + "</small></th><td class=\"" + (good ? "status-ok" : "status-bad") +
+            "\">" + Escape(r.status) + certificate + "</td><td>" + std::to_string(r.iterations) +
+            "</td><td>" + FixedOrDash(r.time, 3) + "</td><td class=\"settings\">" +
+            (settings.empty() ? std::string(kDash) : settings) + "</td><td>" +
+            FixedOrDash(r.minimum_distance, 2) + "</td>";
     for (const std::optional<double>& cost : r.costs)
       html += "<td>" + FixedOrDash(cost, 3) + "</td>";
     html += "</tr>\n";

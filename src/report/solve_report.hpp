@@ -17,6 +17,7 @@ namespace flinq::report_detail {
 /// (positions, speeds and inputs over time, the per-iteration log).
 struct ResultFile {
   std::string file, scenario, source, solver, status, message;
+  std::string certificate;  ///< its certificate.status (flinq solve --certify), else empty
   int iterations{0};
   double dt{0.0};
   int horizon{0};

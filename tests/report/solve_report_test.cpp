@@ -114,6 +114,23 @@ TEST(SolveReportTest, LabelsTwoResultsOfOneSolverByFile) {
   EXPECT_EQ(results[1]["label"], "flat (" + copy.file("flat2.json").string() + ")");
 }
 
+// A converged solve whose certificate failed (flinq solve --certify -o) must not look good.
+TEST(SolveReportTest, ShowsTheCertificateBesideTheStatus) {
+  FixtureCopy copy((kFixtures / "toy_solve").string());
+  copy.Edit("flat.json", "\"status\": \"converged\",",
+            "\"status\": \"converged\", \"certificate\": {\"status\": \"not_certified\"},");
+  const std::string html =
+      RenderHtmlReport({copy.file("flat.json").string(), copy.file("baseline.json").string()});
+  EXPECT_TRUE(Contains(html,
+                       "<td class=\"status-bad\">converged<br><small>certificate: "
+                       "not_certified</small></td>"));
+  EXPECT_EQ(Count(html, "certificate: "), 1) << "the baseline's file has no certificate";
+  copy.Edit("flat.json", "not_certified", "certified");
+  EXPECT_TRUE(Contains(RenderHtmlReport({copy.file("flat.json").string()}),
+                       "<td class=\"status-ok\">converged<br><small>certificate: "
+                       "certified</small></td>"));
+}
+
 TEST(SolveReportTest, SaysWhyLanesAreMissing) {
   const GeometryLookup missing = [](const std::string&, const std::string& source) {
     SceneGeometry geometry;
