@@ -7,6 +7,7 @@
 #include <array>
 #include <cmath>
 #include <cstddef>
+#include <iomanip>
 #include <sstream>
 #include <string>
 
@@ -49,9 +50,17 @@ bool SpeedIsSingular(const VectorCRef& xi, const std::array<const char*, N>& nam
   const double speed = std::hypot(xi(kVx), xi(kVy));
   if (speed >= min_speed) return false;
   if (reason != nullptr) {
+    // As many digits as it takes for the speed not to print as the threshold it is below.
+    const auto text = [](double value, int digits) {
+      std::ostringstream out;
+      out << std::setprecision(digits) << value;
+      return out.str();
+    };
+    int digits = 6;
+    while (digits < 17 && text(speed, digits) == text(min_speed, digits)) ++digits;
     std::ostringstream message;
-    message << "speed " << speed << " m/s is below the singularity threshold " << min_speed
-            << " m/s: the feedback linearization is undefined";
+    message << "speed " << text(speed, digits) << " m/s is below the singularity threshold "
+            << min_speed << " m/s: the feedback linearization is undefined";
     *reason = message.str();
   }
   return true;

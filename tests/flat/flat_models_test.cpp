@@ -458,6 +458,14 @@ TEST_P(FlatModelTest, SingularAtLowSpeedAndNonFiniteStates) {
             std::string::npos)
       << reason;
 
+  xi(2) = std::nextafter(0.01, 0.0);  // just below: not "0.01 is below 0.01"
+  reason.clear();
+  EXPECT_TRUE(model_->IsSingular(xi, &reason));
+  EXPECT_NE(reason.find("speed 0.009999999999999998 m/s is below the singularity threshold "
+                        "0.01 m/s"),
+            std::string::npos)
+      << reason;
+
   xi(2) = 0.6;
   xi(3) = -0.8;  // speed 1
   reason = "untouched";
