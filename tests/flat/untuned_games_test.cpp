@@ -4,7 +4,7 @@
 // {"formulation": "transform"}, solved by the flat solver from the files' defaults. Each must
 // converge to a certified local feedback Nash equilibrium (unilateral deviations by iLQR,
 // NashCertifier) that is physically sensible: no two players closer than 1 m, every car within 4 m
-// of its lane.
+// of its lane. A few of them are asserted for the baseline solver too (UntunedBaselineSolve).
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -92,10 +92,19 @@ void ExpectCertifiedAndSensible(const Scenario& scenario) {
 }
 
 class UntunedGame : public ::testing::TestWithParam<std::string> {};
+class UntunedBaselineSolve : public ::testing::TestWithParam<std::string> {};
 class BundledTransformedGame : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(UntunedGame, ConvergesToACertifiedSensibleEquilibrium) {
   ExpectCertifiedAndSensible(LoadUntunedGame(GetParam()));
+}
+
+TEST_P(UntunedBaselineSolve, ConvergesToACertifiedSensibleEquilibrium) {
+  const Scenario scenario = LoadUntunedGame(GetParam());
+  IlqSolver solver(scenario.baseline, scenario.baseline_options);
+  const IlqResults& results = solver.Solve();
+  ExpectCertified(scenario.baseline, results, scenario);
+  ExpectSensible(scenario, results.trajectory.states);
 }
 
 TEST_P(BundledTransformedGame, ConvergesToACertifiedSensibleEquilibrium) {
@@ -145,8 +154,16 @@ INSTANTIATE_TEST_SUITE_P(Flat, UntunedGame,
                          ::testing::Values("intersection_2car", "highway_merge_3car",
                                            "crossing_4car", "crosswalk_pedestrian", "left_turn",
                                            "corridor_pedestrians", "overtake_truck",
-                                           "overtake_oncoming"));
+                                           "overtake_oncoming", "left_turn_two_oncoming",
+                                           "narrow_gap_robots", "right_hook_cyclist"));
 // lane_swap_2car: tests/solver/lane_swap_test.cpp (with its steering limits).
+// Session 12's games whose baseline solve reaches a certified equilibrium from every setting
+// tried (`flinq solve FILE --solver baseline --certify` with η0 0.5 or 1, ε 5 or 20, positions,
+// convexified steps: one equilibrium each, up to the stationarity tolerance; narrow_gap_robots'
+// flat solves find its mirror image too). Not right_hook_cyclist: its baseline solve is chaotic
+// (four equilibria over those settings, its default one a cyclist's U-turn out of the bike lane).
+INSTANTIATE_TEST_SUITE_P(Baseline, UntunedBaselineSolve,
+                         ::testing::Values("left_turn_two_oncoming", "narrow_gap_robots"));
 INSTANTIATE_TEST_SUITE_P(Flat, BundledTransformedGame,
                          ::testing::Values("intersection", "overtaking", "roundabout"));
 
