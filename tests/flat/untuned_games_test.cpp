@@ -155,13 +155,16 @@ INSTANTIATE_TEST_SUITE_P(Flat, UntunedGame,
                                            "crossing_4car", "crosswalk_pedestrian", "left_turn",
                                            "corridor_pedestrians", "overtake_truck",
                                            "overtake_oncoming", "left_turn_two_oncoming",
-                                           "narrow_gap_robots", "right_hook_cyclist"));
+                                           "narrow_gap_robots"));
+// Not right_hook_cyclist: its flat solve converges certified at the file's start, but a start
+// moved by 1e-9 m reaches another certified equilibrium (the cyclist brakes, the car cuts in
+// front): round-off picks the equilibrium (docs/transform.md).
 // lane_swap_2car: tests/solver/lane_swap_test.cpp (with its steering limits).
 // Session 12's games whose baseline solve reaches a certified equilibrium from every setting
 // tried (`flinq solve FILE --solver baseline --certify` with η0 0.5 or 1, ε 5 or 20, positions,
 // convexified steps: one equilibrium each, up to the stationarity tolerance; narrow_gap_robots'
 // flat solves find its mirror image too). Not right_hook_cyclist: its baseline solve is chaotic
-// (four equilibria over those settings, its default one a cyclist's U-turn out of the bike lane).
+// (several equilibria over those settings, its default one a cyclist's U-turn in the bike lane).
 INSTANTIATE_TEST_SUITE_P(Baseline, UntunedBaselineSolve,
                          ::testing::Values("left_turn_two_oncoming", "narrow_gap_robots"));
 INSTANTIATE_TEST_SUITE_P(Flat, BundledTransformedGame,
