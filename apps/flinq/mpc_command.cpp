@@ -3,13 +3,14 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <string>
 
 #include "commands.hpp"
+#include "flinq/mpc/closed_loop.hpp"
 #include "result_output.hpp"
 #include "shared_flags.hpp"
-#include "flinq/mpc/closed_loop.hpp"
 
 namespace flinq::cli {
 namespace {
@@ -39,6 +40,25 @@ void PrintSummary(std::FILE* out, const Scenario& scenario, const mpc::PlannerOp
                "  deadline misses %d (%d with the replan's CPU time within the budget), "
                "fallbacks %d, cold starts %d, aborted runs %d\n",
                s.deadline_misses, s.preempted_misses, s.fallbacks, s.cold_starts, s.aborted_runs);
+  // The plans' statuses: a loop that executes unconverged plans reads otherwise like a clean one.
+  std::map<std::string, int> plans, unconverged;
+  for (const mpc::ClosedLoopRun& run : study.runs) {
+    for (const mpc::ReplanRecord& replan : run.replans) {
+      ++plans[ToString(replan.status)];
+      if (replan.status == mpc::PlanStatus::kNotConverged)
+        ++unconverged[ToString(replan.solve_status)];
+    }
+  }
+  std::string line;
+  for (const auto& [status, count] : plans) {
+    line += (line.empty() ? "" : ", ") + std::to_string(count) + " " + status;
+    if (status != ToString(mpc::PlanStatus::kNotConverged)) continue;
+    std::string why;
+    for (const auto& [solve_status, n] : unconverged)
+      why += (why.empty() ? "" : ", ") + std::to_string(n) + " " + solve_status;
+    line += " (" + why + ")";
+  }
+  std::fprintf(out, "  plans, the first included: %s\n", line.c_str());
   std::fprintf(out, "  minimum distance between players: %.2f m\n", s.minimum_distance);
   std::fprintf(out, "  largest distance from the first plan's open-loop path: %.3f m\n",
                s.max_open_loop_deviation);

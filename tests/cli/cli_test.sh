@@ -266,6 +266,8 @@ expect_exit 0 "sweep --perturb --tolerance" "$flinq" sweep two_unicycles --pertu
 json_check "the Monte Carlo runs use --tolerance" \
   'f[0]["solvers"]["baseline"]["nominal"]["tolerance"] == 0.3 and list(f[0]["solvers"]) == ["baseline"]' "$work/mct/monte_carlo.json"
 expect_exit 0 "mpc --max-iterations" "$flinq" mpc two_unicycles --duration 0.3 --max-iterations 2 -o "$work/m.json"
+expect_output "plans, the first included: 1 converged, 2 not_converged (2 max_iterations)" \
+  "the summary counts the plans that did not converge"
 json_check "every replan stops at --max-iterations" \
   'all(r["iterations"] <= 2 for r in f[0]["runs"][0]["replans"]) and f[0]["runs"][0]["replans"][0]["solve_status"] == "max_iterations"' "$work/m.json"
 
