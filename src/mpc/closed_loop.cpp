@@ -26,6 +26,8 @@ ReplanRecord RecordOf(const Plan& plan, bool record_plan) {
   r.deadline_met = plan.deadline_met;
   r.cpu_time_s = plan.cpu_time_s;
   r.cpu_deadline_met = plan.cpu_deadline_met;
+  r.message = plan.message;
+  r.longest_piece_s = plan.longest_piece_s;
   if (record_plan) r.planned_states = plan.states;
   return r;
 }
@@ -82,6 +84,7 @@ ClosedLoopRun RunClosedLoop(const Scenario& scenario, const PlannerOptions& plan
   };
   run.abort_reason = Rollout(*game.dynamics, noise, x0, steps, control, run.realized);
   run.aborted = !run.abort_reason.empty();
+  run.budget_margin_s = planner.budget_margin_s();
   run.realized_costs = RealizedCosts(scenario, run.realized);
   run.minimum_distance = MinimumDistance(scenario, run.realized.states);
   run.open_loop_deviation =

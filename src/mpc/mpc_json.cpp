@@ -44,7 +44,9 @@ Json RunJson(const Scenario& scenario, const ClosedLoopRun& run) {
                        {"status", ToString(r.status)},
                        {"solve_status", ToString(r.solve_status)},
                        {"stationarity", NumberOrNull(r.stationarity)},
-                       {"deadline_met", r.deadline_met}});
+                       {"deadline_met", r.deadline_met},
+                       {"longest_piece_ms", Milliseconds(r.longest_piece_s)},
+                       {"message", r.message}});
     if (r.planned_states.size()) {
       replans.back()["planned_positions"] = PlannedPositions(scenario, r.planned_states);
     }
@@ -55,6 +57,7 @@ Json RunJson(const Scenario& scenario, const ClosedLoopRun& run) {
           {"abort_reason", run.abort_reason},
           {"minimum_distance_m", NumberOrNull(run.minimum_distance)},
           {"open_loop_deviation_m", NumberOrNull(run.open_loop_deviation)},
+          {"budget_margin_ms", Milliseconds(run.budget_margin_s)},
           {"realized_costs", PerPlayer(scenario, run.realized_costs)},
           {"replans", std::move(replans)},
           {"states", Columns(run.realized.states)},

@@ -22,6 +22,8 @@ constexpr double kMinimumSolveBudgetS = 1e-9;
 /// replan to start with a full step.
 constexpr int kFullStepsToCarry = 2;
 
+constexpr std::size_t kMessageCapacity = 512;
+
 /// A cost of the planner's game: evaluated at window_start + t, since the receding game runs
 /// on its own grid t = k·dt and the planner moves the window by setting *window_start before
 /// each solve; and started at the scenario's start whatever state a replan starts from, since
@@ -190,6 +192,8 @@ RecedingHorizonPlanner::RecedingHorizonPlanner(const Scenario& scenario, Planner
   plan_.feedback = warm_.feedback = std::vector<Matrix>(K, Matrix::Zero(d.nu(), d.nx()));
   plan_.states = warm_.states = Matrix::Zero(scenario.baseline->dims().nx(), K + 1);
   plan_.stationarity = warm_.stationarity = Vector::Zero(d.num_players());
+  // Solver messages are short: the replans' copies of them then reuse this capacity.
+  plan_.message.reserve(kMessageCapacity);
   state_ = Vector::Zero(d.nx());
   scratch_ = Vector::Zero(d.nx());
   dz_ = Vector::Zero(d.nu());
@@ -364,6 +368,13 @@ void RecedingHorizonPlanner::Accept(const IlqResults* results, bool first, bool 
                       StatusOf(results->status) == PlanStatus::kFallback ||
                       (!first && cold_start && results->status == SolveStatus::kTimeLimit);
   plan_.cold_start = cold_start;
+  if (results != nullptr) {
+    plan_.message = results->message;
+    plan_.longest_piece_s = results->longest_piece_s;
+  } else {
+    plan_.message = "the measured state is not admissible for the solver's model";
+    plan_.longest_piece_s = 0.0;
+  }
   if (failed && !first) {
     const int start_step = plan_.start_step;
     plan_.nominal = warm_.nominal;

@@ -290,6 +290,32 @@ TEST(RecedingHorizon, ABudgetTooShortReturnsTheBestIterate) {
   EXPECT_EQ(plan.solve_status, SolveStatus::kTimeLimit);
   EXPECT_FALSE(plan.deadline_met);
   EXPECT_TRUE(plan.nominal.states.allFinite());
+  // The message names the piece that had no room: here the first iteration, since the
+  // solve's budget (1e-7 s less its margin) ran out in the initial rollout.
+  EXPECT_EQ(plan.message, "the time budget max_time_s left no room for iteration 1");
+  EXPECT_GT(plan.longest_piece_s, 0.0);  // recording the initial iterate
+}
+
+// What a missed deadline needs to be traced: the record of every replan carries the solver's
+// message and its longest piece of work, the run the margin its replans kept free.
+TEST(ClosedLoop, AReplanRecordSaysWhatTheBudgetLeftNoRoomFor) {
+  const Scenario scenario = LoadScenario("two_unicycles");
+  PlannerOptions planner;
+  planner.solver = SolverKind::kBaseline;
+  planner.budget_s = 1e-7;
+  ClosedLoopOptions loop;
+  loop.duration_s = 3 * scenario.baseline->dt();
+  const ClosedLoopRun run = RunClosedLoop(scenario, planner, Options(scenario, planner.solver),
+                                          loop, scenario.baseline->initial_state);
+  ASSERT_EQ(run.replans.size(), 3u);
+  EXPECT_EQ(run.replans[0].message,
+            "every player is stationary to the tolerance and the step is small");
+  EXPECT_GT(run.replans[0].longest_piece_s, 0.0);
+  for (std::size_t r = 1; r < run.replans.size(); ++r) {
+    EXPECT_EQ(run.replans[r].solve_status, SolveStatus::kTimeLimit);
+    EXPECT_EQ(run.replans[r].message, "the time budget max_time_s left no room for iteration 1");
+  }
+  EXPECT_DOUBLE_EQ(run.budget_margin_s, 0.5 * planner.budget_s);  // capped at half the budget
 }
 
 // A budgeted replan does not certify a saddle to escape it (the certificate is not bounded

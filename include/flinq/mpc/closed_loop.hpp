@@ -41,6 +41,8 @@ struct ReplanRecord {
   bool deadline_met{true};
   double cpu_time_s{0.0};  ///< Plan::cpu_time_s
   bool cpu_deadline_met{true};
+  std::string message;          ///< Plan::message
+  double longest_piece_s{0.0};  ///< Plan::longest_piece_s
   Matrix planned_states;  ///< the plan's nominal x, when its run records plans (else empty)
 };
 
@@ -50,6 +52,9 @@ struct ClosedLoopRun {
   Trajectory realized;      ///< x_0 … x_M and the inputs applied, on the true dynamics
   Matrix open_loop_states;  ///< the first plan's nominal x: what the loop would do without replans
   std::vector<ReplanRecord> replans;  ///< replans[0] is the first, cold plan
+  /// What every replan after the first keeps free of its budget (the planner's
+  /// budget_margin_s()).
+  double budget_margin_s{0.0};
   /// Σ_{k<M} ℓ_i(t_k, x_k, u_k) + ℓ_i^K(t_M, x_M) of the (x, u) game at absolute times.
   Vector realized_costs;
   double minimum_distance{std::numeric_limits<double>::infinity()};

@@ -78,6 +78,12 @@ struct Plan {
   /// its core. A missed deadline whose CPU time is within the budget is the machine's.
   double cpu_time_s{0.0};
   bool cpu_deadline_met{true};
+  /// The solver's message of the solve whose result is used or failed: for a time limit, the
+  /// piece of work that had no room left (docs/mpc.md, "The budget").
+  std::string message;
+  /// That solve's longest piece of work on its clock (IlqResults::longest_piece_s): a miss
+  /// whose piece is far longer than budget_margin_s() was held up by the machine.
+  double longest_piece_s{0.0};
   Vector stationarity;           ///< σ_i of the solve's returned iterate (NaN if not evaluated)
   Trajectory nominal;            ///< (x, u) or (ξ, z), the plan's horizon steps
   std::vector<Matrix> feedback;  ///< P_k, one per step
