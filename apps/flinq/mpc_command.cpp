@@ -36,9 +36,11 @@ void PrintSummary(std::FILE* out, const Scenario& scenario, const mpc::PlannerOp
                1e3 * s.latency_p50_s, 1e3 * s.latency_p90_s, 1e3 * s.latency_p99_s,
                1e3 * s.latency_max_s);
   std::fprintf(out,
-               "  deadline misses %d (%d with the replan's CPU time within the budget), "
-               "fallbacks %d, cold starts %d, aborted runs %d\n",
-               s.deadline_misses, s.preempted_misses, s.fallbacks, s.cold_starts, s.aborted_runs);
+               "  deadline misses %d (%d with the replan's CPU time within the budget, %d with a "
+               "piece of work over twice the margin), fallbacks %d, cold starts %d, aborted runs "
+               "%d\n",
+               s.deadline_misses, s.preempted_misses, s.stalled_misses, s.fallbacks, s.cold_starts,
+               s.aborted_runs);
   std::fprintf(out, "  minimum distance between players: %.2f m\n", s.minimum_distance);
   std::fprintf(out, "  largest distance from the first plan's open-loop path: %.3f m\n",
                s.max_open_loop_deviation);

@@ -390,6 +390,35 @@ TEST(RecedingHorizon, AReplanAllocatesNothingBeyondItsSolve) {
   }
 }
 
+// A miss is the machine's when the thread waited for its core (preempted) or when a piece of
+// work took more than twice the margin, which is room for a piece twice the cold solve's
+// longest (stalled: on this VM the host's steals run the thread's CPU clock). The cold plan
+// has its own budget and is not counted.
+TEST(ClosedLoop, TheSummarySaysWhichMissesWereTheMachines) {
+  MpcStudy study;
+  study.runs.resize(1);
+  ClosedLoopRun& run = study.runs[0];
+  run.budget_margin_s = 1e-3;
+  run.realized_costs = Vector::Zero(2);
+  const auto replan = [&](bool met, bool cpu_met, double longest_piece_s) {
+    ReplanRecord r;
+    r.deadline_met = met;
+    r.cpu_deadline_met = cpu_met;
+    r.longest_piece_s = longest_piece_s;
+    run.replans.push_back(r);
+  };
+  replan(false, false, 5e-3);  // the cold plan
+  replan(true, true, 5e-3);
+  replan(false, true, 1e-3);     // preempted
+  replan(false, false, 2.5e-3);  // stalled
+  replan(false, false, 1.5e-3);  // within twice the margin: the planner's
+  const MpcSummary s = Summarize(study);
+  EXPECT_EQ(s.replans, 4);
+  EXPECT_EQ(s.deadline_misses, 3);
+  EXPECT_EQ(s.preempted_misses, 1);
+  EXPECT_EQ(s.stalled_misses, 1);
+}
+
 TEST(ClosedLoop, SeededNoiseIsReproducibleAndChangesTheRun) {
   const Scenario scenario = LoadScenario("two_unicycles");
   PlannerOptions planner;
