@@ -405,6 +405,10 @@ class Plan:
     #: solved from zero inputs: the first plan, or a replan whose warm start's rollout left the
     #: model's domain, solved again cold within what was left of its budget (docs/mpc.md)
     cold_start: bool
+    #: the solver's message: for a time limit, the piece of work that had no room left
+    message: str
+    #: the solve's longest piece of work on its clock, s (docs/mpc.md, "The budget")
+    longest_piece_s: float
     stationarity: np.ndarray  #: σ_i of the returned iterate, (N,); NaN for a fallback
     states: np.ndarray  #: x̂_k, (H+1, n), for both solvers
     #: u_k, (H, m), that the strategies give at (t_k, x̂_k); NaN for a failed plan
@@ -511,6 +515,8 @@ class ReplanLog:
     cpu_time_s: np.ndarray  #: the replan's thread CPU time (`Plan.cpu_time_s`)
     cpu_deadline_met: np.ndarray  #: bool: cpu_time_s within the budget
     cold_start: np.ndarray  #: bool: as `Plan.cold_start`
+    longest_piece_s: np.ndarray  #: as `Plan.longest_piece_s`
+    message: tuple[str, ...]  #: as `Plan.message`
 
     @property
     def cold_starts(self) -> int:
@@ -552,6 +558,8 @@ class ClosedLoop:
     open_loop_deviation: float
     aborted: bool  #: the first plan failed, or a state left the model's domain
     abort_reason: str
+    #: what the replans after the first kept free of their budget, s (docs/mpc.md)
+    budget_margin_s: float
 
 
 def _count(argument: str, value: Any, low: int, high: Optional[int] = None) -> int:

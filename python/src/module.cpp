@@ -157,7 +157,8 @@ py::dict PlanFields(const PlanSnapshot& snapshot, const GameDims& dims) {
                   "start_step"_a = plan.start_step, "start_time"_a = plan.start_time,
                   "latency_s"_a = plan.latency_s, "deadline_met"_a = plan.deadline_met,
                   "cpu_time_s"_a = plan.cpu_time_s, "cpu_deadline_met"_a = plan.cpu_deadline_met,
-                  "cold_start"_a = plan.cold_start, "stationarity"_a = plan.stationarity,
+                  "cold_start"_a = plan.cold_start, "message"_a = plan.message,
+                  "longest_piece_s"_a = plan.longest_piece_s, "stationarity"_a = plan.stationarity,
                   "states"_a = ByStep(plan.states), "controls"_a = ByStep(snapshot.controls),
                   "solver_states"_a = ByStep(plan.nominal.states),
                   "solver_controls"_a = ByStep(plan.nominal.controls),
@@ -167,9 +168,10 @@ py::dict PlanFields(const PlanSnapshot& snapshot, const GameDims& dims) {
 py::dict ClosedLoopFields(const mpc::ClosedLoopRun& run) {
   const std::size_t count = run.replans.size();
   py::array_t<std::int64_t> step(count), iterations(count);
-  py::array_t<double> time_s(count), latency_s(count), cpu_time_s(count), stationarity(count);
+  py::array_t<double> time_s(count), latency_s(count), cpu_time_s(count), stationarity(count),
+      longest_piece_s(count);
   py::array_t<bool> deadline_met(count), cpu_deadline_met(count), cold_start(count);
-  py::list status, solve_status;
+  py::list status, solve_status, message;
   for (std::size_t r = 0; r < count; ++r) {
     const mpc::ReplanRecord& record = run.replans[r];
     step.mutable_at(r) = record.step;
@@ -181,6 +183,8 @@ py::dict ClosedLoopFields(const mpc::ClosedLoopRun& run) {
     cpu_time_s.mutable_at(r) = record.cpu_time_s;
     cpu_deadline_met.mutable_at(r) = record.cpu_deadline_met;
     cold_start.mutable_at(r) = record.cold_start;
+    longest_piece_s.mutable_at(r) = record.longest_piece_s;
+    message.append(record.message);
     status.append(mpc::ToString(record.status));
     solve_status.append(ToString(record.solve_status));
   }
@@ -190,13 +194,14 @@ py::dict ClosedLoopFields(const mpc::ClosedLoopRun& run) {
       "open_loop_states"_a = ByStep(run.open_loop_states), "realized_costs"_a = run.realized_costs,
       "minimum_distance"_a = run.minimum_distance,
       "open_loop_deviation"_a = run.open_loop_deviation, "aborted"_a = run.aborted,
-      "abort_reason"_a = run.abort_reason,
+      "abort_reason"_a = run.abort_reason, "budget_margin_s"_a = run.budget_margin_s,
       "replans"_a =
           py::dict("step"_a = step, "time_s"_a = time_s, "latency_s"_a = latency_s,
                    "iterations"_a = iterations, "status"_a = py::tuple(status),
                    "solve_status"_a = py::tuple(solve_status), "stationarity"_a = stationarity,
                    "deadline_met"_a = deadline_met, "cpu_time_s"_a = cpu_time_s,
-                   "cpu_deadline_met"_a = cpu_deadline_met, "cold_start"_a = cold_start));
+                   "cpu_deadline_met"_a = cpu_deadline_met, "cold_start"_a = cold_start,
+                   "longest_piece_s"_a = longest_piece_s, "message"_a = py::tuple(message)));
 }
 
 }  // namespace

@@ -42,6 +42,9 @@ def test_the_plan_has_the_documented_shapes(solver):
     margin = planner.budget_margin_s
     assert 0 < margin < 1e-3 * 50
     assert planner.options["max_time_s"] == 1e-3 * 50 - margin
+    # ... the cold solve's longest piece of work, which its plan reports with its message.
+    assert margin == min(plan.longest_piece_s, 1e-3 * 50 / 2)
+    assert plan.message == "every player is stationary to the tolerance and the step is small"
     shapes = {"states": (K + 1, n), "solver_states": (K + 1, n), "controls": (K, m),
               "solver_controls": (K, m), "feedback_gains": (K, m, n), "stationarity": (N,)}
     for field, shape in shapes.items():
@@ -130,6 +133,8 @@ def test_closed_loop_is_flinq_mpc_run_zero(cli, name, solver, perturb, disturban
         assert replans.stationarity[r] == expected["stationarity"]
         assert replans.deadline_met[r] == expected["deadline_met"]
         assert replans.cold_start[r] == expected["cold_start"]
+        assert replans.message[r] == expected["message"]
+        assert replans.longest_piece_s[r] > 0
         assert replans.latency_s[r] > 0 and replans.cpu_time_s[r] > 0
     assert replans.cpu_deadline_met.all()  # no budget
     assert replans.deadline_misses == replans.preempted_misses == 0
@@ -153,7 +158,8 @@ def test_replan_log_counts_misses_as_the_cli_summary_does():
                           iterations=five, status=("converged",) * 5,
                           solve_status=("converged",) * 5, stationarity=np.zeros(5),
                           deadline_met=met, cpu_time_s=np.full(5, 0.01),
-                          cpu_deadline_met=cpu_met, cold_start=~cpu_met)
+                          cpu_deadline_met=cpu_met, cold_start=~cpu_met,
+                          longest_piece_s=np.full(5, 1e-3), message=("converged",) * 5)
     assert log.deadline_misses == 2 and log.preempted_misses == 1
     assert log.cold_starts == 1  # the first, cold plan is not counted
 
