@@ -290,6 +290,32 @@ TEST(RecedingHorizon, ABudgetTooShortReturnsTheBestIterate) {
   EXPECT_EQ(plan.solve_status, SolveStatus::kTimeLimit);
   EXPECT_FALSE(plan.deadline_met);
   EXPECT_TRUE(plan.nominal.states.allFinite());
+  // The message names the piece that had no room: here the first iteration, since the
+  // solve's budget (1e-7 s less its margin) ran out in the initial rollout.
+  EXPECT_EQ(plan.message, "the time budget max_time_s left no room for iteration 1");
+  EXPECT_GT(plan.longest_piece_s, 0.0);  // recording the initial iterate
+}
+
+// What a missed deadline needs to be traced: the record of every replan carries the solver's
+// message and its longest piece of work, the run the margin its replans kept free.
+TEST(ClosedLoop, AReplanRecordSaysWhatTheBudgetLeftNoRoomFor) {
+  const Scenario scenario = LoadScenario("two_unicycles");
+  PlannerOptions planner;
+  planner.solver = SolverKind::kBaseline;
+  planner.budget_s = 1e-7;
+  ClosedLoopOptions loop;
+  loop.duration_s = 3 * scenario.baseline->dt();
+  const ClosedLoopRun run = RunClosedLoop(scenario, planner, Options(scenario, planner.solver),
+                                          loop, scenario.baseline->initial_state);
+  ASSERT_EQ(run.replans.size(), 3u);
+  EXPECT_EQ(run.replans[0].message,
+            "every player is stationary to the tolerance and the step is small");
+  EXPECT_GT(run.replans[0].longest_piece_s, 0.0);
+  for (std::size_t r = 1; r < run.replans.size(); ++r) {
+    EXPECT_EQ(run.replans[r].solve_status, SolveStatus::kTimeLimit);
+    EXPECT_EQ(run.replans[r].message, "the time budget max_time_s left no room for iteration 1");
+  }
+  EXPECT_DOUBLE_EQ(run.budget_margin_s, 0.5 * planner.budget_s);  // capped at half the budget
 }
 
 // A budgeted replan does not certify a saddle to escape it (the certificate is not bounded
@@ -362,6 +388,35 @@ TEST(RecedingHorizon, AReplanAllocatesNothingBeyondItsSolve) {
       x = next;
     }
   }
+}
+
+// A miss is the machine's when the thread waited for its core (preempted) or when a piece of
+// work took more than twice the margin, which is room for a piece twice the cold solve's
+// longest (stalled: on this VM the host's steals run the thread's CPU clock). The cold plan
+// has its own budget and is not counted.
+TEST(ClosedLoop, TheSummarySaysWhichMissesWereTheMachines) {
+  MpcStudy study;
+  study.runs.resize(1);
+  ClosedLoopRun& run = study.runs[0];
+  run.budget_margin_s = 1e-3;
+  run.realized_costs = Vector::Zero(2);
+  const auto replan = [&](bool met, bool cpu_met, double longest_piece_s) {
+    ReplanRecord r;
+    r.deadline_met = met;
+    r.cpu_deadline_met = cpu_met;
+    r.longest_piece_s = longest_piece_s;
+    run.replans.push_back(r);
+  };
+  replan(false, false, 5e-3);  // the cold plan
+  replan(true, true, 5e-3);
+  replan(false, true, 1e-3);     // preempted
+  replan(false, false, 2.5e-3);  // stalled
+  replan(false, false, 1.5e-3);  // within twice the margin: the planner's
+  const MpcSummary s = Summarize(study);
+  EXPECT_EQ(s.replans, 4);
+  EXPECT_EQ(s.deadline_misses, 3);
+  EXPECT_EQ(s.preempted_misses, 1);
+  EXPECT_EQ(s.stalled_misses, 1);
 }
 
 TEST(ClosedLoop, SeededNoiseIsReproducibleAndChangesTheRun) {
