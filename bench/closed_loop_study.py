@@ -23,7 +23,7 @@ print(f"Measured at commit {measured_at()} by `python3 bench/closed_loop_study.p
       f"`./build/flinq mpc GAME --solver S "
       f"--runs {runs} --perturb 0.5 --budget-ms 20 --jobs 2 --seed 1`.")
 print()
-print("| game | solver | runs | replans | deadline misses (preempted, stalled) | fallbacks (cold starts) "
+print("| game | solver | runs | replans | deadline misses (preempted, held up) | fallbacks (cold starts) "
       "| latency p50 / p99 / max (ms) | runs closer than 1 m | closest approach (m) | aborted |")
 print("|---|---|---|---|---|---|---|---|---|---|")
 with tempfile.TemporaryDirectory() as out:
@@ -40,7 +40,7 @@ with tempfile.TemporaryDirectory() as out:
             close = sum(1 for r in data["runs"] if r["minimum_distance_m"] < 1.0)
             print(f"| {game} | {solver} | {summary['runs']} | {summary['replans']} "
                   f"| {summary['deadline_misses']} ({summary['preempted_misses']}, "
-                  f"{summary['stalled_misses']}) "
+                  f"{summary['held_up_misses']}) "
                   f"| {summary['fallbacks']} ({summary['cold_starts']}) "
                   f"| {latency['p50']:.1f} / {latency['p99']:.1f} / {latency['max']:.1f} "
                   f"| {close} | {summary['minimum_distance_m']:.2f} | {summary['aborted_runs']} |")

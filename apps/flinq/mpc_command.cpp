@@ -40,7 +40,7 @@ void PrintSummary(std::FILE* out, const Scenario& scenario, const mpc::PlannerOp
                "  deadline misses %d (%d with the replan's CPU time within the budget, %d with a "
                "piece of work over twice the margin), fallbacks %d, cold starts %d, aborted runs "
                "%d\n",
-               s.deadline_misses, s.preempted_misses, s.stalled_misses, s.fallbacks, s.cold_starts,
+               s.deadline_misses, s.preempted_misses, s.held_up_misses, s.fallbacks, s.cold_starts,
                s.aborted_runs);
   // The plans' statuses: a loop that executes unconverged plans reads otherwise like a clean one.
   std::map<std::string, int> plans, unconverged;

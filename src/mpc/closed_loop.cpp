@@ -141,7 +141,7 @@ MpcSummary Summarize(const MpcStudy& study) {
       ++s.replans;
       s.deadline_misses += !record.deadline_met;
       s.preempted_misses += !record.deadline_met && record.cpu_deadline_met;
-      s.stalled_misses += !record.deadline_met && !record.cpu_deadline_met &&
+      s.held_up_misses += !record.deadline_met && !record.cpu_deadline_met &&
                           record.longest_piece_s > 2.0 * run.budget_margin_s;
       s.fallbacks += record.status == PlanStatus::kFallback;
       s.cold_starts += record.cold_start;

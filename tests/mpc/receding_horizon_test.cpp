@@ -416,7 +416,7 @@ TEST(ClosedLoop, TheSummarySaysWhichMissesWereTheMachines) {
   EXPECT_EQ(s.replans, 4);
   EXPECT_EQ(s.deadline_misses, 3);
   EXPECT_EQ(s.preempted_misses, 1);
-  EXPECT_EQ(s.stalled_misses, 1);
+  EXPECT_EQ(s.held_up_misses, 1);
 }
 
 TEST(ClosedLoop, SeededNoiseIsReproducibleAndChangesTheRun) {

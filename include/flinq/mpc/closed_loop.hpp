@@ -99,7 +99,7 @@ struct MpcSummary {
   /// Of the others, those whose solve had a piece of work longer than twice the run's
   /// budget_margin_s: the margin is room for a piece twice the longest of the cold solve's
   /// (docs/mpc.md, "The budget"), so these were held up by the machine, not by the planner.
-  int stalled_misses{0};
+  int held_up_misses{0};
   /// Replans after the first that solved cold: their warm start's rollout was not admissible.
   int cold_starts{0};
   double latency_p50_s{0}, latency_p90_s{0}, latency_p99_s{0}, latency_max_s{0};
