@@ -505,6 +505,23 @@ std::vector<int> IlqSolver::SaddleDeviators(const CertificateResults& certificat
   return deviators;
 }
 
+bool IlqSolver::AcceptIfCertified(const CertificateResults& certificate) {
+  const Vector& sigma = results_.stationarity;
+  if (!certificate.certified || !sigma.allFinite() ||
+      !(sigma.maxCoeff() <= options_.stationarity_tolerance)) {
+    return false;
+  }
+  std::ostringstream why;
+  why << "stationary to the tolerance, and no player's best unilateral deviation gains more "
+         "than "
+      << certificate.max_relative_gap << " of its cost (the Nash certificate's threshold "
+      << certificate.relative_gap_threshold
+      << "), though the solve had stopped: " << results_.message;
+  results_.status = SolveStatus::kConverged;
+  results_.message = why.str();
+  return true;
+}
+
 void IlqSolver::RestartFrom(const Matrix& saddle_controls, const Matrix& deviation, int deviator) {
   // The deviator's inputs with the others' open-loop ones: far from the saddle the others'
   // linear feedback can drive them anywhere (the deviation may gain by exactly that).
@@ -540,6 +557,7 @@ void IlqSolver::RunEscapingSaddles(double start) {
       deviators = SaddleDeviators(*certificate, flagged, check.relative_gap_threshold);
       saddle_controls = results_.trajectory.controls;
       next = 0;
+      if (AcceptIfCertified(*certificate)) break;
     } else if (certificate == nullptr || results_.status == SolveStatus::kConverged ||
                results_.status == SolveStatus::kTimeLimit) {
       break;

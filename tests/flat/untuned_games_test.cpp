@@ -150,6 +150,41 @@ TEST(UntunedFlatGame, TheFastCarsExactCurvatureRefutesTheOvertakingSaddle) {
   EXPECT_GT(lateral.abs().maxCoeff(), 0.1);  // m: the symmetry is broken
 }
 
+// A stop at a saddle (or a stall) whose iterate is stationary to the tolerance and certified by
+// unilateral deviations is an equilibrium to both tolerances: the solve says `converged`, and
+// keeps the stop's reason in its message. narrow_gap_robots from sample 5 of `flinq sweep FILE
+// --perturb 1 --samples 60 --solver flat`: the second-order test flags a robot's input Hessian,
+// yet no robot's best deviation gains 1e-4 of its cost. Whichever status round-off leads to,
+// it must agree with the certificate.
+TEST(UntunedFlatGame, AStopThatTheCertificateCertifiesIsConverged) {
+  const Scenario scenario = LoadUntunedGame("narrow_gap_robots");
+  Vector x0 = scenario.baseline->initial_state;
+  x0 << x0(0) + 0.30876584435955223, x0(1) - 0.46045353536066536, x0(2) - 0.018845507917538695,
+      x0(3) - 0.23470746476802407, x0(4) + 0.40173793015120651, x0(5) - 1.2765794463683688,
+      x0(6) + 0.12244708539516935, x0(7) + 0.89698159443320913;
+  IlqOptions plain = scenario.flat_options;
+  plain.saddle_escapes = 0;
+  FlatIlqSolver stop_solver(scenario.flat, plain);
+  const IlqResults stop = stop_solver.Solve(x0).flat;
+  FlatIlqSolver solver(scenario.flat, scenario.flat_options);
+  const IlqResults& results = solver.Solve(x0).flat;
+  NashCertifier certifier(scenario.flat.problem, CertificateOptions{});
+  const bool certified = certifier.Certify(results).certified;
+  if (results.status == SolveStatus::kConverged) {
+    EXPECT_TRUE(certified) << results.message;
+  } else {
+    EXPECT_FALSE(certified &&
+                 results.stationarity.maxCoeff() <= scenario.flat_options.stationarity_tolerance)
+        << results.message;
+  }
+  if (stop.status == SolveStatus::kSaddlePoint &&
+      NashCertifier(scenario.flat.problem, CertificateOptions{}).Certify(stop).certified) {
+    EXPECT_EQ(results.status, SolveStatus::kConverged) << results.message;
+    EXPECT_NE(results.message.find("though the solve had stopped"), std::string::npos);
+    EXPECT_EQ(results.saddle_escapes, 0);
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Flat, UntunedGame,
                          ::testing::Values("intersection_2car", "highway_merge_3car",
                                            "crossing_4car", "crosswalk_pedestrian", "left_turn",

@@ -136,6 +136,10 @@ class IlqSolver {
   /// order the restarts try them: `flagged` (the second-order test's, −1 for none) first.
   static std::vector<int> SaddleDeviators(const CertificateResults& certificate, int flagged,
                                           double threshold);
+  /// Whether the returned iterate, stopped short of kConverged, is stationary to the tolerance
+  /// and `certificate` certifies it: then it is an equilibrium to both tolerances, and the
+  /// solve says so (kConverged, the stop's reason kept in the message).
+  bool AcceptIfCertified(const CertificateResults& certificate);
   /// The current iterate: the saddle's inputs with the deviator's from `deviation`, open loop.
   void RestartFrom(const Matrix& saddle_controls, const Matrix& deviation, int deviator);
   void SetInitialState(const VectorCRef& x0);
