@@ -115,13 +115,24 @@ void NarrowMultiplyRowBlock(int i, const MutableBlock& C, const ConstBlock& A, c
   MultiplyRowBlock<Packet, kCount>(i, C, A, B, alpha, accumulate);
 }
 
-/// C = A, or C += A when `accumulate`, column by column: Eigen's assignment of dynamic-size
-/// blocks costs more in set-up than copying these 2-row to 16-row blocks.
+/// C = A, or C += A when `accumulate`, column by column in packets: Eigen's assignment of
+/// dynamic-size blocks costs more in set-up than copying these 2-row to 16-row blocks, and a
+/// scalar loop per column cost ≈ 4 instructions per entry. C must not overlap A.
 inline void CopyBlock(MutableBlock C, ConstBlock A, bool accumulate) {
   for (int j = 0; j < C.cols; ++j) {
     double* c = C.data + static_cast<std::ptrdiff_t>(j) * C.stride;
     const double* a = A.data + static_cast<std::ptrdiff_t>(j) * A.stride;
-    for (int i = 0; i < C.rows; ++i) c[i] = accumulate ? c[i] + a[i] : a[i];
+    int i = 0;
+    for (; i + 4 <= C.rows; i += 4) {
+      const Double4 v = LoadPacket<Double4>(a + i);
+      StorePacket(c + i, accumulate ? LoadPacket<Double4>(c + i) + v : v);
+    }
+    if (i + 2 <= C.rows) {
+      const Double2 v = LoadPacket<Double2>(a + i);
+      StorePacket(c + i, accumulate ? LoadPacket<Double2>(c + i) + v : v);
+      i += 2;
+    }
+    if (i < C.rows) c[i] = accumulate ? c[i] + a[i] : a[i];
   }
 }
 

@@ -28,13 +28,17 @@ __attribute__((always_inline)) inline void SparseRowBlock(int i, const MutableBl
                                                           const double* values, double alpha,
                                                           bool accumulate) {
   constexpr int kWidth = sizeof(Packet) / sizeof(double);
+  // Locals, not members read through the references: the stores to C may alias those for
+  // all the compiler knows.
   const int* rows = pattern.rows();
+  const std::ptrdiff_t d_stride = D.stride;
   const double* column_base = D.data + i;
   for (int j = 0; j < C.cols; ++j) {
     Packet sum[kCount];
     for (int p = 0; p < kCount; ++p) sum[p] = Packet{};
-    for (int t = pattern.begin(j); t < pattern.end(j); ++t) {
-      const double* d = column_base + static_cast<std::ptrdiff_t>(rows[t]) * D.stride;
+    const int begin = pattern.begin(j), end = pattern.end(j);
+    for (int t = begin; t < end; ++t) {
+      const double* d = column_base + static_cast<std::ptrdiff_t>(rows[t]) * d_stride;
       const double scale = values[t];
       for (int p = 0; p < kCount; ++p) sum[p] += LoadPacket<Packet>(d + p * kWidth) * scale;
     }

@@ -22,7 +22,8 @@ class ColumnPattern {
         mask_(static_cast<std::size_t>(rows) * cols, 0.0),
         allowed_(static_cast<std::size_t>(rows) * cols, 0),
         start_(cols + 1, 0),
-        row_index_(static_cast<std::size_t>(rows) * cols, 0) {}
+        row_index_(static_cast<std::size_t>(rows) * cols, 0),
+        flat_index_(static_cast<std::size_t>(rows) * cols, 0) {}
 
   /// Forgets every entry and every allowed block.
   void Clear() {
@@ -50,7 +51,10 @@ class ColumnPattern {
       start_[c] = count;
       const std::ptrdiff_t column = static_cast<std::ptrdiff_t>(c) * rows_;
       for (int r = 0; r < rows_; ++r) {
-        if (allowed_[column + r] && mask_[column + r] != 0.0) row_index_[count++] = r;
+        if (allowed_[column + r] && mask_[column + r] != 0.0) {
+          flat_index_[count] = static_cast<int>(column) + r;
+          row_index_[count++] = r;
+        }
       }
     }
     start_[cols_] = count;
@@ -62,12 +66,13 @@ class ColumnPattern {
   int begin(int c) const { return start_[c]; }
   int end(int c) const { return start_[c + 1]; }
   const int* rows() const { return row_index_.data(); }
-  /// m's entries in the pattern's order (column by column), for the kernels.
+  /// m's (rows_ × cols_) entries in the pattern's order (column by column), for the kernels.
+  /// One loop over their column-major indices: a loop per column cost a quarter more at the
+  /// baseline intersection's 1–5 entries per column.
   void Gather(const Matrix& m, double* values) const {
-    for (int c = 0; c < cols_; ++c) {
-      const double* column = m.data() + static_cast<std::ptrdiff_t>(c) * m.rows();
-      for (int t = start_[c]; t < start_[c + 1]; ++t) values[t] = column[row_index_[t]];
-    }
+    const double* entry = m.data();
+    const int count = start_[cols_];
+    for (int t = 0; t < count; ++t) values[t] = entry[flat_index_[t]];
   }
 
  private:
@@ -76,6 +81,7 @@ class ColumnPattern {
   std::vector<double> mask_;
   std::vector<char> allowed_;  // column-major: inside an allowed block
   std::vector<int> start_, row_index_;
+  std::vector<int> flat_index_;  // row + rows_ · column of each entry, in the pattern's order
 };
 
 }  // namespace flinq
