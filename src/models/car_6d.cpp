@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "flinq/core/check.hpp"
+#include "multiply_add.hpp"
 #include "sized_ref.hpp"
 
 namespace flinq {
@@ -86,6 +87,27 @@ void Car6D::EvaluateAndLinearize(const VectorCRef& x, const VectorCRef& u, Vecto
   xdot(kV) = x(kAccel);
   xdot(kAccel) = u(kJerk);
   WriteJacobians(length_, v, c, s, std::cos(phi), tan_phi, fx, fu);
+}
+
+bool Car6D::MultiplyStateJacobian(const double* fx, const double* m, int cols, double* out) const {
+  // WriteJacobians' entries: rows px, py read θ and v, row θ reads φ and v, row v reads a;
+  // each sum in Eigen's column order (θ < φ < v < a). Read once: stores to out may alias fx
+  // for all the compiler knows.
+  const auto f = [fx](int r, int c) { return fx[r + 6 * c]; };
+  const double px_theta = f(kPx, kTheta), px_v = f(kPx, kV), py_theta = f(kPy, kTheta),
+               py_v = f(kPy, kV), theta_phi = f(kTheta, kPhi), theta_v = f(kTheta, kV),
+               v_accel = f(kV, kAccel);
+  for (int j = 0; j < cols; ++j) {
+    const double* mj = m + 6 * j;
+    double* o = out + 6 * j;
+    o[kPx] = MulAdd(px_v, mj[kV], px_theta * mj[kTheta]);
+    o[kPy] = MulAdd(py_v, mj[kV], py_theta * mj[kTheta]);
+    o[kTheta] = MulAdd(theta_v, mj[kV], theta_phi * mj[kPhi]);
+    o[kPhi] = 0.0;
+    o[kV] = v_accel * mj[kAccel];
+    o[kAccel] = 0.0;
+  }
+  return true;
 }
 
 }  // namespace flinq

@@ -17,4 +17,9 @@ void ControlAffineDynamics::EvaluateAndLinearize(const VectorCRef& x, const Vect
   Linearize(x, u, fx, fu);
 }
 
+bool ControlAffineDynamics::MultiplyStateJacobian(const double* /*fx*/, const double* /*m*/,
+                                                  int /*cols*/, double* /*out*/) const {
+  return false;
+}
+
 }  // namespace flinq

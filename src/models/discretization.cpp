@@ -52,8 +52,15 @@ void Rk4StageJacobians(const ControlAffineDynamics& model, int s, double ch, con
   auto fu = Z::T(ws.fu), ku = Z::T(ws.ku[s]);
   A_tmp = ch * Z::S(ws.kx[s - 1]);
   A_tmp.diagonal().array() += 1.0;
-  kx.noalias() = fx * A_tmp;
-  ku.noalias() = fx * Z::T(ws.ku[s - 1]);
+  // The model's own product skips fx's structural zeros (the same values, a third of the
+  // instructions for a car); the others multiply densely.
+  const int n = static_cast<int>(ws.A_tmp.cols()), m = static_cast<int>(ws.ku[s].cols());
+  if (!model.MultiplyStateJacobian(ws.fx.data(), ws.A_tmp.data(), n, ws.kx[s].data())) {
+    kx.noalias() = fx * A_tmp;
+  }
+  if (!model.MultiplyStateJacobian(ws.fx.data(), ws.ku[s - 1].data(), m, ws.ku[s].data())) {
+    ku.noalias() = fx * Z::T(ws.ku[s - 1]);
+  }
   ku *= ch;
   ku += fu;
 }

@@ -130,6 +130,49 @@ TEST_P(DynamicsJacobianTest, EvaluateAndLinearizeEqualsTheTwoCalls) {
   }
 }
 
+// fx·m at fixed sizes into a fixed-size map, as the RK4 stage Jacobians multiply when a model
+// has no own product (Eigen may sum otherwise for other destinations).
+template <int N, int C>
+Matrix FixedSizeProduct(const Matrix& fx, const Matrix& m) {
+  Matrix product(N, C);
+  Eigen::Map<Eigen::Matrix<double, N, C>>(product.data()).noalias() =
+      Eigen::Map<const Eigen::Matrix<double, N, N>>(fx.data()) *
+      Eigen::Map<const Eigen::Matrix<double, N, C>>(m.data());
+  return product;
+}
+Matrix ReferenceProduct(const Matrix& fx, const Matrix& m) {
+  const int n = static_cast<int>(fx.rows()), c = static_cast<int>(m.cols());
+  if (n == 6 && c == 6) return FixedSizeProduct<6, 6>(fx, m);
+  if (n == 6 && c == 2) return FixedSizeProduct<6, 2>(fx, m);
+  if (n == 4 && c == 4) return FixedSizeProduct<4, 4>(fx, m);
+  if (n == 4 && c == 2) return FixedSizeProduct<4, 2>(fx, m);
+  return fx * m;
+}
+
+// A model's own fx·m (the RK4 stage Jacobians' products) is the fixed-size Eigen product bit
+// for bit: it fails when the model skips an entry Linearize writes or sums in another order.
+TEST_P(DynamicsJacobianTest, MultiplyStateJacobianIsTheDenseProduct) {
+  const auto model = GetParam().make();
+  const int n = model->state_dim(), m = model->input_dim();
+  std::mt19937 rng(57);
+  Matrix fx(n, n), fu(n, m);
+  for (int p = 0; p < kNumPoints; ++p) {
+    const Vector x = GetParam().sample_state(rng, n);
+    const Vector u = UniformVector(rng, m, -2.0, 2.0);
+    model->Linearize(x, u, fx, fu);
+    for (const int cols : {n, m}) {
+      const Matrix factor = UniformMatrix(rng, n, cols, -5.0, 5.0);
+      Matrix out = Matrix::Constant(n, cols, 7.0);
+      if (!model->MultiplyStateJacobian(fx.data(), factor.data(), cols, out.data())) {
+        EXPECT_EQ(out, Matrix::Constant(n, cols, 7.0)) << "wrote though it declined";
+        continue;
+      }
+      const Matrix reference = ReferenceProduct(fx, factor);
+      EXPECT_EQ(out, reference) << "point " << p << ", " << cols << " columns";
+    }
+  }
+}
+
 TEST_P(DynamicsJacobianTest, NamesMatchDimensions) {
   const auto model = GetParam().make();
   EXPECT_EQ(static_cast<int>(model->state_names().size()), model->state_dim());

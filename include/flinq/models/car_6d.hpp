@@ -32,6 +32,8 @@ class Car6D final : public ControlAffineDynamics {
                  MatrixRef fu) const override;
   void EvaluateAndLinearize(const VectorCRef& x, const VectorCRef& u, VectorRef xdot, MatrixRef fx,
                             MatrixRef fu) const override;
+  bool MultiplyStateJacobian(const double* fx, const double* m, int cols,
+                             double* out) const override;
 
  private:
   double length_;

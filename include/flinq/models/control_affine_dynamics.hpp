@@ -53,6 +53,16 @@ class ControlAffineDynamics {
   /// computes what they share (its trigonometry) once. The default makes the two calls.
   virtual void EvaluateAndLinearize(const VectorCRef& x, const VectorCRef& u, VectorRef xdot,
                                     MatrixRef fx, MatrixRef fu) const;
+  /// out = fx·m for an fx this model's Linearize wrote and an m of `cols` columns (all three
+  /// column-major with state_dim rows, out not overlapping fx or m), skipping the entries of
+  /// fx that are zero by the model's structure: the RK4 stage Jacobians' products (a car's fx
+  /// has 7 nonzeros of 36). The other terms are summed as a fixed-size Eigen product sums
+  /// them — in column order, the first a product, each next one a multiply-add — so the
+  /// values are the dense product's for finite m (a skipped 0·x can at most turn a −0 into
+  /// +0). Returns false, writing nothing, for a model without such a product: the caller
+  /// multiplies.
+  virtual bool MultiplyStateJacobian(const double* fx, const double* m, int cols,
+                                     double* out) const;
 
  protected:
   ControlAffineDynamics(int state_dim, int input_dim);
