@@ -50,6 +50,7 @@ flinq_add_test(solver_test
   solver/game_problem_test.cpp
   solver/game_builder_test.cpp
   solver/lane_swap_test.cpp
+  solver/stall_escape_test.cpp
 )
 flinq_add_test(flat_test
   flat/flat_models_test.cpp

@@ -57,8 +57,8 @@ const FileOption kFileOptions[] = {
      "stalls met by raising a persistent damping of every LQ step (d = 0.1, 1,\n"
      "10, ...) instead of ending the solve; 0: the first stall ends it"},
     {"solver.saddle_escapes", ValueKind::kNumber, "INT",
-     "restarts of a solve that stops at a saddle, each from a unilateral deviation\n"
-     "the certificate finds there (docs/algorithm.md); 0: a saddle ends it"},
+     "restarts of a solve that stops at a saddle or first stalls, each from a unilateral\n"
+     "deviation the certificate finds there (docs/algorithm.md); 0: a saddle ends it"},
     {"solver.max_iterations", ValueKind::kNumber, "INT", "maximum number of iterations"},
     {"solver.max_backtracks", ValueKind::kNumber, "INT", "maximum backtracks of one line search"},
     {"solver.step_decay", ValueKind::kNumber, "NUMBER",

@@ -252,7 +252,8 @@ class Result:
     message: str
     iterations: int
     returned_iteration: int
-    saddle_escapes: int  #: restarts from a saddle (docs/algorithm.md); the log is the last run's
+    #: restarts from a saddle or a stall (docs/algorithm.md); the log is the last run's
+    saddle_escapes: int
     failed_iteration: Optional[int]
     solve_time_s: float
     phase_times_s: dict[str, float]

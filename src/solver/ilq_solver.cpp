@@ -529,9 +529,16 @@ void IlqSolver::RunEscapingSaddles(double start) {
   Matrix saddle_controls;
   std::vector<int> deviators;
   std::size_t next = 0;
+  // A first run that stalls is certified too, at its best iterate: a deviation that gains proves
+  // it no equilibrium and starts past the slope the iteration crawls along (docs/algorithm.md).
+  // If no restart converges, the stall is what the solve returns.
+  std::unique_ptr<IlqResults> stall;
   for (; escapes < options_.saddle_escapes; ++escapes) {
-    if (results_.status == SolveStatus::kSaddlePoint) {
-      const int flagged = lq_solver_.nonconvex_player();  // the second-order test's
+    const bool stalled = certificate == nullptr && results_.status == SolveStatus::kStalled;
+    if (results_.status == SolveStatus::kSaddlePoint || stalled) {
+      // The player the second-order test flags at a saddle; none at a stall.
+      const int flagged = stalled ? -1 : lq_solver_.nonconvex_player();
+      if (stalled) stall = std::make_unique<IlqResults>(results_);
       CertificateOptions check;
       check.max_time_s = options_.max_time_s - (Now() - start);
       if (!(check.max_time_s > 0.0)) break;
@@ -557,12 +564,17 @@ void IlqSolver::RunEscapingSaddles(double start) {
     times += results_.phase_times;
     longest_piece = std::max(longest_piece, results_.longest_piece_s);
   }
+  if (stall && results_.status != SolveStatus::kConverged) {
+    const double solve_time_s = results_.solve_time_s;
+    results_ = std::move(*stall);
+    results_.solve_time_s = solve_time_s;
+  }
   results_.saddle_escapes = escapes;
   results_.phase_times = times;
   results_.longest_piece_s = longest_piece;
   if (escapes > 0) {
     results_.message += " (after " + std::to_string(escapes) + " restart" +
-                        (escapes > 1 ? "s" : "") + " from a saddle)";
+                        (escapes > 1 ? "s" : "") + (stall ? " from a stall)" : " from a saddle)");
   }
 }
 

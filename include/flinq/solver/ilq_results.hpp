@@ -64,8 +64,9 @@ struct IlqResults {
   /// kStalled and kLineSearchFailed, which return the iterate with the smallest max_i σ_i (the
   /// closest to stationarity; not under the trajectory-change test without a budget).
   int returned_iteration{0};
-  /// Restarts from a saddle (IlqOptions::saddle_escapes); `iterations`, `log` and
-  /// `returned_iteration` are the last run's, `solve_time_s` and `phase_times` cover all.
+  /// Restarts from a saddle or a stall (IlqOptions::saddle_escapes); `iterations`, `log` and
+  /// `returned_iteration` are the last run's (the stall's if no restart from it converged),
+  /// `solve_time_s` and `phase_times` cover all.
   int saddle_escapes{0};
   double solve_time_s{0.0};
   PhaseTimes phase_times;

@@ -129,8 +129,9 @@ class IlqSolver {
   bool WouldOverrun(double now, double duration_s) const { return now + duration_s > deadline_s_; }
   /// The iteration, timed from `start` (Now()), when the solve began (before its initial rollout).
   void Run(double start);
-  /// Run, then, while it stops at a saddle or a restart fails and saddle_escapes allow, again
-  /// from the next unilateral deviation the certificate found at the last saddle.
+  /// Run, then, while it stops at a saddle (or its first run stalls) or a restart fails and
+  /// saddle_escapes allow, again from the next unilateral deviation the certificate found at
+  /// the last saddle (or the stall's best iterate); a stall no restart resolves is returned.
   void RunEscapingSaddles(double start);
   /// The players whose deviation at a saddle gains more than `threshold` of their cost, in the
   /// order the restarts try them: `flagged` (the second-order test's, −1 for none) first.
