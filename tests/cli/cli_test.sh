@@ -209,15 +209,18 @@ json_check "--epsilon over flat.solver.epsilon" 'f[0]["options"]["epsilon"] == 7
 json_check "the game's own options differ" 'f[0]["options"]["tolerance"] != 0.2' "$work/r.json"
 # The others by what they change: a backtrack shrinks the step by --step-decay, one backtrack
 # allowed fails the line search, a stall test that asks for a factor of 100 stops the solve
-# undamped, and damped it does not.
+# undamped and unescaped, escaped (a restart from the certificate's deviation) or damped not.
 expect_exit 0 "--step-decay" "$flinq" solve two_unicycles --epsilon 0.5 --step-decay 0.3 -o "$work/d.json"
 json_check "--step-decay shrinks the step" 'f[0]["log"][1]["backtracks"] >= 1 and abs(f[0]["log"][1]["step"]
   - f[0]["options"]["eta0"] * 0.3 ** f[0]["log"][1]["backtracks"]) < 1e-12' "$work/d.json"
 expect_exit 1 "--max-backtracks" "$flinq" solve two_unicycles --epsilon 0.3 --max-backtracks 1
 expect_output "line_search_failed" "one backtrack is not enough"
 expect_exit 1 "--stall-decrease" "$flinq" solve two_unicycles --stall-window 2 --stall-decrease 0.01 \
-  --stall-damping 0
+  --stall-damping 0 --saddle-escapes 0
 expect_output "stalled" "the stall test stops the solve"
+expect_exit 0 "--saddle-escapes" "$flinq" solve two_unicycles --stall-window 2 --stall-decrease 0.01 \
+  --stall-damping 0
+expect_output "from a stall" "a restart escapes the stall"
 expect_exit 0 "--stall-damping" "$flinq" solve two_unicycles --stall-window 2 --stall-decrease 0.01 \
   -o "$work/sd.json"
 json_check "a stall raises the damping" 'max(e["damping"] for e in f[0]["log"]) == 0.1' "$work/sd.json"
