@@ -531,20 +531,31 @@ void IlqSolver::RunEscapingSaddles(double start) {
   std::size_t next = 0;
   // A first run that stalls is certified too, at its best iterate: a deviation that gains proves
   // it no equilibrium and starts past the slope the iteration crawls along (docs/algorithm.md).
-  // If no restart converges, the stall is what the solve returns.
+  // A restart from it counts only if it converges where the certificate passes (else it goes on
+  // from there, as from a saddle); if none does, the stall is what the solve returns.
   std::unique_ptr<IlqResults> stall;
+  bool certified = false;
+  double threshold = 0.0;
+  auto certify = [&] {
+    CertificateOptions check;
+    check.max_time_s = options_.max_time_s - (Now() - start);
+    if (!(check.max_time_s > 0.0)) return false;
+    certifier = std::make_unique<NashCertifier>(problem_, check);
+    certificate = &certifier->Certify(results_);
+    threshold = check.relative_gap_threshold;
+    return true;
+  };
   for (; escapes < options_.saddle_escapes; ++escapes) {
     const bool stalled = certificate == nullptr && results_.status == SolveStatus::kStalled;
-    if (results_.status == SolveStatus::kSaddlePoint || stalled) {
-      // The player the second-order test flags at a saddle; none at a stall.
-      const int flagged = stalled ? -1 : lq_solver_.nonconvex_player();
+    const bool converged_after_stall = stall && results_.status == SolveStatus::kConverged;
+    if (results_.status == SolveStatus::kSaddlePoint || stalled || converged_after_stall) {
+      // The player the second-order test flags at a saddle; none elsewhere.
+      const bool saddle = results_.status == SolveStatus::kSaddlePoint;
+      const int flagged = saddle ? lq_solver_.nonconvex_player() : -1;
       if (stalled) stall = std::make_unique<IlqResults>(results_);
-      CertificateOptions check;
-      check.max_time_s = options_.max_time_s - (Now() - start);
-      if (!(check.max_time_s > 0.0)) break;
-      certifier = std::make_unique<NashCertifier>(problem_, check);
-      certificate = &certifier->Certify(results_);
-      deviators = SaddleDeviators(*certificate, flagged, check.relative_gap_threshold);
+      if (!certify()) break;
+      if ((certified = converged_after_stall && certificate->certified)) break;
+      deviators = SaddleDeviators(*certificate, flagged, threshold);
       saddle_controls = results_.trajectory.controls;
       next = 0;
     } else if (certificate == nullptr || results_.status == SolveStatus::kConverged ||
@@ -564,10 +575,13 @@ void IlqSolver::RunEscapingSaddles(double start) {
     times += results_.phase_times;
     longest_piece = std::max(longest_piece, results_.longest_piece_s);
   }
-  if (stall && results_.status != SolveStatus::kConverged) {
-    const double solve_time_s = results_.solve_time_s;
-    results_ = std::move(*stall);
-    results_.solve_time_s = solve_time_s;
+  if (stall) {
+    // The budget's last restart converged unchecked.
+    if (!certified && results_.status == SolveStatus::kConverged) {
+      certified = certify() && certificate->certified;
+    }
+    if (!certified) results_ = std::move(*stall);
+    results_.solve_time_s = Now() - start;
   }
   results_.saddle_escapes = escapes;
   results_.phase_times = times;

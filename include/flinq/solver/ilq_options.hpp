@@ -85,8 +85,9 @@ struct IlqOptions {
   /// the second-order test flags first, then by gain; each with convexified, then plain
   /// steps): a proof that the point is no equilibrium, and a start past it
   /// (docs/algorithm.md, "Escaping a saddle"). A first run that ends kStalled is certified and
-  /// restarted the same way (no player flagged); if no restart converges, the stall is returned
-  /// as it was (docs/algorithm.md, "Escaping a stall"). 0: a saddle or a stall ends it.
+  /// restarted the same way (no player flagged); if no restart converges to a point the
+  /// certificate passes, the stall is returned as it was (docs/algorithm.md, "Escaping a
+  /// stall"). 0: a saddle or a stall ends it.
   int saddle_escapes{4};
   static constexpr int kMaxSaddleEscapes = 10;
   static constexpr int kMaxStallDamping = DampingLadder::Rungs();
