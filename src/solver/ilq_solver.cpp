@@ -575,7 +575,7 @@ void IlqSolver::RunEscapingSaddles(double start) {
       deviators = SaddleDeviators(*certificate, flagged, threshold);
       saddle_controls = results_.trajectory.controls;
       next = 0;
-      if (AcceptIfCertified(*certificate)) break;
+      if ((certified = AcceptIfCertified(*certificate))) break;
     } else if (certificate == nullptr || results_.status == SolveStatus::kConverged ||
                results_.status == SolveStatus::kTimeLimit) {
       break;
