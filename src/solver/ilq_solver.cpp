@@ -572,10 +572,10 @@ void IlqSolver::RunEscapingSaddles(double start) {
       if (stalled) stall = std::make_unique<IlqResults>(results_);
       if (!certify()) break;
       if ((certified = converged_after_stall && certificate->certified)) break;
+      if ((certified = AcceptIfCertified(*certificate))) break;
       deviators = SaddleDeviators(*certificate, flagged, threshold);
       saddle_controls = results_.trajectory.controls;
       next = 0;
-      if ((certified = AcceptIfCertified(*certificate))) break;
     } else if (certificate == nullptr || results_.status == SolveStatus::kConverged ||
                results_.status == SolveStatus::kTimeLimit) {
       break;
